@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(isodex VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Release keeps assertions: programmer errors must still stop the program.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(absl REQUIRED)
+find_package(OpenCASCADE REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Spectra REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+# FLANN's C++ API is header-only; its serialisation needs lz4.
+find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+find_library(LZ4_LIBRARY lz4 REQUIRED)
+
+# Version of the detection pipeline; stored results of another version are
+# stale and get recomputed.
+set(ISODEX_DETECTOR_VERSION "isodex-detect-0.1")
+
+add_subdirectory(core)
+add_subdirectory(tools)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,65 @@
+// What a read B-rep model is, as plain values: faces with their surface
+// types, areas and boxes, face adjacency, size. Filled by core/occt.
+#ifndef ISODEX_CORE_MODEL_INFO_H_
+#define ISODEX_CORE_MODEL_INFO_H_
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "core/geometry.h"
+
+namespace isodex {
+
+// Persistent values: do not renumber.
+enum class SurfaceType : int {
+  kPlane = 0,
+  kCylinder = 1,
+  kCone = 2,
+  kSphere = 3,
+  kTorus = 4,
+  kBezier = 5,
+  kBSpline = 6,
+  kRevolution = 7,
+  kExtrusion = 8,
+  kOffset = 9,
+  kOther = 10,
+};
+inline constexpr int kSurfaceTypeCount = 11;
+
+// "plane", "cylinder", "cone", "sphere", "torus", "bezier", "bspline",
+// "revolution", "extrusion", "offset", "other".
+std::string_view SurfaceTypeName(SurfaceType t);
+
+// Persistent values: do not renumber.
+enum class ModelFormat : int { kStep = 0, kIges = 1, kBrep = 2 };
+// "step", "iges", "brep".
+std::string_view ModelFormatName(ModelFormat f);
+
+struct FaceInfo {
+  int32_t index = 0;         // 0-based, TopExp::MapShapes(shape, FACE) order
+  SurfaceType surface = SurfaceType::kOther;
+  bool reversed = false;     // TopAbs_REVERSED: the normal is -(Su x Sv)
+  double area = 0.0;         // mm^2
+  Box3 bbox;                 // mm
+};
+
+struct ModelInfo {
+  std::string path;          // as given; empty for a model built in memory
+  ModelFormat format = ModelFormat::kBrep;
+  std::string source_unit;   // length unit declared by the file ("mm", "inch"..)
+  double unit_to_mm = 1.0;   // factor applied to the file's lengths
+  std::vector<FaceInfo> faces;
+  // Unordered pairs of distinct faces that share at least one edge, sorted.
+  std::vector<std::pair<int32_t, int32_t>> adjacency;
+  Box3 bbox;                 // mm
+  double diagonal = 0.0;     // bbox diagonal, mm
+  double area = 0.0;         // total face area, mm^2
+  Vec3 centroid = Vec3::Zero();  // area-weighted centroid of the faces
+};
+
+}  // namespace isodex
+
+#endif  // ISODEX_CORE_MODEL_INFO_H_

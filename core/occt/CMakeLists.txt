@@ -1,0 +1,12 @@
+# isodex_occt: everything that touches OpenCASCADE (reading models,
+# evaluating surfaces, trimming). It turns B-rep data into plain values.
+add_library(isodex_occt
+  brep_model.cc
+  sampler.cc
+  shapes.cc
+)
+target_include_directories(isodex_occt SYSTEM PUBLIC ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(isodex_occt
+  PUBLIC isodex_core
+  PUBLIC TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo
+          TKShHealing TKPrim TKBO TKXSBase TKSTEP TKIGES)

@@ -1,0 +1,324 @@
+#include "core/occt/brep_model.h"
+
+#include <BRepAdaptor_Surface.hxx>
+#include <BRepBndLib.hxx>
+#include <BRepGProp.hxx>
+#include <BRepTools.hxx>
+#include <BRep_Builder.hxx>
+#include <Bnd_Box.hxx>
+#include <GProp_GProps.hxx>
+#include <IGESControl_Reader.hxx>
+#include <IGESData_GlobalSection.hxx>
+#include <IGESData_IGESModel.hxx>
+#include <TCollection_HAsciiString.hxx>
+#include <IFSelect_ReturnStatus.hxx>
+#include <Interface_Static.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <OSD.hxx>
+#include <STEPControl_Reader.hxx>
+#include <Standard_ErrorHandler.hxx>
+#include <Standard_Failure.hxx>
+#include <TColStd_SequenceOfAsciiString.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopTools_ListOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shape.hxx>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+
+namespace isodex {
+
+struct BrepModel::Data {
+  TopoDS_Shape shape;
+  std::vector<TopoDS_Face> faces;
+  ModelInfo info;
+};
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void QuietOcct() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // OpenCASCADE prints warnings of its readers to stdout; our commands
+    // print JSON there. Keep its messenger silent.
+    Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_Printer));
+    // Turn hardware signals inside OpenCASCADE into exceptions where no
+    // other handler is installed.
+    OSD::SetSignal(OSD_SignalMode_SetUnhandled, Standard_False);
+  });
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::optional<ModelFormat> FormatFromExtension(const std::string& path) {
+  const std::string ext = Lower(fs::path(path).extension().string());
+  if (ext == ".step" || ext == ".stp") return ModelFormat::kStep;
+  if (ext == ".iges" || ext == ".igs") return ModelFormat::kIges;
+  if (ext == ".brep" || ext == ".brp") return ModelFormat::kBrep;
+  return std::nullopt;
+}
+
+// Recognises the format from the first bytes of the file.
+std::optional<ModelFormat> FormatFromContent(const std::string& head) {
+  size_t start = 0;
+  if (head.compare(0, 3, "\xEF\xBB\xBF") == 0) start = 3;  // UTF-8 BOM
+  while (start < head.size() && std::isspace(static_cast<unsigned char>(head[start])))
+    ++start;
+  const std::string_view h(head.data() + start, head.size() - start);
+  if (h.substr(0, 12) == "ISO-10303-21") return ModelFormat::kStep;
+  if (h.substr(0, 16) == "CASCADE Topology" || h.substr(0, 19) == "DBRep_DrawableShape")
+    return ModelFormat::kBrep;
+  // IGES: fixed 80-column records, section letter in column 73 ('S' first).
+  const size_t eol = head.find_first_of("\r\n");
+  const std::string first = head.substr(0, eol);
+  if (first.size() >= 73 && (first[72] == 'S' || first[72] == 'G')) return ModelFormat::kIges;
+  return std::nullopt;
+}
+
+std::string LastNonBlankLine(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff take = std::min<std::streamoff>(size, 4096);
+  in.seekg(size - take);
+  std::string tail(static_cast<size_t>(take), '\0');
+  in.read(tail.data(), take);
+  while (!tail.empty() && std::isspace(static_cast<unsigned char>(tail.back()))) tail.pop_back();
+  const size_t nl = tail.find_last_of("\r\n");
+  return nl == std::string::npos ? tail : tail.substr(nl + 1);
+}
+
+double UnitToMm(std::string unit) {
+  unit = Lower(unit);
+  if (unit == "mm" || unit == "millimetre" || unit == "millimeter") return 1.0;
+  if (unit == "m" || unit == "metre" || unit == "meter") return 1000.0;
+  if (unit == "cm" || unit == "centimetre" || unit == "centimeter") return 10.0;
+  if (unit == "in" || unit == "inch") return 25.4;
+  if (unit == "ft" || unit == "foot") return 304.8;
+  if (unit == "um" || unit == "micron" || unit == "micrometre") return 1e-3;
+  if (unit == "km") return 1e6;
+  if (unit == "mil") return 0.0254;
+  return 1.0;
+}
+
+absl::Status Error(const std::string& path, const std::string& reason) {
+  return absl::InvalidArgumentError(absl::StrCat(path, ": ", reason));
+}
+
+absl::StatusOr<TopoDS_Shape> ReadStep(const std::string& path, std::string* unit) {
+  STEPControl_Reader reader;
+  Interface_Static::SetCVal("xstep.cascade.unit", "MM");
+  const IFSelect_ReturnStatus status = reader.ReadFile(path.c_str());
+  if (status != IFSelect_RetDone)
+    return Error(path, "not a readable STEP file (the STEP reader rejected its content)");
+  TColStd_SequenceOfAsciiString lengths, angles, solids;
+  reader.FileUnits(lengths, angles, solids);
+  *unit = lengths.IsEmpty() ? "mm" : Lower(lengths.First().ToCString());
+  if (reader.TransferRoots() == 0)
+    return Error(path, "the STEP file holds no shape that could be transferred");
+  return reader.OneShape();
+}
+
+absl::StatusOr<TopoDS_Shape> ReadIges(const std::string& path, std::string* unit) {
+  IGESControl_Reader reader;
+  Interface_Static::SetCVal("xstep.cascade.unit", "MM");
+  const IFSelect_ReturnStatus status = reader.ReadFile(path.c_str());
+  if (status != IFSelect_RetDone)
+    return Error(path, "not a readable IGES file (the IGES reader rejected its content)");
+  Handle(IGESData_IGESModel) igs = reader.IGESModel();
+  if (!igs.IsNull() && !igs->GlobalSection().UnitName().IsNull())
+    *unit = Lower(igs->GlobalSection().UnitName()->ToCString());
+  reader.SetReadVisible(Standard_True);
+  if (reader.TransferRoots() == 0)
+    return Error(path, "the IGES file holds no shape that could be transferred");
+  return reader.OneShape();
+}
+
+absl::StatusOr<TopoDS_Shape> ReadBrep(const std::string& path) {
+  TopoDS_Shape shape;
+  BRep_Builder builder;
+  if (!BRepTools::Read(shape, path.c_str(), builder) || shape.IsNull())
+    return Error(path, "not a readable OpenCASCADE BREP file");
+  return shape;
+}
+
+SurfaceType ToSurfaceType(GeomAbs_SurfaceType t) {
+  switch (t) {
+    case GeomAbs_Plane: return SurfaceType::kPlane;
+    case GeomAbs_Cylinder: return SurfaceType::kCylinder;
+    case GeomAbs_Cone: return SurfaceType::kCone;
+    case GeomAbs_Sphere: return SurfaceType::kSphere;
+    case GeomAbs_Torus: return SurfaceType::kTorus;
+    case GeomAbs_BezierSurface: return SurfaceType::kBezier;
+    case GeomAbs_BSplineSurface: return SurfaceType::kBSpline;
+    case GeomAbs_SurfaceOfRevolution: return SurfaceType::kRevolution;
+    case GeomAbs_SurfaceOfExtrusion: return SurfaceType::kExtrusion;
+    case GeomAbs_OffsetSurface: return SurfaceType::kOffset;
+    default: return SurfaceType::kOther;
+  }
+}
+
+Box3 ToBox(const Bnd_Box& b) {
+  Box3 box;
+  if (b.IsVoid()) return box;
+  double x0, y0, z0, x1, y1, z1;
+  b.Get(x0, y0, z0, x1, y1, z1);
+  box.Add(Vec3(x0, y0, z0));
+  box.Add(Vec3(x1, y1, z1));
+  return box;
+}
+
+}  // namespace
+
+BrepModel::BrepModel(std::shared_ptr<const Data> data) : data_(std::move(data)) {}
+
+const ModelInfo& BrepModel::info() const { return data_->info; }
+const TopoDS_Shape& BrepModel::shape() const { return data_->shape; }
+const TopoDS_Face& BrepModel::face(int index) const { return data_->faces[index]; }
+int BrepModel::face_count() const { return static_cast<int>(data_->faces.size()); }
+
+absl::StatusOr<BrepModel> BrepModel::FromShape(const TopoDS_Shape& shape,
+                                               const std::string& name) {
+  QuietOcct();
+  auto data = std::make_shared<Data>();
+  data->shape = shape;
+  ModelInfo& info = data->info;
+  info.path = name;
+  info.source_unit = "mm";
+  try {
+    OCC_CATCH_SIGNALS
+    TopTools_IndexedMapOfShape face_map;
+    TopExp::MapShapes(shape, TopAbs_FACE, face_map);
+    if (face_map.Extent() == 0) return Error(name, "the model contains no faces");
+    Vec3 weighted = Vec3::Zero();
+    for (int i = 1; i <= face_map.Extent(); ++i) {
+      const TopoDS_Face& face = TopoDS::Face(face_map(i));
+      data->faces.push_back(face);
+      FaceInfo fi;
+      fi.index = i - 1;
+      fi.reversed = face.Orientation() == TopAbs_REVERSED;
+      fi.surface = ToSurfaceType(BRepAdaptor_Surface(face, Standard_False).GetType());
+      GProp_GProps props;
+      BRepGProp::SurfaceProperties(face, props);
+      fi.area = std::abs(props.Mass());
+      const gp_Pnt c = props.CentreOfMass();
+      weighted += fi.area * Vec3(c.X(), c.Y(), c.Z());
+      Bnd_Box box;
+      BRepBndLib::AddOptimal(face, box, Standard_False, Standard_False);
+      fi.bbox = ToBox(box);
+      info.bbox.Add(fi.bbox);
+      info.area += fi.area;
+      info.faces.push_back(fi);
+    }
+    info.diagonal = info.bbox.Diagonal();
+    info.centroid = info.area > 0 ? Vec3(weighted / info.area) : info.bbox.Center();
+
+    TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
+    TopExp::MapShapesAndUniqueAncestors(shape, TopAbs_EDGE, TopAbs_FACE, edge_faces);
+    std::set<std::pair<int32_t, int32_t>> adjacency;
+    for (int e = 1; e <= edge_faces.Extent(); ++e) {
+      std::vector<int32_t> ids;
+      for (TopTools_ListOfShape::Iterator it(edge_faces(e)); it.More(); it.Next()) {
+        const int id = face_map.FindIndex(it.Value()) - 1;
+        if (id >= 0) ids.push_back(id);
+      }
+      for (size_t a = 0; a < ids.size(); ++a)
+        for (size_t b = a + 1; b < ids.size(); ++b)
+          if (ids[a] != ids[b])
+            adjacency.insert({std::min(ids[a], ids[b]), std::max(ids[a], ids[b])});
+    }
+    info.adjacency.assign(adjacency.begin(), adjacency.end());
+  } catch (const Standard_Failure& e) {
+    return Error(name, absl::StrCat("OpenCASCADE failed while analysing the model: ",
+                                    e.GetMessageString()));
+  }
+  if (!(info.diagonal > 0.0))
+    return Error(name, "the model has an empty or degenerate bounding box");
+  return BrepModel(std::move(data));
+}
+
+absl::StatusOr<BrepModel> BrepModel::Read(const std::string& path) {
+  QuietOcct();
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+  if (fs::is_directory(st)) return Error(path, "is a directory, not a model file");
+  if (!fs::is_regular_file(st)) return Error(path, "is not a regular file");
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec) return Error(path, "cannot read the file size");
+  if (size == 0) return Error(path, "the file is empty");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error(path, "cannot open the file for reading (permission denied?)");
+  std::string head(512, '\0');
+  in.read(head.data(), head.size());
+  head.resize(static_cast<size_t>(in.gcount()));
+  if (head.empty()) return Error(path, "cannot read the file");
+
+  const std::optional<ModelFormat> by_ext = FormatFromExtension(path);
+  const std::optional<ModelFormat> by_content = FormatFromContent(head);
+  if (!by_content) {
+    if (by_ext)
+      return Error(path, absl::StrCat("the content is not ", std::string(ModelFormatName(*by_ext)),
+                                      " (unrecognised header)"));
+    return Error(path, "unknown format: neither the extension nor the content is "
+                       "STEP, IGES or BREP");
+  }
+  if (by_ext && *by_ext != *by_content)
+    return Error(path, absl::StrCat("the extension says ", std::string(ModelFormatName(*by_ext)),
+                                    " but the content is ", std::string(ModelFormatName(*by_content))));
+  const ModelFormat format = *by_content;
+
+  // Truncation checks the readers do not all make.
+  const std::string last = LastNonBlankLine(path);
+  if (format == ModelFormat::kStep && last.find("END-ISO-10303-21") == std::string::npos)
+    return Error(path, "truncated STEP file (no END-ISO-10303-21 terminator)");
+  if (format == ModelFormat::kIges && (last.size() < 73 || last[72] != 'T'))
+    return Error(path, "truncated IGES file (no terminate section)");
+
+  std::string unit = "mm";
+  absl::StatusOr<TopoDS_Shape> shape = absl::InternalError("unread");
+  try {
+    OCC_CATCH_SIGNALS
+    switch (format) {
+      case ModelFormat::kStep: shape = ReadStep(path, &unit); break;
+      case ModelFormat::kIges: shape = ReadIges(path, &unit); break;
+      case ModelFormat::kBrep: shape = ReadBrep(path); break;
+    }
+  } catch (const Standard_Failure& e) {
+    return Error(path, absl::StrCat("OpenCASCADE failed while reading: ",
+                                    e.GetMessageString()));
+  } catch (const std::exception& e) {
+    return Error(path, absl::StrCat("failed while reading: ", e.what()));
+  }
+  if (!shape.ok()) return shape.status();
+  if (shape->IsNull()) return Error(path, "the file holds no shape");
+  absl::StatusOr<BrepModel> model = FromShape(*shape, path);
+  if (!model.ok()) return model.status();
+  auto data = std::make_shared<Data>(*model->data_);
+  data->info.format = format;
+  data->info.source_unit = unit;
+  data->info.unit_to_mm = format == ModelFormat::kBrep ? 1.0 : UnitToMm(unit);
+  return BrepModel(std::move(data));
+}
+
+}  // namespace isodex

@@ -1,0 +1,17 @@
+// The isodex subcommands. Each returns the process exit code:
+// 0 success, 1 the input could not be processed, 2 bad usage.
+#ifndef ISODEX_TOOLS_COMMANDS_H_
+#define ISODEX_TOOLS_COMMANDS_H_
+
+namespace isodex::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+// argv[0] is the subcommand name.
+int RunInspect(int argc, char** argv);
+
+}  // namespace isodex::cli
+
+#endif  // ISODEX_TOOLS_COMMANDS_H_

@@ -1,0 +1,193 @@
+// isodex inspect: read a model, sample it, and summarise faces, net and
+// signatures (human-readable and JSON).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "absl/strings/str_format.h"
+#include "core/occt/brep_model.h"
+#include "core/occt/sampler.h"
+#include "tools/args.h"
+#include "tools/commands.h"
+#include "tools/output.h"
+
+namespace isodex::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+nlohmann::json BoxJson(const Box3& b) {
+  return {{b.min.x(), b.min.y(), b.min.z()}, {b.max.x(), b.max.y(), b.max.z()}};
+}
+
+}  // namespace
+
+int RunInspect(int argc, char** argv) {
+  Args args("isodex inspect",
+            "isodex inspect MODEL [--json FILE|-] [--spacing H] [--pairing-samples N] "
+            "[--seed S]",
+            "Reads a STEP, IGES or BREP model, builds its sample net and signatures,\n"
+            "and prints a summary: faces by surface type, area, bounding box, net\n"
+            "size, pairing subset, umbilic fraction, curvature ranges, time per stage.");
+  args.Positional("MODEL", "model file (.step/.stp, .iges/.igs, .brep/.brp)");
+  args.Option("json", "FILE|-", "also write the summary as JSON to FILE, or to stdout with -"
+              " (the text summary is then not printed)");
+  args.Option("spacing", "H", "net spacing h in mm", "sqrt(area / target points)");
+  args.Option("target-points", "N", "net size aimed at when --spacing is not given", "30000");
+  args.Option("pairing-samples", "N", "size of the pairing subset", "4000");
+  args.Option("seed", "S", "seed of the pairing subset", "1");
+  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
+    PrintError("inspect", s);
+    return kExitUsage;
+  }
+  if (args.help_requested()) {
+    std::cout << args.Help();
+    return kExitOk;
+  }
+  if (args.positional().size() != 1) {
+    PrintError("inspect", absl::InvalidArgumentError(
+                              "expects exactly one MODEL argument (see isodex inspect --help)"));
+    return kExitUsage;
+  }
+  SamplingOptions options;
+  auto spacing = args.GetDouble("spacing", 0.0, 1e-9, 1e12);
+  auto target = args.GetInt("target-points", options.target_points, 1, 50'000'000);
+  auto pairing = args.GetInt("pairing-samples", options.pairing_samples, 0, 50'000'000);
+  auto seed = args.GetInt("seed", 1, 0, INT64_MAX);
+  for (const absl::Status& s : {spacing.status(), target.status(), pairing.status(),
+                                seed.status()}) {
+    if (!s.ok()) {
+      PrintError("inspect", s);
+      return kExitUsage;
+    }
+  }
+  options.spacing = *spacing;
+  options.target_points = static_cast<int32_t>(*target);
+  options.pairing_samples = static_cast<int32_t>(*pairing);
+  options.seed = static_cast<uint64_t>(*seed);
+
+  const std::string& path = args.positional()[0];
+  const auto t0 = Clock::now();
+  absl::StatusOr<BrepModel> model = BrepModel::Read(path);
+  const auto t1 = Clock::now();
+  if (!model.ok()) {
+    PrintError("inspect", model.status());
+    return kExitFailure;
+  }
+  SamplingStats stats;
+  absl::StatusOr<SampleNet> net = SampleModel(*model, options, &stats);
+  const auto t2 = Clock::now();
+  if (!net.ok()) {
+    PrintError("inspect", net.status());
+    return kExitFailure;
+  }
+  const ModelInfo& info = model->info();
+
+  std::map<std::string, int> by_type;
+  for (const FaceInfo& f : info.faces) by_type[std::string(SurfaceTypeName(f.surface))]++;
+  int64_t umbilic = 0, cross_links = 0;
+  double k1_min = 0, k1_max = 0, k2_min = 0, k2_max = 0;
+  bool any = false;
+  for (int32_t i = 0; i < net->size(); ++i) {
+    const SamplePoint& p = net->points[i];
+    cross_links += net->LinkEnd(i) - net->CrossLinkBegin(i);
+    if (p.umbilic) {
+      ++umbilic;
+      continue;
+    }
+    if (!any) {
+      k1_min = k1_max = p.k1;
+      k2_min = k2_max = p.k2;
+      any = true;
+    }
+    k1_min = std::min(k1_min, p.k1);
+    k1_max = std::max(k1_max, p.k1);
+    k2_min = std::min(k2_min, p.k2);
+    k2_max = std::max(k2_max, p.k2);
+  }
+  const double umbilic_fraction =
+      net->size() > 0 ? static_cast<double>(umbilic) / net->size() : 0.0;
+  const double read_ms = Ms(t0, t1), sample_ms = Ms(t1, t2);
+
+  nlohmann::json j;
+  j["schema"] = "isodex.inspect/1";
+  j["model"] = {{"path", info.path},
+                {"format", std::string(ModelFormatName(info.format))},
+                {"source_unit", info.source_unit},
+                {"unit_to_mm", info.unit_to_mm},
+                {"faces", info.faces.size()},
+                {"area", info.area},
+                {"bbox", BoxJson(info.bbox)},
+                {"diagonal", info.diagonal},
+                {"adjacent_face_pairs", info.adjacency.size()}};
+  j["faces_by_type"] = by_type;
+  nlohmann::json faces = nlohmann::json::array();
+  for (const FaceInfo& f : info.faces)
+    faces.push_back({{"index", f.index},
+                     {"surface", std::string(SurfaceTypeName(f.surface))},
+                     {"reversed", f.reversed},
+                     {"area", f.area},
+                     {"bbox", BoxJson(f.bbox)},
+                     {"points", f.index < static_cast<int>(net->face_count.size())
+                                    ? net->face_count[f.index]
+                                    : 0}});
+  j["face_list"] = faces;
+  j["net"] = {{"spacing", net->spacing},
+              {"points", net->size()},
+              {"pairing_points", net->pairing.size()},
+              {"umbilic_fraction", umbilic_fraction},
+              {"cross_face_links", cross_links / 2},
+              {"grid_cells", stats.cells},
+              {"failed_faces", stats.failed_faces}};
+  j["curvature"] = {{"k1", {k1_min, k1_max}}, {"k2", {k2_min, k2_max}}};
+  j["timings_ms"] = {{"read", read_ms},
+                     {"grid", stats.grid_ms},
+                     {"evaluate", stats.eval_ms},
+                     {"link", stats.link_ms},
+                     {"sample", sample_ms},
+                     {"total", read_ms + sample_ms}};
+
+  if (auto target_path = args.Get("json")) {
+    if (absl::Status s = WriteText(*target_path, j.dump(2) + "\n"); !s.ok()) {
+      PrintError("inspect", s);
+      return kExitFailure;
+    }
+    if (*target_path == "-") return kExitOk;
+  }
+  std::ostringstream out;
+  out << absl::StrFormat("%s (%s, unit %s)\n", info.path, ModelFormatName(info.format),
+                         info.source_unit);
+  out << absl::StrFormat("  faces        %zu:", info.faces.size());
+  for (const auto& [type, n] : by_type) out << " " << type << " " << n;
+  out << "\n";
+  out << absl::StrFormat("  area         %.6g mm^2\n", info.area);
+  out << absl::StrFormat("  bbox         [%.6g %.6g %.6g] - [%.6g %.6g %.6g], diagonal %.6g mm\n",
+                         info.bbox.min.x(), info.bbox.min.y(), info.bbox.min.z(),
+                         info.bbox.max.x(), info.bbox.max.y(), info.bbox.max.z(),
+                         info.diagonal);
+  out << absl::StrFormat("  net          %d points at h = %.4g mm, %lld cross-face links\n",
+                         net->size(), net->spacing, static_cast<long long>(cross_links / 2));
+  out << absl::StrFormat("  pairing      %zu points (seed %llu)\n", net->pairing.size(),
+                         static_cast<unsigned long long>(options.seed));
+  out << absl::StrFormat("  umbilic      %.1f%% of the net\n", 100.0 * umbilic_fraction);
+  if (any)
+    out << absl::StrFormat("  curvature    k1 in [%.4g, %.4g], k2 in [%.4g, %.4g] (1/mm)\n",
+                           k1_min, k1_max, k2_min, k2_max);
+  if (stats.failed_faces > 0)
+    out << absl::StrFormat("  warning      %d faces could not be evaluated\n",
+                           stats.failed_faces);
+  out << absl::StrFormat(
+      "  time         read %.1f ms, grid %.1f ms, evaluate %.1f ms, link %.1f ms\n", read_ms,
+      stats.grid_ms, stats.eval_ms, stats.link_ms);
+  std::cout << out.str();
+  return kExitOk;
+}
+
+}  // namespace isodex::cli

@@ -1,0 +1,37 @@
+// isodex: one command, subcommands.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "tools/commands.h"
+
+namespace {
+
+constexpr char kHelp[] =
+    "isodex: symmetric and similar geometry in CAD models\n"
+    "\n"
+    "Usage: isodex COMMAND [ARGS...]\n"
+    "\n"
+    "Commands:\n"
+    "  inspect MODEL     read a model, build its sample net and signatures, summarise\n"
+    "\n"
+    "Run 'isodex COMMAND --help' for the options of a command.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace isodex::cli;
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+      !std::strcmp(argv[1], "help")) {
+    std::cout << kHelp;
+    return argc < 2 ? kExitUsage : kExitOk;
+  }
+  const std::string command = argv[1];
+  if (command == "--version") {
+    std::cout << "isodex " << ISODEX_VERSION << " (" << ISODEX_DETECTOR_VERSION << ")\n";
+    return kExitOk;
+  }
+  if (command == "inspect") return RunInspect(argc - 1, argv + 1);
+  std::cerr << "isodex: unknown command '" << command << "' (see isodex --help)\n";
+  return kExitUsage;
+}
