@@ -4,7 +4,6 @@
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <set>
 
 #include "core/point_grid.h"
 
@@ -22,6 +21,10 @@ SampleNet AssembleNet(
   net.face_count.assign(max_face + 1, 0);
 
   // Keep inside cells; remember each cell's point id (-1 when dropped).
+  size_t total = 0;
+  for (const FaceGrid& g : grids)
+    for (uint8_t in : g.inside) total += in;
+  net.points.reserve(total);
   std::vector<std::vector<int32_t>> cell_ids(grids.size());
   for (size_t gi = 0; gi < grids.size(); ++gi) {
     const FaceGrid& g = grids[gi];
@@ -36,9 +39,11 @@ SampleNet AssembleNet(
     if (g.face >= 0) net.face_count[g.face] = net.size() - net.face_first[g.face];
   }
 
-  // Grid links and border flags.
-  std::vector<std::vector<int32_t>> grid_links(net.points.size());
-  std::vector<uint8_t> border(net.points.size(), 0);
+  // Grid links (at most 8 per point, fixed-stride) and border flags.
+  const int32_t n = net.size();
+  std::vector<int32_t> grid_links(static_cast<size_t>(n) * 8, -1);
+  std::vector<uint8_t> grid_count(n, 0);
+  std::vector<uint8_t> border(n, 0);
   for (size_t gi = 0; gi < grids.size(); ++gi) {
     const FaceGrid& g = grids[gi];
     for (int32_t j = 0; j < g.nv; ++j) {
@@ -55,55 +60,55 @@ SampleNet AssembleNet(
             if (other < 0) {
               border[id] = 1;
             } else {
-              grid_links[id].push_back(other);
+              grid_links[static_cast<size_t>(id) * 8 + grid_count[id]++] = other;
             }
           }
         }
       }
     }
   }
+  auto is_grid_neighbour = [&](int32_t a, int32_t b) {
+    const int32_t* l = &grid_links[static_cast<size_t>(a) * 8];
+    return std::find(l, l + grid_count[a], b) != l + grid_count[a];
+  };
 
   // Cross links between border points of adjacent faces (and across seams).
-  std::vector<std::set<int32_t>> neighbours_of_face(max_face + 1);
+  std::vector<std::vector<int32_t>> neighbours_of_face(max_face + 1);
   for (const auto& [a, b] : adjacent_faces) {
-    if (a < 0 || b < 0 || a > max_face || b > max_face) continue;
-    neighbours_of_face[a].insert(b);
-    neighbours_of_face[b].insert(a);
+    if (a < 0 || b < 0 || a > max_face || b > max_face || a == b) continue;
+    neighbours_of_face[a].push_back(b);
+    neighbours_of_face[b].push_back(a);
   }
+  auto faces_adjacent = [&](int32_t a, int32_t b) {
+    const auto& l = neighbours_of_face[a];
+    return std::find(l.begin(), l.end(), b) != l.end();
+  };
   std::vector<int32_t> border_ids;
-  std::vector<Vec3> positions(net.points.size());
-  for (int32_t i = 0; i < net.size(); ++i) {
-    positions[i] = net.points[i].position;
+  std::vector<Vec3> positions;
+  for (int32_t i = 0; i < n; ++i)
     if (border[i]) border_ids.push_back(i);
-  }
-  std::vector<std::set<int32_t>> cross(net.points.size());
+  positions.reserve(n);
+  for (const SamplePoint& p : net.points) positions.push_back(p.position);
+  std::vector<std::pair<int32_t, int32_t>> cross;  // both directions
   if (!border_ids.empty() && link_radius > 0.0) {
     PointGrid index(positions, link_radius, border_ids);
     std::vector<int32_t> near;
+    std::vector<std::pair<int32_t, std::pair<double, int32_t>>> best;
     for (int32_t p : border_ids) {
       const int32_t face = net.points[p].face;
       index.Within(positions[p], link_radius, &near);
-      // Nearest candidate per other face.
-      std::vector<std::pair<int32_t, std::pair<double, int32_t>>> best;
+      best.clear();  // nearest candidate per other face
       for (int32_t q : near) {
         if (q == p) continue;
         const int32_t qface = net.points[q].face;
         if (qface == face) {
-          const auto& gl = grid_links[p];
-          if (std::find(gl.begin(), gl.end(), q) != gl.end()) continue;
-          // Same face: only across a seam, i.e. far apart in the grid. Two
-          // border points of one face this close and not grid neighbours
-          // lie on the two sides of a seam or of a narrow slit.
+          // Same face: only across a seam, i.e. not within two grid steps.
+          if (is_grid_neighbour(p, q)) continue;
           bool second_ring = false;
-          for (int32_t n : gl) {
-            const auto& gn = grid_links[n];
-            if (std::find(gn.begin(), gn.end(), q) != gn.end()) {
-              second_ring = true;
-              break;
-            }
-          }
+          for (int32_t k = 0; k < grid_count[p] && !second_ring; ++k)
+            second_ring = is_grid_neighbour(grid_links[static_cast<size_t>(p) * 8 + k], q);
           if (second_ring) continue;
-        } else if (!neighbours_of_face[face].count(qface)) {
+        } else if (!faces_adjacent(face, qface)) {
           continue;
         }
         const double d2 = (positions[q] - positions[p]).squaredNorm();
@@ -116,20 +121,24 @@ SampleNet AssembleNet(
         }
       }
       for (const auto& b : best) {
-        cross[p].insert(b.second.second);
-        cross[b.second.second].insert(p);
+        cross.push_back({p, b.second.second});
+        cross.push_back({b.second.second, p});
       }
     }
   }
+  std::sort(cross.begin(), cross.end());
+  cross.erase(std::unique(cross.begin(), cross.end()), cross.end());
 
-  // Compress.
-  net.link_offsets.resize(net.points.size() + 1);
-  net.grid_link_count.resize(net.points.size());
+  // Compress: grid links first, then cross links, per point.
+  net.link_offsets.resize(n + 1);
+  net.grid_link_count.assign(grid_count.begin(), grid_count.end());
+  net.links.reserve(static_cast<size_t>(n) * 8 + cross.size());
   net.link_offsets[0] = 0;
-  for (int32_t i = 0; i < net.size(); ++i) {
-    net.grid_link_count[i] = static_cast<uint8_t>(grid_links[i].size());
-    net.links.insert(net.links.end(), grid_links[i].begin(), grid_links[i].end());
-    net.links.insert(net.links.end(), cross[i].begin(), cross[i].end());
+  size_t c = 0;
+  for (int32_t i = 0; i < n; ++i) {
+    const int32_t* l = &grid_links[static_cast<size_t>(i) * 8];
+    net.links.insert(net.links.end(), l, l + grid_count[i]);
+    for (; c < cross.size() && cross[c].first == i; ++c) net.links.push_back(cross[c].second);
     net.link_offsets[i + 1] = static_cast<int32_t>(net.links.size());
   }
   return net;

@@ -1,6 +1,7 @@
 # isodex_cli: the subcommands, as a library so tests can call them.
 add_library(isodex_cli
   args.cc
+  generate_command.cc
   inspect_command.cc
   output.cc
 )

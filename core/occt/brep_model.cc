@@ -1,6 +1,7 @@
 #include "core/occt/brep_model.h"
 
 #include <BRepAdaptor_Surface.hxx>
+#include <BRepBuilderAPI_Sewing.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepGProp.hxx>
 #include <BRepTools.hxx>
@@ -314,6 +315,26 @@ absl::StatusOr<BrepModel> BrepModel::Read(const std::string& path) {
   if (shape->IsNull()) return Error(path, "the file holds no shape");
   absl::StatusOr<BrepModel> model = FromShape(*shape, path);
   if (!model.ok()) return model.status();
+  if (model->info().adjacency.empty() && model->face_count() > 1) {
+    // IGES (and some STEP) files store faces without shared edges. Sew
+    // them so that adjacency, and with it cross-face validation, exists;
+    // the sewn shape is the model from here on (its face order defines the
+    // face numbering).
+    try {
+      OCC_CATCH_SIGNALS
+      BRepBuilderAPI_Sewing sewing(std::max(1e-6, 1e-4 * model->info().diagonal));
+      sewing.Add(*shape);
+      sewing.Perform();
+      const TopoDS_Shape sewn = sewing.SewedShape();
+      if (!sewn.IsNull()) {
+        absl::StatusOr<BrepModel> sewn_model = FromShape(sewn, path);
+        if (sewn_model.ok() && sewn_model->face_count() == model->face_count())
+          model = std::move(sewn_model);
+      }
+    } catch (const Standard_Failure&) {
+      // Keep the unsewn model: it only lacks cross-face links.
+    }
+  }
   auto data = std::make_shared<Data>(*model->data_);
   data->info.format = format;
   data->info.source_unit = unit;

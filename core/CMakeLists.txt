@@ -1,0 +1,21 @@
+# isodex_core: pure computation over plain value types (Eigen, std).
+add_library(isodex_core
+  clustering.cc
+  mean_shift.cc
+  spectral_clustering.cc
+  isometry.cc
+  sample_net.cc
+  model_info.cc
+  orientation.cc
+  pairing.cc
+  point_grid.cc
+  signature.cc
+  votes.cc
+)
+target_include_directories(isodex_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(isodex_core SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})
+target_link_libraries(isodex_core
+  PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings
+  PRIVATE ${LZ4_LIBRARY} Spectra::Spectra)
+
+add_subdirectory(occt)

@@ -1,0 +1,95 @@
+// isodex generate: writes the project's own models with known geometry (used
+// by the demo; the ground-truth evaluation families grow here).
+#include <BRepTools.hxx>
+#include <TopoDS_Shape.hxx>
+
+#include <filesystem>
+#include <iostream>
+
+#include "absl/strings/str_cat.h"
+#include "core/occt/shapes.h"
+#include "tools/args.h"
+#include "tools/commands.h"
+#include "tools/output.h"
+
+namespace isodex::cli {
+namespace {
+
+struct NamedShape {
+  std::string name;
+  std::string what;
+  TopoDS_Shape shape;
+};
+
+RigidTransform Rotation(const Vec3& axis, double angle, const Vec3& shift = Vec3::Zero()) {
+  return {Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix(), shift};
+}
+
+RigidTransform Mirror(const Vec3& normal, double offset) {
+  const Vec3 n = normal.normalized();
+  return {Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
+}
+
+std::vector<NamedShape> DemoModels() {
+  std::vector<NamedShape> out;
+  out.push_back({"plate-with-hole", "60 x 40 x 5 mm plate with a 16 mm through hole",
+                 shapes::PlateWithHole(60, 40, 5, 8)});
+  const TopoDS_Shape patch = shapes::FreeFormPatch(40, 30, 8, 7);
+  out.push_back({"freeform-mirror-pair", "a free-form patch and its mirror image in x = 50",
+                 shapes::Compound({patch, shapes::Transformed(patch, Mirror(Vec3::UnitX(), 50))})});
+  std::vector<TopoDS_Shape> ring;
+  const TopoDS_Shape moved =
+      shapes::Transformed(patch, RigidTransform{Mat3::Identity(), Vec3(30, -15, 0)});
+  for (int k = 0; k < 4; ++k) ring.push_back(shapes::Transformed(moved, Rotation(Vec3::UnitZ(), k * M_PI / 2)));
+  out.push_back({"freeform-c4", "four copies of a free-form patch rotated by 90 degrees about z",
+                 shapes::Compound(ring)});
+  out.push_back({"torus", "torus R = 20, r = 6 (analytic)", shapes::TorusFace(20, 6)});
+  return out;
+}
+
+}  // namespace
+
+int RunGenerate(int argc, char** argv) {
+  Args args("isodex generate", "isodex generate OUT_DIR [--family demo]",
+            "Writes models with known geometry as .brep files into OUT_DIR\n"
+            "(created if missing), one line per model on stdout.");
+  args.Positional("OUT_DIR", "directory to write the models into");
+  args.Option("family", "NAME", "which models: demo", "demo");
+  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
+    PrintError("generate", s);
+    return kExitUsage;
+  }
+  if (args.help_requested()) {
+    std::cout << args.Help();
+    return kExitOk;
+  }
+  if (args.positional().size() != 1) {
+    PrintError("generate", absl::InvalidArgumentError("expects exactly one OUT_DIR argument"));
+    return kExitUsage;
+  }
+  const std::string family = args.GetOr("family", "demo");
+  if (family != "demo") {
+    PrintError("generate", absl::InvalidArgumentError(
+                               absl::StrCat("unknown --family '", family, "' (known: demo)")));
+    return kExitUsage;
+  }
+  const std::filesystem::path dir = args.positional()[0];
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    PrintError("generate", absl::InvalidArgumentError(
+                               absl::StrCat(dir.string(), ": cannot create directory")));
+    return kExitFailure;
+  }
+  for (const NamedShape& m : DemoModels()) {
+    const std::string path = (dir / (m.name + ".brep")).string();
+    if (!BRepTools::Write(m.shape, path.c_str())) {
+      PrintError("generate", absl::InvalidArgumentError(absl::StrCat(path, ": cannot write")));
+      return kExitFailure;
+    }
+    std::cout << path << "  " << m.what << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace isodex::cli
