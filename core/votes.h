@@ -18,7 +18,11 @@ namespace isodex {
 struct VoteOptions {
   PairingOptions pairing;
   OrientationOptions orientation;
-  ClassifyOptions classify;
+  // Votes are noisy: a partner is a net point near the true image, not the
+  // image itself, so frames differ by up to a few degrees and shifts by a
+  // fraction of h. Default: angles under 0.05 rad (2.9 degrees) are zero,
+  // shifts under 1% of the diagonal are zero.
+  ClassifyOptions classify = {0.05, 0.01};
 };
 
 // One pair's isometry: T maps point a (of the first net) onto point b (of

@@ -161,3 +161,35 @@ TEST(SamplerTest, RejectsBadSpacing) {
 
 }  // namespace
 }  // namespace isodex
+
+namespace isodex {
+namespace {
+
+// A mirrored copy (det -1) keeps its normals the mirror images of the
+// original's: BRepBuilderAPI_Transform reverses the copied faces.
+TEST(SamplerTest, MirroredCopyKeepsMirroredNormals) {
+  const TopoDS_Shape patch = shapes::FreeFormPatch(40, 30, 8, 7);
+  RigidTransform mirror;
+  mirror.rotation = Mat3::Identity() - 2.0 * Vec3::UnitX() * Vec3::UnitX().transpose();
+  mirror.translation = Vec3(100, 0, 0);
+  SamplingOptions options;
+  options.spacing = 1.0;
+  const Sampled a = Sample(patch, options);
+  const Sampled b = Sample(shapes::Transformed(patch, mirror), options);
+  std::vector<Vec3> pos;
+  for (const SamplePoint& p : b.net.points) pos.push_back(p.position);
+  PointGrid grid(pos, 1.0);
+  int checked = 0;
+  for (const SamplePoint& p : a.net.points) {
+    const int j = grid.Nearest(mirror.Apply(p.position), 0.1);
+    if (j < 0) continue;
+    ++checked;
+    EXPECT_GT((mirror.rotation * p.normal).dot(b.net.points[j].normal), 0.999);
+    // A mirror keeps the curvatures (with mirrored outward normals).
+    EXPECT_NEAR(p.k1, b.net.points[j].k1, 1e-6 + 1e-3 * std::abs(p.k1));
+  }
+  EXPECT_GT(checked, a.net.size() / 2);
+}
+
+}  // namespace
+}  // namespace isodex

@@ -3,7 +3,9 @@ add_library(isodex_cli
   args.cc
   generate_command.cc
   inspect_command.cc
+  model_input.cc
   output.cc
+  votes_command.cc
 )
 target_include_directories(isodex_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_cli

@@ -55,11 +55,11 @@ absl::Status Args::Parse(int argc, char** argv, int first) {
       if (s.name == name) spec = &s;
     if (!spec)
       return absl::InvalidArgumentError(
-          absl::StrCat(command_, ": unknown option '", arg, "' (see ", command_, " --help)"));
+          absl::StrCat("unknown option '", arg, "' (see ", command_, " --help)"));
     if (!spec->takes_value) {
       if (inline_value)
         return absl::InvalidArgumentError(
-            absl::StrCat(command_, ": option --", name, " takes no value"));
+            absl::StrCat("option --", name, " takes no value"));
       values_[name] = "1";
       continue;
     }
@@ -69,7 +69,7 @@ absl::Status Args::Parse(int argc, char** argv, int first) {
       values_[name] = argv[++i];
     } else {
       return absl::InvalidArgumentError(
-          absl::StrCat(command_, ": option --", name, " needs a value (", spec->value_name, ")"));
+          absl::StrCat("option --", name, " needs a value (", spec->value_name, ")"));
     }
   }
   return absl::OkStatus();
@@ -117,9 +117,9 @@ absl::StatusOr<double> Args::GetDouble(const std::string& name, double fallback,
   const double d = std::strtod(v->c_str(), &end);
   if (v->empty() || *end != '\0' || errno != 0 || !std::isfinite(d))
     return absl::InvalidArgumentError(
-        absl::StrCat(command_, ": --", name, " expects a number, got '", *v, "'"));
+        absl::StrCat("--", name, " expects a number, got '", *v, "'"));
   if (d < min || d > max)
-    return absl::InvalidArgumentError(absl::StrCat(command_, ": --", name, " must be in [",
+    return absl::InvalidArgumentError(absl::StrCat("--", name, " must be in [",
                                                    min, ", ", max, "], got ", *v));
   return d;
 }
@@ -133,9 +133,9 @@ absl::StatusOr<int64_t> Args::GetInt(const std::string& name, int64_t fallback, 
   const long long n = std::strtoll(v->c_str(), &end, 10);
   if (v->empty() || *end != '\0' || errno != 0)
     return absl::InvalidArgumentError(
-        absl::StrCat(command_, ": --", name, " expects an integer, got '", *v, "'"));
+        absl::StrCat("--", name, " expects an integer, got '", *v, "'"));
   if (n < min || n > max)
-    return absl::InvalidArgumentError(absl::StrCat(command_, ": --", name, " must be in [",
+    return absl::InvalidArgumentError(absl::StrCat("--", name, " must be in [",
                                                    min, ", ", max, "], got ", *v));
   return static_cast<int64_t>(n);
 }

@@ -12,6 +12,7 @@ inline constexpr int kExitUsage = 2;
 // argv[0] is the subcommand name.
 int RunInspect(int argc, char** argv);
 int RunGenerate(int argc, char** argv);
+int RunVotes(int argc, char** argv);
 
 }  // namespace isodex::cli
 

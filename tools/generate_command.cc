@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/occt/shapes.h"
+#include "core/occt/truth_scenes.h"
 #include "tools/args.h"
 #include "tools/commands.h"
 #include "tools/output.h"
@@ -54,7 +55,11 @@ int RunGenerate(int argc, char** argv) {
             "Writes models with known geometry as .brep files into OUT_DIR\n"
             "(created if missing), one line per model on stdout.");
   args.Positional("OUT_DIR", "directory to write the models into");
-  args.Option("family", "NAME", "which models: demo", "demo");
+  args.Option("family", "NAME",
+              "which models: demo (a few models), truth (the evaluation scenes, each with\n"
+              "                          NAME.truth.json giving its true symmetries)",
+              "demo");
+  args.Option("seed", "S", "seed of the truth scenes", "1");
   if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
     PrintError("generate", s);
     return kExitUsage;
@@ -68,9 +73,14 @@ int RunGenerate(int argc, char** argv) {
     return kExitUsage;
   }
   const std::string family = args.GetOr("family", "demo");
-  if (family != "demo") {
-    PrintError("generate", absl::InvalidArgumentError(
-                               absl::StrCat("unknown --family '", family, "' (known: demo)")));
+  if (family != "demo" && family != "truth") {
+    PrintError("generate", absl::InvalidArgumentError(absl::StrCat(
+                               "unknown --family '", family, "' (known: demo, truth)")));
+    return kExitUsage;
+  }
+  absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
+  if (!seed.ok()) {
+    PrintError("generate", seed.status());
     return kExitUsage;
   }
   const std::filesystem::path dir = args.positional()[0];
@@ -81,11 +91,34 @@ int RunGenerate(int argc, char** argv) {
                                absl::StrCat(dir.string(), ": cannot create directory")));
     return kExitFailure;
   }
-  for (const NamedShape& m : DemoModels()) {
+  std::vector<NamedShape> models;
+  std::vector<std::string> truths;
+  if (family == "demo") {
+    models = DemoModels();
+  } else {
+    SceneOptions options;
+    options.seed = static_cast<uint64_t>(*seed);
+    for (const TruthScene& scene : MakeTruthScenes(options)) {
+      models.push_back({scene.name,
+                        absl::StrCat(scene.family, scene.approximate ? " (approximate)" : "",
+                                     ", ", scene.symmetries.size(), " true symmetries"),
+                        scene.shape});
+      truths.push_back(TruthJson(scene));
+    }
+  }
+  for (size_t i = 0; i < models.size(); ++i) {
+    const NamedShape& m = models[i];
     const std::string path = (dir / (m.name + ".brep")).string();
     if (!BRepTools::Write(m.shape, path.c_str())) {
       PrintError("generate", absl::InvalidArgumentError(absl::StrCat(path, ": cannot write")));
       return kExitFailure;
+    }
+    if (i < truths.size()) {
+      const std::string truth = (dir / (m.name + ".truth.json")).string();
+      if (absl::Status s = WriteText(truth, truths[i]); !s.ok()) {
+        PrintError("generate", s);
+        return kExitFailure;
+      }
     }
     std::cout << path << "  " << m.what << "\n";
   }

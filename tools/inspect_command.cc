@@ -12,23 +12,11 @@
 #include "core/occt/brep_model.h"
 #include "core/occt/sampler.h"
 #include "tools/args.h"
+#include "tools/model_input.h"
 #include "tools/commands.h"
 #include "tools/output.h"
 
 namespace isodex::cli {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-nlohmann::json BoxJson(const Box3& b) {
-  return {{b.min.x(), b.min.y(), b.min.z()}, {b.max.x(), b.max.y(), b.max.z()}};
-}
-
-}  // namespace
-
 int RunInspect(int argc, char** argv) {
   Args args("isodex inspect",
             "isodex inspect MODEL [--json FILE|-] [--spacing H] [--pairing-samples N] "
@@ -39,10 +27,7 @@ int RunInspect(int argc, char** argv) {
   args.Positional("MODEL", "model file (.step/.stp, .iges/.igs, .brep/.brp)");
   args.Option("json", "FILE|-", "also write the summary as JSON to FILE, or to stdout with -"
               " (the text summary is then not printed)");
-  args.Option("spacing", "H", "net spacing h in mm", "sqrt(area / target points)");
-  args.Option("target-points", "N", "net size aimed at when --spacing is not given", "30000");
-  args.Option("pairing-samples", "N", "size of the pairing subset", "4000");
-  args.Option("seed", "S", "seed of the pairing subset", "1");
+  AddSamplingOptions(args);
   if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
     PrintError("inspect", s);
     return kExitUsage;
@@ -56,39 +41,19 @@ int RunInspect(int argc, char** argv) {
                               "expects exactly one MODEL argument (see isodex inspect --help)"));
     return kExitUsage;
   }
-  SamplingOptions options;
-  auto spacing = args.GetDouble("spacing", 0.0, 1e-9, 1e12);
-  auto target = args.GetInt("target-points", options.target_points, 1, 50'000'000);
-  auto pairing = args.GetInt("pairing-samples", options.pairing_samples, 0, 50'000'000);
-  auto seed = args.GetInt("seed", 1, 0, INT64_MAX);
-  for (const absl::Status& s : {spacing.status(), target.status(), pairing.status(),
-                                seed.status()}) {
-    if (!s.ok()) {
-      PrintError("inspect", s);
-      return kExitUsage;
-    }
+  absl::StatusOr<SamplingOptions> options = GetSamplingOptions(args);
+  if (!options.ok()) {
+    PrintError("inspect", options.status());
+    return kExitUsage;
   }
-  options.spacing = *spacing;
-  options.target_points = static_cast<int32_t>(*target);
-  options.pairing_samples = static_cast<int32_t>(*pairing);
-  options.seed = static_cast<uint64_t>(*seed);
-
-  const std::string& path = args.positional()[0];
-  const auto t0 = Clock::now();
-  absl::StatusOr<BrepModel> model = BrepModel::Read(path);
-  const auto t1 = Clock::now();
-  if (!model.ok()) {
-    PrintError("inspect", model.status());
+  absl::StatusOr<SampledModel> sampled = ReadAndSample(args.positional()[0], *options);
+  if (!sampled.ok()) {
+    PrintError("inspect", sampled.status());
     return kExitFailure;
   }
-  SamplingStats stats;
-  absl::StatusOr<SampleNet> net = SampleModel(*model, options, &stats);
-  const auto t2 = Clock::now();
-  if (!net.ok()) {
-    PrintError("inspect", net.status());
-    return kExitFailure;
-  }
-  const ModelInfo& info = model->info();
+  const SampleNet* net = &sampled->net;
+  const SamplingStats& stats = sampled->stats;
+  const ModelInfo& info = sampled->model.info();
 
   std::map<std::string, int> by_type;
   for (const FaceInfo& f : info.faces) by_type[std::string(SurfaceTypeName(f.surface))]++;
@@ -114,19 +79,14 @@ int RunInspect(int argc, char** argv) {
   }
   const double umbilic_fraction =
       net->size() > 0 ? static_cast<double>(umbilic) / net->size() : 0.0;
-  const double read_ms = Ms(t0, t1), sample_ms = Ms(t1, t2);
+  const double read_ms = sampled->read_ms, sample_ms = sampled->sample_ms;
 
   nlohmann::json j;
   j["schema"] = "isodex.inspect/1";
-  j["model"] = {{"path", info.path},
-                {"format", std::string(ModelFormatName(info.format))},
-                {"source_unit", info.source_unit},
-                {"unit_to_mm", info.unit_to_mm},
-                {"faces", info.faces.size()},
-                {"area", info.area},
-                {"bbox", BoxJson(info.bbox)},
-                {"diagonal", info.diagonal},
-                {"adjacent_face_pairs", info.adjacency.size()}};
+  j["model"] = ModelJson(info);
+  j["model"]["source_unit"] = info.source_unit;
+  j["model"]["unit_to_mm"] = info.unit_to_mm;
+  j["model"]["adjacent_face_pairs"] = info.adjacency.size();
   j["faces_by_type"] = by_type;
   nlohmann::json faces = nlohmann::json::array();
   for (const FaceInfo& f : info.faces)
@@ -175,7 +135,7 @@ int RunInspect(int argc, char** argv) {
   out << absl::StrFormat("  net          %d points at h = %.4g mm, %lld cross-face links\n",
                          net->size(), net->spacing, static_cast<long long>(cross_links / 2));
   out << absl::StrFormat("  pairing      %zu points (seed %llu)\n", net->pairing.size(),
-                         static_cast<unsigned long long>(options.seed));
+                         static_cast<unsigned long long>(options->seed));
   out << absl::StrFormat("  umbilic      %.1f%% of the net\n", 100.0 * umbilic_fraction);
   if (any)
     out << absl::StrFormat("  curvature    k1 in [%.4g, %.4g], k2 in [%.4g, %.4g] (1/mm)\n",

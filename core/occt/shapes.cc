@@ -1,6 +1,12 @@
 #include "core/occt/shapes.h"
 
+#include <BRepAdaptor_Surface.hxx>
 #include <BRepAlgoAPI_Cut.hxx>
+#include <BRepTools.hxx>
+#include <BRepTools_ReShape.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopoDS.hxx>
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepBuilderAPI_NurbsConvert.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
@@ -49,16 +55,56 @@ TopoDS_Shape ToBSpline(const TopoDS_Shape& shape) {
   return convert.Shape();
 }
 
+namespace {
+
+// Unit normal of a face at (u, v), its orientation respected.
+Vec3 FaceNormal(const TopoDS_Face& face, double u, double v) {
+  BRepAdaptor_Surface surf(face, Standard_False);
+  gp_Pnt p;
+  gp_Vec du, dv;
+  surf.D1(u, v, p, du, dv);
+  gp_Vec n = du.Crossed(dv);
+  if (n.Magnitude() < 1e-300) return Vec3::Zero();
+  n.Normalize();
+  if (face.Orientation() == TopAbs_REVERSED) n.Reverse();
+  return Vec3(n.X(), n.Y(), n.Z());
+}
+
+}  // namespace
+
 TopoDS_Shape Transformed(const TopoDS_Shape& shape, const RigidTransform& t) {
   gp_Trsf trsf;
   const Mat3& r = t.rotation;
   // SetValues accepts orthogonal matrices of either sign; gp_Trsf keeps
-  // det -1 as a negative scale factor, which BRepBuilderAPI_Transform
-  // applies by copying the geometry.
+  // det -1 as a negative scale factor, applied by copying the geometry.
   trsf.SetValues(r(0, 0), r(0, 1), r(0, 2), t.translation.x(), r(1, 0), r(1, 1), r(1, 2),
                  t.translation.y(), r(2, 0), r(2, 1), r(2, 2), t.translation.z());
   BRepBuilderAPI_Transform op(shape, trsf, Standard_True);
-  return op.Shape();
+  const TopoDS_Shape moved = op.Shape();
+  if (t.rotation.determinant() > 0) return moved;
+  // A mirrored surface has Su x Sv = -M n. Whether the copy's face flags
+  // compensate depends on how OpenCASCADE rebuilt each face, so check every
+  // face: its normal must be the mirror image of the original's (so that a
+  // mirrored solid's normals point out of its material again); reverse the
+  // faces where it is not.
+  TopTools_IndexedMapOfShape before, after;
+  TopExp::MapShapes(shape, TopAbs_FACE, before);
+  TopExp::MapShapes(moved, TopAbs_FACE, after);
+  if (before.Extent() != after.Extent()) return moved;
+  BRepTools_ReShape reshape;
+  bool changed = false;
+  for (int i = 1; i <= before.Extent(); ++i) {
+    const TopoDS_Face& f0 = TopoDS::Face(before(i));
+    const TopoDS_Face& f1 = TopoDS::Face(after(i));
+    double u0, u1, v0, v1;
+    BRepTools::UVBounds(f0, u0, u1, v0, v1);
+    const double u = 0.5 * (u0 + u1), v = 0.5 * (v0 + v1);
+    if (FaceNormal(f1, u, v).dot(t.rotation * FaceNormal(f0, u, v)) < 0) {
+      reshape.Replace(f1, f1.Reversed());
+      changed = true;
+    }
+  }
+  return changed ? reshape.Apply(moved) : moved;
 }
 
 TopoDS_Face FreeFormPatch(double sx, double sy, double amplitude, uint64_t seed, int nu,

@@ -1,0 +1,288 @@
+#include "core/occt/truth_scenes.h"
+
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRepTools.hxx>
+#include <BRep_Tool.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Face.hxx>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "core/occt/shapes.h"
+
+namespace isodex {
+namespace {
+
+constexpr double kSize = 40.0;  // patch extent, mm
+
+RigidTransform RandomPose(std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  RigidTransform t;
+  t.rotation = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+  t.translation = Vec3(g(rng), g(rng), g(rng)) * 50.0;
+  return t;
+}
+
+RigidTransform Rotation(const Vec3& axis, double angle, const Vec3& shift = Vec3::Zero()) {
+  return {Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix(), shift};
+}
+
+RigidTransform Mirror(const Vec3& normal, double offset) {
+  const Vec3 n = normal.normalized();
+  return {Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
+}
+
+int FaceCount(const TopoDS_Shape& s) {
+  TopTools_IndexedMapOfShape m;
+  TopExp::MapShapes(s, TopAbs_FACE, m);
+  return m.Extent();
+}
+
+// A free-form patch, optionally split into three sewn faces.
+TopoDS_Shape MakePatch(uint64_t seed, bool three_faces) {
+  const TopoDS_Face face = shapes::FreeFormPatch(kSize, 0.75 * kSize, 0.25 * kSize, seed);
+  if (!three_faces) return face;
+  Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
+  std::vector<TopoDS_Shape> parts;
+  for (int k = 0; k < 3; ++k)
+    parts.push_back(BRepBuilderAPI_MakeFace(surface, k / 3.0, (k + 1) / 3.0, 0.0, 1.0, 1e-7).Face());
+  return shapes::Sew(parts);
+}
+
+// The same geometry with another parameterisation (u reversed and/or u, v
+// swapped); the face is reversed where that flips Su x Sv, so the normal
+// stays. Only for single-face patches.
+TopoDS_Shape Reparameterise(const TopoDS_Shape& shape, int variant) {
+  TopTools_IndexedMapOfShape m;
+  TopExp::MapShapes(shape, TopAbs_FACE, m);
+  if (m.Extent() != 1 || variant == 0) return shape;
+  const TopoDS_Face face = TopoDS::Face(m(1));
+  Handle(Geom_BSplineSurface) s =
+      Handle(Geom_BSplineSurface)::DownCast(BRep_Tool::Surface(face)->Copy());
+  if (s.IsNull()) return shape;
+  bool flipped = face.Orientation() == TopAbs_REVERSED;
+  if (variant & 1) {
+    s->UReverse();
+    flipped = !flipped;
+  }
+  if (variant & 2) {
+    s->ExchangeUV();
+    flipped = !flipped;
+  }
+  TopoDS_Face out = BRepBuilderAPI_MakeFace(s, 1e-7).Face();
+  if (flipped) out.Reverse();
+  return out;
+}
+
+// Moves the control points of every B-spline face by up to `amount` mm.
+TopoDS_Shape Perturb(const TopoDS_Shape& shape, double amount, uint64_t seed) {
+  // Every face gets the same displacement field (same seed), so faces cut
+  // from one surface stay edge-compatible and sew again.
+  std::uniform_real_distribution<double> u(-amount, amount);
+  TopTools_IndexedMapOfShape m;
+  TopExp::MapShapes(shape, TopAbs_FACE, m);
+  std::vector<TopoDS_Shape> faces;
+  for (int i = 1; i <= m.Extent(); ++i) {
+    const TopoDS_Face face = TopoDS::Face(m(i));
+    Handle(Geom_BSplineSurface) s =
+        Handle(Geom_BSplineSurface)::DownCast(BRep_Tool::Surface(face)->Copy());
+    if (s.IsNull()) {
+      faces.push_back(face);
+      continue;
+    }
+    std::mt19937_64 rng(seed);
+    for (int a = 1; a <= s->NbUPoles(); ++a)
+      for (int b = 1; b <= s->NbVPoles(); ++b) {
+        gp_Pnt p = s->Pole(a, b);
+        s->SetPole(a, b, gp_Pnt(p.X() + u(rng), p.Y() + u(rng), p.Z() + u(rng)));
+      }
+    double u0, u1, v0, v1;
+    BRepTools::UVBounds(face, u0, u1, v0, v1);
+    TopoDS_Face out = BRepBuilderAPI_MakeFace(s, u0, u1, v0, v1, 1e-7).Face();
+    if (face.Orientation() == TopAbs_REVERSED) out.Reverse();
+    faces.push_back(out);
+  }
+  return faces.size() == 1 ? faces[0] : shapes::Sew(faces);
+}
+
+IsometryClass ClassOf(const RigidTransform& t, double diagonal) {
+  ClassifyOptions o;
+  o.zero_angle = 1e-9;
+  o.zero_shift = 1e-9;
+  return ClassifyIsometry(t, Vec3::Zero(), diagonal, o).cls;
+}
+
+// Builds a scene from a base patch and copies base_k = copies[k](base)
+// (copies[0] is the identity), with the given true symmetries between
+// copies: (transform, source copies, target copies).
+struct CopyMap {
+  RigidTransform transform;
+  std::vector<std::pair<int, int>> copy_pairs;  // (source copy, target copy)
+};
+
+TruthScene Assemble(const std::string& name, const std::string& family, bool approximate,
+                    const TopoDS_Shape& base, const std::vector<RigidTransform>& copies,
+                    const std::vector<CopyMap>& maps, std::mt19937_64& rng, double perturbation,
+                    bool reparameterise) {
+  TruthScene scene;
+  scene.name = name;
+  scene.family = family;
+  scene.approximate = approximate;
+  const RigidTransform pose = RandomPose(rng);
+  const int per_copy = FaceCount(base);
+  std::vector<TopoDS_Shape> pieces;
+  for (size_t k = 0; k < copies.size(); ++k) {
+    TopoDS_Shape piece = base;
+    if (k > 0 && approximate) piece = Perturb(piece, perturbation * kSize, rng());
+    if (k > 0 && reparameterise) piece = Reparameterise(piece, static_cast<int>(k % 4));
+    pieces.push_back(shapes::Transformed(piece, pose.Compose(copies[k])));
+  }
+  scene.shape = shapes::Compound(pieces);
+  const double n = static_cast<double>(copies.size());
+  for (const CopyMap& m : maps) {
+    TrueSymmetry t;
+    // In the posed scene: pose * m * pose^-1.
+    t.transform = pose.Compose(m.transform).Compose(pose.Inverse());
+    t.cls = ClassOf(t.transform, 100.0);
+    std::vector<bool> touched(copies.size(), false);
+    for (const auto& [src, dst] : m.copy_pairs) {
+      for (int f = 0; f < per_copy; ++f) {
+        t.faces_a.push_back(src * per_copy + f);
+        t.faces_b.push_back(dst * per_copy + f);
+      }
+      touched[src] = touched[dst] = true;
+    }
+    int count = 0;
+    for (bool b : touched) count += b;
+    t.coverage = count / n;
+    scene.symmetries.push_back(std::move(t));
+  }
+  return scene;
+}
+
+}  // namespace
+
+std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
+  std::vector<TruthScene> scenes;
+  std::mt19937_64 rng(options.seed);
+  std::vector<bool> variants;
+  if (options.exact) variants.push_back(false);
+  if (options.approximate) variants.push_back(true);
+  const RigidTransform id;
+  for (bool approx : variants) {
+    const std::string tag = approx ? "approx" : "exact";
+    for (bool three : {false, true}) {
+      const std::string faces = three ? "3face" : "1face";
+      const uint64_t patch_seed = rng();
+      const TopoDS_Shape base = MakePatch(patch_seed, three);
+      const bool reparam = !three;
+      // Mirror: copy 1 = mirror in x = 50 of the patch.
+      {
+        const RigidTransform m = Mirror(Vec3::UnitX(), 50.0);
+        scenes.push_back(Assemble(absl::StrCat("mirror-", faces, "-", tag), "mirror", approx, base,
+                                  {id, m}, {{m, {{0, 1}}}}, rng, options.perturbation, reparam));
+      }
+      // Rotation: n copies about z, the patch moved off the axis.
+      for (int n : {3, 4, 6}) {
+        const RigidTransform off{Mat3::Identity(), Vec3(35, -15, 0)};
+        std::vector<RigidTransform> copies;
+        for (int k = 0; k < n; ++k) copies.push_back(Rotation(Vec3::UnitZ(), 2 * M_PI * k / n).Compose(off));
+        std::vector<CopyMap> maps;
+        for (int k = 1; k <= n / 2; ++k) {
+          CopyMap m{Rotation(Vec3::UnitZ(), 2 * M_PI * k / n), {}};
+          for (int c = 0; c < n; ++c) m.copy_pairs.push_back({c, (c + k) % n});
+          maps.push_back(m);
+        }
+        // The base patch itself sits off the axis: rebase copies on `off`.
+        scenes.push_back(Assemble(absl::StrCat("rotation", n, "-", faces, "-", tag), "rotation",
+                                  approx, base, copies, maps, rng, options.perturbation, reparam));
+      }
+      // Linear pattern: 4 copies 55 mm apart along x.
+      {
+        const int count = 4;
+        const Vec3 step(55, 0, 0);
+        std::vector<RigidTransform> copies;
+        for (int k = 0; k < count; ++k) copies.push_back({Mat3::Identity(), k * step});
+        std::vector<CopyMap> maps;
+        for (int k = 1; k < count; ++k) {
+          CopyMap m{{Mat3::Identity(), k * step}, {}};
+          for (int c = 0; c + k < count; ++c) m.copy_pairs.push_back({c, c + k});
+          maps.push_back(m);
+        }
+        scenes.push_back(Assemble(absl::StrCat("translation4-", faces, "-", tag), "translation",
+                                  approx, base, copies, maps, rng, options.perturbation, reparam));
+      }
+      // Screw: rotation by 70 degrees about z with a 45 mm shift along it.
+      {
+        const RigidTransform off{Mat3::Identity(), Vec3(30, -10, 0)};
+        const RigidTransform s = Rotation(Vec3::UnitZ(), 70 * M_PI / 180, Vec3(0, 0, 45));
+        scenes.push_back(Assemble(absl::StrCat("screw-", faces, "-", tag), "screw", approx, base,
+                                  {off, s.Compose(off)}, {{s, {{0, 1}}}}, rng,
+                                  options.perturbation, reparam));
+      }
+      // Glide: mirror in y = 0 then a 60 mm shift along x.
+      {
+        const RigidTransform g =
+            RigidTransform{Mat3::Identity(), Vec3(60, 0, 0)}.Compose(Mirror(Vec3::UnitY(), -5.0));
+        scenes.push_back(Assemble(absl::StrCat("glide-", faces, "-", tag), "glide", approx, base,
+                                  {id, g}, {{g, {{0, 1}}}}, rng, options.perturbation, reparam));
+      }
+      // Rotoreflection: rotation by 90 degrees about z, then mirror in z = 0.
+      {
+        const RigidTransform off{Mat3::Identity(), Vec3(30, -10, 15)};
+        const RigidTransform r =
+            Mirror(Vec3::UnitZ(), 0.0).Compose(Rotation(Vec3::UnitZ(), M_PI / 2));
+        scenes.push_back(Assemble(absl::StrCat("rotoreflection-", faces, "-", tag),
+                                  "rotoreflection", approx, base, {off, r.Compose(off)},
+                                  {{r, {{0, 1}}}}, rng, options.perturbation, reparam));
+      }
+    }
+  }
+  if (options.negatives) {
+    for (int k = 0; k < 4; ++k) {
+      // Unrelated patches side by side: nothing to find.
+      std::vector<RigidTransform> copies;
+      TruthScene scene;
+      scene.name = absl::StrCat("negative", k + 1);
+      scene.family = "negative";
+      const RigidTransform pose = RandomPose(rng);
+      std::vector<TopoDS_Shape> pieces;
+      for (int c = 0; c < 1 + k % 3; ++c)
+        pieces.push_back(shapes::Transformed(MakePatch(rng(), c == 1),
+                                             pose.Compose({Mat3::Identity(), Vec3(55.0 * c, 0, 0)})));
+      scene.shape = shapes::Compound(pieces);
+      scenes.push_back(std::move(scene));
+    }
+  }
+  return scenes;
+}
+
+std::string TruthJson(const TruthScene& scene) {
+  nlohmann::json j;
+  j["schema"] = "isodex.truth/1";
+  j["name"] = scene.name;
+  j["family"] = scene.family;
+  j["approximate"] = scene.approximate;
+  nlohmann::json list = nlohmann::json::array();
+  for (const TrueSymmetry& t : scene.symmetries) {
+    nlohmann::json m = nlohmann::json::array();
+    for (int r = 0; r < 3; ++r)
+      m.push_back({t.transform.rotation(r, 0), t.transform.rotation(r, 1),
+                   t.transform.rotation(r, 2), t.transform.translation(r)});
+    list.push_back({{"class", std::string(IsometryClassName(t.cls))},
+                    {"matrix", m},
+                    {"faces_a", t.faces_a},
+                    {"faces_b", t.faces_b},
+                    {"coverage", t.coverage}});
+  }
+  j["symmetries"] = list;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace isodex

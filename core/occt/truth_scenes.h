@@ -1,0 +1,58 @@
+// Ground-truth scenes for the evaluation (issue: detection II, section 5):
+// free-form B-spline patches (some made of several sewn faces) with
+// mirrored, rotated (n copies), translated (linear patterns), screwed,
+// glided and rotoreflected copies, in random poses, copies
+// re-parameterised, exact or perturbed; and negatives with nothing to find.
+#ifndef ISODEX_CORE_OCCT_TRUTH_SCENES_H_
+#define ISODEX_CORE_OCCT_TRUTH_SCENES_H_
+
+#include <TopoDS_Shape.hxx>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/isometry.h"
+
+namespace isodex {
+
+// One true symmetry: `transform` maps the faces `faces_a` onto `faces_b`
+// (equal counts, in corresponding order); `coverage` is the area of their
+// union over the scene's area (all copies have the same area).
+struct TrueSymmetry {
+  IsometryClass cls = IsometryClass::kIdentity;
+  RigidTransform transform;
+  std::vector<int32_t> faces_a, faces_b;
+  double coverage = 0.0;
+};
+
+struct TruthScene {
+  std::string name;     // unique, file-name safe
+  std::string family;   // mirror, rotation, translation, screw, glide,
+                        // rotoreflection, negative
+  bool approximate = false;  // copies perturbed by a fraction of a percent
+  TopoDS_Shape shape;
+  std::vector<TrueSymmetry> symmetries;
+};
+
+struct SceneOptions {
+  uint64_t seed = 1;
+  bool exact = true;        // include exact scenes
+  bool approximate = true;  // include perturbed copies
+  bool negatives = true;    // include scenes with nothing to find
+  // Relative size of the perturbation of approximate copies' control points
+  // (fraction of the patch size). Default 0.003 (0.3 %).
+  double perturbation = 0.003;
+};
+
+// The evaluation set: one scene per family and variant, deterministic in
+// the seed.
+std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options);
+
+// The truth as JSON text (schema isodex.truth/1): classes, 3x4 matrices,
+// faces, coverage.
+std::string TruthJson(const TruthScene& scene);
+
+}  // namespace isodex
+
+#endif  // ISODEX_CORE_OCCT_TRUTH_SCENES_H_
