@@ -4,6 +4,7 @@ add_library(isodex_core
   mean_shift.cc
   spectral_clustering.cc
   isometry.cc
+  detect.cc
   sample_net.cc
   model_info.cc
   orientation.cc
@@ -11,6 +12,9 @@ add_library(isodex_core
   point_grid.cc
   signature.cc
   votes.cc
+  detection.cc
+  validation.cc
+  symmetry_groups.cc
 )
 target_include_directories(isodex_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(isodex_core SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})

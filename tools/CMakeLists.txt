@@ -1,6 +1,9 @@
 # isodex_cli: the subcommands, as a library so tests can call them.
 add_library(isodex_cli
   args.cc
+  detect_command.cc
+  detection_json.cc
+  evaluate_command.cc
   generate_command.cc
   inspect_command.cc
   model_input.cc

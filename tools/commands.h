@@ -13,6 +13,8 @@ inline constexpr int kExitUsage = 2;
 int RunInspect(int argc, char** argv);
 int RunGenerate(int argc, char** argv);
 int RunVotes(int argc, char** argv);
+int RunDetect(int argc, char** argv);
+int RunEvaluate(int argc, char** argv);
 
 }  // namespace isodex::cli
 

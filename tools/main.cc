@@ -14,8 +14,10 @@ constexpr char kHelp[] =
     "\n"
     "Commands:\n"
     "  inspect MODEL     read a model, build its sample net and signatures, summarise\n"
+    "  detect MODEL      the symmetries of a model and the groups they form\n"
     "  votes MODEL       the isometry votes of a model, per class\n"
     "  generate OUT_DIR  write the project's own models with known geometry\n"
+    "  evaluate DIR      score detection against generated ground truth\n"
     "\n"
     "Run 'isodex COMMAND --help' for the options of a command.\n";
 
@@ -36,6 +38,8 @@ int main(int argc, char** argv) {
   if (command == "inspect") return RunInspect(argc - 1, argv + 1);
   if (command == "generate") return RunGenerate(argc - 1, argv + 1);
   if (command == "votes") return RunVotes(argc - 1, argv + 1);
+  if (command == "detect") return RunDetect(argc - 1, argv + 1);
+  if (command == "evaluate") return RunEvaluate(argc - 1, argv + 1);
   std::cerr << "isodex: unknown command '" << command << "' (see isodex --help)\n";
   return kExitUsage;
 }

@@ -1,0 +1,152 @@
+// isodex detect: the symmetries of one model (isodex.detect/1 JSON).
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/detect.h"
+#include "tools/args.h"
+#include "tools/commands.h"
+#include "tools/detection_json.h"
+#include "tools/model_input.h"
+#include "tools/output.h"
+
+namespace isodex::cli {
+
+std::string DescribeSymmetry(const Symmetry& s) {
+  const IsometryParams& p = s.params;
+  std::string what;
+  const double deg = p.angle * 180.0 / M_PI;
+  auto v = [](const Vec3& x) { return absl::StrFormat("(%.4g, %.4g, %.4g)", x.x(), x.y(), x.z()); };
+  switch (p.cls) {
+    case IsometryClass::kRotation:
+      what = absl::StrFormat("%.2f deg about %s through %s", deg, v(p.axis_direction), v(p.axis_point));
+      break;
+    case IsometryClass::kScrew:
+      what = absl::StrFormat("%.2f deg about %s through %s, shift %s", deg, v(p.axis_direction),
+                             v(p.axis_point), v(p.translation));
+      break;
+    case IsometryClass::kTranslation:
+      what = absl::StrFormat("by %s (%.4g mm)", v(p.translation), p.translation.norm());
+      break;
+    case IsometryClass::kReflection:
+      what = absl::StrFormat("plane normal %s through %s", v(p.plane_normal), v(p.plane_point));
+      break;
+    case IsometryClass::kGlideReflection:
+      what = absl::StrFormat("plane normal %s through %s, glide %s", v(p.plane_normal),
+                             v(p.plane_point), v(p.translation));
+      break;
+    case IsometryClass::kRotoreflection:
+      what = absl::StrFormat("%.2f deg about %s, fixed point %s", deg, v(p.axis_direction),
+                             v(p.axis_point));
+      break;
+    default:
+      break;
+  }
+  return absl::StrFormat("#%d %s %s\n     faces [%s] -> [%s], coverage %.1f%%, rms %.3g mm, "
+                         "support %d",
+                         s.id, IsometryClassName(p.cls), what, absl::StrJoin(s.patch_a.faces, ","),
+                         absl::StrJoin(s.patch_b.faces, ","), 100 * s.coverage, s.rms_deviation,
+                         s.support);
+}
+
+int RunDetect(int argc, char** argv) {
+  Args args("isodex detect",
+            "isodex detect MODEL [--json FILE|-] [--seed S] [--spacing H] [--pairing-samples N] "
+            "[--clustering spectral|meanshift6d]",
+            "Finds the model's symmetries: pairs of surface patches related by a rotation,\n"
+            "translation, screw, reflection, glide reflection or rotoreflection, and the\n"
+            "symmetry groups they form (cyclic, dihedral, linear patterns, mirrors).\n"
+            "Prints a summary; --json writes the isodex.detect/1 JSON.");
+  args.Positional("MODEL", "model file (.step/.stp, .iges/.igs, .brep/.brp)");
+  args.Option("json", "FILE|-", "write isodex.detect/1 JSON to FILE, or to stdout with -");
+  args.Option("clustering", "METHOD",
+              "spectral (per isometry class, the paper) or meanshift6d (Mitra 2006 baseline)",
+              "spectral");
+  args.Option("orientation", "METHOD", "frame orientation: ring (the paper's) or geometric",
+              "ring");
+  args.Flag("no-timings", "write every timing as 0 (byte-identical JSON for the same seed)");
+  AddSamplingOptions(args);
+  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
+    PrintError("detect", s);
+    return kExitUsage;
+  }
+  if (args.help_requested()) {
+    std::cout << args.Help();
+    return kExitOk;
+  }
+  if (args.positional().size() != 1) {
+    PrintError("detect", absl::InvalidArgumentError("expects exactly one MODEL argument"));
+    return kExitUsage;
+  }
+  absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
+  if (!sampling.ok()) {
+    PrintError("detect", sampling.status());
+    return kExitUsage;
+  }
+  DetectOptions options;
+  options.seed = sampling->seed;
+  const std::string clustering = args.GetOr("clustering", "spectral");
+  if (clustering == "spectral") {
+    options.clustering = ClusteringMethod::kSpectral;
+  } else if (clustering == "meanshift6d") {
+    options.clustering = ClusteringMethod::kMeanShift6D;
+  } else {
+    PrintError("detect", absl::InvalidArgumentError(absl::StrCat(
+                             "--clustering must be spectral or meanshift6d, got '", clustering, "'")));
+    return kExitUsage;
+  }
+  const std::string orientation = args.GetOr("orientation", "ring");
+  if (orientation == "ring") {
+    options.votes.orientation.method = OrientationMethod::kCurvatureRing;
+  } else if (orientation == "geometric") {
+    options.votes.orientation.method = OrientationMethod::kGeometric;
+  } else {
+    PrintError("detect", absl::InvalidArgumentError(absl::StrCat(
+                             "--orientation must be ring or geometric, got '", orientation, "'")));
+    return kExitUsage;
+  }
+
+  absl::StatusOr<SampledModel> sampled = ReadAndSample(args.positional()[0], *sampling);
+  if (!sampled.ok()) {
+    PrintError("detect", sampled.status());
+    return kExitFailure;
+  }
+  const ModelInfo& info = sampled->model.info();
+  absl::StatusOr<Detection> detection = DetectSymmetries(sampled->net, info, options);
+  if (!detection.ok()) {
+    PrintError("detect", absl::InvalidArgumentError(
+                             absl::StrCat(info.path, ": ", detection.status().message())));
+    return kExitFailure;
+  }
+  StageTimings& t = detection->timings;
+  t.read_ms = sampled->read_ms;
+  t.sample_ms = sampled->sample_ms;
+  t.total_ms = t.read_ms + t.sample_ms + t.pair_ms + t.cluster_ms + t.validate_ms;
+
+  if (auto target = args.Get("json")) {
+    const nlohmann::json j = DetectionJson(info, *detection, !args.Has("no-timings"));
+    if (absl::Status s = WriteText(*target, j.dump(2) + "\n"); !s.ok()) {
+      PrintError("detect", s);
+      return kExitFailure;
+    }
+    if (*target == "-") return kExitOk;
+  }
+  std::ostringstream out;
+  out << absl::StrFormat("%s: %zu faces, %d net points, %zu symmetries, %zu groups (%.0f ms)\n",
+                         info.path, info.faces.size(), detection->net_points,
+                         detection->symmetries.size(), detection->groups.size(), t.total_ms);
+  for (const Symmetry& s : detection->symmetries) out << "  " << DescribeSymmetry(s) << "\n";
+  for (const SymmetryGroup& g : detection->groups)
+    out << absl::StrFormat("  group %s order %d: symmetries [%s]\n", GroupTypeName(g.type),
+                           g.order, absl::StrJoin(g.members, ","));
+  out << absl::StrFormat(
+      "  time: read %.0f ms, sample %.0f ms, pair %.0f ms, cluster %.0f ms, validate %.0f ms\n",
+      t.read_ms, t.sample_ms, t.pair_ms, t.cluster_ms, t.validate_ms);
+  std::cout << out.str();
+  return kExitOk;
+}
+
+}  // namespace isodex::cli
