@@ -177,9 +177,32 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
   for (ClassClusters& cc : detection.classes)
     cc.noise = std::max(0, cc.votes - clustered[static_cast<int>(cc.cls)]);
 
-  detection.symmetries = std::move(validated.symmetries);
-  for (size_t i = 0; i < detection.symmetries.size(); ++i)
-    detection.symmetries[i].id = static_cast<int32_t>(i);
+  // Keep the symmetries that move their patch (see DetectOptions::min_motion);
+  // renumber them and the clusters that point at them.
+  std::vector<int32_t> new_id(validated.symmetries.size(), -1);
+  for (size_t i = 0; i < validated.symmetries.size(); ++i) {
+    const PatchCorrespondence& c = validated.correspondences[i];
+    if (c.a.empty()) continue;
+    Vec3 centre = Vec3::Zero();
+    for (int32_t q : c.a) centre += net.points[q].position;
+    centre /= static_cast<double>(c.a.size());
+    double motion = 0.0, radius2 = 0.0;
+    const RigidTransform& t = validated.symmetries[i].transform;
+    for (int32_t q : c.a) {
+      const Vec3& p = net.points[q].position;
+      motion += (t.Apply(p) - p).norm();
+      radius2 += (p - centre).squaredNorm();
+    }
+    motion /= static_cast<double>(c.a.size());
+    const double radius = std::sqrt(radius2 / static_cast<double>(c.a.size()));
+    if (motion < options.min_motion * radius) continue;
+    new_id[i] = static_cast<int32_t>(detection.symmetries.size());
+    detection.symmetries.push_back(std::move(validated.symmetries[i]));
+    detection.symmetries.back().id = new_id[i];
+  }
+  for (ClassClusters& cc : detection.classes)
+    for (ClusterSummary& s : cc.clusters)
+      if (s.symmetry >= 0) s.symmetry = new_id[s.symmetry];
   detection.groups =
       FindSymmetryGroups(detection.symmetries, info.centroid, info.diagonal, options.groups);
   const auto t4 = Clock::now();

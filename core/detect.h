@@ -42,6 +42,14 @@ struct DetectOptions {
   // Clusters validated per class at most, largest first.
   int32_t max_clusters_per_class = 24;
   ValidationOptions validation;
+  // A symmetry must move its patch: the mean displacement |T(q) - q| of the
+  // points of patch_a must be at least min_motion times their RMS distance
+  // from their centroid. A smooth patch maps onto itself within the
+  // validation tolerances under small slides and tilts (a few degrees, a few
+  // h); those are not symmetries. Default 0.2 (a cyclic group up to order
+  // ~30 still passes: its smallest rotation moves a ring by 2 sin(pi/n) of
+  // its radius).
+  double min_motion = 0.2;
   GroupOptions groups;
   uint64_t seed = 1;
 };

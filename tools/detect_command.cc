@@ -65,8 +65,7 @@ int RunDetect(int argc, char** argv) {
   args.Option("clustering", "METHOD",
               "spectral (per isometry class, the paper) or meanshift6d (Mitra 2006 baseline)",
               "spectral");
-  args.Option("orientation", "METHOD", "frame orientation: ring (the paper's) or geometric",
-              "ring");
+  AddOrientationOption(args);
   args.Flag("no-timings", "write every timing as 0 (byte-identical JSON for the same seed)");
   AddSamplingOptions(args);
   if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
@@ -88,26 +87,17 @@ int RunDetect(int argc, char** argv) {
   }
   DetectOptions options;
   options.seed = sampling->seed;
-  const std::string clustering = args.GetOr("clustering", "spectral");
-  if (clustering == "spectral") {
-    options.clustering = ClusteringMethod::kSpectral;
-  } else if (clustering == "meanshift6d") {
-    options.clustering = ClusteringMethod::kMeanShift6D;
-  } else {
-    PrintError("detect", absl::InvalidArgumentError(absl::StrCat(
-                             "--clustering must be spectral or meanshift6d, got '", clustering, "'")));
-    return kExitUsage;
-  }
-  const std::string orientation = args.GetOr("orientation", "ring");
-  if (orientation == "ring") {
-    options.votes.orientation.method = OrientationMethod::kCurvatureRing;
-  } else if (orientation == "geometric") {
-    options.votes.orientation.method = OrientationMethod::kGeometric;
-  } else {
-    PrintError("detect", absl::InvalidArgumentError(absl::StrCat(
-                             "--orientation must be ring or geometric, got '", orientation, "'")));
-    return kExitUsage;
-  }
+  absl::StatusOr<ClusteringMethod> clustering =
+      ParseClustering(args.GetOr("clustering", "spectral"));
+  absl::StatusOr<OrientationMethod> orientation =
+      ParseOrientation(args.GetOr("orientation", "combined"));
+  for (const absl::Status& s : {clustering.status(), orientation.status()})
+    if (!s.ok()) {
+      PrintError("detect", s);
+      return kExitUsage;
+    }
+  options.clustering = *clustering;
+  options.votes.orientation.method = *orientation;
 
   absl::StatusOr<SampledModel> sampled = ReadAndSample(args.positional()[0], *sampling);
   if (!sampled.ok()) {

@@ -117,12 +117,12 @@ int RunEvaluate(int argc, char** argv) {
   DetectOptions options;
   options.seed = sampling->seed;
   const std::string method = args.GetOr("clustering", "spectral");
-  if (method == "meanshift6d") {
-    options.clustering = ClusteringMethod::kMeanShift6D;
-  } else if (method != "spectral") {
-    PrintError("evaluate", absl::InvalidArgumentError("--clustering must be spectral or meanshift6d"));
+  absl::StatusOr<ClusteringMethod> clustering = ParseClustering(method);
+  if (!clustering.ok()) {
+    PrintError("evaluate", clustering.status());
     return kExitUsage;
   }
+  options.clustering = *clustering;
   const fs::path dir = args.positional()[0];
   std::vector<fs::path> scenes;
   std::error_code ec;

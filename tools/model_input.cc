@@ -51,6 +51,28 @@ absl::StatusOr<SampledModel> ReadAndSample(const std::string& path,
   return SampledModel{*std::move(model), *std::move(net), stats, Ms(t0, t1), Ms(t1, t2)};
 }
 
+void AddOrientationOption(Args& args) {
+  args.Option("orientation", "METHOD",
+              "frame orientation: combined (the mismatches of both methods multiplied),\n"
+              "                          ring (the paper's curvature rings) or geometric",
+              "combined");
+}
+
+absl::StatusOr<OrientationMethod> ParseOrientation(const std::string& name) {
+  if (name == "combined") return OrientationMethod::kCombined;
+  if (name == "ring") return OrientationMethod::kCurvatureRing;
+  if (name == "geometric") return OrientationMethod::kGeometric;
+  return absl::InvalidArgumentError(
+      "--orientation must be combined, ring or geometric, got '" + name + "'");
+}
+
+absl::StatusOr<ClusteringMethod> ParseClustering(const std::string& name) {
+  if (name == "spectral") return ClusteringMethod::kSpectral;
+  if (name == "meanshift6d") return ClusteringMethod::kMeanShift6D;
+  return absl::InvalidArgumentError(
+      "--clustering must be spectral or meanshift6d, got '" + name + "'");
+}
+
 nlohmann::json Vec3Json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json BoxJson(const Box3& b) { return {Vec3Json(b.min), Vec3Json(b.max)}; }

@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/occt/brep_model.h"
+#include "core/detect.h"
 #include "core/occt/sampler.h"
 #include "tools/args.h"
 
@@ -30,6 +31,13 @@ struct SampledModel {
 // Reads `path` and samples it; errors name the file.
 absl::StatusOr<SampledModel> ReadAndSample(const std::string& path,
                                            const SamplingOptions& options);
+
+// Declares --orientation.
+void AddOrientationOption(Args& args);
+// "combined", "ring", "geometric" (InvalidArgument naming --orientation).
+absl::StatusOr<OrientationMethod> ParseOrientation(const std::string& name);
+// "spectral", "meanshift6d" (InvalidArgument naming --clustering).
+absl::StatusOr<ClusteringMethod> ParseClustering(const std::string& name);
 
 nlohmann::json BoxJson(const Box3& b);
 nlohmann::json Vec3Json(const Vec3& v);

@@ -63,8 +63,7 @@ int RunVotes(int argc, char** argv) {
   args.Positional("MODEL", "model file (.step/.stp, .iges/.igs, .brep/.brp)");
   args.Option("json", "FILE|-", "write JSON to FILE, or to stdout with -");
   args.Flag("all", "with --json: include every vote");
-  args.Option("orientation", "METHOD", "frame orientation: geometric or ring (the paper's)",
-              "geometric");
+  AddOrientationOption(args);
   args.Option("tolerance", "X", "relative curvature tolerance of pairing", "0.05");
   args.Option("max-partners", "N", "partners per pairing point at most", "20");
   AddSamplingOptions(args);
@@ -92,16 +91,13 @@ int RunVotes(int argc, char** argv) {
   }
   options.pairing.relative_tolerance = *tolerance;
   options.pairing.max_partners_per_point = static_cast<int32_t>(*partners);
-  const std::string method = args.GetOr("orientation", "geometric");
-  if (method == "geometric") {
-    options.orientation.method = OrientationMethod::kGeometric;
-  } else if (method == "ring") {
-    options.orientation.method = OrientationMethod::kCurvatureRing;
-  } else {
-    PrintError("votes", absl::InvalidArgumentError(absl::StrCat(
-                            "--orientation must be geometric or ring, got '", method, "'")));
+  const std::string method = args.GetOr("orientation", "combined");
+  absl::StatusOr<OrientationMethod> orientation = ParseOrientation(method);
+  if (!orientation.ok()) {
+    PrintError("votes", orientation.status());
     return kExitUsage;
   }
+  options.orientation.method = *orientation;
   if (args.Has("all") && !args.Has("json")) {
     PrintError("votes", absl::InvalidArgumentError("--all needs --json"));
     return kExitUsage;

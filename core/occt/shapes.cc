@@ -111,12 +111,16 @@ TopoDS_Face FreeFormPatch(double sx, double sy, double amplitude, uint64_t seed,
                           int nv) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Skewed bumps: a round Gaussian bump would be locally symmetric about
+  // its peak (a real, if small, symmetry); the linear and cross terms break
+  // every local mirror and rotation.
   struct Bump {
-    double x, y, w, a;
+    double x, y, w, a, cx, cy, cxy;
   };
   std::vector<Bump> bumps;
   for (int k = 0; k < 3; ++k)
-    bumps.push_back({unit(rng), unit(rng), 0.25 + 0.3 * unit(rng), (unit(rng) - 0.3)});
+    bumps.push_back({unit(rng), unit(rng), 0.25 + 0.3 * unit(rng), (unit(rng) - 0.3),
+                     unit(rng) - 0.5, unit(rng) - 0.5, 1.5 * (unit(rng) - 0.5)});
   TColgp_Array2OfPnt poles(1, nu, 1, nv);
   for (int i = 1; i <= nu; ++i) {
     for (int j = 1; j <= nv; ++j) {
@@ -125,7 +129,7 @@ TopoDS_Face FreeFormPatch(double sx, double sy, double amplitude, uint64_t seed,
       double z = 0.15 * x * x * x + 0.1 * x * y;  // asymmetric third-order term
       for (const Bump& b : bumps) {
         const double dx = (x - b.x) / b.w, dy = (y - b.y) / b.w;
-        z += b.a * std::exp(-(dx * dx + dy * dy));
+        z += b.a * std::exp(-(dx * dx + dy * dy)) * (1 + b.cx * dx + b.cy * dy + b.cxy * dx * dy);
       }
       poles(i, j) = gp_Pnt(x * sx, y * sy, amplitude * z);
     }

@@ -80,11 +80,17 @@ TopoDS_Shape Reparameterise(const TopoDS_Shape& shape, int variant) {
   return out;
 }
 
-// Moves the control points of every B-spline face by up to `amount` mm.
+// Deforms every B-spline face smoothly: control points move along z (the
+// patch's height axis) by amount * sin(pi x / L + a) cos(0.8 pi y / L + b),
+// random phases. A smooth field keeps the copy an approximate copy in the
+// sense that matters (positions and curvatures close); moving each control
+// point independently would change curvatures by far more than a fraction
+// of a percent. Every face gets the same field, so faces cut from one
+// surface stay edge-compatible and sew again.
 TopoDS_Shape Perturb(const TopoDS_Shape& shape, double amount, uint64_t seed) {
-  // Every face gets the same displacement field (same seed), so faces cut
-  // from one surface stay edge-compatible and sew again.
-  std::uniform_real_distribution<double> u(-amount, amount);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> phase(0.0, 2 * M_PI);
+  const double a = phase(rng), b = phase(rng);
   TopTools_IndexedMapOfShape m;
   TopExp::MapShapes(shape, TopAbs_FACE, m);
   std::vector<TopoDS_Shape> faces;
@@ -96,11 +102,12 @@ TopoDS_Shape Perturb(const TopoDS_Shape& shape, double amount, uint64_t seed) {
       faces.push_back(face);
       continue;
     }
-    std::mt19937_64 rng(seed);
-    for (int a = 1; a <= s->NbUPoles(); ++a)
-      for (int b = 1; b <= s->NbVPoles(); ++b) {
-        gp_Pnt p = s->Pole(a, b);
-        s->SetPole(a, b, gp_Pnt(p.X() + u(rng), p.Y() + u(rng), p.Z() + u(rng)));
+    for (int pu = 1; pu <= s->NbUPoles(); ++pu)
+      for (int pv = 1; pv <= s->NbVPoles(); ++pv) {
+        const gp_Pnt p = s->Pole(pu, pv);
+        const double dz = amount * std::sin(M_PI * p.X() / kSize + a) *
+                          std::cos(0.8 * M_PI * p.Y() / kSize + b);
+        s->SetPole(pu, pv, gp_Pnt(p.X(), p.Y(), p.Z() + dz));
       }
     double u0, u1, v0, v1;
     BRepTools::UVBounds(face, u0, u1, v0, v1);

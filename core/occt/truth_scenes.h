@@ -41,8 +41,8 @@ struct SceneOptions {
   bool approximate = true;  // include perturbed copies
   bool negatives = true;    // include scenes with nothing to find
   // Relative size of the perturbation of approximate copies' control points
-  // (fraction of the patch size). Default 0.003 (0.3 %).
-  double perturbation = 0.003;
+  // (fraction of the patch size). Default 0.002 (0.2 %).
+  double perturbation = 0.002;
 };
 
 // The evaluation set: one scene per family and variant, deterministic in
