@@ -29,12 +29,15 @@ find_package(Threads REQUIRED)
 # FLANN's C++ API is header-only; its serialisation needs lz4.
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 find_library(LZ4_LIBRARY lz4 REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Version of the detection pipeline; stored results of another version are
 # stale and get recomputed.
 set(ISODEX_DETECTOR_VERSION "isodex-detect-0.1")
 
 add_subdirectory(core)
+add_subdirectory(storage)
+add_subdirectory(indexer)
 add_subdirectory(tools)
 
 include(CTest)

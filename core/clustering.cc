@@ -34,7 +34,7 @@ double AdjustedRandIndex(const std::vector<int>& a, const std::vector<int>& b) {
   if (maximum == expected) {
     // Both trivial (one group or all singletons): defined by equality.
     return (rows.size() == cols.size() && table.size() == rows.size()) ? 1.0
-                                                                      : 0.0;
+                                                                       : 0.0;
   }
   return (index - expected) / (maximum - expected);
 }

@@ -100,23 +100,25 @@ struct JetShape {
   MonomialVector jet = MonomialVector::Zero();
 };
 
+// `size` leading entries of `hood` (the centre first) are used.
 JetShape ComputeJetShape(const SampleNet& net,
-                         const std::vector<Neighbour>& hood) {
+                         const std::vector<Neighbour>& hood, size_t size) {
   JetShape s;
   const SamplePoint& c = net.points[hood.front().id];
-  std::vector<Vec3> local(hood.size());
+  std::vector<Vec3> local(size);
   double radial_sq = 0.0;
-  for (size_t k = 0; k < hood.size(); ++k) {
+  for (size_t k = 0; k < size; ++k) {
     const Vec3 d = net.points[hood[k].id].position - c.position;
     local[k] = Vec3(d.dot(c.t1), d.dot(c.t2), d.dot(c.normal));
     radial_sq += local[k].x() * local[k].x() + local[k].y() * local[k].y();
   }
-  s.count = static_cast<int32_t>(hood.size());
+  s.count = static_cast<int32_t>(size);
   // The fit runs in coordinates scaled to the neighbourhood size for
   // conditioning; the moments stay in model units so that shapes of
-  // different points (and nets) combine.
-  const double scale =
-      hood.size() > 1 ? std::sqrt(radial_sq / (hood.size() - 1)) : 1.0;
+  // different points (and nets) combine. With one hop (9 points, 10
+  // coefficients) the ridge below makes it the minimum-norm cubic through
+  // the 3 x 3 stencil.
+  const double scale = size > 1 ? std::sqrt(radial_sq / (size - 1)) : 1.0;
   const double inv = scale > 0.0 ? 1.0 / scale : 1.0;
   MonomialMatrix fit_gram = MonomialMatrix::Zero();
   MonomialVector fit_rhs = MonomialVector::Zero();
@@ -129,10 +131,11 @@ JetShape ComputeJetShape(const SampleNet& net,
     fit_gram.selfadjointView<Eigen::Lower>().rankUpdate(mn);
     fit_rhs += (p.z() * inv) * mn;
   }
-  s.gram = s.gram.selfadjointView<Eigen::Lower>();
-  fit_gram = fit_gram.selfadjointView<Eigen::Lower>();
-  // A light ridge keeps small neighbourhoods (corners, 1 hop) solvable.
-  const double ridge = 1e-6 * (fit_gram.trace() / kMonomials + 1e-300);
+  s.gram.triangularView<Eigen::StrictlyUpper>() = s.gram.transpose();
+  fit_gram.triangularView<Eigen::StrictlyUpper>() = fit_gram.transpose();
+  // A light ridge keeps small neighbourhoods (corners, 1 hop) solvable; the
+  // trace is at least 1 (the centre's constant monomial).
+  const double ridge = 1e-6 * fit_gram.trace() / kMonomials;
   fit_gram.diagonal().array() += ridge;
   const MonomialVector scaled = fit_gram.ldlt().solve(fit_rhs);
   for (int k = 0; k < kMonomials; ++k) {
@@ -153,20 +156,12 @@ double SquaredDistanceToJet(const JetShape& points,
 
 // ---- Curvature ring method ------------------------------------------------
 
-// Per hop ring r = 1..hops, ring_samples angles, (k1, k2) at each: entry
-// ((r - 1) * ring_samples + k) * 2 + {0, 1}. A ring without points is
-// marked invalid.
-struct RingShape {
-  std::vector<double> samples;
-  std::vector<uint8_t> valid;
-};
-
-RingShape ComputeRingShape(const SampleNet& net,
-                           const std::vector<Neighbour>& hood, int32_t hops,
-                           int32_t ring_samples) {
-  RingShape s;
-  s.samples.assign(static_cast<size_t>(hops) * ring_samples * 2, 0.0);
-  s.valid.assign(hops, 0);
+// Writes a point's rings: per hop ring r = 1..hops, ring_samples angles,
+// (k1, k2) at each, entry ((r - 1) * ring_samples + k) * 2 + {0, 1} of
+// `samples`; valid[r - 1] is 0 for a ring without points.
+void ComputeRingShape(const SampleNet& net, const std::vector<Neighbour>& hood,
+                      int32_t hops, int32_t ring_samples, double* samples,
+                      uint8_t* valid) {
   const SamplePoint& c = net.points[hood.front().id];
   struct Entry {
     double angle, k1, k2;
@@ -180,10 +175,11 @@ RingShape ComputeRingShape(const SampleNet& net,
       const Vec3 d = q.position - c.position;
       ring.push_back({std::atan2(d.dot(c.t2), d.dot(c.t1)), q.k1, q.k2});
     }
+    valid[r - 1] = ring.empty() ? 0 : 1;
     if (ring.empty()) continue;
-    s.valid[r - 1] = 1;
     std::sort(ring.begin(), ring.end(),
               [](const Entry& x, const Entry& y) { return x.angle < y.angle; });
+    // Linear interpolation in angle, around the circle.
     const size_t m = ring.size();
     for (int32_t k = 0; k < ring_samples; ++k) {
       double target = 2.0 * kPi * k / ring_samples;
@@ -198,12 +194,11 @@ RingShape ComputeRingShape(const SampleNet& net,
       const double a_lo = lo.angle - (hi_index == 0 ? 2.0 * kPi : 0.0);
       const double span = a_hi - a_lo;
       const double w = span > 0.0 ? (target - a_lo) / span : 0.5;
-      double* out = &s.samples[((r - 1) * ring_samples + k) * 2];
+      double* out = &samples[((r - 1) * ring_samples + k) * 2];
       out[0] = (1.0 - w) * lo.k1 + w * hi.k1;
       out[1] = (1.0 - w) * lo.k2 + w * hi.k2;
     }
   }
-  return s;
 }
 
 // Index of the own-frame sample of a point that lies at candidate angle
@@ -218,87 +213,144 @@ int32_t CandidateSample(int32_t k, int s1, int s2, int32_t n) {
 
 // ---- Per-net descriptor cache ---------------------------------------------
 
+bool UsesJets(OrientationMethod m) {
+  return m != OrientationMethod::kCurvatureRing;
+}
+bool UsesRings(OrientationMethod m) {
+  return m != OrientationMethod::kGeometric;
+}
+
+// Descriptors of the points of one net that occur in the pairs; slot[id]
+// indexes them (-1: not computed). Rings are stored flat: ring_stride
+// doubles and ring_hops validity flags per slot.
 struct PointShapes {
-  std::vector<int32_t> slot;  // per net point: index into the shapes, or -1
+  std::vector<int32_t> slot;
   std::vector<JetShape> jets;
-  std::vector<RingShape> rings;
+  std::vector<double> ring_samples;
+  std::vector<uint8_t> ring_valid;
+  size_t ring_stride = 0;
+
+  const double* Samples(int32_t s) const {
+    return &ring_samples[s * ring_stride];
+  }
+  const uint8_t* Valid(int32_t s, int32_t hops) const {
+    return &ring_valid[static_cast<size_t>(s) * hops];
+  }
 };
 
 void AddShapes(const SampleNet& net, const std::vector<int32_t>& ids,
                const OrientationOptions& options, PointShapes* shapes) {
+  const bool jets = UsesJets(options.method);
+  const bool rings = UsesRings(options.method);
+  const int32_t walk_hops = std::max(jets ? options.geometric_hops : 0,
+                                     rings ? options.ring_hops : 0);
   shapes->slot.assign(net.points.size(), -1);
+  shapes->ring_stride =
+      static_cast<size_t>(options.ring_hops) * options.ring_samples * 2;
   NeighbourhoodWalker walker(net);
   std::vector<Neighbour> hood;
+  int32_t count = 0;
   for (int32_t id : ids) {
     assert(id >= 0 && id < net.size());
     if (shapes->slot[id] >= 0) continue;
-    walker.Collect(id, options.hops, options.min_normal_dot, &hood);
-    if (options.method == OrientationMethod::kGeometric) {
-      shapes->slot[id] = static_cast<int32_t>(shapes->jets.size());
-      shapes->jets.push_back(ComputeJetShape(net, hood));
-    } else {
-      shapes->slot[id] = static_cast<int32_t>(shapes->rings.size());
-      shapes->rings.push_back(
-          ComputeRingShape(net, hood, options.hops, options.ring_samples));
+    shapes->slot[id] = count++;
+    walker.Collect(id, walk_hops, options.min_normal_dot, &hood);
+    if (jets) {
+      // The walk is breadth first: the first hops form a prefix.
+      size_t size = 0;
+      while (size < hood.size() && hood[size].hop <= options.geometric_hops)
+        ++size;
+      shapes->jets.push_back(ComputeJetShape(net, hood, size));
+    }
+    if (rings) {
+      shapes->ring_samples.resize(count * shapes->ring_stride);
+      shapes->ring_valid.resize(static_cast<size_t>(count) * options.ring_hops);
+      ComputeRingShape(net, hood, options.ring_hops, options.ring_samples,
+                       &shapes->ring_samples[(count - 1) * shapes->ring_stride],
+                       &shapes->ring_valid[static_cast<size_t>(count - 1) *
+                                           options.ring_hops]);
     }
   }
 }
 
-FrameOrientation Choose(const std::array<double, 4>& mismatch,
-                        const std::array<double, 4>& rms) {
-  int best = 0;
-  for (int c = 1; c < 4; ++c)
-    if (mismatch[c] < mismatch[best]) best = c;
-  double second = -1.0;
-  for (int c = 0; c < 4; ++c)
-    if (c != best && (second < 0.0 || mismatch[c] < second))
-      second = mismatch[c];
-  FrameOrientation o;
-  o.s1 = kCandidates[best][0];
-  o.s2 = kCandidates[best][1];
-  o.residual = rms[best];
-  o.ambiguity = second > 0.0 ? mismatch[best] / second : 1.0;
-  return o;
-}
+// ---- Scoring the four candidates ------------------------------------------
 
-FrameOrientation OrientGeometric(const JetShape& i, const JetShape& j) {
-  std::array<double, 4> mismatch, rms;
+// Per candidate: the mismatch to minimise and its RMS for reporting.
+struct Scores {
+  std::array<double, 4> mismatch = {};
+  std::array<double, 4> rms = {};
+};
+
+Scores GeometricScores(const JetShape& i, const JetShape& j) {
+  Scores s;
   const double count = std::max(i.count + j.count, 1);
+  static const std::array<MonomialVector, 4> kFlips = [] {
+    std::array<MonomialVector, 4> f;
+    for (int c = 0; c < 4; ++c)
+      f[c] = FlipSigns(kCandidates[c][0], kCandidates[c][1]);
+    return f;
+  }();
   for (int c = 0; c < 4; ++c) {
-    const MonomialVector flip = FlipSigns(kCandidates[c][0], kCandidates[c][1]);
+    const MonomialVector& flip = kFlips[c];
     // The candidate frame maps i's local coordinates onto j's local
     // coordinates with t1, t2 flipped: i's points meet j's surface at
     // (s1 x, s2 y), and j's points meet i's surface likewise.
-    mismatch[c] =
-        SquaredDistanceToJet(i, flip.cwiseProduct(j.jet)) +
-        SquaredDistanceToJet(j, flip.cwiseProduct(i.jet));
-    rms[c] = std::sqrt(mismatch[c] / count);
+    s.mismatch[c] = SquaredDistanceToJet(i, flip.cwiseProduct(j.jet)) +
+                    SquaredDistanceToJet(j, flip.cwiseProduct(i.jet));
+    s.rms[c] = std::sqrt(s.mismatch[c] / count);
   }
-  return Choose(mismatch, rms);
+  return s;
 }
 
-FrameOrientation OrientRing(const RingShape& i, const RingShape& j,
-                            int32_t hops, int32_t n) {
-  std::array<double, 4> mismatch, rms;
+// Rings of i against rings of j read at the candidate's angles.
+Scores RingScores(const double* i_samples, const uint8_t* i_valid,
+                  const double* j_samples, const uint8_t* j_valid,
+                  int32_t hops, int32_t n) {
+  Scores s;
   int32_t rings = 0;
-  for (int32_t r = 0; r < hops; ++r) rings += i.valid[r] && j.valid[r];
+  for (int32_t r = 0; r < hops; ++r) rings += i_valid[r] && j_valid[r];
   for (int c = 0; c < 4; ++c) {
     double sum = 0.0;
     for (int32_t r = 0; r < hops; ++r) {
-      if (!i.valid[r] || !j.valid[r]) continue;
+      if (!i_valid[r] || !j_valid[r]) continue;
       for (int32_t k = 0; k < n; ++k) {
-        const double* a = &i.samples[(r * n + k) * 2];
-        const double* b = &j.samples[
+        const double* a = &i_samples[(r * n + k) * 2];
+        const double* b = &j_samples[
             (r * n + CandidateSample(k, kCandidates[c][0], kCandidates[c][1],
                                      n)) *
             2];
         sum += (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
       }
     }
-    mismatch[c] = sum;
-    rms[c] = rings > 0 ? std::sqrt(sum / (2.0 * n * rings)) : 0.0;
+    s.mismatch[c] = sum;
+    s.rms[c] = rings > 0 ? std::sqrt(sum / (2.0 * n * rings)) : 0.0;
   }
-  return Choose(mismatch, rms);
+  return s;
+}
+
+// Mismatches as shares of their sum; equal shares when there is no
+// evidence at all.
+std::array<double, 4> Shares(const std::array<double, 4>& m) {
+  const double total = m[0] + m[1] + m[2] + m[3];
+  std::array<double, 4> out;
+  for (int c = 0; c < 4; ++c) out[c] = total > 0.0 ? m[c] / total : 0.25;
+  return out;
+}
+
+FrameOrientation Choose(const std::array<double, 4>& score,
+                        const std::array<double, 4>& rms) {
+  int best = 0;
+  for (int c = 1; c < 4; ++c)
+    if (score[c] < score[best]) best = c;
+  double second = -1.0;
+  for (int c = 0; c < 4; ++c)
+    if (c != best && (second < 0.0 || score[c] < second)) second = score[c];
+  FrameOrientation o;
+  o.s1 = kCandidates[best][0];
+  o.s2 = kCandidates[best][1];
+  o.residual = rms[best];
+  o.ambiguity = second > 0.0 ? score[best] / second : 1.0;
+  return o;
 }
 
 }  // namespace
@@ -314,8 +366,12 @@ Mat3 OrientedFrame(const SamplePoint& p, int s1, int s2) {
 std::vector<FrameOrientation> OrientPairs(const SampleNet& a,
                                           const SampleNet& b,
                                           const std::vector<PointPair>& pairs,
-                                          const OrientationOptions& options) {
-  assert(options.hops >= 1);
+                                          const OrientationOptions& requested) {
+  OrientationOptions options = requested;
+  if (options.geometric_hops <= 0)
+    options.geometric_hops =
+        options.method == OrientationMethod::kCombined ? 1 : 3;
+  assert(options.ring_hops >= 1);
   assert(options.ring_samples >= 4 && options.ring_samples % 2 == 0);
   const bool same = &a == &b;
   std::vector<int32_t> a_ids, b_ids;
@@ -330,15 +386,34 @@ std::vector<FrameOrientation> OrientPairs(const SampleNet& a,
   if (!same) AddShapes(b, b_ids, options, &b_shapes);
   const PointShapes& bs = same ? a_shapes : b_shapes;
 
+  const OrientationMethod method = options.method;
+  const int32_t ring_hops = options.ring_hops;
   std::vector<FrameOrientation> out;
   out.reserve(pairs.size());
   for (const PointPair& p : pairs) {
     const int32_t sa = a_shapes.slot[p.a], sb = bs.slot[p.b];
-    if (options.method == OrientationMethod::kGeometric) {
-      out.push_back(OrientGeometric(a_shapes.jets[sa], bs.jets[sb]));
-    } else {
-      out.push_back(OrientRing(a_shapes.rings[sa], bs.rings[sb], options.hops,
-                               options.ring_samples));
+    Scores geometric, ring;
+    if (UsesJets(method))
+      geometric = GeometricScores(a_shapes.jets[sa], bs.jets[sb]);
+    if (UsesRings(method))
+      ring = RingScores(a_shapes.Samples(sa), a_shapes.Valid(sa, ring_hops),
+                        bs.Samples(sb), bs.Valid(sb, ring_hops), ring_hops,
+                        options.ring_samples);
+    switch (method) {
+      case OrientationMethod::kGeometric:
+        out.push_back(Choose(geometric.mismatch, geometric.rms));
+        break;
+      case OrientationMethod::kCurvatureRing:
+        out.push_back(Choose(ring.mismatch, ring.rms));
+        break;
+      case OrientationMethod::kCombined: {
+        const std::array<double, 4> g = Shares(geometric.mismatch);
+        const std::array<double, 4> r = Shares(ring.mismatch);
+        std::array<double, 4> product;
+        for (int c = 0; c < 4; ++c) product[c] = g[c] * r[c];
+        out.push_back(Choose(product, geometric.rms));
+        break;
+      }
     }
   }
   return out;

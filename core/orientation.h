@@ -22,6 +22,7 @@
 
 namespace isodex {
 
+// Persistent values (options may be stored): do not renumber.
 enum class OrientationMethod : int {
   // Maps the first point's neighbourhood into the second point's candidate
   // frame and measures its distance to the surface there; the surface
@@ -35,24 +36,43 @@ enum class OrientationMethod : int {
   // distance, resampled at fixed angles; the candidate whose rings best
   // match the first point's (sum of squared differences) wins.
   kCurvatureRing = 1,
+  // Both: each method's four mismatches as shares of their sum, multiplied
+  // per candidate. Neighbour curvatures carry the third-order shape at
+  // first order in the distance (strong where the odd part of the shape is
+  // weak); the one-hop height comparison is the least disturbed when the
+  // second point is a few spacings off the true image.
+  kCombined = 2,
 };
 
 struct OrientationOptions {
-  // Default kGeometric: measured on exact mirrored/rotated copies it picks
-  // the right signs far more often than the curvature ring (see
-  // bench_pairing).
-  OrientationMethod method = OrientationMethod::kGeometric;
-  // Neighbourhood: net points within `hops` link hops (grid and cross-face
-  // links), breadth first. Default 3 (a 7 x 7 grid patch inside a face):
-  // 1 hop gives too few points for a cubic fit; beyond 3 the rate barely
-  // moves and the cost grows with hops^2.
-  int32_t hops = 3;
+  // Default kCombined. Measured rates of correct choices (bench_pairing:
+  // three free-form patches, six copies each in all classes with reversed
+  // or swapped parameterisations): on exact image pairs every method
+  // scores 1.000; with the copies resampled (half-step shift, 0.8x steps)
+  // ring 0.994-1.000, geometric 0.984-1.000, combined 0.995-1.000; on the
+  // pairs the pairing proposes within 1.5 (3) spacings of the true image
+  // ring >= 0.965 (0.83), geometric >= 0.93 (0.75), combined >= 0.979
+  // (0.85). On the OCCT truth scenes (votes_truth_test's pairs, within one
+  // spacing of the image): geometric 0.971, ring 0.980, combined 0.979.
+  OrientationMethod method = OrientationMethod::kCombined;
+  // Neighbourhood sizes, in link hops (grid and cross-face links, breadth
+  // first; a hop is about one net spacing, 3 hops a 7 x 7 grid patch).
+  // kGeometric and the geometric part of kCombined; <= 0 (default) means 1
+  // within kCombined (the minimum-norm cubic through the 3 x 3 stencil: in
+  // the product it is the part least disturbed by pairs a few spacings off
+  // the true image) and 3 for kGeometric alone (alone, 1 hop is the
+  // weakest: 0.956 against 0.971 on the OCCT truth scenes).
+  int32_t geometric_hops = 0;
+  // kCurvatureRing and the ring part of kCombined. Default 3: one hop is
+  // the least robust, beyond 3 the rates barely move and the cost grows
+  // with hops^2.
+  int32_t ring_hops = 3;
   // Neighbours whose normal makes a larger angle with the centre's normal
   // (dot product below this) are left out: across a sharp edge the
   // neighbour belongs to another surface.
   double min_normal_dot = 0.5;
-  // Curvature ring only: samples per ring, at angles 2 pi k / ring_samples
-  // from t1. Even, >= 4.
+  // Ring samples per ring, at angles 2 pi k / ring_samples from t1. Even,
+  // >= 4.
   int32_t ring_samples = 16;
 };
 
@@ -60,12 +80,13 @@ struct OrientationOptions {
 struct FrameOrientation {
   int s1 = 1;
   int s2 = 1;
-  // Mismatch of the chosen candidate. kGeometric: RMS distance (model
-  // units) between the neighbourhoods mapped onto each other's surface;
-  // kCurvatureRing: RMS curvature difference (1 / model units).
+  // Mismatch of the chosen candidate. kGeometric and kCombined: RMS
+  // distance (model units) between the neighbourhoods mapped onto each
+  // other's surface; kCurvatureRing: RMS curvature difference
+  // (1 / model units).
   double residual = 0.0;
-  // Best mismatch / second-best mismatch, in [0, 1]: near 0 a clear
-  // choice, near 1 no evidence (locally symmetric surface, no neighbours).
+  // Best score / second-best score, in [0, 1]: near 0 a clear choice, near
+  // 1 no evidence (locally symmetric surface, no neighbours).
   double ambiguity = 1.0;
 };
 

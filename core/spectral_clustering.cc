@@ -1,21 +1,19 @@
 #include "core/spectral_clustering.h"
 
-#include <algorithm>
-#include <cmath>
-#include <cstddef>
-#include <limits>
-#include <numeric>
-#include <random>
-#include <utility>
-#include <cstdio>
-#include <cstdlib>
-#include <cstdlib>
+#include <Spectra/MatOp/SparseGenMatProd.h>
+#include <Spectra/SymEigsSolver.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
-#include <Spectra/MatOp/SparseSymMatProd.h>
-#include <Spectra/SymEigsSolver.h>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <flann/flann.hpp>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <random>
+#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -62,12 +60,6 @@ int DrawProportional(const std::vector<double>& mass, double total,
   return 0;
 }
 
-double Median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
-
 // The q-quantile (0 <= q <= 1, nearest rank) of a non-empty sample.
 double Quantile(std::vector<double> v, double q) {
   const size_t rank = std::min(
@@ -75,7 +67,17 @@ double Quantile(std::vector<double> v, double q) {
   std::nth_element(v.begin(), v.begin() + rank, v.end());
   return v[rank];
 }
-static double EnvD(const char* n, double d) { const char* v = getenv(n); return v ? atof(v) : d; }
+
+// Squared standard error of the median of a sample, from its median absolute
+// deviation: (1.2533 * 1.4826 MAD)^2 / n (normal approximation).
+double MedianVariance(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double med = Quantile(v, 0.5);
+  std::vector<double> dev(v.size());
+  for (size_t i = 0; i < v.size(); ++i) dev[i] = std::abs(v[i] - med);
+  const double sd = 1.4826 * Quantile(dev, 0.5);
+  return 1.5708 * sd * sd / static_cast<double>(v.size());
+}
 
 // One seeded weighted k-means run (k-means++ seeding, Lloyd iterations) on
 // the columns of `points` (d x n). Returns labels; *inertia gets the
@@ -97,8 +99,8 @@ std::vector<int> KMeansRun(const Eigen::MatrixXd& points,
     centers->col(c) = points.col(pick);
     total = 0.0;
     for (int i = 0; i < n; ++i) {
-      nearest[i] = std::min(nearest[i],
-                            (points.col(i) - centers->col(c)).squaredNorm());
+      nearest[i] =
+          std::min(nearest[i], (points.col(i) - centers->col(c)).squaredNorm());
       mass[i] = w[i] * nearest[i];
       total += mass[i];
     }
@@ -207,13 +209,17 @@ absl::StatusOr<Eigen::MatrixXd> TopEigenvectors(const SparseMatrix& l,
     }
     return top;
   }
-  Spectra::SparseSymMatProd<double> op(l);
-  int ncv = std::min(n, std::max(2 * nev + 1, nev + 20));
+  // Both triangles are stored: the general product is the faster one.
+  // Tolerance 1e-5: the Rayleigh quotients (eigengaps) come out accurate to
+  // ~1e-10 and k-means needs no more; tighter costs twice the restarts on
+  // flat spectra.
+  Spectra::SparseGenMatProd<double> op(l);
+  int ncv = std::min(n, std::max(2 * nev + 1, nev + 40));
   for (int attempt = 0; attempt < 3; ++attempt) {
-    Spectra::SymEigsSolver<Spectra::SparseSymMatProd<double>> solver(op, nev,
+    Spectra::SymEigsSolver<Spectra::SparseGenMatProd<double>> solver(op, nev,
                                                                      ncv);
     solver.init();
-    solver.compute(Spectra::SortRule::LargestAlge, 1000, 1e-8);
+    solver.compute(Spectra::SortRule::LargestAlge, 1000, 1e-5);
     if (solver.info() == Spectra::CompInfo::Successful) {
       return Eigen::MatrixXd(solver.eigenvectors());
     }
@@ -249,166 +255,227 @@ double BlockRatio(const SparseMatrix& a, const std::vector<int>& labels,
 
 // Everything the per-component steps read.
 struct Context {
-  const ClusterProblem* problem;
   const SpectralOptions* options;
   std::vector<double> weights;
-  SparseMatrix affinity;        // symmetric, zero diagonal, entries >= cutoff
-  NeighborLists neighbors;      // k-NN lists (exact distances)
+  SparseMatrix affinity;    // symmetric, zero diagonal, entries >= cutoff
+  NeighborLists neighbors;  // k-NN lists (exact distances)
   std::vector<double> log_density;  // -m log r_kd, the valley-test density
 };
 
-// Merges adjacent parts of a component that no density valley separates
-// (step 5 of the header). `labels` are local part labels 0..k-1 of the
-// component items `items`; `local` maps item -> local index (or -1).
-// Returns the compacted labels.
-std::vector<int> MergeWithoutValley(const Context& ctx,
-                                    const std::vector<int>& items,
-                                    const std::vector<int>& local,
-                                    std::vector<int> labels, int k) {
-  const int kb = std::min<int>(ctx.options->density_neighbors,
-                               ctx.options->knn);
-  const double log_threshold = std::log(ctx.options->merge_valley);
-  while (k > 1) {
-    std::vector<std::vector<double>> part_density(k);
-    std::vector<std::vector<double>> boundary(k * k);  // key a * k + b, a < b
-    for (size_t i = 0; i < items.size(); ++i) {
-      const int item = items[i];
-      const int a = labels[i];
-      part_density[a].push_back(ctx.log_density[item]);
-      int seen[64];
-      int n_seen = 0;
-      const auto& list = ctx.neighbors[item];
-      for (int r = 0; r < std::min<int>(kb, list.size()); ++r) {
-        const int j = local[list[r].first];
-        if (j < 0 || labels[j] == a) continue;
-        const int b = labels[j];
-        if (std::find(seen, seen + n_seen, b) != seen + n_seen) continue;
-        if (n_seen < 64) seen[n_seen++] = b;
-        boundary[std::min(a, b) * k + std::max(a, b)].push_back(
-            ctx.log_density[item]);
-      }
+// Per part: the (component, sibling) pairs of the confident spectral splits
+// it descends from. Parts holding different siblings of one confident split
+// never merge.
+using Tags = std::vector<std::pair<int, int>>;
+
+bool TagsConflict(const Tags& x, const Tags& y) {
+  for (const auto& [split_x, sibling_x] : x) {
+    for (const auto& [split_y, sibling_y] : y) {
+      if (split_x == split_y && sibling_x != sibling_y) return true;
     }
-    std::vector<double> median(k);
-    for (int a = 0; a < k; ++a) median[a] = Quantile(part_density[a], EnvD("QP", 0.5));
-    int best_a = -1, best_b = -1;
-    double best = -std::numeric_limits<double>::infinity();
-    for (int a = 0; a < k; ++a) {
-      for (int b = a + 1; b < k; ++b) {
-        const auto& border = boundary[a * k + b];
-        if (static_cast<int>(border.size()) < kMinBoundary) continue;
-        const double valley =
-            Quantile(border, EnvD("QB", 0.5)) - std::min(median[a], median[b]);
-        if (getenv("CLU_DEBUG")) fprintf(stderr, "   pair %d-%d |B|=%zu valley=%.3f (%zu,%zu)\n", a, b, border.size(), std::exp(valley), part_density[a].size(), part_density[b].size());
-        if (valley >= log_threshold && valley > best) {
-          best = valley, best_a = a, best_b = b;
-        }
-      }
-    }
-    if (best_a < 0) break;
-    // Merge best_b into best_a, then compact labels.
-    for (int& l : labels) {
-      if (l == best_b) l = best_a;
-      if (l > best_b) --l;
-    }
-    --k;
   }
-  return labels;
+  return false;
 }
 
-// Clusters one connected component of core items (step 4-5 of the header)
-// into parts, returned as lists of item indices.
-absl::StatusOr<std::vector<std::vector<int>>> SplitComponent(
-    const Context& ctx, const std::vector<int>& items, std::vector<int>* local,
-    uint64_t seed) {
+// True when `item` is among the first k entries of `list`.
+bool InFirstNeighbors(const std::vector<std::pair<int, double>>& list, int item,
+                      int k) {
+  const int end = std::min<int>(k, list.size());
+  for (int r = 0; r < end; ++r) {
+    if (list[r].first == item) return true;
+  }
+  return false;
+}
+
+// Merges adjacent parts that no density valley separates (step 5 of the
+// header). labels[i] is item i's part in [0, *n_parts) or -1 (not in any
+// part). The boundary of parts a and b: the items with a mutual k-NN link
+// into the other part (mutual, so that sparse items, whose neighbour lists
+// reach far, do not crowd the boundary and fake a valley). Each round merges
+// the qualifying pairs in order of decreasing valley ratio, each part at most
+// once, until no pair qualifies. Compacts labels, tags and *n_parts.
+void MergePartsWithoutValley(const Context& ctx, std::vector<int>* labels,
+                             int* n_parts, std::vector<Tags>* tags) {
+  const SpectralOptions& o = *ctx.options;
+  const int kb = std::min(o.density_neighbors, o.knn);
+  const double log_threshold = std::log(o.merge_valley);
+  std::vector<int>& label = *labels;
+  const int n = static_cast<int>(label.size());
+  while (*n_parts > 1) {
+    const int k = *n_parts;
+    std::vector<std::vector<double>> part_density(k);
+    std::map<std::pair<int, int>, std::vector<double>> boundary;
+    std::vector<int> seen;
+    for (int i = 0; i < n; ++i) {
+      const int a = label[i];
+      if (a < 0) continue;
+      part_density[a].push_back(ctx.log_density[i]);
+      seen.clear();
+      const auto& list = ctx.neighbors[i];
+      for (int r = 0; r < std::min<int>(kb, list.size()); ++r) {
+        const int j = list[r].first;
+        const int b = label[j];
+        if (b < 0 || b == a ||
+            std::find(seen.begin(), seen.end(), b) != seen.end() ||
+            !InFirstNeighbors(ctx.neighbors[j], i, kb)) {
+          continue;
+        }
+        seen.push_back(b);
+        boundary[{std::min(a, b), std::max(a, b)}].push_back(
+            ctx.log_density[i]);
+      }
+    }
+    std::vector<double> peak(k), var(k);
+    for (int a = 0; a < k; ++a) {
+      peak[a] = Quantile(part_density[a], o.valley_quantile);
+      var[a] = MedianVariance(part_density[a]);
+    }
+    struct Candidate {
+      double valley;
+      int a, b;
+    };
+    std::vector<Candidate> candidates;
+    for (const auto& [ab, border] : boundary) {
+      if (static_cast<int>(border.size()) < kMinBoundary ||
+          TagsConflict((*tags)[ab.first], (*tags)[ab.second])) {
+        continue;
+      }
+      const int low = peak[ab.first] <= peak[ab.second] ? ab.first : ab.second;
+      const double valley = Quantile(border, o.valley_quantile) - peak[low];
+      const double se = std::sqrt(MedianVariance(border) + var[low]);
+      if (valley >= log_threshold - o.valley_significance * se) {
+        candidates.push_back({valley, ab.first, ab.second});
+      }
+    }
+    if (candidates.empty()) break;
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& x, const Candidate& y) {
+                       return x.valley > y.valley;
+                     });
+    std::vector<int> target(k);
+    std::iota(target.begin(), target.end(), 0);
+    std::vector<char> used(k, 0);
+    for (const Candidate& c : candidates) {
+      if (used[c.a] || used[c.b]) continue;
+      used[c.a] = used[c.b] = 1;
+      target[c.b] = c.a;
+      (*tags)[c.a].insert((*tags)[c.a].end(), (*tags)[c.b].begin(),
+                          (*tags)[c.b].end());
+    }
+    std::vector<int> compact(k, -1);
+    std::vector<Tags> new_tags;
+    int next = 0;
+    for (int a = 0; a < k; ++a) {
+      if (target[a] == a) {
+        compact[a] = next++;
+        new_tags.push_back(std::move((*tags)[a]));
+      }
+    }
+    *tags = std::move(new_tags);
+    for (int& l : label) {
+      if (l >= 0) l = compact[target[l]];
+    }
+    *n_parts = next;
+  }
+}
+
+// Parts of one component: labels[i] in 0..k-1 for items[i].
+struct Split {
+  std::vector<int> labels;
+  // The spectral gap after the k-th eigenvalue is large (confident_gap).
+  bool confident = false;
+};
+
+// Splits one connected component of core items (step 4 of the header).
+// `local` is scratch of size N filled with -1, and left so.
+absl::StatusOr<Split> SplitComponent(const Context& ctx,
+                                     const std::vector<int>& items,
+                                     std::vector<int>* local, uint64_t seed) {
   const SpectralOptions& o = *ctx.options;
   const int n = static_cast<int>(items.size());
-  std::vector<std::vector<int>> single = {items};
+  const Split single{std::vector<int>(n, 0), false};
   if (n < 2 * o.min_cluster_size || n < 3) return single;
   for (int i = 0; i < n; ++i) (*local)[items[i]] = i;
 
-  // Component affinity and L = D^-1/2 A D^-1/2.
-  std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::VectorXd degree = Eigen::VectorXd::Zero(n);
+  // Component affinity (local indices keep the order of the items, so rows
+  // arrive sorted) and L = D^-1/2 A D^-1/2.
+  Eigen::Index nnz = 0;
   for (int i = 0; i < n; ++i) {
     for (SparseMatrix::InnerIterator it(ctx.affinity, items[i]); it; ++it) {
-      const int j = (*local)[it.row()];
-      if (j < 0) continue;
-      triplets.emplace_back(j, i, it.value());
-      degree[i] += it.value();
+      if ((*local)[it.row()] >= 0) ++nnz;
     }
   }
   SparseMatrix a(n, n);
-  a.setFromTriplets(triplets.begin(), triplets.end());
+  a.reserve(nnz);
+  Eigen::VectorXd degree = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    a.startVec(i);
+    for (SparseMatrix::InnerIterator it(ctx.affinity, items[i]); it; ++it) {
+      const int j = (*local)[it.row()];
+      if (j < 0) continue;
+      a.insertBack(j, i) = it.value();
+      degree[i] += it.value();
+    }
+  }
+  a.finalize();
+  for (int item : items) (*local)[item] = -1;
   const Eigen::VectorXd inv_sqrt = degree.cwiseSqrt().cwiseInverse();
-  SparseMatrix l = inv_sqrt.asDiagonal() * a * inv_sqrt.asDiagonal();
+  SparseMatrix l = a;
+  for (int col = 0; col < n; ++col) {
+    for (SparseMatrix::InnerIterator it(l, col); it; ++it) {
+      it.valueRef() *= inv_sqrt[it.row()] * inv_sqrt[col];
+    }
+  }
 
+  // Eigenvectors once for max_clusters; every k' uses a prefix.
   const int nev = std::min(o.max_clusters, n - 1);
   absl::StatusOr<Eigen::MatrixXd> x = TopEigenvectors(l, nev);
-  if (!x.ok()) {
-    for (int item : items) (*local)[item] = -1;
-    return x.status();
+  if (!x.ok()) return x.status();
+  const Eigen::VectorXd lambda = (x->transpose() * (l * *x)).diagonal();
+  const int k_max = std::min(nev - 1, n / o.min_cluster_size);
+  if (k_max < 2) return single;
+
+  // Eigengap: the largest drop lambda_k - lambda_{k+1}, k in [1, k_max].
+  int k_gap = 1;
+  for (int k = 2; k <= k_max; ++k) {
+    if (lambda[k - 1] - lambda[k] > lambda[k_gap - 1] - lambda[k_gap]) {
+      k_gap = k;
+    }
   }
+  if (k_gap == 1) return single;
+
   std::vector<double> w(n);
   for (int i = 0; i < n; ++i) w[i] = ctx.weights[items[i]];
-  if (getenv("CLU_EIG")) { Eigen::VectorXd lx = (x->transpose() * (l * *x)).diagonal(); fprintf(stderr, "  eig n=%d:", n); for (int c = 0; c < nev; ++c) fprintf(stderr, " %.4f", lx[c]); fprintf(stderr, "\n"); }
-
-  // k = argmin over k' of the block ratio (paper eq. 13).
-  const int k_max = std::min(nev, n / o.min_cluster_size);
-  std::vector<double> ratios;
-  std::vector<std::vector<int>> all_labels;
-  std::vector<int> best_labels;
-  int best_k = 1;
-  for (int k = 2; k <= k_max; ++k) {
-    Eigen::MatrixXd y = x->leftCols(k).transpose();  // k x n
+  auto cluster_rows = [&](int k) {
+    Eigen::MatrixXd y = x->leftCols(k).transpose();  // k x n, rows of X
     for (int i = 0; i < n; ++i) {
       const double norm = y.col(i).norm();
       if (norm > 0.0) y.col(i) /= norm;
     }
-    std::vector<int> labels =
-        KMeans(y, w, k, o, seed + 0x9E3779B97F4A7C15ULL * k);
-    const double ratio = BlockRatio(a, labels, k);
-    if (getenv("CLU_DEBUG")) fprintf(stderr, "  comp n=%d k=%d ratio=%g\n", n, k, ratio);
-    ratios.push_back(ratio);
-    all_labels.push_back(std::move(labels));
+    return KMeans(y, w, k, o, seed + 0x9E3779B97F4A7C15ULL * k);
+  };
+  // Confident: 1 - lambda_{k+1} >= confident_gap * (1 - lambda_k).
+  auto confident = [&](int k) {
+    return 1.0 - lambda[k] >= o.confident_gap * (1.0 - lambda[k - 1]);
+  };
+  if (o.count_rule == ClusterCountRule::kEigengap) {
+    return Split{cluster_rows(k_gap), confident(k_gap)};
   }
-  Eigen::VectorXd lam = (x->transpose() * (l * *x)).diagonal();
-  int k_gap = 1; double gap = -1;
-  for (int k = 1; k <= k_max && k < nev; ++k) { if (lam[k-1]-lam[k] > gap) gap = lam[k-1]-lam[k], k_gap = k; }
-  const int ksel = (int)EnvD("KSEL", 0);
-  if (ksel == 1) {
-    best_k = k_gap; if (k_gap >= 2) best_labels = all_labels[k_gap-2];
-  } else if (ksel == 2 || ksel == 3) {
-    if (k_gap >= 2 && !ratios.empty()) {
-      const double tol = ksel == 2 ? 0.0 : o.ratio_tolerance;
-      const double best_ratio = *std::min_element(ratios.begin(), ratios.end());
-      for (int k = k_max; k >= 2; --k) if (ratios[k - 2] <= best_ratio + tol) { best_k = k; best_labels = all_labels[k-2]; break; }
+
+  // Block ratio (paper eq. 13) over k' in [2, k_max], near-ties to larger k.
+  std::vector<double> ratios;
+  std::vector<std::vector<int>> labelings;
+  for (int k = 2; k <= k_max; ++k) {
+    labelings.push_back(cluster_rows(k));
+    ratios.push_back(BlockRatio(a, labelings.back(), k));
+  }
+  const double best = *std::min_element(ratios.begin(), ratios.end());
+  if (!std::isfinite(best)) return single;
+  for (int k = k_max; k >= 2; --k) {
+    if (ratios[k - 2] <= best + o.ratio_tolerance) {
+      return Split{std::move(labelings[k - 2]), confident(k)};
     }
-  } else
-  if (!ratios.empty()) {
-    const double best_ratio =
-        *std::min_element(ratios.begin(), ratios.end());
-    for (int k = k_max; k >= 2; --k) {
-      if (ratios[k - 2] <= best_ratio + o.ratio_tolerance) {
-        best_k = k;
-        best_labels = std::move(all_labels[k - 2]);
-        break;
-      }
-    }
-    if (!std::isfinite(best_ratio)) best_k = 1;
   }
-  std::vector<std::vector<int>> parts;
-  if (best_k < 2) {
-    parts = single;
-  } else {
-    const std::vector<int> labels =
-        MergeWithoutValley(ctx, items, *local, best_labels, best_k);
-    const int k = *std::max_element(labels.begin(), labels.end()) + 1;
-    if (getenv("CLU_DEBUG")) fprintf(stderr, "  comp n=%d best_k=%d merged_k=%d\n", n, best_k, k);
-    parts.assign(k, {});
-    for (int i = 0; i < n; ++i) parts[labels[i]].push_back(items[i]);
-  }
-  for (int item : items) (*local)[item] = -1;
-  return parts;
+  return single;
 }
 
 absl::Status Validate(const ClusterProblem& p, const SpectralOptions& o) {
@@ -441,11 +508,11 @@ absl::Status Validate(const ClusterProblem& p, const SpectralOptions& o) {
   }
   if (o.max_clusters < 2 || o.kmeans_restarts < 1 ||
       o.kmeans_max_iterations < 1 || o.kmeans_sample < 2 || o.knn < 2 ||
-      o.density_neighbors < 1 || o.min_cluster_size < 1 ||
-      o.dense_limit < 0 || !(o.merge_valley > 0.0) ||
-      !(o.ratio_tolerance >= 0.0) ||
-      !(o.core_contrast >= 0.0) || !(o.cluster_contrast >= 0.0) ||
-      !(o.attach_affinity >= 0.0)) {
+      o.density_neighbors < 1 || o.min_cluster_size < 1 || o.dense_limit < 0 ||
+      !(o.merge_valley > 0.0) || !(o.ratio_tolerance >= 0.0) ||
+      !(o.valley_quantile > 0.0) || !(o.valley_quantile <= 1.0) ||
+      !(o.confident_gap >= 1.0) || !(o.core_contrast >= 0.0) ||
+      !(o.cluster_contrast >= 0.0) || !(o.attach_affinity >= 0.0)) {
     return absl::InvalidArgumentError("spectral options out of range");
   }
   return absl::OkStatus();
@@ -527,6 +594,217 @@ void MedoidAndSpread(const ClusterProblem& p, const std::vector<double>& degree,
   c->spread = n > 0 ? total / n : 0.0;
 }
 
+// Step 1: k-NN lists (exact distances) and D_max; fills ctx.neighbors.
+// Dense path: all pairwise distances, returned in *distances.
+double NeighborsAndMaxDistance(const ClusterProblem& p, int knn, bool dense,
+                               Context* ctx, Eigen::MatrixXd* distances) {
+  const int n = p.size;
+  if (!dense) {
+    ctx->neighbors = FeatureNeighbors(p, knn);
+    double d_max = EstimateMaxDistance(p);
+    for (const auto& list : ctx->neighbors) {
+      if (!list.empty()) d_max = std::max(d_max, list.back().second);
+    }
+    return d_max;
+  }
+  double d_max = 0.0;
+  Eigen::MatrixXd& d = *distances;
+  d.resize(n, n);
+  for (int j = 0; j < n; ++j) {
+    d(j, j) = 0.0;
+    for (int i = j + 1; i < n; ++i) {
+      d(i, j) = d(j, i) = p.distance(i, j);
+      d_max = std::max(d_max, d(i, j));
+    }
+  }
+  ctx->neighbors.assign(n, {});
+  std::vector<std::pair<double, int>> row(n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) row[j] = {j == i ? -1.0 : d(j, i), j};
+    std::partial_sort(row.begin(), row.begin() + knn + 1, row.end());
+    for (int r = 1; r <= knn; ++r) {
+      ctx->neighbors[i].emplace_back(row[r].second, row[r].first);
+    }
+  }
+  return d_max;
+}
+
+// Step 2: the affinity graph, exp(-d^2 / s^2) >= kAffinityCutoff, over all
+// pairs (dense) or the symmetrised k-NN graph.
+SparseMatrix AffinityGraph(const NeighborLists& neighbors,
+                           const Eigen::MatrixXd& distances, bool dense,
+                           double s) {
+  const int n = static_cast<int>(neighbors.size());
+  const double inv_s2 = 1.0 / (s * s);
+  // Column-by-column fill with rows in increasing order (no triplets: at
+  // millions of entries their sort dominates).
+  SparseMatrix affinity(n, n);
+  if (dense) {
+    const double reach2 = -std::log(kAffinityCutoff) / inv_s2;
+    affinity.reserve(static_cast<Eigen::Index>(
+        (distances.array().square() <= reach2).count()));
+    for (int j = 0; j < n; ++j) {
+      affinity.startVec(j);
+      for (int i = 0; i < n; ++i) {
+        const double a = std::exp(-distances(i, j) * distances(i, j) * inv_s2);
+        if (i != j && a >= kAffinityCutoff) affinity.insertBack(i, j) = a;
+      }
+    }
+    affinity.finalize();
+    return affinity;
+  }
+  // Symmetrised k-NN graph: both directions of every edge, once each.
+  NeighborLists columns(n);
+  for (int i = 0; i < n; ++i) {
+    for (const auto& [j, d] : neighbors[i]) {
+      const double a = std::exp(-d * d * inv_s2);
+      if (a < kAffinityCutoff) continue;
+      columns[j].emplace_back(i, a);
+      columns[i].emplace_back(j, a);
+    }
+  }
+  size_t nnz = 0;
+  for (auto& column : columns) {
+    std::sort(column.begin(), column.end());
+    column.erase(std::unique(column.begin(), column.end(),
+                             [](const auto& x, const auto& y) {
+                               return x.first == y.first;
+                             }),
+                 column.end());
+    nnz += column.size();
+  }
+  affinity.reserve(static_cast<Eigen::Index>(nnz));
+  for (int j = 0; j < n; ++j) {
+    affinity.startVec(j);
+    for (const auto& [i, a] : columns[j]) affinity.insertBack(i, j) = a;
+  }
+  affinity.finalize();
+  return affinity;
+}
+
+// Step 4: connected components of the core items, each sorted, in order of
+// their smallest item.
+std::vector<std::vector<int>> CoreComponents(const SparseMatrix& affinity,
+                                             const std::vector<char>& core) {
+  const int n = static_cast<int>(core.size());
+  std::vector<char> seen(n, 0);
+  std::vector<std::vector<int>> components;
+  for (int start = 0; start < n; ++start) {
+    if (!core[start] || seen[start]) continue;
+    std::vector<int> items = {start};
+    seen[start] = 1;
+    for (size_t q = 0; q < items.size(); ++q) {
+      for (SparseMatrix::InnerIterator it(affinity, items[q]); it; ++it) {
+        const int j = static_cast<int>(it.row());
+        if (core[j] && !seen[j]) seen[j] = 1, items.push_back(j);
+      }
+    }
+    std::sort(items.begin(), items.end());
+    components.push_back(std::move(items));
+  }
+  return components;
+}
+
+// Steps 4-5: parts of the core items, as item lists.
+absl::StatusOr<std::vector<std::vector<int>>> CoreParts(
+    const Context& ctx, const std::vector<char>& core) {
+  const int n = static_cast<int>(core.size());
+  const std::vector<std::vector<int>> components =
+      CoreComponents(ctx.affinity, core);
+  std::vector<int> local(n, -1);
+  std::vector<int> part(n, -1);
+  std::vector<Tags> tags;
+  int n_parts = 0;
+  for (size_t c = 0; c < components.size(); ++c) {
+    absl::StatusOr<Split> split = SplitComponent(
+        ctx, components[c], &local,
+        ctx.options->seed ^ (0xD1B54A32D192ED03ULL * (components[c][0] + 1)));
+    if (!split.ok()) return split.status();
+    const int k =
+        *std::max_element(split->labels.begin(), split->labels.end()) + 1;
+    for (size_t i = 0; i < components[c].size(); ++i) {
+      part[components[c][i]] = n_parts + split->labels[i];
+    }
+    for (int sibling = 0; sibling < k; ++sibling) {
+      tags.push_back(split->confident ? Tags{{static_cast<int>(c), sibling}}
+                                      : Tags{});
+    }
+    n_parts += k;
+  }
+  // Across components too: a fringe piece of a cluster may hang on by k-NN
+  // links only.
+  MergePartsWithoutValley(ctx, &part, &n_parts, &tags);
+  std::vector<std::vector<int>> parts(n_parts);
+  for (int i = 0; i < n; ++i) {
+    if (part[i] >= 0) parts[part[i]].push_back(i);
+  }
+  return parts;
+}
+
+// Step 6: the parts with >= min_cluster_size items and a mean within-part
+// degree >= cluster_contrast * g0 become clusters (members, density).
+std::vector<Cluster> DenseParts(const Context& ctx,
+                                std::vector<std::vector<int>> parts,
+                                double g0) {
+  const SpectralOptions& o = *ctx.options;
+  std::vector<int> part_of(ctx.affinity.rows(), -1);
+  std::vector<Cluster> clusters;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    if (static_cast<int>(parts[p].size()) < o.min_cluster_size) continue;
+    for (int i : parts[p]) part_of[i] = static_cast<int>(p);
+    double internal = 0.0, mass = 0.0;
+    for (int i : parts[p]) {
+      for (SparseMatrix::InnerIterator it(ctx.affinity, i); it; ++it) {
+        if (part_of[it.row()] == static_cast<int>(p)) {
+          internal += ctx.weights[i] * ctx.weights[it.row()] * it.value();
+        }
+      }
+      mass += ctx.weights[i];
+    }
+    const double density = internal / mass / g0;
+    if (density >= o.cluster_contrast) {
+      Cluster cluster;
+      cluster.members = std::move(parts[p]);
+      cluster.density = density;
+      clusters.push_back(std::move(cluster));
+    }
+  }
+  return clusters;
+}
+
+// Step 6: each non-core item joins the cluster it has the most affinity
+// with (at least attach_affinity, in units of the mean weight).
+void AttachFringe(const Context& ctx, const std::vector<char>& core,
+                  double mean_weight, std::vector<Cluster>* clusters) {
+  const int n = static_cast<int>(core.size());
+  std::vector<int> cluster_of(n, -1);
+  for (size_t c = 0; c < clusters->size(); ++c) {
+    for (int i : (*clusters)[c].members) cluster_of[i] = static_cast<int>(c);
+  }
+  std::vector<double> pull(clusters->size(), 0.0);
+  std::vector<int> touched;
+  for (int i = 0; i < n; ++i) {
+    if (core[i]) continue;
+    touched.clear();
+    for (SparseMatrix::InnerIterator it(ctx.affinity, i); it; ++it) {
+      const int c = cluster_of[it.row()];
+      if (c < 0) continue;
+      if (pull[c] == 0.0) touched.push_back(c);
+      pull[c] += ctx.weights[it.row()] * it.value();
+    }
+    int best = -1;
+    for (int c : touched) {
+      if (pull[c] >= ctx.options->attach_affinity * mean_weight &&
+          (best < 0 || pull[c] > pull[best] ||
+           (pull[c] == pull[best] && c < best))) {
+        best = c;
+      }
+    }
+    for (int c : touched) pull[c] = 0.0;
+    if (best >= 0) (*clusters)[best].members.push_back(i);
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<Clustering> SpectralClusters(const ClusterProblem& problem,
@@ -539,45 +817,19 @@ absl::StatusOr<Clustering> SpectralClusters(const ClusterProblem& problem,
   if (n < options.min_cluster_size || n == 0) return result;
 
   Context ctx;
-  ctx.problem = &problem;
   ctx.options = &options;
-  ctx.weights = problem.weights.empty() ? std::vector<double>(n, 1.0)
-                                        : problem.weights;
+  ctx.weights =
+      problem.weights.empty() ? std::vector<double>(n, 1.0) : problem.weights;
   const int knn = std::min(options.knn, n - 1);
+  const bool dense = n <= options.dense_limit;
 
-  // Step 1: distances (dense: all pairs), k-NN lists, D_max.
-  Eigen::MatrixXd dense;  // distances, then affinities (dense path only)
-  double d_max = 0.0;
-  if (n <= options.dense_limit) {
-    dense.resize(n, n);
-    for (int j = 0; j < n; ++j) {
-      dense(j, j) = 0.0;
-      for (int i = j + 1; i < n; ++i) {
-        dense(i, j) = dense(j, i) = problem.distance(i, j);
-        d_max = std::max(d_max, dense(i, j));
-      }
-    }
-    ctx.neighbors.resize(n);
-    std::vector<std::pair<double, int>> row(n);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) row[j] = {j == i ? -1.0 : dense(j, i), j};
-      std::partial_sort(row.begin(), row.begin() + knn + 1, row.end());
-      for (int r = 1; r <= knn; ++r) {
-        ctx.neighbors[i].emplace_back(row[r].second, row[r].first);
-      }
-    }
-  } else {
-    ctx.neighbors = FeatureNeighbors(problem, knn);
-    d_max = EstimateMaxDistance(problem);
-    for (const auto& list : ctx.neighbors) {
-      if (!list.empty()) d_max = std::max(d_max, list.back().second);
-    }
-  }
-
-  d_max = std::max(d_max, problem.extent);
-
-  // All items coincide: one cluster, nothing else to decide.
+  // Step 1: k-NN lists and D_max (at least the caller's extent).
+  Eigen::MatrixXd distances;
+  const double d_max =
+      std::max(NeighborsAndMaxDistance(problem, knn, dense, &ctx, &distances),
+               problem.extent);
   if (!(d_max > 0.0)) {
+    // All items coincide: one cluster, nothing else to decide.
     Cluster c;
     c.members.resize(n);
     std::iota(c.members.begin(), c.members.end(), 0);
@@ -590,151 +842,41 @@ absl::StatusOr<Clustering> SpectralClusters(const ClusterProblem& problem,
     return result;
   }
 
-  // Step 2: sigma and the affinity graph.
+  // Step 2: sigma (paper eq. 12) and the affinity (eq. 11).
   const double d_unif = d_max / std::pow(static_cast<double>(n), 1.0 / m);
   const double sigma = d_unif / 2.0;
-  const double inv_s2 = 1.0 / ((sigma / 2.0) * (sigma / 2.0));
   result.scale = sigma;
-  std::vector<Eigen::Triplet<double>> triplets;
-  if (n <= options.dense_limit) {
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) {
-        const double a = std::exp(-dense(i, j) * dense(i, j) * inv_s2);
-        if (i != j && a >= kAffinityCutoff) triplets.emplace_back(i, j, a);
-      }
-    }
-    dense.resize(0, 0);
-  } else {
-    // Symmetrised k-NN graph: each unordered pair once, then both triangles.
-    std::vector<std::pair<std::pair<int, int>, double>> edges;
-    for (int i = 0; i < n; ++i) {
-      for (const auto& [j, d] : ctx.neighbors[i]) {
-        const double a = std::exp(-d * d * inv_s2);
-        if (a >= kAffinityCutoff) {
-          edges.push_back({{std::min(i, j), std::max(i, j)}, a});
-        }
-      }
-    }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end(),
-                            [](const auto& x, const auto& y) {
-                              return x.first == y.first;
-                            }),
-                edges.end());
-    triplets.reserve(2 * edges.size());
-    for (const auto& [ij, a] : edges) {
-      triplets.emplace_back(ij.first, ij.second, a);
-      triplets.emplace_back(ij.second, ij.first, a);
-    }
-  }
-  ctx.affinity.resize(n, n);
-  ctx.affinity.setFromTriplets(triplets.begin(), triplets.end());
-  triplets = {};
+  ctx.affinity = AffinityGraph(ctx.neighbors, distances, dense, sigma / 2.0);
+  distances.resize(0, 0);
 
   // Step 3: degrees, the uniform-spread null g0, core items.
   const double mean_weight =
       std::accumulate(ctx.weights.begin(), ctx.weights.end(), 0.0) / n;
   const double g0 = std::pow(kPi * m / 16.0, m / 2.0) * mean_weight;
   std::vector<double> degree(n, 0.0);
+  std::vector<char> core(n);
   for (int i = 0; i < n; ++i) {
     for (SparseMatrix::InnerIterator it(ctx.affinity, i); it; ++it) {
       degree[i] += ctx.weights[it.row()] * it.value();
     }
+    core[i] = degree[i] >= options.core_contrast * g0;
   }
-  std::vector<char> core(n);
-  for (int i = 0; i < n; ++i) core[i] = degree[i] >= options.core_contrast * g0;
 
-  // Densities for the valley test: r_kd^-m, in logs.
+  // Valley-test densities r_kd^-m, in logs.
   const int kd = std::min(options.density_neighbors, knn);
   ctx.log_density.assign(n, 0.0);
   for (int i = 0; i < n; ++i) {
-    if (kd < 1 || ctx.neighbors[i].empty()) continue;
-    const double r = ctx.neighbors[i][std::min<int>(kd, ctx.neighbors[i].size()) - 1].second;
+    const auto& list = ctx.neighbors[i];
+    if (list.empty()) continue;
+    const double r = list[std::min<int>(kd, list.size()) - 1].second;
     ctx.log_density[i] = -m * std::log(std::max(r, 1e-12 * d_max));
   }
 
-  // Step 4: connected components of the core items.
-  std::vector<int> component(n, -1);
-  std::vector<std::vector<int>> components;
-  for (int start = 0; start < n; ++start) {
-    if (!core[start] || component[start] >= 0) continue;
-    const int id = static_cast<int>(components.size());
-    std::vector<int> items = {start};
-    component[start] = id;
-    for (size_t q = 0; q < items.size(); ++q) {
-      for (SparseMatrix::InnerIterator it(ctx.affinity, items[q]); it; ++it) {
-        const int j = static_cast<int>(it.row());
-        if (core[j] && component[j] < 0) component[j] = id, items.push_back(j);
-      }
-    }
-    std::sort(items.begin(), items.end());
-    components.push_back(std::move(items));
-  }
-
-  // Steps 4-6: split each component, keep the dense parts.
-  std::vector<int> local(n, -1);
-  std::vector<int> cluster_of(n, -1);
-  std::vector<Cluster> clusters;
-  for (size_t c = 0; c < components.size(); ++c) {
-    if (static_cast<int>(components[c].size()) < options.min_cluster_size) {
-      continue;
-    }
-    absl::StatusOr<std::vector<std::vector<int>>> parts = SplitComponent(
-        ctx, components[c], &local,
-        options.seed ^ (0xD1B54A32D192ED03ULL * (components[c][0] + 1)));
-    if (!parts.ok()) return parts.status();
-    for (std::vector<int>& part : *parts) {
-      if (static_cast<int>(part.size()) < options.min_cluster_size) continue;
-      const int id = static_cast<int>(clusters.size());
-      for (int i : part) cluster_of[i] = id;
-      double internal = 0.0, mass = 0.0;
-      for (int i : part) {
-        for (SparseMatrix::InnerIterator it(ctx.affinity, i); it; ++it) {
-          if (cluster_of[it.row()] == id) {
-            internal += ctx.weights[i] * ctx.weights[it.row()] * it.value();
-          }
-        }
-        mass += ctx.weights[i];
-      }
-      const double density = internal / mass / g0;
-      if (getenv("CLU_DEBUG2")) fprintf(stderr, "  part size=%zu density=%.2f\n", part.size(), density);
-      if (density < options.cluster_contrast) {
-        for (int i : part) cluster_of[i] = -1;
-        continue;
-      }
-      Cluster cluster;
-      cluster.members = std::move(part);
-      cluster.density = density;
-      clusters.push_back(std::move(cluster));
-    }
-  }
-
-  // Step 6: non-core items join the cluster they have most affinity with.
-  std::vector<int> attached(n, -1);
-  std::vector<double> pull(clusters.size(), 0.0);
-  for (int i = 0; i < n; ++i) {
-    if (core[i]) continue;
-    std::vector<int> touched;
-    for (SparseMatrix::InnerIterator it(ctx.affinity, i); it; ++it) {
-      const int c = cluster_of[it.row()];
-      if (c < 0) continue;
-      if (pull[c] == 0.0) touched.push_back(c);
-      pull[c] += ctx.weights[it.row()] * it.value();
-    }
-    int best = -1;
-    for (int c : touched) {
-      if (pull[c] >= options.attach_affinity &&
-          (best < 0 || pull[c] > pull[best] ||
-           (pull[c] == pull[best] && c < best))) {
-        best = c;
-      }
-    }
-    for (int c : touched) pull[c] = 0.0;
-    attached[i] = best;
-  }
-  for (int i = 0; i < n; ++i) {
-    if (attached[i] >= 0) clusters[attached[i]].members.push_back(i);
-  }
+  // Steps 4-6.
+  absl::StatusOr<std::vector<std::vector<int>>> parts = CoreParts(ctx, core);
+  if (!parts.ok()) return parts.status();
+  std::vector<Cluster> clusters = DenseParts(ctx, *std::move(parts), g0);
+  AttachFringe(ctx, core, mean_weight, &clusters);
 
   // Representatives, order, labels, final block ratio.
   for (Cluster& c : clusters) {

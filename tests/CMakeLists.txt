@@ -23,21 +23,37 @@ function(isodex_benchmark name)
 endfunction()
 
 # --- core (pure) ---
+isodex_test(clustering_test SOURCES clustering_test.cc planted_clusters.cc
+  LIBS isodex_core)
 # Ground-truth nets (analytic patches and exact copies) for tests/benchmarks.
-add_library(isodex_synthetic STATIC synthetic_net.cc)
+add_library(isodex_synthetic STATIC synthetic_net.cc synthetic_scenes.cc)
 target_link_libraries(isodex_synthetic PUBLIC isodex_core)
 isodex_test(pairing_test SOURCES pairing_test.cc LIBS isodex_synthetic)
 isodex_test(isometry_test SOURCES isometry_test.cc LIBS isodex_core)
+isodex_test(validation_test SOURCES validation_test.cc LIBS isodex_synthetic)
+isodex_test(groups_test SOURCES groups_test.cc LIBS isodex_core)
 
 # --- core/occt ---
 isodex_test(signature_test SOURCES signature_test.cc LIBS isodex_occt)
 isodex_test(sampler_test SOURCES sampler_test.cc LIBS isodex_occt)
 isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_occt)
 add_dependencies(model_read_test isodex)
+isodex_test(votes_truth_test SOURCES votes_truth_test.cc LIBS isodex_occt)
+
+# --- storage ---
+isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage)
+isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage)
 
 # --- tools ---
+isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer)
+isodex_test(index_cli_test SOURCES index_cli_test.cc LIBS isodex_indexer)
+add_dependencies(index_cli_test isodex)
 
 # --- benchmarks ---
+isodex_benchmark(bench_clustering
+  SOURCES clustering_benchmark.cc planted_clusters.cc LIBS isodex_core)
+isodex_benchmark(bench_storage SOURCES storage_benchmark.cc LIBS isodex_storage)
 isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_occt)
 isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)
+isodex_benchmark(bench_validation SOURCES validation_benchmark.cc LIBS isodex_synthetic)

@@ -56,30 +56,37 @@ TEST(VotesTruthTest, TruePairsGetTheTrueClassAndOrientation) {
   SceneOptions options;
   options.approximate = false;
   options.negatives = false;
-  Tally total_geo, total_ring;
+  const OrientationMethod methods[] = {OrientationMethod::kCombined,
+                                       OrientationMethod::kCurvatureRing,
+                                       OrientationMethod::kGeometric};
+  const char* names[] = {"combined (default)", "ring (paper)", "geometric"};
+  Tally total[3];
   for (const TruthScene& scene : MakeTruthScenes(options)) {
-    const Tally g = Score(scene, OrientationMethod::kGeometric);
-    const Tally r = Score(scene, OrientationMethod::kCurvatureRing);
-    std::cout << scene.name << ": true pairs " << g.true_pairs << ", class "
-              << static_cast<double>(g.right_class) / std::max(1, g.true_pairs)
-              << ", orientation geometric "
-              << static_cast<double>(g.right_linear) / std::max(1, g.true_pairs) << ", ring "
-              << static_cast<double>(r.right_linear) / std::max(1, r.true_pairs) << "\n";
-    EXPECT_GT(g.true_pairs, 20) << scene.name;
-    for (Tally* t : {&total_geo, &total_ring}) {
-      const Tally& s = t == &total_geo ? g : r;
-      t->true_pairs += s.true_pairs;
-      t->right_class += s.right_class;
-      t->right_linear += s.right_linear;
+    for (int m = 0; m < 3; ++m) {
+      const Tally t = Score(scene, methods[m]);
+      if (m == 0) {
+        EXPECT_GT(t.true_pairs, 20) << scene.name;
+        std::cout << scene.name << ": true pairs " << t.true_pairs << ", class "
+                  << static_cast<double>(t.right_class) / std::max(1, t.true_pairs)
+                  << ", orientation "
+                  << static_cast<double>(t.right_linear) / std::max(1, t.true_pairs) << "\n";
+      }
+      total[m].true_pairs += t.true_pairs;
+      total[m].right_class += t.right_class;
+      total[m].right_linear += t.right_linear;
     }
   }
-  const double class_rate = static_cast<double>(total_geo.right_class) / total_geo.true_pairs;
-  const double geo_rate = static_cast<double>(total_geo.right_linear) / total_geo.true_pairs;
-  const double ring_rate = static_cast<double>(total_ring.right_linear) / total_ring.true_pairs;
-  std::cout << "[rates] true pairs " << total_geo.true_pairs << ", class " << class_rate
-            << ", orientation geometric " << geo_rate << ", ring " << ring_rate << "\n";
-  EXPECT_GE(class_rate, 0.9);
-  EXPECT_GE(geo_rate, 0.9);
+  for (int m = 0; m < 3; ++m)
+    std::cout << "[rates] " << names[m] << ": true pairs " << total[m].true_pairs << ", class "
+              << static_cast<double>(total[m].right_class) / total[m].true_pairs
+              << ", orientation "
+              << static_cast<double>(total[m].right_linear) / total[m].true_pairs << "\n";
+  // The default: classes right on >= 90% of true pairs, orientation on
+  // >= 95%; the paper's ring method at least at the 0.9 floor.
+  EXPECT_GE(static_cast<double>(total[0].right_class) / total[0].true_pairs, 0.9);
+  EXPECT_GE(static_cast<double>(total[0].right_linear) / total[0].true_pairs, 0.95);
+  EXPECT_GE(static_cast<double>(total[1].right_linear) / total[1].true_pairs, 0.9);
+  EXPECT_GE(static_cast<double>(total[2].right_linear) / total[2].true_pairs, 0.9);
 }
 
 }  // namespace

@@ -3,6 +3,10 @@
 #ifndef ISODEX_TOOLS_COMMANDS_H_
 #define ISODEX_TOOLS_COMMANDS_H_
 
+#include <string>
+
+#include "core/detection.h"
+
 namespace isodex::cli {
 
 inline constexpr int kExitOk = 0;
@@ -15,6 +19,13 @@ int RunGenerate(int argc, char** argv);
 int RunVotes(int argc, char** argv);
 int RunDetect(int argc, char** argv);
 int RunEvaluate(int argc, char** argv);
+int RunIndex(int argc, char** argv);
+int RunParts(int argc, char** argv);
+int RunShow(int argc, char** argv);
+int RunRm(int argc, char** argv);
+
+// One symmetry in two lines (detect and show print it).
+std::string DescribeSymmetry(const Symmetry& s);
 
 }  // namespace isodex::cli
 

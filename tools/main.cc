@@ -18,6 +18,10 @@ constexpr char kHelp[] =
     "  votes MODEL       the isometry votes of a model, per class\n"
     "  generate OUT_DIR  write the project's own models with known geometry\n"
     "  evaluate DIR      score detection against generated ground truth\n"
+    "  index PATH...     detect and store every model under PATH (--db FILE)\n"
+    "  parts             list the parts of a database (--db FILE)\n"
+    "  show PART_ID      the stored detection of a part (--db FILE)\n"
+    "  rm PART_ID...     remove parts from a database (--db FILE)\n"
     "\n"
     "Run 'isodex COMMAND --help' for the options of a command.\n";
 
@@ -40,6 +44,10 @@ int main(int argc, char** argv) {
   if (command == "votes") return RunVotes(argc - 1, argv + 1);
   if (command == "detect") return RunDetect(argc - 1, argv + 1);
   if (command == "evaluate") return RunEvaluate(argc - 1, argv + 1);
+  if (command == "index") return RunIndex(argc - 1, argv + 1);
+  if (command == "parts") return RunParts(argc - 1, argv + 1);
+  if (command == "show") return RunShow(argc - 1, argv + 1);
+  if (command == "rm") return RunRm(argc - 1, argv + 1);
   std::cerr << "isodex: unknown command '" << command << "' (see isodex --help)\n";
   return kExitUsage;
 }

@@ -100,6 +100,8 @@ TopoDS_Shape Transformed(const TopoDS_Shape& shape, const RigidTransform& t) {
     BRepTools::UVBounds(f0, u0, u1, v0, v1);
     const double u = 0.5 * (u0 + u1), v = 0.5 * (v0 + v1);
     if (FaceNormal(f1, u, v).dot(t.rotation * FaceNormal(f0, u, v)) < 0) {
+      // A lone face is the shape itself: ReShape would keep its orientation.
+      if (moved.ShapeType() == TopAbs_FACE) return moved.Reversed();
       reshape.Replace(f1, f1.Reversed());
       changed = true;
     }

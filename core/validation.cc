@@ -1,0 +1,681 @@
+#include "core/validation.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+#include <memory>
+#include <unordered_map>
+#include <utility>
+
+#include <Eigen/Eigenvalues>
+
+
+namespace isodex {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// State of a net point of A during one growth.
+enum : uint8_t { kUnvisited = 0, kAccepted = 1, kRejected = 2 };
+
+// A seed pair oriented so that T maps a onto (near) b.
+struct OrientedSeed {
+  int32_t a = -1;
+  int32_t b = -1;
+  double residual = 0.0;  // |T(pa) - pb|
+};
+
+// The match of one point of A under T, or b == -1 when it is rejected.
+struct Match {
+  int32_t b = -1;
+  double deviation = 0.0;  // |height of T(q) above b's osculating quadric|
+};
+
+// The surface of B near net point p, to second order: in p's frame
+// (t1, t2, n) the height over the tangent plane is (k1 x1^2 + k2 x2^2) / 2
+// (SamplePoint's curvature convention) and the normal tilts to
+// n - k1 x1 t1 - k2 x2 t2.
+struct LocalSurface {
+  double height = 0.0;  // of x above the quadric, along n
+  Vec3 normal;          // unit, of the quadric below x
+};
+
+LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x) {
+  const Vec3 d = x - p.position;
+  const double x1 = d.dot(p.t1), x2 = d.dot(p.t2);
+  LocalSurface s;
+  s.height = d.dot(p.normal) - 0.5 * (p.k1 * x1 * x1 + p.k2 * x2 * x2);
+  s.normal =
+      (p.normal - p.k1 * x1 * p.t1 - p.k2 * x2 * p.t2).normalized();
+  return s;
+}
+
+// Points bucketed in cubic cells of side 2 r: a ball of radius r meets at
+// most two cells per axis, 8 in all (PointGrid's cells of side r need 27
+// lookups per query, and the lookups dominate the growth's cost).
+class BallIndex {
+ public:
+  BallIndex(const std::vector<Vec3>& points, double radius)
+      : points_(points), radius_(radius), cell_(2.0 * radius) {
+    std::vector<std::pair<int64_t, int32_t>> keyed;
+    keyed.reserve(points.size());
+    for (int32_t i = 0; i < static_cast<int32_t>(points.size()); ++i) {
+      const Vec3& p = points[i];
+      keyed.push_back({Key(Cell(p.x()), Cell(p.y()), Cell(p.z())), i});
+    }
+    std::sort(keyed.begin(), keyed.end());
+    order_.reserve(keyed.size());
+    cells_.reserve(keyed.size() / 4 + 1);
+    for (size_t k = 0; k < keyed.size(); ++k) {
+      if (k == 0 || keyed[k].first != keyed[k - 1].first)
+        cells_[keyed[k].first] = {static_cast<int32_t>(k),
+                                  static_cast<int32_t>(k)};
+      cells_[keyed[k].first].second = static_cast<int32_t>(k) + 1;
+      order_.push_back(keyed[k].second);
+    }
+  }
+
+  // The ids of the points within the radius of x, in no particular order.
+  void Within(const Vec3& x, std::vector<int32_t>* out) const {
+    out->clear();
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = Cell(x(a) - radius_);
+      hi[a] = Cell(x(a) + radius_);
+    }
+    const double r2 = radius_ * radius_;
+    for (int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (int64_t k = lo[2]; k <= hi[2]; ++k) {
+          const auto it = cells_.find(Key(i, j, k));
+          if (it == cells_.end()) continue;
+          for (int32_t n = it->second.first; n < it->second.second; ++n) {
+            const int32_t id = order_[n];
+            if ((points_[id] - x).squaredNorm() <= r2) out->push_back(id);
+          }
+        }
+  }
+
+ private:
+  int64_t Cell(double c) const {
+    return static_cast<int64_t>(std::floor(c / cell_));
+  }
+  // 21 bits per axis; a collision only costs distance checks.
+  static int64_t Key(int64_t x, int64_t y, int64_t z) {
+    constexpr int64_t kMask = (int64_t{1} << 21) - 1;
+    return ((x & kMask) << 42) | ((y & kMask) << 21) | (z & kMask);
+  }
+
+  const std::vector<Vec3>& points_;
+  double radius_;
+  double cell_;
+  std::unordered_map<int64_t, std::pair<int32_t, int32_t>> cells_;
+  std::vector<int32_t> order_;  // point ids, cell by cell
+};
+
+// The acceptance test of ValidationOptions against net B, through a grid
+// index over B's positions.
+class SurfaceTest {
+ public:
+  SurfaceTest(const SampleNet& a, const SampleNet& b,
+              const ValidationOptions& options)
+      : a_(a), b_(b) {
+    const double h = std::max(a.spacing, b.spacing);
+    radius_ = options.match_radius * h;
+    height_tolerance_ = options.distance_tolerance * h;
+    cos_normal_ = std::cos(options.normal_tolerance_deg * kPi / 180.0);
+    tie_ = 1e-3 * h;
+    positions_.reserve(b.points.size());
+    for (const SamplePoint& p : b.points) positions_.push_back(p.position);
+    index_ = std::make_unique<BallIndex>(positions_, radius_);
+  }
+
+  // The nearest point p of B within the match radius of T(q) whose local
+  // surface passes T(q) closely, with a normal agreeing with R n_q. Points
+  // equally near (the copies of one edge point on the faces that share the
+  // edge) are ties: one on `preferred_face`, if any, wins, otherwise the
+  // lowest index.
+  Match Test(const RigidTransform& t, int32_t q, int32_t preferred_face = -1) {
+    const SamplePoint& pq = a_.points[q];
+    const Vec3 x = t.Apply(pq.position);
+    const Vec3 n = t.ApplyLinear(pq.normal);
+    index_->Within(x, &near_);
+    Match best;
+    double best_d = 0.0;
+    for (int32_t p : near_) {
+      const double d = (positions_[p] - x).norm();
+      if (best.b >= 0 && d > best_d + tie_) continue;
+      if (best.b >= 0 && d >= best_d - tie_ &&
+          !Preferred(p, best.b, preferred_face))
+        continue;
+      const LocalSurface s = SurfaceBelow(b_.points[p], x);
+      if (std::abs(s.height) > height_tolerance_ ||
+          n.dot(s.normal) < cos_normal_)
+        continue;
+      best = {p, std::abs(s.height)};
+      best_d = d;
+    }
+    return best;
+  }
+
+  // Whether p beats `current` as a tie.
+  bool Preferred(int32_t p, int32_t current, int32_t preferred_face) const {
+    const bool p_on = b_.points[p].face == preferred_face;
+    const bool c_on = b_.points[current].face == preferred_face;
+    if (p_on != c_on) return p_on;
+    return p < current;
+  }
+
+  // T(q) moved along its match's normal onto the match's local surface.
+  Vec3 Foot(const RigidTransform& t, int32_t q, int32_t match) const {
+    const Vec3 x = t.Apply(a_.points[q].position);
+    const SamplePoint& p = b_.points[match];
+    return x - SurfaceBelow(p, x).height * p.normal;
+  }
+
+ private:
+  const SampleNet& a_;
+  const SampleNet& b_;
+  double radius_ = 0.0;
+  double height_tolerance_ = 0.0;
+  double cos_normal_ = 1.0;
+  double tie_ = 0.0;  // distances this close are ties
+  std::vector<Vec3> positions_;
+  std::unique_ptr<BallIndex> index_;  // over positions_
+  std::vector<int32_t> near_;        // scratch
+};
+
+// The result of one growth: accepted points of A in growth order, their
+// matches, and the per-point state.
+struct Growth {
+  std::vector<int32_t> points;
+  std::vector<Match> matches;
+  std::vector<uint8_t> state;  // per point of A
+};
+
+Growth Grow(const SampleNet& a, const SampleNet& b, SurfaceTest& test,
+            const RigidTransform& t, const std::vector<OrientedSeed>& seeds,
+            bool skip_mirrored_seeds, const ValidationOptions& options) {
+  Growth g;
+  g.state.assign(a.points.size(), kUnvisited);
+  // Points of B already used as images (only looked at when a == b).
+  std::vector<uint8_t> is_image(skip_mirrored_seeds ? b.points.size() : 0, 0);
+  std::deque<int32_t> queue;
+  auto visit = [&](int32_t q) {
+    const Match m = test.Test(t, q);
+    if (m.b < 0) {
+      g.state[q] = kRejected;
+      return false;
+    }
+    g.state[q] = kAccepted;
+    g.points.push_back(q);
+    g.matches.push_back(m);
+    if (skip_mirrored_seeds) is_image[m.b] = 1;
+    queue.push_back(q);
+    return true;
+  };
+  int32_t tried = 0;
+  for (const OrientedSeed& s : seeds) {
+    if (g.state[s.a] != kUnvisited) continue;
+    // An involution's pair seen the other way round is already covered.
+    if (skip_mirrored_seeds &&
+        (g.state[s.b] == kAccepted || is_image[s.a]))
+      continue;
+    if (tried >= options.max_seeds) break;
+    ++tried;
+    if (!visit(s.a)) continue;
+    // Breadth-first over grid and cross links.
+    while (!queue.empty()) {
+      const int32_t q = queue.front();
+      queue.pop_front();
+      for (int32_t k = a.LinkBegin(q); k < a.LinkEnd(q); ++k) {
+        const int32_t r = a.links[k];
+        if (g.state[r] == kUnvisited) visit(r);
+      }
+    }
+  }
+  return g;
+}
+
+// Point-to-surface least squares (ICP): Gauss-Newton steps on the heights
+// of (a subset of) the accepted points' images above their matches' local
+// surfaces, the matches found again under each new T; after each step T is
+// brought back into class `cls` (FitRigidInClass of the points onto their
+// images under the step's T). A slide along the surface leaves the heights
+// unchanged: the damping keeps such undetermined motions at zero.
+RigidTransform Refine(const SampleNet& a, const SampleNet& b,
+                      SurfaceTest& test, const RigidTransform& start,
+                      IsometryClass cls, const Growth& growth,
+                      const Vec3& reference, double diagonal, double h,
+                      const ValidationOptions& options) {
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  const size_t n = growth.points.size();
+  const size_t limit =
+      static_cast<size_t>(std::max<int32_t>(3, options.max_refine_points));
+  const size_t stride = (n + limit - 1) / limit;
+  RigidTransform t = start;
+  std::vector<Vec3> src, images, normals;
+  std::vector<double> heights;
+  double previous_change = std::numeric_limits<double>::infinity();
+  for (int32_t it = 0; it < options.refine_iterations; ++it) {
+    src.clear();
+    images.clear();
+    normals.clear();
+    heights.clear();
+    Vec3 centre = Vec3::Zero();
+    for (size_t k = 0; k < n; k += stride) {
+      const int32_t q = growth.points[k];
+      const Match m = test.Test(t, q);
+      if (m.b < 0) continue;
+      const Vec3 x = t.Apply(a.points[q].position);
+      const LocalSurface s = SurfaceBelow(b.points[m.b], x);
+      src.push_back(a.points[q].position);
+      images.push_back(x);
+      normals.push_back(s.normal);
+      heights.push_back(s.height);
+      centre += x;
+    }
+    if (src.size() < 6) break;
+    centre /= static_cast<double>(src.size());
+    // Linearised: x -> x + w x (x - centre) + d lowers height by
+    // n.(w x (x - centre) + d).
+    Mat6 jtj = Mat6::Zero();
+    Vec6 jtr = Vec6::Zero();
+    for (size_t i = 0; i < src.size(); ++i) {
+      Vec6 row;
+      row << (images[i] - centre).cross(normals[i]), normals[i];
+      jtj += row * row.transpose();
+      jtr += row * heights[i];
+    }
+    const double damping = 1e-9 * jtj.trace() + 1e-300;
+    const Vec6 step = (jtj + damping * Mat6::Identity()).ldlt().solve(-jtr);
+    const Vec3 w = step.head<3>();
+    RigidTransform motion;
+    if (w.norm() > 0.0)
+      motion.rotation = Eigen::AngleAxisd(w.norm(), w.normalized()).matrix();
+    motion.translation = centre + step.tail<3>() - motion.rotation * centre;
+    std::vector<Vec3> moved;
+    moved.reserve(src.size());
+    for (const Vec3& x : images) moved.push_back(motion.Apply(x));
+    const RigidTransform next =
+        FitRigidInClass(src, moved, cls, reference, diagonal, options.classify);
+    double change = 0.0;
+    for (size_t i = 0; i < src.size(); ++i)
+      change = std::max(change, (next.Apply(src[i]) - images[i]).norm());
+    t = next;
+    // Converged, or not converging (a loose fit: the next growth decides).
+    if (change <= 1e-6 * h || change > previous_change) break;
+    previous_change = change;
+  }
+  return t;
+}
+
+// Orients each vote so that T maps its a onto its b (swapping when the
+// nets are the same and T maps b onto a better), keeps those that map
+// within `radius`, best first.
+std::vector<OrientedSeed> OrientSeeds(const SampleNet& a, const SampleNet& b,
+                                      const RigidTransform& t,
+                                      const std::vector<Vote>& votes,
+                                      double radius) {
+  const bool same = &a == &b;
+  std::vector<OrientedSeed> seeds;
+  seeds.reserve(votes.size());
+  for (const Vote& v : votes) {
+    assert(v.a >= 0 && v.a < a.size() && v.b >= 0 && v.b < b.size());
+    OrientedSeed s{v.a, v.b,
+                   (t.Apply(a.points[v.a].position) - b.points[v.b].position)
+                       .norm()};
+    if (same) {
+      const double swapped =
+          (t.Apply(a.points[v.b].position) - a.points[v.a].position).norm();
+      if (swapped < s.residual) s = {v.b, v.a, swapped};
+    }
+    if (s.residual <= radius) seeds.push_back(s);
+  }
+  std::stable_sort(seeds.begin(), seeds.end(),
+                   [](const OrientedSeed& x, const OrientedSeed& y) {
+                     return x.residual < y.residual;
+                   });
+  return seeds;
+}
+
+Box3 NetBox(const SampleNet& net) {
+  Box3 box;
+  for (const SamplePoint& p : net.points) box.Add(p.position);
+  return box;
+}
+
+// Faces, area and count of a set of distinct net points.
+Patch PatchOf(const SampleNet& net, const std::vector<int32_t>& points) {
+  Patch patch;
+  for (int32_t p : points) {
+    patch.faces.push_back(net.points[p].face);
+    patch.area += net.points[p].area;
+  }
+  std::sort(patch.faces.begin(), patch.faces.end());
+  patch.faces.erase(std::unique(patch.faces.begin(), patch.faces.end()),
+                    patch.faces.end());
+  patch.points = static_cast<int32_t>(points.size());
+  return patch;
+}
+
+std::vector<int32_t> Distinct(std::vector<int32_t> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+}  // namespace
+
+double TransformDiscrepancy(const RigidTransform& t1, const RigidTransform& t2,
+                            const Box3& box) {
+  if (box.IsEmpty()) return 0.0;
+  double worst = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 x((c & 1) ? box.max.x() : box.min.x(),
+                 (c & 2) ? box.max.y() : box.min.y(),
+                 (c & 4) ? box.max.z() : box.min.z());
+    worst = std::max(worst, (t1.Apply(x) - t2.Apply(x)).norm());
+  }
+  return worst;
+}
+
+double NetArea(const SampleNet& net) {
+  double area = 0.0;
+  for (const SamplePoint& p : net.points) area += p.area;
+  return area;
+}
+
+RigidTransform FitRigidInClass(const std::vector<Vec3>& src,
+                               const std::vector<Vec3>& dst, IsometryClass cls,
+                               const Vec3& reference, double diagonal,
+                               const ClassifyOptions& options) {
+  assert(src.size() == dst.size());
+  if (src.empty()) return RigidTransform{};
+  const double count = static_cast<double>(src.size());
+  switch (cls) {
+    case IsometryClass::kTranslation: {
+      RigidTransform out;
+      for (size_t i = 0; i < src.size(); ++i) out.translation += dst[i] - src[i];
+      out.translation /= count;
+      return out;
+    }
+    case IsometryClass::kReflection: {
+      // With u = x - y and w = (x + y) / 2, |M(x) - y|^2 for the mirror
+      // m.x = d is |u|^2 - (m.u)^2 + 4 (m.w - d)^2: d = mean(m.w) and m the
+      // eigenvector of 4 Cov(w) - sum u u^T of least eigenvalue.
+      Vec3 mean_w = Vec3::Zero();
+      for (size_t i = 0; i < src.size(); ++i) mean_w += 0.5 * (src[i] + dst[i]);
+      mean_w /= count;
+      Mat3 cost = Mat3::Zero();
+      for (size_t i = 0; i < src.size(); ++i) {
+        const Vec3 u = src[i] - dst[i];
+        const Vec3 w = 0.5 * (src[i] + dst[i]) - mean_w;
+        cost += 4.0 * w * w.transpose() - u * u.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Mat3> eigen(cost);
+      const Vec3 m = eigen.eigenvectors().col(0).normalized();
+      RigidTransform out;
+      out.rotation = Mat3::Identity() - 2.0 * m * m.transpose();
+      out.translation = 2.0 * mean_w.dot(m) * m;
+      return out;
+    }
+    case IsometryClass::kRotation: {
+      // For the fitted R the least-squares t is t* = mean(y) - R mean(x);
+      // a rotation's t is normal to the axis: t* projected.
+      const RigidTransform fit = FitRigid(src, dst, false);
+      IsometryParams p = ClassifyIsometry(fit, reference, diagonal, options);
+      if (p.cls != IsometryClass::kScrew) return fit;
+      p.cls = IsometryClass::kRotation;
+      p.translation = Vec3::Zero();
+      return TransformFromParams(p);
+    }
+    default:
+      return FitRigid(src, dst, IsIndirect(cls));
+  }
+}
+
+std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
+                                            const SampleNet& b,
+                                            const RigidTransform& t,
+                                            IsometryClass cls,
+                                            const std::vector<Vote>& seeds,
+                                            const Vec3& reference,
+                                            double diagonal,
+                                            const ValidationOptions& options) {
+  assert(diagonal > 0.0);
+  const bool same = &a == &b;
+  const double h = std::max(a.spacing, b.spacing);
+  const Box3 box = NetBox(a);
+  const double identity_tolerance = options.merge_tolerance * diagonal;
+  if (TransformDiscrepancy(t, RigidTransform{}, box) <= identity_tolerance)
+    return std::nullopt;
+  const size_t min_points =
+      static_cast<size_t>(std::max<int32_t>(3, options.min_patch_points));
+  const bool involution =
+      same && TransformDiscrepancy(t.Compose(t), RigidTransform{}, box) <=
+                  identity_tolerance;
+
+  SurfaceTest test(a, b, options);
+  const std::vector<OrientedSeed> oriented =
+      OrientSeeds(a, b, t, seeds, options.seed_radius * h);
+  if (oriented.empty()) return std::nullopt;
+
+  // Grow, refine, grow again while the patch grows or T moves.
+  RigidTransform current = t;
+  Growth growth = Grow(a, b, test, current, oriented, involution, options);
+  if (growth.points.size() < min_points) return std::nullopt;
+  for (int32_t round = 0; round < options.growth_rounds; ++round) {
+    const RigidTransform refined = Refine(a, b, test, current, cls, growth,
+                                          reference, diagonal, h, options);
+    // Already converged: the growth stands as it is.
+    if (TransformDiscrepancy(refined, current, box) <= 1e-6 * h) break;
+    Growth next = Grow(a, b, test, refined, oriented, involution, options);
+    if (next.points.size() < min_points) break;
+    const bool grew = next.points.size() > 1.01 * growth.points.size();
+    const bool moved = TransformDiscrepancy(refined, current, box) > 0.01 * h;
+    current = refined;
+    growth = std::move(next);
+    if (!grew && !moved) break;
+  }
+
+  // The refined isometry must still be the cluster's: turned by little,
+  // and still mapping enough of the seeds that the cluster's T mapped.
+  const double turn = Eigen::AngleAxisd(current.rotation.transpose() *
+                                        t.rotation)
+                          .angle();
+  if (turn > options.max_rotation_drift_deg * kPi / 180.0) return std::nullopt;
+  const double seed_radius = options.seed_radius * h;
+  int32_t still_mapped = 0;
+  for (const OrientedSeed& s : oriented)
+    still_mapped += (current.Apply(a.points[s.a].position) -
+                     b.points[s.b].position)
+                        .norm() <= seed_radius;
+  if (still_mapped < options.min_support_fraction * oriented.size())
+    return std::nullopt;
+  if (TransformDiscrepancy(current, RigidTransform{}, box) <=
+      identity_tolerance)
+    return std::nullopt;
+
+  // Ties between coincident edge points of B go to the face of B that the
+  // rest of q's face maps onto.
+  std::map<std::pair<int32_t, int32_t>, int32_t> face_pairs;
+  for (size_t k = 0; k < growth.points.size(); ++k)
+    ++face_pairs[{a.points[growth.points[k]].face,
+                  b.points[growth.matches[k].b].face}];
+  std::map<int32_t, std::pair<int32_t, int32_t>> majority;  // -> (count, face)
+  for (const auto& [faces, count] : face_pairs) {
+    auto& best = majority[faces.first];
+    if (count > best.first) best = {count, faces.second};
+  }
+  for (size_t k = 0; k < growth.points.size(); ++k) {
+    const int32_t q = growth.points[k];
+    const Match m = test.Test(current, q, majority[a.points[q].face].second);
+    if (m.b >= 0) growth.matches[k] = m;
+  }
+
+  GrownPatchPair pair;
+  pair.transform = current;
+  pair.params = ClassifyIsometry(current, reference, diagonal, options.classify);
+  double sum_sq = 0.0;
+  for (size_t k = 0; k < growth.points.size(); ++k) {
+    pair.matches.a.push_back(growth.points[k]);
+    pair.matches.b.push_back(growth.matches[k].b);
+    pair.matches.deviation.push_back(growth.matches[k].deviation);
+    sum_sq += growth.matches[k].deviation * growth.matches[k].deviation;
+  }
+  pair.rms = std::sqrt(sum_sq / growth.points.size());
+  if (pair.rms > options.max_rms_fraction * options.distance_tolerance * h)
+    return std::nullopt;
+  // Support: the seed votes the final isometry maps well, inside the patch.
+  const double support_radius = seed_radius;
+  for (const Vote& v : seeds) {
+    const double forward =
+        (current.Apply(a.points[v.a].position) - b.points[v.b].position).norm();
+    bool ok = forward <= support_radius && growth.state[v.a] == kAccepted;
+    if (!ok && same) {
+      const double backward =
+          (current.Apply(a.points[v.b].position) - a.points[v.a].position)
+              .norm();
+      ok = backward <= support_radius && growth.state[v.b] == kAccepted;
+    }
+    pair.support += ok;
+  }
+  return pair;
+}
+
+Symmetry SymmetryFromPatchPair(const SampleNet& a, const SampleNet& b,
+                               const GrownPatchPair& pair, double model_area) {
+  Symmetry s;
+  s.params = pair.params;
+  s.transform = pair.transform;
+  const std::vector<int32_t> side_a = Distinct(pair.matches.a);
+  const std::vector<int32_t> side_b = Distinct(pair.matches.b);
+  s.patch_a = PatchOf(a, side_a);
+  s.patch_b = PatchOf(b, side_b);
+  s.support = pair.support;
+  s.rms_deviation = pair.rms;
+  if (model_area <= 0.0) return s;
+  if (&a == &b) {
+    std::vector<int32_t> both;
+    std::set_union(side_a.begin(), side_a.end(), side_b.begin(), side_b.end(),
+                   std::back_inserter(both));
+    double area = 0.0;
+    for (int32_t p : both) area += a.points[p].area;
+    s.coverage = area / model_area;
+  } else {
+    s.coverage = s.patch_a.area / model_area;
+  }
+  return s;
+}
+
+ValidationResult ValidateClustersWithin(
+    const SampleNet& net, const std::vector<Vote>& votes,
+    const std::vector<ClusterCandidate>& clusters, const Vec3& reference,
+    const Box3& box, const ValidationOptions& options) {
+  const double diagonal = box.Diagonal();
+  assert(diagonal > 0.0);
+  ValidationResult result;
+  result.cluster_symmetry.assign(clusters.size(), -1);
+
+  auto seeds_of = [&](const std::vector<int32_t>& members) {
+    std::vector<Vote> seeds;
+    seeds.reserve(members.size());
+    for (int32_t m : members) seeds.push_back(votes[m]);
+    return seeds;
+  };
+
+  // Largest clusters first. A cluster whose representative already agrees
+  // with a validated isometry (T or T^-1) joins it without a growth of its
+  // own (over-split clusters cost nothing); otherwise it is grown, and
+  // joins the one its refined isometry agrees with, if any.
+  std::vector<int32_t> order(clusters.size());
+  for (size_t c = 0; c < clusters.size(); ++c) order[c] = static_cast<int32_t>(c);
+  std::stable_sort(order.begin(), order.end(), [&](int32_t x, int32_t y) {
+    return clusters[x].members.size() > clusters[y].members.size();
+  });
+  const double tolerance = options.merge_tolerance * diagonal;
+  struct Group {
+    GrownPatchPair pair;
+    IsometryClass cls = IsometryClass::kIdentity;
+    std::vector<int32_t> clusters;  // the first grew `pair`
+  };
+  std::vector<Group> groups;
+  auto agreeing = [&](const RigidTransform& t) -> Group* {
+    const RigidTransform inverse = t.Inverse();
+    for (Group& g : groups)
+      if (TransformDiscrepancy(t, g.pair.transform, box) <= tolerance ||
+          TransformDiscrepancy(inverse, g.pair.transform, box) <= tolerance)
+        return &g;
+    return nullptr;
+  };
+  for (int32_t c : order) {
+    const int32_t rep = clusters[c].representative;
+    if (rep < 0 || rep >= static_cast<int32_t>(votes.size())) continue;
+    if (Group* g = agreeing(votes[rep].transform)) {
+      g->clusters.push_back(c);
+      continue;
+    }
+    const IsometryClass cls = votes[rep].params.cls;
+    std::optional<GrownPatchPair> pair =
+        GrowPatchPair(net, net, votes[rep].transform, cls,
+                      seeds_of(clusters[c].members), reference, diagonal,
+                      options);
+    if (!pair) continue;
+    if (Group* g = agreeing(pair->transform)) {
+      g->clusters.push_back(c);
+      continue;
+    }
+    groups.push_back({std::move(*pair), cls, {c}});
+  }
+
+  // Regrow merged groups from the first isometry with all their seeds.
+  const double model_area = NetArea(net);
+  struct Kept {
+    Symmetry symmetry;
+    PatchCorrespondence matches;
+    std::vector<int32_t> clusters;
+  };
+  std::vector<Kept> kept;
+  for (Group& g : groups) {
+    GrownPatchPair pair = std::move(g.pair);
+    if (g.clusters.size() > 1) {
+      std::vector<int32_t> members;
+      for (int32_t c : g.clusters)
+        members.insert(members.end(), clusters[c].members.begin(),
+                       clusters[c].members.end());
+      std::optional<GrownPatchPair> merged =
+          GrowPatchPair(net, net, pair.transform, g.cls,
+                        seeds_of(Distinct(members)), reference, diagonal,
+                        options);
+      if (merged && merged->matches.a.size() >= pair.matches.a.size())
+        pair = std::move(*merged);
+    }
+    Symmetry s = SymmetryFromPatchPair(net, net, pair, model_area);
+    const double min_area = options.min_patch_area_fraction * model_area;
+    if (std::max(s.patch_a.area, s.patch_b.area) < min_area) continue;
+    if (std::max(s.patch_a.points, s.patch_b.points) <
+        options.min_patch_points)
+      continue;
+    kept.push_back({std::move(s), std::move(pair.matches), g.clusters});
+  }
+  std::stable_sort(kept.begin(), kept.end(), [](const Kept& x, const Kept& y) {
+    if (x.symmetry.coverage != y.symmetry.coverage)
+      return x.symmetry.coverage > y.symmetry.coverage;
+    return x.symmetry.support > y.symmetry.support;
+  });
+  for (size_t i = 0; i < kept.size(); ++i) {
+    kept[i].symmetry.id = static_cast<int32_t>(i);
+    for (int32_t c : kept[i].clusters)
+      result.cluster_symmetry[c] = static_cast<int32_t>(i);
+    result.symmetries.push_back(std::move(kept[i].symmetry));
+    result.correspondences.push_back(std::move(kept[i].matches));
+  }
+  return result;
+}
+
+}  // namespace isodex

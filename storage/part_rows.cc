@@ -1,0 +1,576 @@
+#include "storage/part_rows.h"
+
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "storage/record_codec.h"
+#include "storage/sqlite_rows.h"
+#include "storage/status_macros.h"
+
+namespace isodex {
+namespace {
+
+absl::Status InsertPart(Database& db, const PartRecord& r,
+                        const ChunkStamp& sig, const ChunkStamp& global,
+                        const ChunkStamp& face_desc, int32_t face_dims,
+                        int64_t* key) {
+  static const std::string kSql = absl::StrCat(
+      "INSERT INTO parts (part_id, source_path, model_path, sha256, format, "
+      "source_unit, unit_to_mm, ",
+      kBoxColumns,
+      ", diagonal, area, centroid_x, centroid_y, centroid_z, face_count, "
+      "symmetry_count, group_count, detector_version, indexed_at, status, "
+      "error, net_points, pairing_points, spacing, seed, read_ms, sample_ms, "
+      "pair_ms, cluster_ms, validate_ms, total_ms, adjacency, "
+      "signature_count, signature_rows, signature_hash, global_dims, "
+      "global_hash, face_descriptor_dims, face_descriptor_rows, "
+      "face_descriptor_hash, global_descriptor) VALUES (",
+      Placeholders(45), ")");
+  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+  const ModelInfo& m = r.model;
+  const Detection& d = r.detection;
+  int64_t signature_count = 0;
+  for (const FaceSignatures& f : r.signatures)
+    signature_count += static_cast<int64_t>(f.points.size());
+  Binder b(stmt);
+  b.Text(r.part_id)
+      .Text(r.source_path)
+      .Text(m.path)
+      .Text(r.sha256)
+      .Int(static_cast<int>(m.format))
+      .Text(m.source_unit)
+      .Double(m.unit_to_mm)
+      .Box(m.bbox)
+      .Double(m.diagonal)
+      .Double(m.area)
+      .Vec(m.centroid)
+      .Int(static_cast<int64_t>(m.faces.size()))
+      .Int(static_cast<int64_t>(d.symmetries.size()))
+      .Int(static_cast<int64_t>(d.groups.size()))
+      .Text(r.detector_version)
+      .Int(r.indexed_at_unix)
+      .Text(PartStatusName(r.status))
+      .Text(r.error)
+      .Int(d.net_points)
+      .Int(d.pairing_points)
+      .Double(d.spacing)
+      .Int(static_cast<int64_t>(d.seed))
+      .Double(d.timings.read_ms)
+      .Double(d.timings.sample_ms)
+      .Double(d.timings.pair_ms)
+      .Double(d.timings.cluster_ms)
+      .Double(d.timings.validate_ms)
+      .Double(d.timings.total_ms)
+      .Blob(EncodeAdjacency(m.adjacency))
+      .Int(signature_count)
+      .Int(sig.rows)
+      .Int(HashToInt(sig.hash))
+      .Int(static_cast<int64_t>(r.descriptors.global.size()))
+      .Int(HashToInt(global.hash))
+      .Int(face_dims)
+      .Int(face_desc.rows)
+      .Int(HashToInt(face_desc.hash));
+  if (r.descriptors.global.empty()) {
+    b.Null();
+  } else {
+    b.Blob(EncodeFloats(r.descriptors.global));
+  }
+  ISODEX_RETURN_IF_ERROR(b.status());
+  ISODEX_RETURN_IF_ERROR(stmt.Run());
+  *key = db.LastInsertRowId();
+  if (*key > kMaxPartKey)
+    return absl::ResourceExhaustedError(
+        absl::StrCat("part keys exhausted (", *key, ")"));
+  return absl::OkStatus();
+}
+
+absl::Status InsertFaces(Database& db, const PartRecord& r, int64_t key) {
+  static const std::string kSql = absl::StrCat(
+      "INSERT INTO faces (part, face_index, surface, reversed, area, ",
+      kBoxColumns, ", signature_count, descriptor, signatures) VALUES (",
+      Placeholders(14), ")");
+  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+  size_t next_signatures = 0;
+  for (size_t i = 0; i < r.model.faces.size(); ++i) {
+    const FaceInfo& f = r.model.faces[i];
+    const FaceSignatures* sig = nullptr;
+    if (next_signatures < r.signatures.size() &&
+        r.signatures[next_signatures].face == f.index)
+      sig = &r.signatures[next_signatures++];
+    Binder b(stmt);
+    b.Int(key)
+        .Int(f.index)
+        .Int(static_cast<int>(f.surface))
+        .Int(f.reversed ? 1 : 0)
+        .Double(f.area)
+        .Box(f.bbox)
+        .Int(sig ? static_cast<int64_t>(sig->points.size()) : 0);
+    if (r.descriptors.per_face.empty()) {
+      b.Null();
+    } else {
+      b.Blob(EncodeFloats(r.descriptors.per_face[i]));
+    }
+    if (sig == nullptr) {
+      b.Null();
+    } else {
+      b.Blob(EncodeSignatures(sig->points));
+    }
+    ISODEX_RETURN_IF_ERROR(b.status());
+    ISODEX_RETURN_IF_ERROR(stmt.Run());
+    ISODEX_RETURN_IF_ERROR(stmt.Reset());
+  }
+  return absl::OkStatus();
+}
+
+absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
+  {
+    ISODEX_ASSIGN_OR_RETURN(
+        Statement cls,
+        db.Prepare("INSERT INTO isometry_classes (part, ordinal, cls, votes, "
+                   "noise) VALUES (?, ?, ?, ?, ?)"));
+    static const std::string kClusterSql =
+        absl::StrCat("INSERT INTO clusters (part, class_ordinal, ordinal, ",
+                     ParamColumns("r_"), ", size, spread, symmetry) VALUES (",
+                     Placeholders(3 + kParamColumnCount + 3), ")");
+    ISODEX_ASSIGN_OR_RETURN(Statement cluster, db.Prepare(kClusterSql));
+    for (size_t c = 0; c < d.classes.size(); ++c) {
+      const ClassClusters& cc = d.classes[c];
+      Binder b(cls);
+      b.Int(key)
+          .Int(static_cast<int64_t>(c))
+          .Int(static_cast<int>(cc.cls))
+          .Int(cc.votes)
+          .Int(cc.noise);
+      ISODEX_RETURN_IF_ERROR(b.status());
+      ISODEX_RETURN_IF_ERROR(cls.Run());
+      ISODEX_RETURN_IF_ERROR(cls.Reset());
+      for (size_t k = 0; k < cc.clusters.size(); ++k) {
+        const ClusterSummary& s = cc.clusters[k];
+        Binder bc(cluster);
+        bc.Int(key)
+            .Int(static_cast<int64_t>(c))
+            .Int(static_cast<int64_t>(k))
+            .Params(s.representative)
+            .Int(s.size)
+            .Double(s.spread)
+            .Int(s.symmetry);
+        ISODEX_RETURN_IF_ERROR(bc.status());
+        ISODEX_RETURN_IF_ERROR(cluster.Run());
+        ISODEX_RETURN_IF_ERROR(cluster.Reset());
+      }
+    }
+  }
+  {
+    static const std::string kSymmetrySql = absl::StrCat(
+        "INSERT INTO symmetries (part, ordinal, symmetry_id, ",
+        ParamColumns("p_"), ", ", kTransformColumns,
+        ", support, rms_deviation, coverage, a_area, a_points, b_area, "
+        "b_points) VALUES (",
+        Placeholders(3 + kParamColumnCount + kTransformColumnCount + 7), ")");
+    ISODEX_ASSIGN_OR_RETURN(Statement sym, db.Prepare(kSymmetrySql));
+    ISODEX_ASSIGN_OR_RETURN(
+        Statement face,
+        db.Prepare("INSERT INTO symmetry_faces (part, symmetry_ordinal, side, "
+                   "position, face_index) VALUES (?, ?, ?, ?, ?)"));
+    for (size_t s = 0; s < d.symmetries.size(); ++s) {
+      const Symmetry& y = d.symmetries[s];
+      Binder b(sym);
+      b.Int(key)
+          .Int(static_cast<int64_t>(s))
+          .Int(y.id)
+          .Params(y.params)
+          .Transform(y.transform)
+          .Int(y.support)
+          .Double(y.rms_deviation)
+          .Double(y.coverage)
+          .Double(y.patch_a.area)
+          .Int(y.patch_a.points)
+          .Double(y.patch_b.area)
+          .Int(y.patch_b.points);
+      ISODEX_RETURN_IF_ERROR(b.status());
+      ISODEX_RETURN_IF_ERROR(sym.Run());
+      ISODEX_RETURN_IF_ERROR(sym.Reset());
+      const Patch* sides[2] = {&y.patch_a, &y.patch_b};
+      for (int side = 0; side < 2; ++side) {
+        for (size_t p = 0; p < sides[side]->faces.size(); ++p) {
+          Binder bf(face);
+          bf.Int(key)
+              .Int(static_cast<int64_t>(s))
+              .Int(side)
+              .Int(static_cast<int64_t>(p))
+              .Int(sides[side]->faces[p]);
+          ISODEX_RETURN_IF_ERROR(bf.status());
+          ISODEX_RETURN_IF_ERROR(face.Run());
+          ISODEX_RETURN_IF_ERROR(face.Reset());
+        }
+      }
+    }
+  }
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement group,
+      db.Prepare("INSERT INTO symmetry_groups (part, ordinal, group_type, "
+                 "group_order, axis_point_x, axis_point_y, axis_point_z, "
+                 "axis_direction_x, axis_direction_y, axis_direction_z, "
+                 "step_x, step_y, step_z) VALUES (" +
+                 Placeholders(13) + ")"));
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement member,
+      db.Prepare("INSERT INTO group_members (part, group_ordinal, position, "
+                 "symmetry_id) VALUES (?, ?, ?, ?)"));
+  for (size_t g = 0; g < d.groups.size(); ++g) {
+    const SymmetryGroup& sg = d.groups[g];
+    Binder b(group);
+    b.Int(key)
+        .Int(static_cast<int64_t>(g))
+        .Int(static_cast<int>(sg.type))
+        .Int(sg.order)
+        .Vec(sg.axis_point)
+        .Vec(sg.axis_direction)
+        .Vec(sg.step);
+    ISODEX_RETURN_IF_ERROR(b.status());
+    ISODEX_RETURN_IF_ERROR(group.Run());
+    ISODEX_RETURN_IF_ERROR(group.Reset());
+    for (size_t m = 0; m < sg.members.size(); ++m) {
+      Binder bm(member);
+      bm.Int(key)
+          .Int(static_cast<int64_t>(g))
+          .Int(static_cast<int64_t>(m))
+          .Int(sg.members[m]);
+      ISODEX_RETURN_IF_ERROR(bm.status());
+      ISODEX_RETURN_IF_ERROR(member.Run());
+      ISODEX_RETURN_IF_ERROR(member.Reset());
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
+                       PartRecord* rec) {
+  static const std::string kSql = absl::StrCat(
+      "SELECT face_index, surface, reversed, area, ", kBoxColumns,
+      ", signature_count, descriptor, signatures FROM faces WHERE part = ? "
+      "ORDER BY face_index");
+  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+  ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+  while (true) {
+    ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    Reader r(stmt);
+    FaceInfo f;
+    f.index = static_cast<int32_t>(r.Int());
+    f.surface = static_cast<SurfaceType>(r.Int());
+    f.reversed = r.Int() != 0;
+    f.area = r.Double();
+    f.bbox = r.Box();
+    const int64_t signature_count = r.Int();
+    if (face_dims > 0) {
+      if (r.IsNull())
+        return absl::DataLossError(absl::StrCat(
+            "part key ", key, ": face ", f.index, " lacks its descriptor"));
+      ISODEX_ASSIGN_OR_RETURN(std::vector<float> desc, DecodeFloats(r.Blob()));
+      if (static_cast<int32_t>(desc.size()) != face_dims)
+        return absl::DataLossError(absl::StrCat(
+            "part key ", key, ": face ", f.index, " descriptor of dimension ",
+            desc.size(), ", expected ", face_dims));
+      rec->descriptors.per_face.push_back(std::move(desc));
+    } else {
+      r.Skip();
+    }
+    if (!r.IsNull()) {
+      ISODEX_ASSIGN_OR_RETURN(std::vector<StoredSignature> points,
+                              DecodeSignatures(r.Blob()));
+      if (static_cast<int64_t>(points.size()) != signature_count)
+        return absl::DataLossError(absl::StrCat(
+            "part key ", key, ": face ", f.index, " holds ", points.size(),
+            " signatures, its row says ", signature_count));
+      rec->signatures.push_back({f.index, std::move(points)});
+    }
+    rec->model.faces.push_back(f);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
+  {
+    ISODEX_ASSIGN_OR_RETURN(
+        Statement stmt,
+        db.Prepare("SELECT cls, votes, noise FROM isometry_classes WHERE "
+                   "part = ? ORDER BY ordinal"));
+    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+    while (true) {
+      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      Reader r(stmt);
+      ClassClusters cc;
+      cc.cls = static_cast<IsometryClass>(r.Int());
+      cc.votes = static_cast<int32_t>(r.Int());
+      cc.noise = static_cast<int32_t>(r.Int());
+      d->classes.push_back(std::move(cc));
+    }
+  }
+  {
+    static const std::string kSql = absl::StrCat(
+        "SELECT class_ordinal, ", ParamColumns("r_"),
+        ", size, spread, symmetry FROM clusters WHERE part = ? ORDER BY "
+        "class_ordinal, ordinal");
+    ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+    while (true) {
+      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      Reader r(stmt);
+      const int64_t c = r.Int();
+      if (c < 0 || c >= static_cast<int64_t>(d->classes.size()))
+        return absl::DataLossError(
+            absl::StrCat("part key ", key, ": cluster of missing class ", c));
+      ClusterSummary s;
+      s.representative = r.Params();
+      s.size = static_cast<int32_t>(r.Int());
+      s.spread = r.Double();
+      s.symmetry = static_cast<int32_t>(r.Int());
+      d->classes[c].clusters.push_back(s);
+    }
+  }
+  {
+    static const std::string kSql = absl::StrCat(
+        "SELECT symmetry_id, ", ParamColumns("p_"), ", ", kTransformColumns,
+        ", support, rms_deviation, coverage, a_area, a_points, b_area, "
+        "b_points FROM symmetries WHERE part = ? ORDER BY ordinal");
+    ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+    while (true) {
+      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      Reader r(stmt);
+      Symmetry y;
+      y.id = static_cast<int32_t>(r.Int());
+      y.params = r.Params();
+      y.transform = r.Transform();
+      y.support = static_cast<int32_t>(r.Int());
+      y.rms_deviation = r.Double();
+      y.coverage = r.Double();
+      y.patch_a.area = r.Double();
+      y.patch_a.points = static_cast<int32_t>(r.Int());
+      y.patch_b.area = r.Double();
+      y.patch_b.points = static_cast<int32_t>(r.Int());
+      d->symmetries.push_back(std::move(y));
+    }
+  }
+  {
+    ISODEX_ASSIGN_OR_RETURN(
+        Statement stmt,
+        db.Prepare("SELECT symmetry_ordinal, side, face_index FROM "
+                   "symmetry_faces WHERE part = ? ORDER BY symmetry_ordinal, "
+                   "side, position"));
+    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+    while (true) {
+      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      const int64_t s = stmt.ColumnInt(0);
+      if (s < 0 || s >= static_cast<int64_t>(d->symmetries.size()))
+        return absl::DataLossError(absl::StrCat(
+            "part key ", key, ": patch face of missing symmetry ", s));
+      Symmetry& y = d->symmetries[s];
+      (stmt.ColumnInt(1) == 0 ? y.patch_a : y.patch_b)
+          .faces.push_back(static_cast<int32_t>(stmt.ColumnInt(2)));
+    }
+  }
+  {
+    ISODEX_ASSIGN_OR_RETURN(
+        Statement stmt,
+        db.Prepare("SELECT group_type, group_order, axis_point_x, "
+                   "axis_point_y, axis_point_z, axis_direction_x, "
+                   "axis_direction_y, axis_direction_z, step_x, step_y, "
+                   "step_z FROM symmetry_groups WHERE part = ? ORDER BY "
+                   "ordinal"));
+    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+    while (true) {
+      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      Reader r(stmt);
+      SymmetryGroup g;
+      g.type = static_cast<GroupType>(r.Int());
+      g.order = static_cast<int32_t>(r.Int());
+      g.axis_point = r.Vec();
+      g.axis_direction = r.Vec();
+      g.step = r.Vec();
+      d->groups.push_back(std::move(g));
+    }
+  }
+  {
+    ISODEX_ASSIGN_OR_RETURN(
+        Statement stmt,
+        db.Prepare("SELECT group_ordinal, symmetry_id FROM group_members "
+                   "WHERE part = ? ORDER BY group_ordinal, position"));
+    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+    while (true) {
+      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      const int64_t g = stmt.ColumnInt(0);
+      if (g < 0 || g >= static_cast<int64_t>(d->groups.size()))
+        return absl::DataLossError(
+            absl::StrCat("part key ", key, ": member of missing group ", g));
+      d->groups[g].members.push_back(static_cast<int32_t>(stmt.ColumnInt(1)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status InsertPartRows(Database& db, const PartRecord& record,
+                            int64_t* key) {
+  // Stamps do not depend on the key.
+  const ChunkStamp sig = StampOf(SignatureChunk(0, record.signatures));
+  const ChunkStamp global =
+      StampOf(GlobalDescriptorChunk(0, record.descriptors));
+  const VectorChunk face_chunk = FaceDescriptorChunk(0, record.descriptors);
+  const ChunkStamp face_desc = StampOf(face_chunk);
+  ISODEX_RETURN_IF_ERROR(
+      InsertPart(db, record, sig, global, face_desc, face_chunk.dims, key));
+  ISODEX_RETURN_IF_ERROR(InsertFaces(db, record, *key));
+  return InsertDetection(db, record.detection, *key);
+}
+
+absl::StatusOr<PartRecord> ReadPartRows(Database& db,
+                                        const std::string& part_id) {
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement stmt,
+      db.Prepare(absl::StrCat(
+          "SELECT id, source_path, model_path, sha256, format, source_unit, "
+          "unit_to_mm, ",
+          kBoxColumns,
+          ", diagonal, area, centroid_x, centroid_y, centroid_z, "
+          "detector_version, indexed_at, status, error, net_points, "
+          "pairing_points, spacing, seed, read_ms, sample_ms, pair_ms, "
+          "cluster_ms, validate_ms, total_ms, adjacency, face_descriptor_dims, "
+          "global_dims, global_descriptor FROM parts WHERE part_id = ?")));
+  ISODEX_RETURN_IF_ERROR(stmt.BindText(1, part_id));
+  ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return absl::NotFoundError(absl::StrCat("no part '", part_id, "'"));
+  PartRecord rec;
+  rec.part_id = part_id;
+  Reader r(stmt);
+  const int64_t key = r.Int();
+  rec.source_path = r.Text();
+  ModelInfo& m = rec.model;
+  m.path = r.Text();
+  rec.sha256 = r.Text();
+  m.format = static_cast<ModelFormat>(r.Int());
+  m.source_unit = r.Text();
+  m.unit_to_mm = r.Double();
+  m.bbox = r.Box();
+  m.diagonal = r.Double();
+  m.area = r.Double();
+  m.centroid = r.Vec();
+  rec.detector_version = r.Text();
+  rec.indexed_at_unix = r.Int();
+  const std::string status = r.Text();
+  if (!ParsePartStatus(status, &rec.status))
+    return absl::DataLossError(
+        absl::StrCat("part '", part_id, "' has unknown status '", status, "'"));
+  rec.error = r.Text();
+  Detection& d = rec.detection;
+  d.net_points = static_cast<int32_t>(r.Int());
+  d.pairing_points = static_cast<int32_t>(r.Int());
+  d.spacing = r.Double();
+  d.seed = static_cast<uint64_t>(r.Int());
+  d.timings.read_ms = r.Double();
+  d.timings.sample_ms = r.Double();
+  d.timings.pair_ms = r.Double();
+  d.timings.cluster_ms = r.Double();
+  d.timings.validate_ms = r.Double();
+  d.timings.total_ms = r.Double();
+  ISODEX_ASSIGN_OR_RETURN(m.adjacency, DecodeAdjacency(r.Blob()));
+  const int32_t face_dims = static_cast<int32_t>(r.Int());
+  const int64_t global_dims = r.Int();
+  if (global_dims > 0) {
+    ISODEX_ASSIGN_OR_RETURN(rec.descriptors.global, DecodeFloats(r.Blob()));
+    if (static_cast<int64_t>(rec.descriptors.global.size()) != global_dims)
+      return absl::DataLossError(absl::StrCat(
+          "part '", part_id, "': global descriptor of dimension ",
+          rec.descriptors.global.size(), ", its row says ", global_dims));
+  }
+  ISODEX_RETURN_IF_ERROR(ReadFaces(db, key, face_dims, &rec));
+  ISODEX_RETURN_IF_ERROR(ReadDetection(db, key, &d));
+  return rec;
+}
+
+absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
+                                          int64_t key) {
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement part,
+      db.Prepare("SELECT signature_rows, signature_hash, global_dims, "
+                 "global_hash, face_descriptor_rows, face_descriptor_hash, "
+                 "global_descriptor FROM parts WHERE id = ?"));
+  ISODEX_RETURN_IF_ERROR(part.BindInt(1, key));
+  ISODEX_ASSIGN_OR_RETURN(bool row, part.Step());
+  if (!row) return absl::NotFoundError(absl::StrCat("no part with key ", key));
+  ChunkStamp expected;
+  expected.key = key;
+  VectorChunk chunk;
+  switch (kind) {
+    case VectorKind::kSignature: {
+      expected.rows = part.ColumnInt(0);
+      expected.hash = IntToHash(part.ColumnInt(1));
+      ISODEX_ASSIGN_OR_RETURN(
+          Statement faces,
+          db.Prepare("SELECT face_index, signatures FROM faces WHERE part = ? "
+                     "AND signatures IS NOT NULL ORDER BY face_index"));
+      ISODEX_RETURN_IF_ERROR(faces.BindInt(1, key));
+      std::vector<FaceSignatures> signatures;
+      while (true) {
+        ISODEX_ASSIGN_OR_RETURN(bool face_row, faces.Step());
+        if (!face_row) break;
+        FaceSignatures f;
+        f.face = static_cast<int32_t>(faces.ColumnInt(0));
+        ISODEX_ASSIGN_OR_RETURN(f.points,
+                                DecodeSignatures(faces.ColumnBlob(1)));
+        signatures.push_back(std::move(f));
+      }
+      chunk = SignatureChunk(key, signatures);
+      break;
+    }
+    case VectorKind::kGlobalDescriptor: {
+      expected.rows = part.ColumnInt(2) > 0 ? 1 : 0;
+      expected.hash = IntToHash(part.ColumnInt(3));
+      PartDescriptors d;
+      if (expected.rows > 0) {
+        ISODEX_ASSIGN_OR_RETURN(d.global, DecodeFloats(part.ColumnBlob(6)));
+      }
+      chunk = GlobalDescriptorChunk(key, d);
+      break;
+    }
+    case VectorKind::kFaceDescriptor: {
+      expected.rows = part.ColumnInt(4);
+      expected.hash = IntToHash(part.ColumnInt(5));
+      PartDescriptors d;
+      if (expected.rows > 0) {
+        ISODEX_ASSIGN_OR_RETURN(
+            Statement faces,
+            db.Prepare("SELECT descriptor FROM faces WHERE part = ? ORDER BY "
+                       "face_index"));
+        ISODEX_RETURN_IF_ERROR(faces.BindInt(1, key));
+        while (true) {
+          ISODEX_ASSIGN_OR_RETURN(bool face_row, faces.Step());
+          if (!face_row) break;
+          ISODEX_ASSIGN_OR_RETURN(std::vector<float> v,
+                                  DecodeFloats(faces.ColumnBlob(0)));
+          d.per_face.push_back(std::move(v));
+        }
+      }
+      chunk = FaceDescriptorChunk(key, d);
+      break;
+    }
+  }
+  const ChunkStamp got = StampOf(chunk);
+  if (got != expected)
+    return absl::DataLossError(absl::StrCat(
+        "part key ", key, ": stored ", Sv(VectorKindName(kind)), " rows (",
+        got.rows, " rows, hash ", got.hash, ") do not match their stamp (",
+        expected.rows, " rows, hash ", expected.hash, ")"));
+  return chunk;
+}
+
+}  // namespace isodex

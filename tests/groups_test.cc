@@ -1,0 +1,386 @@
+// Symmetry groups from exact constructed symmetries: cyclic groups C_n,
+// dihedral groups (mirrors through the axis, or perpendicular half-turns),
+// linear patterns, lone mirrors, revolutions and extrusions, and no group
+// from unrelated isometries.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/detection.h"
+#include "core/isometry.h"
+#include "core/symmetry_groups.h"
+
+namespace isodex {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDiagonal = 10.0;
+const Vec3 kCentroid(0.4, -0.3, 0.2);
+
+// A tilted axis through a point off the origin.
+const Vec3 kAxisPoint(1.0, 2.0, -0.5);
+const Vec3 kAxis = Vec3(0.3, -0.2, 1.0).normalized();
+
+RigidTransform Rotation(const Vec3& point, const Vec3& axis, double angle) {
+  RigidTransform t;
+  t.rotation = Eigen::AngleAxisd(angle, axis.normalized()).matrix();
+  t.translation = point - t.rotation * point;
+  return t;
+}
+
+RigidTransform Mirror(const Vec3& point, const Vec3& normal) {
+  const Vec3 n = normal.normalized();
+  RigidTransform t;
+  t.rotation = Mat3::Identity() - 2.0 * n * n.transpose();
+  t.translation = 2.0 * point.dot(n) * n;
+  return t;
+}
+
+RigidTransform Translation(const Vec3& v) {
+  RigidTransform t;
+  t.translation = v;
+  return t;
+}
+
+// Appends the symmetry of `t` with the next id.
+void Add(const RigidTransform& t, std::vector<Symmetry>* out,
+         double coverage = 1.0) {
+  Symmetry s;
+  s.id = static_cast<int32_t>(out->size());
+  s.transform = t;
+  s.params = ClassifyIsometry(t, kCentroid, kDiagonal);
+  s.coverage = coverage;
+  out->push_back(s);
+}
+
+// Two unit vectors perpendicular to kAxis and to each other.
+Vec3 Perpendicular(double angle) {
+  const Vec3 e1 = kAxis.unitOrthogonal();
+  const Vec3 e2 = kAxis.cross(e1);
+  return std::cos(angle) * e1 + std::sin(angle) * e2;
+}
+
+std::vector<int32_t> Ids(int32_t n) {
+  std::vector<int32_t> ids(n);
+  for (int32_t i = 0; i < n; ++i) ids[i] = i;
+  return ids;
+}
+
+// The rotations k 360/n, k = 1..floor(n/2) (the others are their inverses).
+void AddCyclic(int n, std::vector<Symmetry>* out) {
+  for (int k = 1; k <= n / 2; ++k)
+    Add(Rotation(kAxisPoint, kAxis, 2.0 * kPi * k / n), out);
+}
+
+void ExpectAxis(const SymmetryGroup& g) {
+  EXPECT_NEAR(std::abs(g.axis_direction.dot(kAxis)), 1.0, 1e-9);
+  // On the axis, and the point of it nearest the centroid.
+  EXPECT_NEAR((g.axis_point - kAxisPoint).cross(kAxis).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((kCentroid - g.axis_point).dot(kAxis), 0.0, 1e-9);
+}
+
+TEST(GroupTypeNameTest, Names) {
+  EXPECT_EQ(GroupTypeName(GroupType::kMirror), "mirror");
+  EXPECT_EQ(GroupTypeName(GroupType::kCyclic), "cyclic");
+  EXPECT_EQ(GroupTypeName(GroupType::kDihedral), "dihedral");
+  EXPECT_EQ(GroupTypeName(GroupType::kLinearPattern), "linear_pattern");
+  EXPECT_EQ(GroupTypeName(GroupType::kRevolution), "revolution");
+  EXPECT_EQ(GroupTypeName(GroupType::kExtrusion), "extrusion");
+}
+
+TEST(SymmetryGroupsTest, CyclicGroupsOfOrderTwoToEight) {
+  for (int n = 2; n <= 8; ++n) {
+    SCOPED_TRACE(n);
+    std::vector<Symmetry> symmetries;
+    AddCyclic(n, &symmetries);
+    const std::vector<SymmetryGroup> groups =
+        FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0].type, GroupType::kCyclic);
+    EXPECT_EQ(groups[0].order, n);
+    EXPECT_EQ(groups[0].members, Ids(n / 2));
+    ExpectAxis(groups[0]);
+  }
+}
+
+TEST(SymmetryGroupsTest, OrderFromPartialMembers) {
+  // A lone rotation generates its group: 90 -> C_4, 144 -> C_5 (2 x 72),
+  // 120 -> C_3, 180 -> C_2.
+  const std::vector<std::pair<double, int>> cases = {
+      {90.0, 4}, {144.0, 5}, {120.0, 3}, {180.0, 2}, {72.0, 5}};
+  for (const auto& [degrees, order] : cases) {
+    SCOPED_TRACE(degrees);
+    std::vector<Symmetry> symmetries;
+    Add(Rotation(kAxisPoint, kAxis, degrees * kPi / 180.0), &symmetries);
+    const std::vector<SymmetryGroup> groups =
+        FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0].type, GroupType::kCyclic);
+    EXPECT_EQ(groups[0].order, order);
+  }
+}
+
+TEST(SymmetryGroupsTest, ToleratesSmallAngleAndAxisErrors) {
+  std::vector<Symmetry> symmetries;
+  const int n = 6;
+  for (int k = 1; k <= n / 2; ++k) {
+    // 0.2 degree angle error, axis tilted by 0.1 degree, shifted by 0.1%.
+    const Vec3 axis =
+        (kAxis + 0.0017 * Perpendicular(k)).normalized();
+    const Vec3 point = kAxisPoint + 0.001 * kDiagonal * Perpendicular(2.0 * k);
+    Add(Rotation(point, axis, 2.0 * kPi * k / n + 0.0035 * (k % 2 ? 1 : -1)),
+        &symmetries);
+  }
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].type, GroupType::kCyclic);
+  EXPECT_EQ(groups[0].order, n);
+  EXPECT_EQ(groups[0].members, Ids(3));
+}
+
+TEST(SymmetryGroupsTest, DihedralFromMirrorsThroughTheAxis) {
+  for (int n = 2; n <= 8; ++n) {
+    SCOPED_TRACE(n);
+    std::vector<Symmetry> symmetries;
+    AddCyclic(n, &symmetries);
+    // n mirror planes containing the axis, pi/n apart.
+    for (int k = 0; k < n; ++k)
+      Add(Mirror(kAxisPoint, Perpendicular(kPi * k / n)), &symmetries);
+    const std::vector<SymmetryGroup> groups =
+        FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0].type, GroupType::kDihedral);
+    EXPECT_EQ(groups[0].order, n);
+    EXPECT_EQ(groups[0].members, Ids(n / 2 + n));
+    ExpectAxis(groups[0]);
+  }
+}
+
+TEST(SymmetryGroupsTest, DihedralFromPerpendicularHalfTurns) {
+  for (int n = 3; n <= 8; ++n) {
+    SCOPED_TRACE(n);
+    std::vector<Symmetry> symmetries;
+    AddCyclic(n, &symmetries);
+    // n half-turn axes perpendicular to the axis, through a point of it.
+    for (int k = 0; k < n; ++k)
+      Add(Rotation(kAxisPoint + 0.7 * kAxis, Perpendicular(kPi * k / n), kPi),
+          &symmetries);
+    const std::vector<SymmetryGroup> groups =
+        FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0].type, GroupType::kDihedral);
+    EXPECT_EQ(groups[0].order, n);
+    EXPECT_EQ(groups[0].members, Ids(n / 2 + n));
+    ExpectAxis(groups[0]);
+  }
+}
+
+TEST(SymmetryGroupsTest, LoneHalfTurnWithMirrorIsDihedral) {
+  std::vector<Symmetry> symmetries;
+  Add(Rotation(kAxisPoint, kAxis, kPi), &symmetries);
+  Add(Mirror(kAxisPoint, Perpendicular(0.3)), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].type, GroupType::kDihedral);
+  EXPECT_EQ(groups[0].order, 2);
+  EXPECT_EQ(groups[0].members, Ids(2));
+}
+
+TEST(SymmetryGroupsTest, LinearPatternsOfTwoToSix) {
+  const Vec3 step(2.0, -1.0, 0.5);
+  for (int count = 2; count <= 6; ++count) {
+    SCOPED_TRACE(count);
+    std::vector<Symmetry> symmetries;
+    // The translations between copies, in either direction.
+    for (int k = 1; k < count; ++k)
+      Add(Translation((k % 2 ? 1.0 : -1.0) * k * step), &symmetries);
+    const std::vector<SymmetryGroup> groups =
+        FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0].type, GroupType::kLinearPattern);
+    EXPECT_EQ(groups[0].order, count);
+    EXPECT_EQ(groups[0].members, Ids(count - 1));
+    // The step up to sign, signed by the direction rule (+x largest).
+    EXPECT_NEAR((groups[0].step - step).norm(), 0.0, 1e-12);
+  }
+}
+
+TEST(SymmetryGroupsTest, LinearPatternWithMissingMultiple) {
+  // Steps 1 and 3 found, 2 missed: still one pattern of 4 copies.
+  std::vector<Symmetry> symmetries;
+  const Vec3 step(0.0, 0.8, 0.0);
+  Add(Translation(step), &symmetries);
+  Add(Translation(3.0 * step), &symmetries);
+  // A different step along another direction: its own pattern.
+  Add(Translation(Vec3(0.0, 0.0, 1.3)), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kLinearPattern);
+  EXPECT_EQ(groups[0].order, 4);
+  EXPECT_EQ(groups[0].members, (std::vector<int32_t>{0, 1}));
+  EXPECT_EQ(groups[1].order, 2);
+  EXPECT_EQ(groups[1].members, (std::vector<int32_t>{2}));
+  EXPECT_NEAR((groups[1].step - Vec3(0, 0, 1.3)).norm(), 0.0, 1e-12);
+}
+
+TEST(SymmetryGroupsTest, LoneMirror) {
+  std::vector<Symmetry> symmetries;
+  Add(Mirror(Vec3(0.5, 0.0, 0.0), Vec3(1.0, 0.2, -0.1)), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].type, GroupType::kMirror);
+  EXPECT_EQ(groups[0].order, 2);
+  EXPECT_EQ(groups[0].members, Ids(1));
+}
+
+TEST(SymmetryGroupsTest, MirrorNotContainingTheAxisStaysApart) {
+  // C_4 plus a mirror normal to the axis (C_4h): cyclic + mirror.
+  std::vector<Symmetry> symmetries;
+  AddCyclic(4, &symmetries);
+  Add(Mirror(kAxisPoint, kAxis), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kCyclic);
+  EXPECT_EQ(groups[0].order, 4);
+  EXPECT_EQ(groups[0].members, Ids(2));
+  EXPECT_EQ(groups[1].type, GroupType::kMirror);
+  EXPECT_EQ(groups[1].members, (std::vector<int32_t>{2}));
+}
+
+TEST(SymmetryGroupsTest, NoGroupFromUnrelatedSymmetries) {
+  std::vector<Symmetry> symmetries;
+  // Rotations by angles that are no multiple of 360/n for a small n.
+  Add(Rotation(kAxisPoint, kAxis, 37.0 * kPi / 180.0), &symmetries);
+  Add(Rotation(Vec3(-2, 1, 0), Vec3(1, 1, 0), 53.0 * kPi / 180.0),
+      &symmetries);
+  // A screw, a glide reflection, a rotoreflection.
+  RigidTransform screw = Rotation(kAxisPoint, kAxis, kPi / 2);
+  screw.translation += 1.5 * kAxis;
+  Add(screw, &symmetries);
+  RigidTransform glide = Mirror(Vec3::Zero(), Vec3::UnitX());
+  glide.translation += Vec3(0, 2, 0);
+  Add(glide, &symmetries);
+  const RigidTransform roto =
+      Rotation(kAxisPoint, kAxis, kPi / 3)
+          .Compose(Mirror(kAxisPoint, kAxis));
+  Add(roto, &symmetries);
+  ASSERT_EQ(symmetries[2].params.cls, IsometryClass::kScrew);
+  ASSERT_EQ(symmetries[3].params.cls, IsometryClass::kGlideReflection);
+  ASSERT_EQ(symmetries[4].params.cls, IsometryClass::kRotoreflection);
+  EXPECT_TRUE(FindSymmetryGroups(symmetries, kCentroid, kDiagonal).empty());
+}
+
+TEST(SymmetryGroupsTest, UnrelatedRotationOnTheSameAxisIsLeftOut) {
+  std::vector<Symmetry> symmetries;
+  AddCyclic(4, &symmetries);
+  Add(Rotation(kAxisPoint, kAxis, 37.0 * kPi / 180.0), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].type, GroupType::kCyclic);
+  EXPECT_EQ(groups[0].order, 4);
+  EXPECT_EQ(groups[0].members, Ids(2));
+}
+
+TEST(SymmetryGroupsTest, TwoAxesGiveTwoGroups) {
+  std::vector<Symmetry> symmetries;
+  AddCyclic(3, &symmetries);  // id 0
+  // C_5 about a parallel axis 2 units away.
+  const Vec3 other = kAxisPoint + 2.0 * Perpendicular(0.0);
+  for (int k = 1; k <= 2; ++k)
+    Add(Rotation(other, kAxis, 2.0 * kPi * k / 5), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].order, 3);
+  EXPECT_EQ(groups[0].members, Ids(1));
+  EXPECT_EQ(groups[1].order, 5);
+  EXPECT_EQ(groups[1].members, (std::vector<int32_t>{1, 2}));
+}
+
+// Angles (degrees) of no common order up to 64 within 1 degree.
+const std::vector<double> kArbitraryAngles = {37.0, 53.0, 101.0, 143.0, 170.0};
+
+TEST(SymmetryGroupsTest, RevolutionFromRotationsOfArbitraryAngles) {
+  // A torus-like set: rotations about the axis by arbitrary angles, mirror
+  // planes through it, half-turns about perpendicular axes, a screw about
+  // it; all covering the whole model.
+  std::vector<Symmetry> symmetries;
+  for (double a : kArbitraryAngles)
+    Add(Rotation(kAxisPoint, kAxis, a * kPi / 180.0), &symmetries);
+  Add(Rotation(kAxisPoint, kAxis, kPi / 2), &symmetries);  // fits C_4 alone
+  for (double a : {0.3, 1.1, 2.0})
+    Add(Mirror(kAxisPoint, Perpendicular(a)), &symmetries);
+  for (double a : {0.5, 2.4})
+    Add(Rotation(kAxisPoint + 0.3 * kAxis, Perpendicular(a), kPi), &symmetries);
+  RigidTransform screw = Rotation(kAxisPoint, kAxis, 0.7);
+  screw.translation += 0.4 * kAxis;
+  Add(screw, &symmetries);
+  // The mirror normal to the axis is no member.
+  Add(Mirror(kAxisPoint, kAxis), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kRevolution);
+  EXPECT_EQ(groups[0].order, 0);
+  EXPECT_EQ(groups[0].members, Ids(12));
+  ExpectAxis(groups[0]);
+  EXPECT_EQ(groups[1].type, GroupType::kMirror);
+  EXPECT_EQ(groups[1].members, (std::vector<int32_t>{12}));
+}
+
+TEST(SymmetryGroupsTest, CyclicPartWithRoundHub) {
+  // C_6 and a mirror through its axis over the whole part; arbitrary
+  // rotations about the same axis over a fifth of it (a round hub).
+  std::vector<Symmetry> symmetries;
+  AddCyclic(6, &symmetries);  // ids 0-2
+  Add(Mirror(kAxisPoint, Perpendicular(0.2)), &symmetries);  // 3
+  for (double a : kArbitraryAngles)
+    Add(Rotation(kAxisPoint, kAxis, a * kPi / 180.0), &symmetries, 0.2);
+  // Half-turn on the hub, perpendicular: joins the revolution.
+  Add(Rotation(kAxisPoint, Perpendicular(1.0), kPi), &symmetries, 0.2);  // 9
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kDihedral);
+  EXPECT_EQ(groups[0].order, 6);
+  EXPECT_EQ(groups[0].members, Ids(4));
+  EXPECT_EQ(groups[1].type, GroupType::kRevolution);
+  EXPECT_EQ(groups[1].members, (std::vector<int32_t>{4, 5, 6, 7, 8, 9}));
+}
+
+TEST(SymmetryGroupsTest, TwoArbitraryRotationsAreNoRevolution) {
+  std::vector<Symmetry> symmetries;
+  Add(Rotation(kAxisPoint, kAxis, 37.0 * kPi / 180.0), &symmetries);
+  Add(Rotation(kAxisPoint, kAxis, 101.0 * kPi / 180.0), &symmetries);
+  EXPECT_TRUE(FindSymmetryGroups(symmetries, kCentroid, kDiagonal).empty());
+}
+
+TEST(SymmetryGroupsTest, ExtrusionFromTranslationsOfNoCommonStep) {
+  const Vec3 direction = Vec3(0.2, 1.0, -0.3).normalized();
+  std::vector<Symmetry> symmetries;
+  for (double length : {0.37, 0.61, 1.13, 1.9})
+    Add(Translation(length * direction), &symmetries);
+  // A pattern of 3 along another direction stays a pattern.
+  for (int k = 1; k <= 2; ++k)
+    Add(Translation(k * Vec3(1.5, 0.0, 0.0)), &symmetries);
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kLinearPattern);
+  EXPECT_EQ(groups[0].order, 3);
+  EXPECT_EQ(groups[0].members, (std::vector<int32_t>{4, 5}));
+  EXPECT_EQ(groups[1].type, GroupType::kExtrusion);
+  EXPECT_EQ(groups[1].order, 0);
+  EXPECT_EQ(groups[1].members, Ids(4));
+  EXPECT_NEAR(std::abs(groups[1].axis_direction.dot(direction)), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace isodex

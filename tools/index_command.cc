@@ -1,0 +1,139 @@
+// isodex index: models into the store, in parallel isolated workers.
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "indexer/indexer.h"
+#include "indexer/model_files.h"
+#include "indexer/model_work.h"
+#include "indexer/progress.h"
+#include "storage/sqlite_store.h"
+#include "tools/args.h"
+#include "tools/commands.h"
+#include "tools/model_input.h"
+#include "tools/output.h"
+
+namespace isodex::cli {
+namespace {
+
+int TerminalWidth(int fd) {
+  winsize w{};
+  if (::ioctl(fd, TIOCGWINSZ, &w) == 0 && w.ws_col > 20) return w.ws_col;
+  return 80;
+}
+
+}  // namespace
+
+int RunIndex(int argc, char** argv) {
+  const WorkerLimits limits;
+  Args args("isodex index",
+            "isodex index PATH... --db FILE [-j N] [--part-id relative-path|stem|MANIFEST.csv]\n"
+            "       [--reindex] [--retry-failed] [--timeout-per-model S] [--max-memory-mb M]",
+            "Detects the symmetries of every model file (.step/.stp, .iges/.igs, .brep/.brp)\n"
+            "under the PATHs (walked recursively) and stores them in the database FILE\n"
+            "(created if missing). Each model runs in its own worker process under a time\n"
+            "and memory limit: one that fails, crashes or hangs is stored as failed with\n"
+            "its reason. A file already stored with the same content (sha256) and detector\n"
+            "version is skipped, so a rerun after an interruption finishes the job. Each\n"
+            "part is stored atomically: the database never holds half a part.\n"
+            "With --part-id MANIFEST.csv the files are the manifest's rows (part_id,\n"
+            "file_path; header optional; relative paths from the manifest's folder) and no\n"
+            "PATH is given.\n"
+            "Shows a progress bar on a terminal, one line per model otherwise, then a\n"
+            "summary. Exit 0 when the batch ran (failed models included), 1 when it could\n"
+            "not (database errors), 2 on bad usage.");
+  args.Positional("PATH", "a directory (walked recursively) or a model file");
+  args.Option("db", "FILE", "the database to index into (SQLite; created if missing)");
+  args.Option("j", "N", "models indexed at once, each in its own process",
+              absl::StrCat(DefaultWorkerCount(), " (the number of cores)"));
+  args.Option("part-id", "MODE",
+              "relative-path (the path under PATH without extension), stem (the file\n"
+              "                          name without extension) or a .csv manifest",
+              "relative-path");
+  args.Flag("reindex", "index every model again, even unchanged ones");
+  args.Flag("retry-failed", "index again the unchanged models stored as failed");
+  args.Option("timeout-per-model", "S", "seconds a model may take before it is killed (0: none)",
+              absl::StrCat(limits.timeout_s));
+  args.Option("max-memory-mb", "M", "address space limit of a worker in MiB (0: none)",
+              absl::StrCat(limits.max_memory_mb));
+  AddSamplingOptions(args);
+  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
+    PrintError("index", s);
+    return kExitUsage;
+  }
+  if (args.help_requested()) {
+    std::cout << args.Help();
+    return kExitOk;
+  }
+  auto usage = [](const std::string& message) {
+    PrintError("index", absl::InvalidArgumentError(message));
+    return kExitUsage;
+  };
+  const std::optional<std::string> db = args.Get("db");
+  if (!db || db->empty()) return usage("--db FILE is required");
+  absl::StatusOr<int64_t> workers = args.GetInt("j", DefaultWorkerCount(), 1, 1024);
+  absl::StatusOr<double> timeout = args.GetDouble("timeout-per-model", limits.timeout_s, 0, 1e9);
+  absl::StatusOr<int64_t> memory = args.GetInt("max-memory-mb", limits.max_memory_mb, 0, 1 << 30);
+  absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
+  for (const absl::Status& s : {workers.status(), timeout.status(), memory.status(), sampling.status()})
+    if (!s.ok()) {
+      PrintError("index", s);
+      return kExitUsage;
+    }
+
+  const std::string mode = args.GetOr("part-id", "relative-path");
+  absl::StatusOr<std::vector<ModelJob>> jobs;
+  std::vector<std::string> warnings;
+  if (absl::EndsWithIgnoreCase(mode, ".csv")) {
+    if (!args.positional().empty())
+      return usage("with a manifest (--part-id " + mode + ") the files come from it: give no PATH");
+    jobs = ReadManifest(mode);
+  } else if (mode == "relative-path" || mode == "stem") {
+    if (args.positional().empty()) return usage("expects at least one PATH");
+    jobs = FindModelFiles(args.positional(),
+                          mode == "stem" ? PartIdMode::kStem : PartIdMode::kRelativePath, &warnings);
+  } else {
+    return usage("--part-id must be relative-path, stem or a .csv manifest, got '" + mode + "'");
+  }
+  for (const std::string& w : warnings) std::cerr << "isodex index: warning: " << w << "\n";
+  if (!jobs.ok()) {
+    PrintError("index", jobs.status());
+    return kExitFailure;
+  }
+
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(*db);
+  if (!store.ok()) {
+    PrintError("index", store.status());
+    return kExitFailure;
+  }
+  IndexOptions options;
+  options.workers = static_cast<int32_t>(*workers);
+  options.limits.timeout_s = *timeout;
+  options.limits.max_memory_mb = *memory;
+  options.reindex = args.Has("reindex");
+  options.retry_failed = args.Has("retry-failed");
+  options.detector_version = DetectorConfig(ISODEX_DETECTOR_VERSION, *sampling);
+  // The same detection options as `isodex detect` with these sampling options.
+  DetectOptions detect;
+  detect.seed = sampling->seed;
+
+  const bool terminal = ::isatty(STDERR_FILENO) == 1;
+  std::fprintf(stderr, "isodex index: %zu models, %d workers, into %s\n", jobs->size(),
+               options.workers, db->c_str());
+  ProgressPrinter progress(stderr, terminal, terminal ? TerminalWidth(STDERR_FILENO) : 80);
+  absl::StatusOr<IndexSummary> summary =
+      IndexModels(*jobs, **store, DetectionWork(*sampling, detect), options, &progress);
+  progress.Finish();
+  if (!summary.ok()) {
+    PrintError("index", summary.status());
+    return kExitFailure;
+  }
+  std::cout << FormatSummary(*summary) << std::flush;
+  return kExitOk;
+}
+
+}  // namespace isodex::cli

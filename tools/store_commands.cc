@@ -1,0 +1,220 @@
+// isodex parts, show, rm: reading and editing the store that `isodex
+// index` fills. parts and show open it read-only, so they work while an
+// indexer writes.
+#include <algorithm>
+#include <ctime>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "storage/sqlite_store.h"
+#include "tools/args.h"
+#include "tools/commands.h"
+#include "tools/detection_json.h"
+#include "tools/model_input.h"
+#include "tools/output.h"
+
+namespace isodex::cli {
+namespace {
+
+std::string UtcTime(int64_t unix_seconds) {
+  const std::time_t t = static_cast<std::time_t>(unix_seconds);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return text;
+}
+
+// Parses the common arguments; returns the exit code on failure or help.
+std::optional<int> ParseStoreArgs(Args& args, const std::string& command, int argc, char** argv,
+                                  size_t min_positional, size_t max_positional) {
+  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
+    PrintError(command, s);
+    return kExitUsage;
+  }
+  if (args.help_requested()) {
+    std::cout << args.Help();
+    return kExitOk;
+  }
+  const size_t n = args.positional().size();
+  if (n < min_positional || n > max_positional) {
+    PrintError(command, absl::InvalidArgumentError(
+                            min_positional == 0 ? "takes no positional argument"
+                            : max_positional == 1 ? "expects exactly one PART_ID"
+                                                  : "expects at least one PART_ID"));
+    return kExitUsage;
+  }
+  if (!args.Get("db") || args.Get("db")->empty()) {
+    PrintError(command, absl::InvalidArgumentError("--db FILE is required"));
+    return kExitUsage;
+  }
+  return std::nullopt;
+}
+
+absl::StatusOr<std::unique_ptr<SqliteStore>> OpenStore(const Args& args, bool read_only) {
+  SqliteStoreOptions options;
+  options.read_only = read_only;
+  options.create = false;
+  return SqliteStore::Open(*args.Get("db"), options);
+}
+
+nlohmann::json SummaryJson(const PartSummary& s) {
+  nlohmann::json j = {{"part_id", s.part_id},
+                      {"status", std::string(PartStatusName(s.status))},
+                      {"source_path", s.source_path},
+                      {"sha256", s.sha256},
+                      {"detector_version", s.detector_version},
+                      {"indexed_at", s.indexed_at_unix}};
+  if (s.status == PartStatus::kFailed) {
+    j["error"] = s.error;
+  } else {
+    j["format"] = std::string(ModelFormatName(s.format));
+    j["faces"] = s.face_count;
+    j["area"] = s.area;
+    j["diagonal"] = s.diagonal;
+    j["bbox"] = BoxJson(s.bbox);
+    j["symmetries"] = s.symmetry_count;
+    j["groups"] = s.group_count;
+    j["signatures"] = s.signature_count;
+  }
+  return j;
+}
+
+}  // namespace
+
+int RunParts(int argc, char** argv) {
+  Args args("isodex parts", "isodex parts --db FILE [--failed] [--json]",
+            "Lists the parts of the database, in part id order: status, faces,\n"
+            "symmetries and groups, or the reason a part failed.");
+  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Flag("failed", "only the parts that failed, with their reasons");
+  args.Flag("json", "write isodex.parts/1 JSON to stdout");
+  if (auto code = ParseStoreArgs(args, "parts", argc, argv, 0, 0)) return *code;
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenStore(args, /*read_only=*/true);
+  if (!store.ok()) {
+    PrintError("parts", store.status());
+    return kExitFailure;
+  }
+  ListOptions list;
+  list.page_size = kMaxPageSize;
+  if (args.Has("failed")) list.status = PartStatus::kFailed;
+  std::vector<PartSummary> parts;
+  do {
+    absl::StatusOr<ListPage> page = (*store)->List(list);
+    if (!page.ok()) {
+      PrintError("parts", page.status());
+      return kExitFailure;
+    }
+    for (PartSummary& s : page->parts) parts.push_back(std::move(s));
+    list.page_token = page->next_page_token;
+  } while (!list.page_token.empty());
+
+  if (args.Has("json")) {
+    nlohmann::json j = {{"schema", "isodex.parts/1"}, {"parts", nlohmann::json::array()}};
+    for (const PartSummary& s : parts) j["parts"].push_back(SummaryJson(s));
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  size_t width = 7;
+  for (const PartSummary& s : parts) width = std::max(width, std::min<size_t>(s.part_id.size(), 48));
+  std::ostringstream out;
+  int64_t failed = 0;
+  out << absl::StrFormat("%-*s  %-7s  %6s  %10s  %6s\n", width, "PART_ID", "STATUS", "FACES",
+                         "SYMMETRIES", "GROUPS");
+  for (const PartSummary& s : parts) {
+    if (s.status == PartStatus::kFailed) {
+      ++failed;
+      out << absl::StrFormat("%-*s  %-7s  %s\n", width, s.part_id, "failed", s.error);
+    } else {
+      out << absl::StrFormat("%-*s  %-7s  %6d  %10d  %6d\n", width, s.part_id, "indexed",
+                             s.face_count, s.symmetry_count, s.group_count);
+    }
+  }
+  out << absl::StrFormat("%d parts (%d indexed, %d failed)\n", parts.size(),
+                         static_cast<int64_t>(parts.size()) - failed, failed);
+  std::cout << out.str();
+  return kExitOk;
+}
+
+int RunShow(int argc, char** argv) {
+  Args args("isodex show", "isodex show PART_ID --db FILE [--json] [--no-timings]",
+            "The stored detection of one part: a summary, or with --json the\n"
+            "isodex.detect/1 JSON that `isodex detect --json` writes for its file.");
+  args.Positional("PART_ID", "the part (see isodex parts)");
+  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Flag("json", "write isodex.detect/1 JSON to stdout");
+  args.Flag("no-timings", "write every timing as 0 (as isodex detect --no-timings)");
+  if (auto code = ParseStoreArgs(args, "show", argc, argv, 1, 1)) return *code;
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenStore(args, /*read_only=*/true);
+  if (!store.ok()) {
+    PrintError("show", store.status());
+    return kExitFailure;
+  }
+  const std::string& id = args.positional()[0];
+  absl::StatusOr<PartRecord> record = (*store)->Get(id);
+  if (!record.ok()) {
+    PrintError("show", record.status());
+    return kExitFailure;
+  }
+  const PartRecord& r = *record;
+  if (args.Has("json")) {
+    if (r.status == PartStatus::kFailed) {
+      PrintError("show", absl::FailedPreconditionError(
+                             absl::StrCat("part '", id, "' failed to index: ", r.error)));
+      return kExitFailure;
+    }
+    std::cout << DetectionJson(r.model, r.detection, !args.Has("no-timings")).dump(2) << "\n";
+    return kExitOk;
+  }
+  std::ostringstream out;
+  out << absl::StrFormat("%s: %s %s (%s)\n", r.part_id, PartStatusName(r.status),
+                         UtcTime(r.indexed_at_unix), r.detector_version);
+  out << absl::StrFormat("  source %s\n  sha256 %s\n", r.source_path, r.sha256);
+  if (r.status == PartStatus::kFailed) {
+    out << "  error: " << r.error << "\n";
+    std::cout << out.str();
+    return kExitOk;
+  }
+  const Detection& d = r.detection;
+  out << absl::StrFormat("  %s, %zu faces, area %.6g mm2, diagonal %.6g mm\n",
+                         ModelFormatName(r.model.format), r.model.faces.size(), r.model.area,
+                         r.model.diagonal);
+  out << absl::StrFormat("  %d net points (h = %.4g mm), %zu symmetries, %zu groups (%.0f ms)\n",
+                         d.net_points, d.spacing, d.symmetries.size(), d.groups.size(),
+                         d.timings.total_ms);
+  for (const Symmetry& s : d.symmetries) out << "  " << DescribeSymmetry(s) << "\n";
+  for (const SymmetryGroup& g : d.groups)
+    out << absl::StrFormat("  group %s order %d: symmetries [%s]\n", GroupTypeName(g.type),
+                           g.order, absl::StrJoin(g.members, ","));
+  std::cout << out.str();
+  return kExitOk;
+}
+
+int RunRm(int argc, char** argv) {
+  Args args("isodex rm", "isodex rm PART_ID... --db FILE",
+            "Removes parts and everything stored with them.");
+  args.Positional("PART_ID", "a part to remove (several may be given)");
+  args.Option("db", "FILE", "the database (written by isodex index)");
+  if (auto code = ParseStoreArgs(args, "rm", argc, argv, 1, SIZE_MAX)) return *code;
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenStore(args, /*read_only=*/false);
+  if (!store.ok()) {
+    PrintError("rm", store.status());
+    return kExitFailure;
+  }
+  int code = kExitOk;
+  for (const std::string& id : args.positional()) {
+    if (absl::Status s = (*store)->Delete(id); !s.ok()) {
+      PrintError("rm", s);
+      code = kExitFailure;
+      continue;
+    }
+    std::cout << "removed " << id << "\n";
+  }
+  return code;
+}
+
+}  // namespace isodex::cli
