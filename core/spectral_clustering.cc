@@ -60,8 +60,9 @@ int DrawProportional(const std::vector<double>& mass, double total,
   return 0;
 }
 
-// The q-quantile (0 <= q <= 1, nearest rank) of a non-empty sample.
+// The q-quantile (0 <= q <= 1, nearest rank) of a sample; -inf if empty.
 double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -std::numeric_limits<double>::infinity();
   const size_t rank = std::min(
       v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
   std::nth_element(v.begin(), v.begin() + rank, v.end());

@@ -1,4 +1,5 @@
 #include "core/validation.h"
+#include <iostream>
 
 #include <algorithm>
 #include <cassert>
@@ -11,7 +12,6 @@
 #include <utility>
 
 #include <Eigen/Eigenvalues>
-
 
 namespace isodex {
 namespace {
@@ -29,9 +29,20 @@ struct OrientedSeed {
 };
 
 // The match of one point of A under T, or b == -1 when it is rejected.
+// Why a point of A was rejected.
+enum class Rejection : uint8_t {
+  kNone = 0,
+  kOffSurface,  // no point of B within the match radius of T(q)
+  kTurnedAway,  // points of B near, their normals off by over twice the
+                // normal tolerance (another surface: an edge, a wall)
+  kDeviation,   // the surface of B there, missed by a little: the height
+                // or the normal (within twice its tolerance) off
+};
+
 struct Match {
   int32_t b = -1;
   double deviation = 0.0;  // |height of T(q) above b's osculating quadric|
+  Rejection rejection = Rejection::kNone;  // when b == -1
 };
 
 // The surface of B near net point p, to second order: in p's frame
@@ -127,6 +138,8 @@ class SurfaceTest {
     radius_ = options.match_radius * h;
     height_tolerance_ = options.distance_tolerance * h;
     cos_normal_ = std::cos(options.normal_tolerance_deg * kPi / 180.0);
+    cos_twice_normal_ =
+        std::cos(std::min(90.0, 2.0 * options.normal_tolerance_deg) * kPi / 180.0);
     tie_ = 1e-3 * h;
     positions_.reserve(b.points.size());
     for (const SamplePoint& p : b.points) positions_.push_back(p.position);
@@ -144,6 +157,7 @@ class SurfaceTest {
     const Vec3 n = t.ApplyLinear(pq.normal);
     index_->Within(x, &near_);
     Match best;
+    best.rejection = Rejection::kOffSurface;
     double best_d = 0.0;
     for (int32_t p : near_) {
       const double d = (positions_[p] - x).norm();
@@ -152,10 +166,16 @@ class SurfaceTest {
           !Preferred(p, best.b, preferred_face))
         continue;
       const LocalSurface s = SurfaceBelow(b_.points[p], x);
-      if (std::abs(s.height) > height_tolerance_ ||
-          n.dot(s.normal) < cos_normal_)
+      const double cos_angle = n.dot(s.normal);
+      if (cos_angle < cos_normal_ || std::abs(s.height) > height_tolerance_) {
+        if (cos_angle >= cos_twice_normal_) {
+          best.rejection = Rejection::kDeviation;
+        } else if (best.rejection == Rejection::kOffSurface) {
+          best.rejection = Rejection::kTurnedAway;
+        }
         continue;
-      best = {p, std::abs(s.height)};
+      }
+      best = {p, std::abs(s.height), Rejection::kNone};
       best_d = d;
     }
     return best;
@@ -182,6 +202,7 @@ class SurfaceTest {
   double radius_ = 0.0;
   double height_tolerance_ = 0.0;
   double cos_normal_ = 1.0;
+  double cos_twice_normal_ = 1.0;
   double tie_ = 0.0;  // distances this close are ties
   std::vector<Vec3> positions_;
   std::unique_ptr<BallIndex> index_;  // over positions_
@@ -194,6 +215,10 @@ struct Growth {
   std::vector<int32_t> points;
   std::vector<Match> matches;
   std::vector<uint8_t> state;  // per point of A
+  // Rejected points (the growth's frontier), and those of them rejected
+  // for missing the surface by a little (Rejection::kDeviation).
+  int64_t rejected = 0;
+  int64_t rejected_by_deviation = 0;
 };
 
 Growth Grow(const SampleNet& a, const SampleNet& b, SurfaceTest& test,
@@ -208,6 +233,8 @@ Growth Grow(const SampleNet& a, const SampleNet& b, SurfaceTest& test,
     const Match m = test.Test(t, q);
     if (m.b < 0) {
       g.state[q] = kRejected;
+      ++g.rejected;
+      g.rejected_by_deviation += m.rejection == Rejection::kDeviation;
       return false;
     }
     g.state[q] = kAccepted;
@@ -306,9 +333,10 @@ RigidTransform Refine(const SampleNet& a, const SampleNet& b,
     double change = 0.0;
     for (size_t i = 0; i < src.size(); ++i)
       change = std::max(change, (next.Apply(src[i]) - images[i]).norm());
+    // Not converging (a loose fit): keep the last T, the growth decides.
+    if (change > previous_change) break;
     t = next;
-    // Converged, or not converging (a loose fit: the next growth decides).
-    if (change <= 1e-6 * h || change > previous_change) break;
+    if (change <= 1e-6 * h) break;
     previous_change = change;
   }
   return t;
@@ -341,6 +369,59 @@ std::vector<OrientedSeed> OrientSeeds(const SampleNet& a, const SampleNet& b,
                      return x.residual < y.residual;
                    });
   return seeds;
+}
+
+// RMS of a growth's deviations (0 when empty).
+double Rms(const Growth& g) {
+  double sum = 0.0;
+  for (const Match& m : g.matches) sum += m.deviation * m.deviation;
+  return g.matches.empty() ? 0.0 : std::sqrt(sum / g.matches.size());
+}
+
+// The classes a fit of class p.cls could be simplified to: those with a
+// subset of its parameters (a translation only for nearly no rotation).
+std::vector<IsometryClass> SimplerClasses(const IsometryParams& p,
+                                          const ValidationOptions& options) {
+  const bool small_angle =
+      p.angle <= options.max_rotation_drift_deg * kPi / 180.0;
+  switch (p.cls) {
+    case IsometryClass::kScrew:
+      if (small_angle)
+        return {IsometryClass::kRotation, IsometryClass::kTranslation};
+      return {IsometryClass::kRotation};
+    case IsometryClass::kRotation:
+      if (small_angle) return {IsometryClass::kTranslation};
+      return {};
+    case IsometryClass::kGlideReflection:
+    case IsometryClass::kRotoreflection:
+      return {IsometryClass::kReflection};
+    default:
+      return {};
+  }
+}
+
+// The votes (of any cluster) whose pair the isometry maps within `radius`,
+// one point of the pair in patch A; and the pairing points of patch A.
+struct SupportCount {
+  int64_t votes = 0;
+  int64_t pairing_points = 0;
+};
+
+SupportCount CountSupport(const SampleNet& net, const std::vector<Vote>& votes,
+                          const GrownPatchPair& pair, double radius) {
+  std::vector<uint8_t> in_a(net.points.size(), 0);
+  for (int32_t q : pair.matches.a) in_a[q] = 1;
+  SupportCount c;
+  for (int32_t p : net.pairing)
+    c.pairing_points += in_a[p] && !net.points[p].umbilic;
+  const RigidTransform& t = pair.transform;
+  for (const Vote& v : votes) {
+    const Vec3& pa = net.points[v.a].position;
+    const Vec3& pb = net.points[v.b].position;
+    c.votes += (in_a[v.a] && (t.Apply(pa) - pb).norm() <= radius) ||
+               (in_a[v.b] && (t.Apply(pb) - pa).norm() <= radius);
+  }
+  return c;
 }
 
 Box3 NetBox(const SampleNet& net) {
@@ -483,6 +564,29 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
     if (!grew && !moved) break;
   }
 
+  // A simpler class that fits as well wins (votes of a reflection come out
+  // glides and rotoreflections by a hair, and so do their clusters).
+  const IsometryParams fitted =
+      ClassifyIsometry(current, reference, diagonal, options.classify);
+  const double tolerance = options.distance_tolerance * h;
+  for (IsometryClass simpler : SimplerClasses(fitted, options)) {
+    std::vector<Vec3> src, dst;
+    for (size_t k = 0; k < growth.points.size(); ++k) {
+      src.push_back(a.points[growth.points[k]].position);
+      dst.push_back(test.Foot(current, growth.points[k], growth.matches[k].b));
+    }
+    const RigidTransform candidate = FitRigidInClass(
+        src, dst, simpler, reference, diagonal, options.classify);
+    Growth alternative =
+        Grow(a, b, test, candidate, oriented, involution, options);
+    if (alternative.points.size() < 0.98 * growth.points.size() ||
+        Rms(alternative) > Rms(growth) + 0.1 * tolerance)
+      continue;
+    current = candidate;
+    growth = std::move(alternative);
+    break;
+  }
+
   // The refined isometry must still be the cluster's: turned by little,
   // and still mapping enough of the seeds that the cluster's T mapped.
   const double turn = Eigen::AngleAxisd(current.rotation.transpose() *
@@ -529,8 +633,14 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
     sum_sq += growth.matches[k].deviation * growth.matches[k].deviation;
   }
   pair.rms = std::sqrt(sum_sq / growth.points.size());
-  if (pair.rms > options.max_rms_fraction * options.distance_tolerance * h)
-    return std::nullopt;
+  // A tight fit, or a patch that ends where the surface ends (or turns
+  // away), not where the deviation reaches the tolerance.
+  const bool tight =
+      pair.rms <= options.max_rms_fraction * options.distance_tolerance * h;
+  const bool bounded = growth.rejected_by_deviation <=
+                       options.max_deviation_bounded_fraction * growth.rejected;
+  std::cerr << "DBG rms/tol " << pair.rms / (options.distance_tolerance * h) << " dev-bounded " << growth.rejected_by_deviation << "/" << growth.rejected << " pts " << growth.points.size() << "\n";
+  if (!tight && !bounded) return std::nullopt;
   // Support: the seed votes the final isometry maps well, inside the patch.
   const double support_radius = seed_radius;
   for (const Vote& v : seeds) {
@@ -656,6 +766,10 @@ ValidationResult ValidateClustersWithin(
         pair = std::move(*merged);
     }
     Symmetry s = SymmetryFromPatchPair(net, net, pair, model_area);
+    {
+      const SupportCount sc = CountSupport(net, votes, pair, options.seed_radius * net.spacing);
+      std::cerr << "DBG support all " << sc.votes << " pairing in A " << sc.pairing_points << " density " << (sc.pairing_points ? double(sc.votes) / sc.pairing_points : 0.0) << " cov " << s.coverage << " rms/h " << s.rms_deviation / net.spacing << " cls " << IsometryClassName(s.params.cls) << "\n";
+    }
     const double min_area = options.min_patch_area_fraction * model_area;
     if (std::max(s.patch_a.area, s.patch_b.area) < min_area) continue;
     if (std::max(s.patch_a.points, s.patch_b.points) <

@@ -40,7 +40,7 @@ struct ValidationOptions {
   // offset, so the tolerances can be tight (0.1 h, 10 degrees) where a
   // tangent-plane test would need ~0.5 h on curved faces.
   double match_radius = 1.0;
-  double distance_tolerance = 0.1;
+  double distance_tolerance = 0.5;
   double normal_tolerance_deg = 10.0;
   // At most this many seed pairs start a growth (seeds whose point is
   // already inside the patch are skipped without counting). Seeds are taken
@@ -73,6 +73,7 @@ struct ValidationOptions {
   // (two points of similar curvature agree to second order around them)
   // fills the band, RMS about half the tolerance.
   double max_rms_fraction = 0.25;
+  double max_deviation_bounded_fraction = 0.25;
   // A patch pair is dropped when it has fewer points than this...
   int32_t min_patch_points = 12;
   // ... or when both patches are smaller than this fraction of the model's

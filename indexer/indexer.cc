@@ -29,10 +29,9 @@ int64_t FileSize(const std::string& path) {
 // The batch in flight: its options, counters and the store writes.
 class Batch {
  public:
-  Batch(const std::vector<ModelJob>& jobs, PartStore& store, const IndexOptions& options,
-        IndexObserver* observer)
-      : jobs_(jobs), store_(store), options_(options), observer_(observer), start_(Clock::now()) {
-    progress_.total = static_cast<int64_t>(jobs.size());
+  Batch(int64_t total, PartStore& store, const IndexOptions& options, IndexObserver* observer)
+      : store_(store), options_(options), observer_(observer), start_(Clock::now()) {
+    progress_.total = total;
   }
 
   // Whether the stored part makes the job unnecessary.
@@ -145,7 +144,6 @@ class Batch {
     if (observer_) observer_->OnJob(report, progress_);
   }
 
-  const std::vector<ModelJob>& jobs_;
   PartStore& store_;
   const IndexOptions& options_;
   IndexObserver* observer_;
@@ -195,7 +193,7 @@ absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, Part
   for (size_t i = 0; i < jobs.size(); ++i) order.push_back({-FileSize(jobs[i].path), i});
   std::sort(order.begin(), order.end());
 
-  Batch batch(jobs, store, options, observer);
+  Batch batch(static_cast<int64_t>(jobs.size()), store, options, observer);
   WorkerProcesses processes(work, options.limits);
   std::map<int64_t, std::string> sha_of_ticket;  // ticket = job index
   size_t next = 0;

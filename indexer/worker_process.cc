@@ -162,9 +162,13 @@ void WorkerProcesses::RunChild(const std::string& path, int result_fd, int error
   // stdin and stdout from /dev/null (OpenCASCADE prints), stderr to the
   // parent (its last line explains a crash), the result on fd 3, nothing
   // else: the parent's database and the other children's pipes stay closed.
+  // The pipes move above the standard descriptors first: a parent started
+  // with 0, 1 or 2 closed may have received them as pipe ends.
+  const int result_high = ::fcntl(result_fd, F_DUPFD, 10);
+  const int error_high = ::fcntl(error_fd, F_DUPFD, 10);
   const int null_fd = ::open("/dev/null", O_RDWR);
-  if (null_fd < 0 || ::dup2(null_fd, 0) < 0 || ::dup2(null_fd, 1) < 0 ||
-      ::dup2(error_fd, 2) < 0 || (result_fd != kResultFd && ::dup2(result_fd, kResultFd) < 0))
+  if (result_high < 0 || error_high < 0 || null_fd < 0 || ::dup2(null_fd, 0) < 0 ||
+      ::dup2(null_fd, 1) < 0 || ::dup2(error_high, 2) < 0 || ::dup2(result_high, kResultFd) < 0)
     ::_exit(126);
   if (::close_range(kResultFd + 1, ~0U, 0) != 0)
     for (int fd = kResultFd + 1; fd < 4096; ++fd) ::close(fd);

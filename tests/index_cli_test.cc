@@ -430,7 +430,14 @@ TEST_F(IndexCliTest, KilledAtRandomMomentsTheStoreStaysSoundAndARerunFinishes) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     if (ended == 0) {
       ::kill(p.pid, SIGKILL);
-      ASSERT_EQ(WaitFor(p.pid), -SIGKILL);
+      const int code = WaitFor(p.pid);
+      if (code != -SIGKILL) {
+        // It ended on its own just before the kill.
+        status = code == 0 ? 0 : 1 << 8;
+        ended = p.pid;
+      }
+    }
+    if (ended == 0) {
       ++kills;
       // Its workers die with it.
       int left = 0;
@@ -465,7 +472,7 @@ TEST_F(IndexCliTest, ReadersWorkWhileAnIndexerWrites) {
   const std::string db = dir_ + "/parts.db";
   // Denser sampling so that the batch lasts a few seconds.
   const std::vector<std::string> index = {"index", models(), "--db", db, "-j", "1",
-                                          "--target-points", "3000", "--pairing-samples", "400"};
+                                          "--target-points", "1500", "--pairing-samples", "300"};
   const Process writer = Spawn(index, dir_ + "/writer");
   // Wait for the first stored part.
   while (!absl::StrContains(ReadAll(writer.err_path), "[1/8]")) {

@@ -87,7 +87,8 @@ std::string Args::Help() const {
   }
   out << "\nOptions:\n";
   for (const Spec& s : specs_) {
-    std::string left = "--" + s.name + (s.takes_value ? " " + s.value_name : "");
+    std::string left = (s.name.size() == 1 ? "-" : "--") + s.name +
+                       (s.takes_value ? " " + s.value_name : "");
     out << "  " << left << std::string(left.size() < 24 ? 24 - left.size() : 1, ' ') << s.help;
     if (!s.default_text.empty()) out << " (default: " << s.default_text << ")";
     out << "\n";

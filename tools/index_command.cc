@@ -49,7 +49,7 @@ int RunIndex(int argc, char** argv) {
   args.Positional("PATH", "a directory (walked recursively) or a model file");
   args.Option("db", "FILE", "the database to index into (SQLite; created if missing)");
   args.Option("j", "N", "models indexed at once, each in its own process",
-              absl::StrCat(DefaultWorkerCount(), " (the number of cores)"));
+              absl::StrCat("the number of cores, ", DefaultWorkerCount()));
   args.Option("part-id", "MODE",
               "relative-path (the path under PATH without extension), stem (the file\n"
               "                          name without extension) or a .csv manifest",
