@@ -1,5 +1,4 @@
 #include "core/validation.h"
-#include <iostream>
 
 #include <algorithm>
 #include <cassert>
@@ -639,7 +638,6 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
       pair.rms <= options.max_rms_fraction * options.distance_tolerance * h;
   const bool bounded = growth.rejected_by_deviation <=
                        options.max_deviation_bounded_fraction * growth.rejected;
-  std::cerr << "DBG rms/tol " << pair.rms / (options.distance_tolerance * h) << " dev-bounded " << growth.rejected_by_deviation << "/" << growth.rejected << " pts " << growth.points.size() << "\n";
   if (!tight && !bounded) return std::nullopt;
   // Support: the seed votes the final isometry maps well, inside the patch.
   const double support_radius = seed_radius;
@@ -768,7 +766,6 @@ ValidationResult ValidateClustersWithin(
     Symmetry s = SymmetryFromPatchPair(net, net, pair, model_area);
     {
       const SupportCount sc = CountSupport(net, votes, pair, options.seed_radius * net.spacing);
-      std::cerr << "DBG support all " << sc.votes << " pairing in A " << sc.pairing_points << " density " << (sc.pairing_points ? double(sc.votes) / sc.pairing_points : 0.0) << " cov " << s.coverage << " rms/h " << s.rms_deviation / net.spacing << " cls " << IsometryClassName(s.params.cls) << "\n";
     }
     const double min_area = options.min_patch_area_fraction * model_area;
     if (std::max(s.patch_a.area, s.patch_b.area) < min_area) continue;
