@@ -392,8 +392,9 @@ std::vector<IsometryClass> SimplerClasses(const IsometryParams& p,
       if (small_angle) return {IsometryClass::kTranslation};
       return {};
     case IsometryClass::kGlideReflection:
-    case IsometryClass::kRotoreflection:
       return {IsometryClass::kReflection};
+    case IsometryClass::kRotoreflection:
+      return {IsometryClass::kReflection, IsometryClass::kGlideReflection};
     default:
       return {};
   }
@@ -504,6 +505,28 @@ RigidTransform FitRigidInClass(const std::vector<Vec3>& src,
       out.translation = 2.0 * mean_w.dot(m) * m;
       return out;
     }
+    case IsometryClass::kGlideReflection: {
+      // R = I - 2 m m^T with t free: on the centred points, |R x - y|^2
+      // sums to const + 4 m^T sym(sum x y^T) m, so m is the least
+      // eigenvector of sym(sum x y^T) and t = mean(y) - R mean(x).
+      Vec3 mean_x = Vec3::Zero(), mean_y = Vec3::Zero();
+      for (size_t i = 0; i < src.size(); ++i) {
+        mean_x += src[i];
+        mean_y += dst[i];
+      }
+      mean_x /= count;
+      mean_y /= count;
+      Mat3 cross = Mat3::Zero();
+      for (size_t i = 0; i < src.size(); ++i)
+        cross += (src[i] - mean_x) * (dst[i] - mean_y).transpose();
+      const Eigen::SelfAdjointEigenSolver<Mat3> eigen(
+          Mat3(0.5 * (cross + cross.transpose())));
+      const Vec3 m = eigen.eigenvectors().col(0).normalized();
+      RigidTransform out;
+      out.rotation = Mat3::Identity() - 2.0 * m * m.transpose();
+      out.translation = mean_y - out.rotation * mean_x;
+      return out;
+    }
     case IsometryClass::kRotation: {
       // For the fitted R the least-squares t is t* = mean(y) - R mean(x);
       // a rotation's t is normal to the axis: t* projected.
@@ -576,6 +599,12 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
     }
     const RigidTransform candidate = FitRigidInClass(
         src, dst, simpler, reference, diagonal, options.classify);
+    // The same isometry, simplified: not another symmetry of the same
+    // surface (a torus maps onto itself under rotoreflections and mirrors).
+    double moved = 0.0;
+    for (const Vec3& x : src)
+      moved = std::max(moved, (candidate.Apply(x) - current.Apply(x)).norm());
+    if (moved > options.seed_radius * h) continue;
     Growth alternative =
         Grow(a, b, test, candidate, oriented, involution, options);
     if (alternative.points.size() < 0.98 * growth.points.size() ||
@@ -634,22 +663,20 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
   pair.rms = std::sqrt(sum_sq / growth.points.size());
   // A tight fit, or a patch that ends where the surface ends (or turns
   // away), not where the deviation reaches the tolerance.
-  const bool tight =
-      pair.rms <= options.max_rms_fraction * options.distance_tolerance * h;
+  const bool tight = pair.rms <= options.max_rms_fraction * tolerance;
   const bool bounded = growth.rejected_by_deviation <=
                        options.max_deviation_bounded_fraction * growth.rejected;
   if (!tight && !bounded) return std::nullopt;
   // Support: the seed votes the final isometry maps well, inside the patch.
-  const double support_radius = seed_radius;
   for (const Vote& v : seeds) {
     const double forward =
         (current.Apply(a.points[v.a].position) - b.points[v.b].position).norm();
-    bool ok = forward <= support_radius && growth.state[v.a] == kAccepted;
+    bool ok = forward <= seed_radius && growth.state[v.a] == kAccepted;
     if (!ok && same) {
       const double backward =
           (current.Apply(a.points[v.b].position) - a.points[v.a].position)
               .norm();
-      ok = backward <= support_radius && growth.state[v.b] == kAccepted;
+      ok = backward <= seed_radius && growth.state[v.b] == kAccepted;
     }
     pair.support += ok;
   }
@@ -689,6 +716,8 @@ ValidationResult ValidateClustersWithin(
   assert(diagonal > 0.0);
   ValidationResult result;
   result.cluster_symmetry.assign(clusters.size(), -1);
+  const double seed_radius = options.seed_radius * net.spacing;
+  const double tolerance = options.merge_tolerance * diagonal;
 
   auto seeds_of = [&](const std::vector<int32_t>& members) {
     std::vector<Vote> seeds;
@@ -696,49 +725,111 @@ ValidationResult ValidateClustersWithin(
     for (int32_t m : members) seeds.push_back(votes[m]);
     return seeds;
   };
+  // Whether t maps the vote's pair (either way round).
+  auto explains = [&](const RigidTransform& t, int32_t v) {
+    const Vec3& pa = net.points[votes[v].a].position;
+    const Vec3& pb = net.points[votes[v].b].position;
+    return (t.Apply(pa) - pb).norm() <= seed_radius ||
+           (t.Apply(pb) - pa).norm() <= seed_radius;
+  };
+  auto explained = [&](const RigidTransform& t,
+                       const std::vector<int32_t>& members) {
+    int64_t n = 0;
+    for (int32_t m : members) n += explains(t, m);
+    return n;
+  };
+  // Among (a sample of) the members, the one whose transform explains most
+  // members, and how many.
+  auto best_member = [&](const std::vector<int32_t>& members) {
+    constexpr size_t kSample = 64;
+    const size_t stride = std::max<size_t>(1, members.size() / kSample);
+    std::pair<int32_t, int64_t> best{-1, -1};
+    for (size_t i = 0; i < members.size(); i += stride) {
+      const int64_t n = explained(votes[members[i]].transform, members);
+      if (n > best.second) best = {members[i], n};
+    }
+    return best;
+  };
+
+  struct Group {
+    GrownPatchPair pair;
+    IsometryClass cls = IsometryClass::kIdentity;
+    std::vector<int32_t> seeds;  // vote indices, of every contribution
+    int32_t contributions = 0;
+  };
+  std::vector<Group> groups;
+  // The group whose isometry t (or t^-1) agrees with, or -1.
+  auto agreeing = [&](const RigidTransform& t) -> int32_t {
+    const RigidTransform inverse = t.Inverse();
+    for (size_t g = 0; g < groups.size(); ++g)
+      if (TransformDiscrepancy(t, groups[g].pair.transform, box) <= tolerance ||
+          TransformDiscrepancy(inverse, groups[g].pair.transform, box) <=
+              tolerance)
+        return static_cast<int32_t>(g);
+    return -1;
+  };
+  // Validates the seeds `members` with the representative's isometry: the
+  // group it joins or founds, or -1.
+  auto validate = [&](int32_t representative,
+                      const std::vector<int32_t>& members) -> int32_t {
+    int32_t g = agreeing(votes[representative].transform);
+    if (g < 0) {
+      const IsometryClass cls = votes[representative].params.cls;
+      std::optional<GrownPatchPair> pair =
+          GrowPatchPair(net, net, votes[representative].transform, cls,
+                        seeds_of(members), reference, diagonal, options);
+      if (!pair) return -1;
+      g = agreeing(pair->transform);
+      if (g < 0) {
+        groups.push_back({std::move(*pair), cls, {}, 0});
+        g = static_cast<int32_t>(groups.size()) - 1;
+      }
+    }
+    groups[g].seeds.insert(groups[g].seeds.end(), members.begin(),
+                           members.end());
+    ++groups[g].contributions;
+    return g;
+  };
 
   // Largest clusters first. A cluster whose representative already agrees
-  // with a validated isometry (T or T^-1) joins it without a growth of its
-  // own (over-split clusters cost nothing); otherwise it is grown, and
-  // joins the one its refined isometry agrees with, if any.
+  // with a validated isometry joins it without a growth of its own;
+  // otherwise it is grown, and joins the one its refined isometry agrees
+  // with, if any. A representative that fails is replaced once by the
+  // member that explains clearly more members; the members a validated
+  // isometry does not explain are validated again (a clustering can mix
+  // several symmetries).
   std::vector<int32_t> order(clusters.size());
   for (size_t c = 0; c < clusters.size(); ++c) order[c] = static_cast<int32_t>(c);
   std::stable_sort(order.begin(), order.end(), [&](int32_t x, int32_t y) {
     return clusters[x].members.size() > clusters[y].members.size();
   });
-  const double tolerance = options.merge_tolerance * diagonal;
-  struct Group {
-    GrownPatchPair pair;
-    IsometryClass cls = IsometryClass::kIdentity;
-    std::vector<int32_t> clusters;  // the first grew `pair`
-  };
-  std::vector<Group> groups;
-  auto agreeing = [&](const RigidTransform& t) -> Group* {
-    const RigidTransform inverse = t.Inverse();
-    for (Group& g : groups)
-      if (TransformDiscrepancy(t, g.pair.transform, box) <= tolerance ||
-          TransformDiscrepancy(inverse, g.pair.transform, box) <= tolerance)
-        return &g;
-    return nullptr;
-  };
+  std::vector<int32_t> primary(clusters.size(), -1);  // group per cluster
   for (int32_t c : order) {
-    const int32_t rep = clusters[c].representative;
+    int32_t rep = clusters[c].representative;
     if (rep < 0 || rep >= static_cast<int32_t>(votes.size())) continue;
-    if (Group* g = agreeing(votes[rep].transform)) {
-      g->clusters.push_back(c);
-      continue;
+    std::vector<int32_t> members = clusters[c].members;
+    for (int32_t pass = 0; pass <= options.max_splits_per_cluster; ++pass) {
+      int32_t g = validate(rep, members);
+      if (g < 0 && pass == 0 && !members.empty()) {
+        const std::pair<int32_t, int64_t> best = best_member(members);
+        if (best.first >= 0 && best.first != rep &&
+            best.second >= 2 * explained(votes[rep].transform, members)) {
+          rep = best.first;
+          g = validate(rep, members);
+        }
+      }
+      if (g < 0) break;
+      if (primary[c] < 0) primary[c] = g;
+      std::vector<int32_t> rest;
+      for (int32_t m : members)
+        if (!explains(groups[g].pair.transform, m)) rest.push_back(m);
+      const double needed =
+          std::max<double>(options.min_remainder_votes,
+                           options.min_remainder_fraction * members.size());
+      if (static_cast<double>(rest.size()) < needed) break;
+      members = std::move(rest);
+      rep = best_member(members).first;
     }
-    const IsometryClass cls = votes[rep].params.cls;
-    std::optional<GrownPatchPair> pair =
-        GrowPatchPair(net, net, votes[rep].transform, cls,
-                      seeds_of(clusters[c].members), reference, diagonal,
-                      options);
-    if (!pair) continue;
-    if (Group* g = agreeing(pair->transform)) {
-      g->clusters.push_back(c);
-      continue;
-    }
-    groups.push_back({std::move(*pair), cls, {c}});
   }
 
   // Regrow merged groups from the first isometry with all their seeds.
@@ -746,46 +837,54 @@ ValidationResult ValidateClustersWithin(
   struct Kept {
     Symmetry symmetry;
     PatchCorrespondence matches;
-    std::vector<int32_t> clusters;
+    int32_t group = -1;
   };
   std::vector<Kept> kept;
-  for (Group& g : groups) {
+  for (size_t gi = 0; gi < groups.size(); ++gi) {
+    Group& g = groups[gi];
     GrownPatchPair pair = std::move(g.pair);
-    if (g.clusters.size() > 1) {
-      std::vector<int32_t> members;
-      for (int32_t c : g.clusters)
-        members.insert(members.end(), clusters[c].members.begin(),
-                       clusters[c].members.end());
+    if (g.contributions > 1) {
       std::optional<GrownPatchPair> merged =
           GrowPatchPair(net, net, pair.transform, g.cls,
-                        seeds_of(Distinct(members)), reference, diagonal,
+                        seeds_of(Distinct(g.seeds)), reference, diagonal,
                         options);
       if (merged && merged->matches.a.size() >= pair.matches.a.size())
         pair = std::move(*merged);
     }
+    // Evidence from the pairing: a true symmetry maps many pairing points
+    // of its patch onto partners; a chance fit only those near its seeds.
+    // (Exact fits are exempt: on a surface of revolution every point has a
+    // circle of equal partners, so each of its symmetries gets few votes.)
+    const SupportCount support = CountSupport(net, votes, pair, seed_radius);
+    const bool exact = pair.rms <= options.exact_rms_fraction *
+                                       options.distance_tolerance * net.spacing;
+    if (!exact && support.votes < options.min_support_density *
+                                      static_cast<double>(support.pairing_points))
+      continue;
     Symmetry s = SymmetryFromPatchPair(net, net, pair, model_area);
-    {
-      const SupportCount sc = CountSupport(net, votes, pair, options.seed_radius * net.spacing);
-    }
+    s.support = static_cast<int32_t>(support.votes);
     const double min_area = options.min_patch_area_fraction * model_area;
     if (std::max(s.patch_a.area, s.patch_b.area) < min_area) continue;
     if (std::max(s.patch_a.points, s.patch_b.points) <
         options.min_patch_points)
       continue;
-    kept.push_back({std::move(s), std::move(pair.matches), g.clusters});
+    kept.push_back({std::move(s), std::move(pair.matches),
+                    static_cast<int32_t>(gi)});
   }
   std::stable_sort(kept.begin(), kept.end(), [](const Kept& x, const Kept& y) {
     if (x.symmetry.coverage != y.symmetry.coverage)
       return x.symmetry.coverage > y.symmetry.coverage;
     return x.symmetry.support > y.symmetry.support;
   });
+  std::vector<int32_t> id_of_group(groups.size(), -1);
   for (size_t i = 0; i < kept.size(); ++i) {
     kept[i].symmetry.id = static_cast<int32_t>(i);
-    for (int32_t c : kept[i].clusters)
-      result.cluster_symmetry[c] = static_cast<int32_t>(i);
+    id_of_group[kept[i].group] = static_cast<int32_t>(i);
     result.symmetries.push_back(std::move(kept[i].symmetry));
     result.correspondences.push_back(std::move(kept[i].matches));
   }
+  for (size_t c = 0; c < clusters.size(); ++c)
+    if (primary[c] >= 0) result.cluster_symmetry[c] = id_of_group[primary[c]];
   return result;
 }
 

@@ -36,9 +36,11 @@ struct ValidationOptions {
   // or below the surface and R n_q is within normal_tolerance_deg of the
   // quadric's normal there; the nearest such p is q's match. A surface
   // point is at most ~0.71 h from the nearest point of a grid of step h,
-  // hence match_radius 1.0; the quadric is accurate to third order in that
-  // offset, so the tolerances can be tight (0.1 h, 10 degrees) where a
-  // tangent-plane test would need ~0.5 h on curved faces.
+  // hence match_radius 1.0. The quadric is accurate to third order in that
+  // offset, so an exact symmetry's deviations come out ~0 (a tangent-plane
+  // test would see k h^2 / 4); distance_tolerance 0.5 admits approximate
+  // copies (0.2% perturbations of a 40 mm patch are ~0.3 h), and the fit
+  // tests below keep chance fits out.
   double match_radius = 1.0;
   double distance_tolerance = 0.5;
   double normal_tolerance_deg = 10.0;
@@ -66,19 +68,50 @@ struct ValidationOptions {
   // that are not exact images.)
   double max_rotation_drift_deg = 5.0;
   double min_support_fraction = 0.25;
-  // The final patch pair must fit well inside the acceptance band: its RMS
-  // deviation at most max_rms_fraction * distance_tolerance * h. A true
-  // symmetry's deviations are far below the tolerance except along the
-  // patch border; a chance fit of two similar-looking pieces of surface
-  // (two points of similar curvature agree to second order around them)
-  // fills the band, RMS about half the tolerance.
+  // The final patch pair must fit tightly, RMS deviation at most
+  // max_rms_fraction * distance_tolerance * h, or end where the surface
+  // ends: at most max_deviation_bounded_fraction of the growth's rejected
+  // (frontier) points missed the surface by a little (height beyond the
+  // tolerance, or normal within twice its tolerance) rather than falling
+  // off it or onto a surface turned away. Two similar pieces of surface
+  // (points of equal curvature agree to second order around them) match
+  // up to where their deviation reaches the tolerance all around, and fill
+  // the band (RMS ~ half the tolerance); a true symmetry fits far inside it,
+  // or, approximate, is bounded by the copies' borders.
   double max_rms_fraction = 0.25;
   double max_deviation_bounded_fraction = 0.25;
+  // ValidateClustersWithin only: a symmetry needs at least this many votes
+  // (of any cluster) per pairing point of patch A whose pair it maps (one
+  // point in A, the other within seed_radius * h of its image). A true
+  // symmetry maps most pairing points onto pairing partners (measured
+  // 0.3-0.9 on exact and perturbed copies); a chance fit of two pieces of
+  // surface that agree to second order around one point only those near
+  // it (measured 0.01-0.18 on patches over 3% of the model). Fits with an
+  // RMS deviation at most exact_rms_fraction * distance_tolerance * h are
+  // exempt: on a surface of revolution (a torus, a bore) each point has a
+  // whole circle of equal-signature partners, so any one of its many exact
+  // symmetries gets few votes; chance fits do not come out that exact.
+  double min_support_density = 0.2;
+  double exact_rms_fraction = 0.02;
+  // ValidateClustersWithin only: the members of a cluster that its
+  // validated isometry does not explain (maps neither way within
+  // seed_radius) are validated again, with the member whose transform
+  // explains most of them as representative, when there are at least
+  // max(min_remainder_votes, min_remainder_fraction * members) of them; at
+  // most max_splits_per_cluster times per cluster. (Clusterings mix
+  // symmetries: the 60, 120 and 180 degree rotations of a C_6 in one.)
+  int32_t max_splits_per_cluster = 3;
+  int32_t min_remainder_votes = 20;
+  double min_remainder_fraction = 0.1;
   // A patch pair is dropped when it has fewer points than this...
   int32_t min_patch_points = 12;
   // ... or when both patches are smaller than this fraction of the model's
-  // area (ValidateClustersWithin only).
-  double min_patch_area_fraction = 0.01;
+  // area (ValidateClustersWithin only). Default 0.02: on the evaluation
+  // scenes (isodex generate --family truth) every false positive left had
+  // patches of 1-2% (free-form faces agree within tolerance over a few
+  // percent around points of equal curvature); 0.01 keeps smaller
+  // features at that price.
+  double min_patch_area_fraction = 0.02;
   // Two isometries are the same (merge, identity test) when they move no
   // corner of the model's bounding box further apart than
   // merge_tolerance * diagonal (model units, relative to the diagonal). An
@@ -89,8 +122,8 @@ struct ValidationOptions {
 };
 
 // Point correspondences of a patch pair: net point a[k] of net A maps onto
-// net point b[k] of net B, at distance deviation[k] (model units) from b[k]'s
-// tangent plane. a holds distinct points, in growth order.
+// net point b[k] of net B, deviation[k] (model units) above or below b[k]'s
+// osculating quadric. a holds distinct points, in growth order.
 struct PatchCorrespondence {
   std::vector<int32_t> a, b;
   std::vector<double> deviation;
@@ -122,6 +155,9 @@ double NetArea(const SampleNet& net);
 //                u = src - dst and w = (src + dst) / 2, the cost is
 //                sum |u|^2 - (m.u)^2 + 4 (m.w - d)^2, so m is the least
 //                eigenvector of 4 Cov(w) - sum u u^T and d = mean(m.w);
+//   glide reflection: the least-squares mirror-with-shift: m the least
+//                eigenvector of sym(sum (src - mean)(dst - mean)^T),
+//                t = mean(dst) - R mean(src) (any t is a glide's);
 //   rotation:    FitRigid, and when that is a screw its shift along the
 //                axis dropped (the least-squares t for the fitted R);
 //   other classes: FitRigid (det R = -1 for indirect ones), whatever class
@@ -154,12 +190,21 @@ RigidTransform FitRigidInClass(const std::vector<Vec3>& src,
 // not converging. Rounds repeat while the patch grows (by more than 1%) or
 // T moves (by more than 0.01 h on A's bounding box), at most growth_rounds
 // times; a refinement that moves T by no more than 1e-6 h ends them without
-// a new growth. The final pair is the growth under the last T.
+// a new growth. Then, when the fit's class has a simpler neighbour (screw:
+// rotation, or translation for an angle <= max_rotation_drift_deg;
+// rotation by such an angle: translation; glide: reflection;
+// rotoreflection: reflection, glide) whose FitRigidInClass onto the
+// matches moves no accepted point by more than seed_radius * h and grows at
+// least 98% as many points with an RMS at most 0.1 * distance_tolerance * h
+// larger, the simpler one is taken: votes of
+// a reflection come out glides and rotoreflections by a hair, and their
+// clusters with them. The final pair is the growth under the last T.
 //
 // Returns nullopt when no seed maps within seed_radius, when fewer than
 // max(3, min_patch_points) points are accepted, when the refined T is no
 // longer the cluster's (max_rotation_drift_deg, min_support_fraction), when
-// the patch fits loosely (max_rms_fraction), or when T is within
+// the patch neither fits tightly nor ends where the surface ends
+// (max_rms_fraction, max_deviation_bounded_fraction), or when T is within
 // merge_tolerance of the identity (on A's bounding box).
 std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
                                             const SampleNet& b,
@@ -191,21 +236,28 @@ struct ValidationResult {
   std::vector<Symmetry> symmetries;
   // Per symmetry: its point correspondences in the net.
   std::vector<PatchCorrespondence> correspondences;
-  // Per candidate cluster: the id of the symmetry it validated into (after
-  // merging, possibly shared), or -1.
+  // Per candidate cluster: the id of the symmetry its representative (or
+  // its replacement) validated into (after merging, possibly shared), or
+  // -1. Symmetries found in a cluster's remainder are not listed here.
   std::vector<int32_t> cluster_symmetry;
 };
 
 // Intra-model validation of every candidate, largest (most members)
 // first: a candidate whose representative's transform (or its inverse)
 // agrees within merge_tolerance with an isometry validated already joins
-// it without a growth of its own; otherwise GrowPatchPair on (net, net),
-// and the result joins a validated isometry its refined transform agrees
-// with, if any. Each merged group is grown again from its first isometry
-// with the union of its clusters' seeds (kept if it covers no less). Then
-// pairs whose patches are both below min_patch_area_fraction of the net's
-// area (or have fewer than min_patch_points points) are dropped. `box` is
-// the model's bounding box (its diagonal > 0), `reference` its centroid.
+// it without a growth of its own; otherwise GrowPatchPair on (net, net) with
+// the members as seeds, and the result joins a validated isometry its
+// refined transform agrees with, if any. A representative that fails is
+// replaced once by the member whose transform explains at least twice as
+// many members; members the validated isometry does not explain are
+// validated again (see max_splits_per_cluster). Each merged group is grown
+// again from its first isometry with the union of its seeds (kept if it
+// covers no less). Then a symmetry is dropped when its votes are too few
+// for its patch (min_support_density; its `support` is that count of
+// votes of any cluster), when both patches are below
+// min_patch_area_fraction of the net's area, or when they have fewer than
+// min_patch_points points. `box` is the model's bounding box (its
+// diagonal > 0), `reference` its centroid.
 ValidationResult ValidateClustersWithin(
     const SampleNet& net, const std::vector<Vote>& votes,
     const std::vector<ClusterCandidate>& clusters, const Vec3& reference,

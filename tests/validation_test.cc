@@ -241,6 +241,13 @@ TEST(FitRigidInClassTest, KeepsTheClusterClass) {
   // No worse than the untilted mirror, which is off by ~0.5 deg * radius.
   EXPECT_LE(Rms(fitted, src, dst), Rms(truth, src, dst));
   EXPECT_LT(Rms(fitted, src, dst), 0.02);
+  // Exact glide images: the glide itself.
+  RigidTransform exact_glide = TrueMirror();
+  exact_glide.translation += Vec3(0.0, 0.4, 0.8);  // has a part along m too
+  const RigidTransform glide_fit = FitRigidInClass(
+      src, Images(exact_glide, src), IsometryClass::kGlideReflection,
+      reference, diagonal);
+  EXPECT_LT(TransformDiscrepancy(glide_fit, exact_glide, BoxOf(src)), 1e-12);
   // A translation cluster: the mean displacement, whatever the fit.
   RigidTransform nearly;
   nearly.rotation = Eigen::AngleAxisd(1e-3, Vec3::UnitZ()).matrix();
@@ -406,7 +413,6 @@ TEST(ValidateClustersTest, RotationAndItsInverseMerge) {
       {{RigidTransform{}, 0.0}, {r1, 0.0}, {r1.Compose(r1), 0.0}}, kSpacing,
       true, 1500, 3);
   const Vec3 reference = Centroid(scene.net);
-  const double diagonal = scene.box.Diagonal();
   const std::vector<Vote> votes = TrueCluster(scene, Votes(scene, reference), r1);
   std::vector<ClusterCandidate> candidates(2);
   for (int32_t i = 0; i < static_cast<int32_t>(votes.size()); ++i) {
@@ -499,6 +505,42 @@ TEST(GrowPatchPairTest, RotationOfThreeCopies) {
     EXPECT_NEAR((scene.net.points[pair->matches.b[k]].position - image).norm(),
                 0.0, 1e-9);
   }
+}
+
+// A glide-reflected copy whose cluster came out a rotoreflection (its
+// representative turned by 0.5 degree about the mirror normal): the simpler
+// class fits as well and is reported.
+TEST(GrowPatchPairTest, SimplerClassWins) {
+  const Vec3 m = Vec3(1.0, 0.2, -0.1).normalized();
+  RigidTransform glide = TrueMirror();
+  glide.translation += 0.8 * (Vec3::UnitY() - m.y() * m);
+  const Scene scene = synthetic::BuildMultiFaceScene(
+      synthetic::FreeFormBump(), ThreeFaces(),
+      {{RigidTransform{}, 0.0}, {glide, 0.0}}, kSpacing, true, 1500, 7);
+  const Vec3 reference = Centroid(scene.net);
+  const double diagonal = scene.box.Diagonal();
+  ASSERT_EQ(ClassifyIsometry(glide, reference, diagonal).cls,
+            IsometryClass::kGlideReflection);
+  const int32_t a = CentralPoint(scene.net, 1);
+  const int32_t b = ExactImage(scene.net, glide, a);
+  ASSERT_GE(b, 0);
+  const RigidTransform turned =
+      synthetic::RotationAbout(scene.net.points[b].position, m,
+                               0.5 * kPi / 180.0)
+          .Compose(glide);
+  ASSERT_EQ(ClassifyIsometry(turned, reference, diagonal).cls,
+            IsometryClass::kRotoreflection);
+  ValidationOptions options;
+  options.min_support_density = 0.0;
+  const std::optional<GrownPatchPair> pair = GrowPatchPair(
+      scene.net, scene.net, turned, IsometryClass::kRotoreflection,
+      {SeedVote(scene, a, b, reference)}, reference, diagonal, options);
+  ASSERT_TRUE(pair.has_value());
+  EXPECT_EQ(pair->params.cls, IsometryClass::kGlideReflection);
+  EXPECT_LT(TransformDiscrepancy(pair->transform, glide, scene.box),
+            1e-9 * diagonal);
+  EXPECT_EQ(pair->matches.a.size(), scene.net.size() / 2u);
+  EXPECT_LT(pair->rms, 1e-9);
 }
 
 // ---- Wrong isometries ----------------------------------------------------
@@ -622,6 +664,7 @@ TEST(ValidateClustersTest, SmallPatchesAreDropped) {
   // Without cross links each side is one face, about a sixth of the area.
   const Scene unlinked = MirrorScene(0.0, false);
   ValidationOptions options;
+  options.min_support_density = 0.0;  // one seed vote: no pairing evidence
   options.min_patch_area_fraction = 0.1;
   EXPECT_EQ(ValidateClustersWithin(unlinked.net, votes, candidates, reference,
                                    unlinked.box, options)
