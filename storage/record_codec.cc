@@ -1,5 +1,7 @@
 #include "storage/record_codec.h"
 
+#include "storage/little_endian.h"
+
 #include <cstring>
 
 #include "absl/status/status.h"
@@ -8,31 +10,10 @@
 namespace isodex {
 namespace {
 
-void PutU32(uint32_t v, std::string* out) {
-  char b[4];
-  for (int i = 0; i < 4; ++i) b[i] = static_cast<char>(v >> (8 * i));
-  out->append(b, 4);
-}
-
-void PutF32(float v, std::string* out) {
-  uint32_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  PutU32(bits, out);
-}
-
-uint32_t GetU32(const char* p) {
-  uint32_t v = 0;
-  for (int i = 0; i < 4; ++i)
-    v |= static_cast<uint32_t>(static_cast<unsigned char>(p[i])) << (8 * i);
-  return v;
-}
-
-float GetF32(const char* p) {
-  const uint32_t bits = GetU32(p);
-  float v;
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
+using le::GetF32;
+using le::GetU32;
+using le::PutF32;
+using le::PutU32;
 
 void PutVec3f(const Eigen::Vector3f& v, std::string* out) {
   for (int i = 0; i < 3; ++i) PutF32(v[i], out);

@@ -1,5 +1,7 @@
 #include "storage/vector_index.h"
 
+#include "storage/little_endian.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,39 +31,12 @@ using Tree = flann::KDTreeSingleIndex<flann::L2<float>>;
 
 // --- Little-endian encoding of the file ---
 
-void PutU32(uint32_t v, std::string* out) {
-  char b[4];
-  for (int i = 0; i < 4; ++i) b[i] = static_cast<char>(v >> (8 * i));
-  out->append(b, 4);
-}
-void PutU64(uint64_t v, std::string* out) {
-  char b[8];
-  for (int i = 0; i < 8; ++i) b[i] = static_cast<char>(v >> (8 * i));
-  out->append(b, 8);
-}
-void PutF32(float v, std::string* out) {
-  uint32_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  PutU32(bits, out);
-}
-uint32_t GetU32(const char* p) {
-  uint32_t v = 0;
-  for (int i = 0; i < 4; ++i)
-    v |= static_cast<uint32_t>(static_cast<unsigned char>(p[i])) << (8 * i);
-  return v;
-}
-uint64_t GetU64(const char* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i)
-    v |= static_cast<uint64_t>(static_cast<unsigned char>(p[i])) << (8 * i);
-  return v;
-}
-float GetF32(const char* p) {
-  const uint32_t bits = GetU32(p);
-  float v;
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
+using le::GetF32;
+using le::GetU32;
+using le::GetU64;
+using le::PutF32;
+using le::PutU32;
+using le::PutU64;
 
 constexpr size_t kChunkEntryBytes = 24;  // key, hash, rows
 

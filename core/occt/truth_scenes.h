@@ -2,7 +2,7 @@
 // free-form B-spline patches (some made of several sewn faces) with
 // mirrored, rotated (n copies), translated (linear patterns), screwed,
 // glided and rotoreflected copies, in random poses, copies
-// re-parameterised, exact or perturbed; and negatives with nothing to find.
+// re-parameterised, exact or smoothly deformed; and negatives with nothing to find.
 #ifndef ISODEX_CORE_OCCT_TRUTH_SCENES_H_
 #define ISODEX_CORE_OCCT_TRUTH_SCENES_H_
 
@@ -40,8 +40,9 @@ struct SceneOptions {
   bool exact = true;        // include exact scenes
   bool approximate = true;  // include perturbed copies
   bool negatives = true;    // include scenes with nothing to find
-  // Relative size of the perturbation of approximate copies' control points
-  // (fraction of the patch size). Default 0.002 (0.2 %).
+  // Amplitude of the smooth deformation of approximate copies (a sine field
+  // along the patch's height axis), as a fraction of the patch size.
+  // Default 0.002 (0.2 %).
   double perturbation = 0.002;
 };
 
