@@ -1,0 +1,95 @@
+// Inter-model similarity over a part store (method.md section 9): rank
+// candidate parts by their pose-invariant descriptors (FLANN index files
+// beside the store), then verify the best candidates with the detection
+// machinery between two nets. Used by `isodex similar`, `isodex duplicates`
+// and the gRPC FindSimilarParts call. No gRPC, SQL or OpenCASCADE type here.
+//
+// CONTRACT (shared by the similarity and gRPC work): the names below may
+// gain fields and functions; existing ones keep their meaning.
+#ifndef ISODEX_QUERY_SIMILAR_SEARCH_H_
+#define ISODEX_QUERY_SIMILAR_SEARCH_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/isometry.h"
+#include "storage/part_record.h"
+#include "storage/part_store.h"
+
+namespace isodex {
+
+enum class MirroredMode { kInclude, kExclude, kOnly };
+
+struct SimilarQuery {
+  // Exactly one of the two: a stored part, or a record made from a model
+  // that is not in the store (DetectModel fills it; it is not added).
+  std::string part_id;
+  const PartRecord* uploaded = nullptr;
+  // Empty: whole-part similarity. Otherwise a feature search: parts that
+  // contain a patch like these faces of the query (indices as in inspect).
+  std::vector<int32_t> faces;
+  int32_t top_k = 10;        // results at most, >= 1
+  double min_score = 0.0;    // in [0, 1]
+  MirroredMode mirrored = MirroredMode::kInclude;
+};
+
+// One matched patch pair: faces of the query <-> faces of the candidate.
+struct FaceMatch {
+  std::vector<int32_t> query_faces;      // sorted
+  std::vector<int32_t> candidate_faces;  // sorted
+};
+
+struct SimilarResult {
+  std::string part_id;
+  int32_t rank = 0;          // 1-based
+  double score = 0.0;        // in [0, 1]; identical parts score highest
+  // IsometryClass of `transform`; kIdentity when the candidate is the
+  // query's shape in the same pose.
+  IsometryClass cls = IsometryClass::kIdentity;
+  bool mirrored = false;     // exactly when det(R) < 0
+  RigidTransform transform;  // maps the query's matched patch onto the candidate's, mm
+  double coverage_query = 0.0;
+  double coverage_candidate = 0.0;
+  double rms_deviation = 0.0;  // mm
+  std::vector<FaceMatch> matches;
+  double descriptor_distance = 0.0;  // from the candidate ranking
+};
+
+struct SimilarResponse {
+  std::string query_part_id;  // empty for an uploaded model
+  std::vector<int32_t> faces;
+  std::vector<SimilarResult> results;  // by rank
+  double rank_ms = 0.0, verify_ms = 0.0;
+};
+
+struct SimilarOptions {
+  // Candidates ranked by descriptor and then verified, at least top_k.
+  int32_t verify_candidates = 20;
+};
+
+// A snapshot of the store's descriptor indexes. Find is const and safe to
+// call from many threads at once, each passing its own store connection
+// (SqliteStore is one connection, not thread-safe) for reading the query
+// and candidate records. After the store changes, Open a new snapshot and
+// swap it in (the server holds a shared_ptr<const SimilarSearch>).
+class SimilarSearch {
+ public:
+  virtual ~SimilarSearch() = default;
+  // NotFound for an unknown query part (the message names it);
+  // InvalidArgument for a face index out of range, a bad top_k or
+  // min_score, or neither/both of part_id and uploaded.
+  virtual absl::StatusOr<SimilarResponse> Find(const SimilarQuery& query,
+                                                PartStore& store) const = 0;
+};
+
+// Opens (and brings in step, rebuilding when stale) the index files of the
+// store at `db_path`, reading `store` only during the call.
+absl::StatusOr<std::unique_ptr<SimilarSearch>> OpenSimilarSearch(
+    PartStore& store, const std::string& db_path, const SimilarOptions& options = {});
+
+}  // namespace isodex
+
+#endif  // ISODEX_QUERY_SIMILAR_SEARCH_H_
