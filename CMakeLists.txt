@@ -38,6 +38,7 @@ set(ISODEX_DETECTOR_VERSION "isodex-detect-0.1")
 add_subdirectory(core)
 add_subdirectory(storage)
 add_subdirectory(indexer)
+add_subdirectory(query)
 add_subdirectory(proto)
 add_subdirectory(tools)
 

@@ -15,6 +15,8 @@ add_library(isodex_core
   detection.cc
   validation.cc
   symmetry_groups.cc
+  descriptors.cc
+  model_match.cc
 )
 target_include_directories(isodex_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(isodex_core SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})

@@ -11,11 +11,13 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/isometry.h"
+#include "core/sample_net.h"
 #include "storage/part_record.h"
 #include "storage/part_store.h"
 
@@ -68,6 +70,11 @@ struct SimilarResponse {
 struct SimilarOptions {
   // Candidates ranked by descriptor and then verified, at least top_k.
   int32_t verify_candidates = 20;
+  // Pairing points of the query's net in verification (each queries its
+  // best-matching partners among all non-umbilic points of the candidate).
+  int32_t query_pairing_points = 1500;
+  // Face queries: nearest face descriptors looked up per query face.
+  int32_t face_neighbours = 256;
 };
 
 // A snapshot of the store's descriptor indexes. Find is const and safe to
@@ -89,6 +96,57 @@ class SimilarSearch {
 // store at `db_path`, reading `store` only during the call.
 absl::StatusOr<std::unique_ptr<SimilarSearch>> OpenSimilarSearch(
     PartStore& store, const std::string& db_path, const SimilarOptions& options = {});
+
+// --- Added for verification, duplicates and benchmarks ---
+
+// The net of a stored part rebuilt from its signatures (NetFromPoints,
+// spacing from its detection, each point standing for its face's area over
+// the face's point count), restricted to `faces` when not empty, with up to
+// `pairing_points` pairing points.
+SampleNet NetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
+                        int32_t pairing_points);
+
+// The descriptors of a record computed from its stored signatures
+// (core/descriptors.h); the same as the indexer stores.
+PartDescriptors DescriptorsFromRecord(const PartRecord& record);
+
+// Verifies one candidate against the query (faces: empty for the whole
+// part) and returns its best match admitted by `mirrored`, scored, with
+// rank 0 and descriptor_distance 0; nullopt when nothing validates.
+// InvalidArgument for a face out of range.
+absl::StatusOr<std::optional<SimilarResult>> VerifyCandidate(
+    const PartRecord& query, const std::vector<int32_t>& faces, const PartRecord& candidate,
+    MirroredMode mirrored, const SimilarOptions& options = {});
+
+struct DuplicateOptions {
+  // Both coverages must reach this for two parts to be near-identical.
+  double min_coverage = 0.98;
+  // Pairs verified: each part with its nearest `neighbours` parts by
+  // global descriptor within max_descriptor_distance.
+  int32_t neighbours = 8;
+  double max_descriptor_distance = 0.3;
+  SimilarOptions similar;
+};
+
+struct DuplicateMember {
+  std::string part_id;
+  // Relative to the group's first member: its isometry onto this part.
+  bool mirrored = false;
+  IsometryClass cls = IsometryClass::kIdentity;
+  double coverage = 0.0;  // min of the two coverages with the first member
+                          // (or with the member it was matched to)
+};
+
+struct DuplicateGroup {
+  std::vector<DuplicateMember> members;  // the first: the smallest part id
+};
+
+// Groups of near-identical parts (mirror images included, flagged): the
+// connected components of the verified near-identical pairs, groups of
+// two or more, sorted by their first part id.
+absl::StatusOr<std::vector<DuplicateGroup>> FindDuplicates(PartStore& store,
+                                                           const std::string& db_path,
+                                                           const DuplicateOptions& options = {});
 
 }  // namespace isodex
 

@@ -1,0 +1,323 @@
+#include "core/model_match.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include <Eigen/Geometry>
+
+#include "core/pairing.h"
+#include "core/point_grid.h"
+
+namespace isodex {
+namespace {
+
+Box3 BoxOf(const SampleNet& net) {
+  Box3 b;
+  for (const SamplePoint& p : net.points) b.Add(p.position);
+  return b;
+}
+
+double AreaOf(const SampleNet& net, const std::vector<int32_t>& ids) {
+  double a = 0.0;
+  for (int32_t i : ids) a += net.points[i].area;
+  return a;
+}
+
+std::vector<int32_t> Distinct(std::vector<int32_t> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+// The fixed motion the query is moved by before pairing: the pipeline
+// drops identity votes and never validates an isometry near the identity
+// (within one model those are not symmetries), but between two models the
+// same pose is the best match. Moving Q far off by a generic motion S and
+// composing back, T = T' o S, keeps every machinery as it is.
+RigidTransform QueryShift(double diagonal) {
+  RigidTransform s;
+  s.rotation = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  s.translation = 3.0 * diagonal * Vec3(0.6, -0.3, 0.74);
+  return s;
+}
+
+SampleNet Moved(const SampleNet& net, const RigidTransform& s) {
+  SampleNet out = net;
+  for (SamplePoint& p : out.points) {
+    p.position = s.Apply(p.position);
+    p.normal = s.ApplyLinear(p.normal);
+    p.t1 = s.ApplyLinear(p.t1);
+    p.t2 = s.ApplyLinear(p.t2);
+  }
+  return out;
+}
+
+// Connected groups of the face correspondence graph: (query face,
+// candidate face) pairs carried by at least max(2, 10% of the query face's
+// matched points) correspondences.
+std::vector<FacePatchMatch> FaceGroups(const SampleNet& q, const SampleNet& c,
+                                       const PatchCorrespondence& m) {
+  std::map<std::pair<int32_t, int32_t>, int32_t> pair_count;
+  std::map<int32_t, int32_t> q_count;
+  for (size_t k = 0; k < m.a.size(); ++k) {
+    const int32_t fq = q.points[m.a[k]].face, fc = c.points[m.b[k]].face;
+    pair_count[{fq, fc}]++;
+    q_count[fq]++;
+  }
+  // Union-find over nodes: query faces as (0, f), candidate faces as (1, f).
+  std::map<std::pair<int, int32_t>, std::pair<int, int32_t>> parent;
+  auto find = [&](std::pair<int, int32_t> x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& [fp, n] : pair_count) {
+    if (n < std::max(2, q_count[fp.first] / 10)) continue;
+    const std::pair<int, int32_t> u{0, fp.first}, v{1, fp.second};
+    if (!parent.count(u)) parent[u] = u;
+    if (!parent.count(v)) parent[v] = v;
+    parent[find(u)] = find(v);
+  }
+  std::map<std::pair<int, int32_t>, FacePatchMatch> groups;
+  for (auto& [node, unused] : parent) {
+    FacePatchMatch& g = groups[find(node)];
+    (node.first == 0 ? g.query_faces : g.candidate_faces).push_back(node.second);
+  }
+  std::vector<FacePatchMatch> out;
+  for (auto& [root, g] : groups) {
+    std::sort(g.query_faces.begin(), g.query_faces.end());
+    std::sort(g.candidate_faces.begin(), g.candidate_faces.end());
+    out.push_back(std::move(g));
+  }
+  std::sort(out.begin(), out.end(), [](const FacePatchMatch& x, const FacePatchMatch& y) {
+    return x.query_faces < y.query_faces;
+  });
+  return out;
+}
+
+}  // namespace
+
+SampleNet NetFromPoints(std::vector<SamplePoint> points, double spacing, int32_t pairing_count,
+                        uint64_t seed) {
+  std::stable_sort(points.begin(), points.end(),
+                   [](const SamplePoint& a, const SamplePoint& b) { return a.face < b.face; });
+  SampleNet net;
+  net.spacing = spacing;
+  net.points = std::move(points);
+  const int32_t n = net.size();
+  std::vector<Vec3> pos(n);
+  for (int32_t i = 0; i < n; ++i) pos[i] = net.points[i].position;
+  const double grid_r = 1.8 * spacing, cross_r = 1.2 * spacing;
+  std::vector<std::set<int32_t>> grid(n), cross(n);
+  if (n > 0 && spacing > 0) {
+    PointGrid index(pos, grid_r);
+    std::vector<int32_t> near;
+    std::vector<std::pair<double, int32_t>> same;
+    std::map<int32_t, std::pair<double, int32_t>> other;
+    for (int32_t i = 0; i < n; ++i) {
+      near.clear();
+      index.Within(pos[i], grid_r, &near);
+      same.clear();
+      other.clear();
+      const int32_t fi = net.points[i].face;
+      for (int32_t j : near) {
+        if (j == i) continue;
+        const double d = (pos[j] - pos[i]).norm();
+        const int32_t fj = net.points[j].face;
+        if (fj == fi) {
+          same.push_back({d, j});
+        } else if (d <= cross_r) {
+          auto it = other.find(fj);
+          if (it == other.end() || d < it->second.first) other[fj] = {d, j};
+        }
+      }
+      std::sort(same.begin(), same.end());
+      for (size_t k = 0; k < same.size() && k < 8; ++k) {
+        grid[i].insert(same[k].second);
+        grid[same[k].second].insert(i);
+      }
+      for (const auto& [f, dj] : other) {
+        cross[i].insert(dj.second);
+        cross[dj.second].insert(i);
+      }
+    }
+  }
+  net.link_offsets.assign(n + 1, 0);
+  net.grid_link_count.assign(n, 0);
+  for (int32_t i = 0; i < n; ++i) {
+    for (int32_t j : grid[i]) net.links.push_back(j);
+    for (int32_t j : cross[i]) net.links.push_back(j);
+    net.grid_link_count[i] = static_cast<uint8_t>(std::min<size_t>(grid[i].size(), 255));
+    net.link_offsets[i + 1] = static_cast<int32_t>(net.links.size());
+  }
+  int32_t max_face = -1;
+  for (const SamplePoint& p : net.points) max_face = std::max(max_face, p.face);
+  net.face_first.assign(max_face + 1, 0);
+  net.face_count.assign(max_face + 1, 0);
+  for (int32_t i = n - 1; i >= 0; --i) {
+    const int32_t f = net.points[i].face;
+    if (f < 0) continue;
+    net.face_first[f] = i;
+    net.face_count[f]++;
+  }
+  net.pairing = ChoosePairingSubset(net, pairing_count, seed);
+  return net;
+}
+
+ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const SampleNet& c,
+                             const ModelInfo& c_info, const ModelMatchOptions& options) {
+  ModelMatchResult result;
+  const double diag_q = q_info.diagonal > 0 ? q_info.diagonal : 1.0;
+  const double diag = std::max(diag_q, c_info.diagonal);
+  if (q.size() == 0 || c.size() == 0 || q.pairing.empty()) return result;
+  const RigidTransform shift = QueryShift(diag);
+  const SampleNet qs = Moved(q, shift);
+
+  std::vector<int32_t> c_ids;
+  for (int32_t i = 0; i < c.size(); ++i)
+    if (!c.points[i].umbilic) c_ids.push_back(i);
+  VoteOptions vopt = options.votes;
+  vopt.pairing.max_partners_per_point = options.max_partners;
+  const std::vector<PointPair> pairs = PairPointsBetween(qs, qs.pairing, c, c_ids, vopt.pairing);
+  const std::vector<Vote> votes = VotesFromPairs(qs, c, pairs, c_info.centroid, diag, vopt);
+  result.vote_count = static_cast<int32_t>(votes.size());
+  if (votes.empty()) return result;
+
+  // Consensus over the images of four anchors spanning the moved query.
+  Vec3 centre = Vec3::Zero();
+  for (const SamplePoint& p : qs.points) centre += p.position;
+  centre /= static_cast<double>(qs.size());
+  const std::array<Vec3, 4> anchors = {centre, centre + 0.5 * diag_q * Vec3::UnitX(),
+                                       centre + 0.5 * diag_q * Vec3::UnitY(),
+                                       centre + 0.5 * diag_q * Vec3::UnitZ()};
+  const int32_t nv = static_cast<int32_t>(votes.size());
+  std::vector<std::array<Vec3, 4>> image(nv);
+  std::vector<bool> indirect(nv);
+  for (int32_t i = 0; i < nv; ++i) {
+    for (int k = 0; k < 4; ++k) image[i][k] = votes[i].transform.Apply(anchors[k]);
+    indirect[i] = votes[i].transform.rotation.determinant() < 0;
+  }
+  const double tau = options.agree_fraction * diag_q;
+  auto gap = [&](int32_t i, int32_t j) {
+    double g = 0.0;
+    for (int k = 0; k < 4; ++k) g = std::max(g, (image[i][k] - image[j][k]).norm());
+    return g;
+  };
+  const int32_t h = std::min(nv, std::max(1, options.hypotheses));
+  std::vector<std::pair<int32_t, int32_t>> scored;  // (-count, vote)
+  for (int32_t s = 0; s < h; ++s) {
+    const int32_t i = static_cast<int32_t>((static_cast<int64_t>(s) * nv) / h +
+                                           (options.seed % std::max(1, nv / h)));
+    const int32_t vi = std::min(i, nv - 1);
+    int32_t count = 0;
+    for (int32_t j = 0; j < nv; ++j)
+      if (indirect[j] == indirect[vi] && gap(vi, j) <= tau) ++count;
+    scored.push_back({-count, vi});
+  }
+  std::sort(scored.begin(), scored.end());
+  std::vector<int32_t> chosen;
+  for (const auto& [neg, vi] : scored) {
+    if (-neg < options.min_votes) break;
+    if (static_cast<int32_t>(chosen.size()) >= options.max_transforms) break;
+    bool dup = false;
+    for (int32_t cv : chosen)
+      if (indirect[cv] == indirect[vi] && gap(cv, vi) <= 2 * tau) dup = true;
+    if (!dup) chosen.push_back(vi);
+  }
+
+  const Box3 c_box = BoxOf(c);
+  const Box3 q_box = BoxOf(q);
+  const ClassifyOptions out_classify{1e-3, 1e-3};
+  struct Found {
+    RigidTransform t;  // qs -> c
+    PatchCorrespondence fwd;
+    std::vector<int32_t> c_points;
+    double rms;
+    int32_t votes;
+  };
+  std::vector<Found> found;
+  for (int32_t vi : chosen) {
+    std::vector<Vote> members;
+    for (int32_t j = 0; j < nv; ++j)
+      if (indirect[j] == indirect[vi] && gap(vi, j) <= tau) members.push_back(votes[j]);
+    const IsometryClass cls = indirect[vi] ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
+    std::optional<GrownPatchPair> fwd =
+        GrowPatchPair(qs, c, votes[vi].transform, cls, members, c_info.centroid, diag,
+                      options.validation);
+    if (!fwd) continue;
+    // Back from C onto Q with the inverse, seeded by the correspondences.
+    const RigidTransform inv = fwd->transform.Inverse();
+    std::vector<Vote> back;
+    const size_t m = fwd->matches.a.size();
+    const size_t step = std::max<size_t>(1, m / 300);
+    for (size_t k = 0; k < m; k += step) {
+      Vote v;
+      v.a = fwd->matches.b[k];
+      v.b = fwd->matches.a[k];
+      v.transform = inv;
+      back.push_back(v);
+    }
+    std::optional<GrownPatchPair> rev =
+        GrowPatchPair(c, qs, inv, cls, back, q_info.centroid, diag, options.validation);
+    Found f{fwd->transform, fwd->matches,
+            rev ? Distinct(rev->matches.a) : Distinct(fwd->matches.b), fwd->rms,
+            static_cast<int32_t>(members.size())};
+    bool merged = false;
+    for (Found& g : found) {
+      if (TransformDiscrepancy(g.t, f.t, c_box) <= options.validation.merge_tolerance * diag) {
+        if (f.fwd.a.size() > g.fwd.a.size()) std::swap(g.t, f.t), std::swap(g.rms, f.rms);
+        g.fwd.a.insert(g.fwd.a.end(), f.fwd.a.begin(), f.fwd.a.end());
+        g.fwd.b.insert(g.fwd.b.end(), f.fwd.b.begin(), f.fwd.b.end());
+        g.fwd.deviation.insert(g.fwd.deviation.end(), f.fwd.deviation.begin(),
+                               f.fwd.deviation.end());
+        g.c_points = Distinct([&] {
+          std::vector<int32_t> u = g.c_points;
+          u.insert(u.end(), f.c_points.begin(), f.c_points.end());
+          return u;
+        }());
+        g.votes += f.votes;
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) found.push_back(std::move(f));
+  }
+
+  const double q_area = AreaOf(q, [&] {
+    std::vector<int32_t> all(q.size());
+    std::iota(all.begin(), all.end(), 0);
+    return all;
+  }());
+  const double c_area = NetArea(c);
+  for (const Found& f : found) {
+    ModelMatch mm;
+    mm.transform = f.t.Compose(shift);
+    mm.mirrored = mm.transform.rotation.determinant() < 0;
+    mm.identity = !mm.mirrored && TransformDiscrepancy(mm.transform, RigidTransform{}, q_box) <=
+                                      options.validation.merge_tolerance * diag_q;
+    mm.params = ClassifyIsometry(mm.transform, c_info.centroid, diag, out_classify);
+    if (mm.identity) mm.params = IsometryParams{};
+    mm.query_points = Distinct(f.fwd.a);
+    mm.candidate_points = f.c_points;
+    mm.coverage_query = q_area > 0 ? std::min(1.0, AreaOf(q, mm.query_points) / q_area) : 0.0;
+    mm.coverage_candidate =
+        c_area > 0 ? std::min(1.0, AreaOf(c, mm.candidate_points) / c_area) : 0.0;
+    double ss = 0.0;
+    for (double d : f.fwd.deviation) ss += d * d;
+    mm.rms_deviation = f.fwd.deviation.empty() ? 0.0 : std::sqrt(ss / f.fwd.deviation.size());
+    mm.votes = f.votes;
+    mm.matches = FaceGroups(q, c, f.fwd);
+    result.matches.push_back(std::move(mm));
+  }
+  std::sort(result.matches.begin(), result.matches.end(),
+            [](const ModelMatch& a, const ModelMatch& b) {
+              return a.coverage_query * a.coverage_candidate >
+                     b.coverage_query * b.coverage_candidate;
+            });
+  return result;
+}
+
+}  // namespace isodex

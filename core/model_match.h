@@ -1,0 +1,89 @@
+// Inter-model similarity between two sampled parts (method.md section 9):
+// the detection machinery with pairs (p in the query Q, p' in the
+// candidate C). Votes Q -> C from pairs of matching curvature, grouped by
+// consensus (votes whose transforms move Q's box alike), validated by
+// region growing on both nets (Q onto C, then C back onto Q), giving per
+// transform the matched patch pairs, the transform and its class, and the
+// coverage of Q and of C. Pure computation over SampleNet.
+#ifndef ISODEX_CORE_MODEL_MATCH_H_
+#define ISODEX_CORE_MODEL_MATCH_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "core/isometry.h"
+#include "core/model_info.h"
+#include "core/sample_net.h"
+#include "core/validation.h"
+#include "core/votes.h"
+
+namespace isodex {
+
+// A net rebuilt from its points alone (for nets read back from the store,
+// which keeps per-point signatures but not links): `points` grouped by
+// face (each point's face set), `spacing` the net's h. Grid links join
+// each point to its up to 8 nearest points of its own face within
+// 1.8 spacing; cross links join it to the nearest point of every other
+// face within 1.2 spacing; all links are symmetric. face_first/face_count
+// are filled for faces 0..max face; the pairing subset is up to
+// `pairing_count` non-umbilic points (ChoosePairingSubset, `seed`).
+SampleNet NetFromPoints(std::vector<SamplePoint> points, double spacing,
+                        int32_t pairing_count, uint64_t seed = 1);
+
+struct ModelMatchOptions {
+  // Pairing points of the query (its net's pairing subset is used as it
+  // is: build it with this many) and partners per point among all
+  // non-umbilic points of the candidate.
+  int32_t max_partners = 8;
+  // Consensus: up to `hypotheses` votes (seeded) are tried as the
+  // transform; a vote agrees with one when its transform moves each of
+  // four points spanning the query (its centroid and three points half
+  // the query's diagonal away) within agree_fraction * query diagonal of
+  // where the hypothesis moves them (votes are a few degrees off).
+  int32_t hypotheses = 200;
+  double agree_fraction = 0.06;
+  // Transforms validated at most, most supported first, and the fewest
+  // agreeing votes a transform needs.
+  int32_t max_transforms = 6;
+  int32_t min_votes = 6;
+  VoteOptions votes;
+  ValidationOptions validation;
+  uint64_t seed = 1;
+};
+
+// Faces of Q matched with faces of C (one connected group of the face
+// correspondence graph of a patch pair).
+struct FacePatchMatch {
+  std::vector<int32_t> query_faces;      // sorted
+  std::vector<int32_t> candidate_faces;  // sorted
+};
+
+// One validated transform Q -> C.
+struct ModelMatch {
+  RigidTransform transform;  // maps Q's patch onto C's, model units
+  IsometryParams params;     // ClassifyIsometry (reference C's centroid)
+  bool mirrored = false;     // det R < 0
+  bool identity = false;     // within merge_tolerance of the identity
+  double coverage_query = 0.0;      // matched area of Q / area of Q
+  double coverage_candidate = 0.0;  // matched area of C / area of C
+  double rms_deviation = 0.0;       // of the Q -> C correspondences
+  int32_t votes = 0;                // agreeing votes
+  std::vector<FacePatchMatch> matches;
+  std::vector<int32_t> query_points, candidate_points;  // matched net points
+};
+
+struct ModelMatchResult {
+  std::vector<ModelMatch> matches;  // by coverage sqrt(cq * cc), largest first
+  int32_t vote_count = 0;
+};
+
+// Matches query net `q` (its pairing subset queries) against candidate net
+// `c`. `q_info` / `c_info` give the centroids and diagonals (> 0). Point
+// areas of both nets count for coverage. Deterministic.
+ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info,
+                             const SampleNet& c, const ModelInfo& c_info,
+                             const ModelMatchOptions& options = {});
+
+}  // namespace isodex
+
+#endif  // ISODEX_CORE_MODEL_MATCH_H_
