@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/descriptors.h"
 #include "core/occt/brep_model.h"
 
 namespace isodex {
@@ -39,6 +40,9 @@ absl::StatusOr<PartRecord> DetectModel(const std::string& path, const SamplingOp
   record.model = info;
   record.detection = *std::move(detection);
   record.signatures = SignaturesFromNet(*net);
+  Descriptors descriptors = ComputeDescriptors(*net, info);
+  record.descriptors.global = std::move(descriptors.global);
+  record.descriptors.per_face = std::move(descriptors.per_face);
   return record;
 }
 

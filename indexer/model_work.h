@@ -17,7 +17,8 @@ namespace isodex {
 
 // Reads and samples the model at `path` and detects its symmetries with
 // `detect` (its seed included). Fills model, detection (with read and
-// sample timings), signatures (SignaturesFromNet) and sets status indexed;
+// sample timings), signatures (SignaturesFromNet), descriptors
+// (ComputeDescriptors, core/descriptors.h) and sets status indexed;
 // the identity fields stay empty. Errors are the reader's, the sampler's or
 // the detector's, each naming the file.
 absl::StatusOr<PartRecord> DetectModel(const std::string& path, const SamplingOptions& sampling,

@@ -207,7 +207,8 @@ TEST_F(IndexCliTest, ShowOfAStoredPartEqualsDetectOfItsFile) {
   for (const nlohmann::json& p : listed["parts"]) {
     const std::string id = p["part_id"];
     EXPECT_EQ(p["status"], "indexed") << id;
-    EXPECT_EQ(p["detector_version"], "isodex-detect-0.1 target-points=400 pairing-samples=150 seed=7");
+    EXPECT_EQ(p["detector_version"],
+              ISODEX_DETECTOR_VERSION " target-points=400 pairing-samples=150 seed=7");
     const std::vector<std::string> show = {"show", id, "--db", db, "--json", "--no-timings"};
     const RunResult shown = Isodex(show);
     ASSERT_EQ(shown.code, 0) << Describe(show, shown);
