@@ -51,6 +51,14 @@ add_dependencies(index_cli_test isodex)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 
+# --- tools: report, export, render ---
+find_package(ZLIB REQUIRED)
+add_library(isodex_png_reader STATIC png_reader.cc)
+target_include_directories(isodex_png_reader PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(isodex_png_reader PUBLIC absl::status absl::statusor ZLIB::ZLIB)
+isodex_test(report_test SOURCES report_test.cc LIBS isodex_cli)
+isodex_test(report_browser_test SOURCES report_browser_test.cc LIBS isodex_cli isodex_png_reader)
+
 # --- benchmarks ---
 isodex_benchmark(bench_clustering
   SOURCES clustering_benchmark.cc planted_clusters.cc LIBS isodex_core)

@@ -1,14 +1,21 @@
 # isodex_cli: the subcommands, as a library so tests can call them.
 add_library(isodex_cli
   args.cc
+  chromium.cc
   detect_command.cc
   detection_json.cc
+  embedded_js.cc
   evaluate_command.cc
   generate_command.cc
+  gltf_export.cc
   index_command.cc
   inspect_command.cc
   model_input.cc
   output.cc
+  picture_input.cc
+  report_command.cc
+  report_html.cc
+  report_scene.cc
   store_commands.cc
   votes_command.cc
 )
@@ -19,6 +26,18 @@ target_link_libraries(isodex_cli
 target_link_libraries(isodex_cli PUBLIC isodex_indexer isodex_storage)
 target_compile_definitions(isodex_cli PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
+
+# The report's JavaScript, assembled into the binary at build time
+# (tools/embedded_js.cc): three.js and OrbitControls from Debian's
+# libjs-three, and the viewer tools/report_app.js.
+find_file(ISODEX_THREE_JS three.min.js PATHS /usr/share/javascript/three
+          NO_DEFAULT_PATH REQUIRED)
+find_file(ISODEX_ORBIT_CONTROLS_JS OrbitControls.js
+          PATHS /usr/share/javascript/three/examples/js/controls NO_DEFAULT_PATH REQUIRED)
+set(ISODEX_REPORT_APP_JS ${CMAKE_CURRENT_SOURCE_DIR}/report_app.js)
+set_source_files_properties(embedded_js.cc PROPERTIES
+  COMPILE_DEFINITIONS "ISODEX_THREE_JS=\"${ISODEX_THREE_JS}\";ISODEX_ORBIT_CONTROLS_JS=\"${ISODEX_ORBIT_CONTROLS_JS}\";ISODEX_REPORT_APP_JS=\"${ISODEX_REPORT_APP_JS}\""
+  OBJECT_DEPENDS "${ISODEX_THREE_JS};${ISODEX_ORBIT_CONTROLS_JS};${ISODEX_REPORT_APP_JS}")
 
 add_executable(isodex main.cc)
 target_compile_definitions(isodex PRIVATE

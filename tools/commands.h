@@ -23,6 +23,9 @@ int RunIndex(int argc, char** argv);
 int RunParts(int argc, char** argv);
 int RunShow(int argc, char** argv);
 int RunRm(int argc, char** argv);
+int RunReport(int argc, char** argv);
+int RunExport(int argc, char** argv);
+int RunRender(int argc, char** argv);
 
 // One symmetry in two lines (detect and show print it).
 std::string DescribeSymmetry(const Symmetry& s);

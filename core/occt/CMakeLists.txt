@@ -4,10 +4,11 @@ add_library(isodex_occt
   brep_model.cc
   sampler.cc
   shapes.cc
+  tessellation.cc
   truth_scenes.cc
 )
 target_include_directories(isodex_occt SYSTEM PUBLIC ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(isodex_occt
   PUBLIC isodex_core nlohmann_json::nlohmann_json
   PUBLIC TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo
-          TKShHealing TKPrim TKBO TKXSBase TKSTEP TKIGES)
+          TKShHealing TKPrim TKBO TKXSBase TKSTEP TKIGES TKMesh)

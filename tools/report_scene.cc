@@ -1,0 +1,433 @@
+#include "tools/report_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "absl/strings/str_format.h"
+#include "tools/model_input.h"
+
+namespace isodex::cli {
+namespace {
+
+// Pairs of a dark and a light shade of one hue (Tableau 20, without grey).
+constexpr Rgb kPalette[][2] = {
+    {{0x1f, 0x77, 0xb4}, {0xae, 0xc7, 0xe8}},  // blue
+    {{0xd6, 0x27, 0x28}, {0xff, 0x98, 0x96}},  // red
+    {{0x2c, 0xa0, 0x2c}, {0x98, 0xdf, 0x8a}},  // green
+    {{0xff, 0x7f, 0x0e}, {0xff, 0xbb, 0x78}},  // orange
+    {{0x94, 0x67, 0xbd}, {0xc5, 0xb0, 0xd5}},  // purple
+    {{0x17, 0xbe, 0xcf}, {0x9e, 0xda, 0xe5}},  // cyan
+    {{0x8c, 0x56, 0x4b}, {0xc4, 0x9c, 0x94}},  // brown
+    {{0xe3, 0x77, 0xc2}, {0xf7, 0xb6, 0xd2}},  // pink
+    {{0xbc, 0xbd, 0x22}, {0xdb, 0xdb, 0x8d}},  // olive
+};
+constexpr int kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
+
+Rgb Mix(const Rgb& a, const Rgb& b) {
+  return {static_cast<uint8_t>((a.r + b.r) / 2), static_cast<uint8_t>((a.g + b.g) / 2),
+          static_cast<uint8_t>((a.b + b.b) / 2)};
+}
+
+// Any unit vector perpendicular to n.
+void Basis(const Vec3& n, Vec3* u, Vec3* v) {
+  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  *u = n.cross(helper).normalized();
+  *v = n.cross(*u).normalized();
+}
+
+std::array<Vec3, 8> Corners(const Box3& b) {
+  std::array<Vec3, 8> c;
+  for (int i = 0; i < 8; ++i)
+    c[i] = Vec3(i & 1 ? b.max.x() : b.min.x(), i & 2 ? b.max.y() : b.min.y(),
+                i & 4 ? b.max.z() : b.min.z());
+  return c;
+}
+
+// The model's box cut by the plane, as a quad in the plane (10% margin).
+SceneElement PlaneQuad(const Box3& box, const Vec3& point, const Vec3& normal) {
+  Vec3 u, v;
+  const Vec3 n = normal.normalized();
+  Basis(n, &u, &v);
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  for (const Vec3& c : Corners(box)) {
+    const Vec3 d = c - point;
+    u0 = std::min(u0, d.dot(u));
+    u1 = std::max(u1, d.dot(u));
+    v0 = std::min(v0, d.dot(v));
+    v1 = std::max(v1, d.dot(v));
+  }
+  const double mu = 0.1 * (u1 - u0), mv = 0.1 * (v1 - v0);
+  u0 -= mu, u1 += mu, v0 -= mv, v1 += mv;
+  SceneElement e;
+  e.kind = SceneElement::Kind::kPlane;
+  e.corners = {point + u0 * u + v0 * v, point + u1 * u + v0 * v, point + u1 * u + v1 * v,
+               point + u0 * u + v1 * v};
+  return e;
+}
+
+// The axis through the model's box (15% beyond it on each side).
+SceneElement AxisLine(const Box3& box, const Vec3& point, const Vec3& direction,
+                      const std::string& label) {
+  const Vec3 d = direction.normalized();
+  double t0 = 1e300, t1 = -1e300;
+  for (const Vec3& c : Corners(box)) {
+    t0 = std::min(t0, (c - point).dot(d));
+    t1 = std::max(t1, (c - point).dot(d));
+  }
+  const double m = 0.15 * std::max(t1 - t0, 1e-9);
+  SceneElement e;
+  e.kind = SceneElement::Kind::kAxis;
+  e.from = point + (t0 - m) * d;
+  e.to = point + (t1 + m) * d;
+  e.label = label;
+  return e;
+}
+
+SceneElement Arrow(const Vec3& from, const Vec3& to) {
+  SceneElement e;
+  e.kind = SceneElement::Kind::kArrow;
+  e.from = from;
+  e.to = to;
+  return e;
+}
+
+// "C4 (90°)" when the angle is 360/n, else "167.6°".
+std::string RotationLabel(double angle) {
+  const double deg = angle * 180.0 / M_PI;
+  if (angle > 1e-6) {
+    const int n = static_cast<int>(std::lround(2 * M_PI / angle));
+    if (n >= 2 && n <= 64 && std::abs(n * angle - 2 * M_PI) < 0.01 * 2 * M_PI)
+      return absl::StrFormat("C%d (%.4g\u00b0)", n, deg);
+  }
+  return absl::StrFormat("%.4g\u00b0", deg);
+}
+
+// Area-weighted centroid of the triangles of `faces`; `fallback` if none.
+Vec3 Centroid(const ModelMesh& mesh, const std::vector<int32_t>& faces, const Vec3& fallback) {
+  Vec3 sum = Vec3::Zero();
+  double area = 0;
+  for (int32_t f : faces) {
+    if (f < 0 || f >= static_cast<int32_t>(mesh.faces.size())) continue;
+    const FaceMesh& m = mesh.faces[f];
+    for (const auto& t : m.triangles) {
+      const Vec3 a = m.positions[t[0]].cast<double>(), b = m.positions[t[1]].cast<double>(),
+                 c = m.positions[t[2]].cast<double>();
+      const double w = 0.5 * (b - a).cross(c - a).norm();
+      sum += w * (a + b + c) / 3.0;
+      area += w;
+    }
+  }
+  return area > 0 ? Vec3(sum / area) : fallback;
+}
+
+// The sides of symmetry `s` (see SymmetryVisual).
+void AssignSides(const Symmetry& s, const ModelMesh& mesh, double diagonal, SymmetryVisual* v) {
+  const std::set<int32_t> a(s.patch_a.faces.begin(), s.patch_a.faces.end());
+  const std::set<int32_t> b(s.patch_b.faces.begin(), s.patch_b.faces.end());
+  enum Side { kNone, kA, kB, kBoth };
+  std::map<int32_t, Side> side;
+  for (int32_t f : a)
+    if (!b.count(f)) side[f] = kA;
+  for (int32_t f : b)
+    if (!a.count(f)) side[f] = kB;
+  std::map<int32_t, Vec3> centroid;
+  for (int32_t f : b) centroid[f] = Centroid(mesh, {f}, Vec3::Constant(1e300));
+  const double tolerance = 0.02 * diagonal;
+  for (int32_t f : a) {
+    if (!b.count(f) || side.count(f)) continue;
+    const Vec3 image = s.transform.Apply(centroid[f]);
+    int32_t g = -1;
+    double best = tolerance;
+    for (const auto& [h, c] : centroid) {
+      const double d = (c - image).norm();
+      if (d < best) best = d, g = h;
+    }
+    if (g < 0 || g == f) {
+      side[f] = kBoth;
+    } else if (!side.count(g)) {
+      side[f] = kA;
+      side[g] = kB;
+    } else {
+      side[f] = side[g] == kA ? kB : side[g] == kB ? kA : kBoth;
+    }
+  }
+  for (const auto& [f, k] : side) {
+    if (k == kA) v->faces_a.push_back(f);
+    if (k == kB) v->faces_b.push_back(f);
+    if (k == kBoth) v->faces_both.push_back(f);
+  }
+}
+
+nlohmann::json ElementJson(const SceneElement& e) {
+  nlohmann::json j;
+  switch (e.kind) {
+    case SceneElement::Kind::kPlane: {
+      j["kind"] = "plane";
+      nlohmann::json c = nlohmann::json::array();
+      for (const Vec3& p : e.corners) c.push_back(Vec3Json(p));
+      j["corners"] = c;
+      break;
+    }
+    case SceneElement::Kind::kAxis:
+      j["kind"] = "axis";
+      j["from"] = Vec3Json(e.from);
+      j["to"] = Vec3Json(e.to);
+      j["label"] = e.label;
+      break;
+    case SceneElement::Kind::kArrow:
+      j["kind"] = "arrow";
+      j["from"] = Vec3Json(e.from);
+      j["to"] = Vec3Json(e.to);
+      break;
+  }
+  return j;
+}
+
+const char kBase64Chars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+template <typename T>
+void AppendLittleEndian(std::string& out, T v) {
+  unsigned char bytes[sizeof(T)];
+  std::memcpy(bytes, &v, sizeof(T));
+  // The host is little-endian on every platform isodex builds for; keep the
+  // byte order explicit anyway.
+  const uint16_t probe = 1;
+  const bool little = *reinterpret_cast<const unsigned char*>(&probe) == 1;
+  if (!little) std::reverse(bytes, bytes + sizeof(T));
+  out.append(reinterpret_cast<const char*>(bytes), sizeof(T));
+}
+
+}  // namespace
+
+std::string Rgb::Hex() const { return absl::StrFormat("#%02x%02x%02x", r, g, b); }
+
+void SymmetryColors(int32_t id, Rgb* a, Rgb* b, Rgb* both) {
+  const int k = ((id % kPaletteSize) + kPaletteSize) % kPaletteSize;
+  *a = kPalette[k][0];
+  *b = kPalette[k][1];
+  *both = Mix(*a, *b);
+}
+
+std::string Base64(const void* data, size_t size) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((size + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < size; i += 3) {
+    const uint32_t v = (p[i] << 16) | (p[i + 1] << 8) | p[i + 2];
+    for (int s = 18; s >= 0; s -= 6) out.push_back(kBase64Chars[(v >> s) & 63]);
+  }
+  if (i < size) {
+    uint32_t v = p[i] << 16;
+    if (i + 1 < size) v |= p[i + 1] << 8;
+    out.push_back(kBase64Chars[(v >> 18) & 63]);
+    out.push_back(kBase64Chars[(v >> 12) & 63]);
+    out.push_back(i + 1 < size ? kBase64Chars[(v >> 6) & 63] : '=');
+    out.push_back('=');
+  }
+  return out;
+}
+
+ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMesh& mesh) {
+  ReportScene scene;
+  const size_t nfaces = info.faces.size();
+  scene.face_colors.assign(nfaces, kNeutralColor);
+  scene.face_symmetry.assign(nfaces, -1);
+  const Box3& box = info.bbox;
+
+  for (const Symmetry& s : d.symmetries) {
+    SymmetryVisual v;
+    v.id = s.id;
+    SymmetryColors(s.id, &v.color_a, &v.color_b, &v.color_both);
+    v.centroid_a = Centroid(mesh, s.patch_a.faces, info.centroid);
+    v.centroid_b = Centroid(mesh, s.patch_b.faces, info.centroid);
+    AssignSides(s, mesh, info.diagonal > 0 ? info.diagonal : 1.0, &v);
+    const IsometryParams& p = s.params;
+    const std::string cls(IsometryClassName(p.cls));
+    switch (p.cls) {
+      case IsometryClass::kReflection:
+        v.label = cls;
+        v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
+        break;
+      case IsometryClass::kGlideReflection:
+        v.label = absl::StrFormat("%s, glide %.4g mm", cls, p.translation.norm());
+        v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
+        v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
+        break;
+      case IsometryClass::kRotation:
+        v.label = cls + " " + RotationLabel(p.angle);
+        v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction, RotationLabel(p.angle)));
+        break;
+      case IsometryClass::kScrew:
+        v.label = absl::StrFormat("%s %s, shift %.4g mm", cls, RotationLabel(p.angle),
+                                  p.translation.norm());
+        v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction, RotationLabel(p.angle)));
+        v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
+        break;
+      case IsometryClass::kRotoreflection:
+        v.label = absl::StrFormat("%s %.4g\u00b0", cls, p.angle * 180.0 / M_PI);
+        v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction,
+                                      absl::StrFormat("S %.4g\u00b0", p.angle * 180.0 / M_PI)));
+        v.elements.push_back(PlaneQuad(box, p.axis_point, p.axis_direction));
+        break;
+      case IsometryClass::kTranslation:
+        v.label = absl::StrFormat("%s %.4g mm", cls, p.translation.norm());
+        v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
+        break;
+      default:
+        v.label = cls;
+        break;
+    }
+    scene.symmetries.push_back(std::move(v));
+  }
+
+  // Overview colouring, by decreasing coverage.
+  std::vector<int> order(d.symmetries.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return d.symmetries[a].coverage > d.symmetries[b].coverage;
+  });
+  for (int k : order) {
+    const SymmetryVisual& v = scene.symmetries[k];
+    auto paint = [&](const std::vector<int32_t>& faces, const Rgb& color) {
+      for (int32_t f : faces) {
+        if (f < 0 || f >= static_cast<int32_t>(nfaces) || scene.face_symmetry[f] >= 0) continue;
+        scene.face_symmetry[f] = v.id;
+        scene.face_colors[f] = color;
+      }
+    };
+    paint(v.faces_a, v.color_a);
+    paint(v.faces_b, v.color_b);
+    paint(v.faces_both, v.color_both);
+  }
+  for (const Rgb& c : scene.face_colors)
+    if (std::find(scene.declared_colors.begin(), scene.declared_colors.end(), c) ==
+        scene.declared_colors.end())
+      scene.declared_colors.push_back(c);
+
+  std::vector<bool> grouped(d.symmetries.size(), false);
+  for (size_t gi = 0; gi < d.groups.size(); ++gi) {
+    const SymmetryGroup& g = d.groups[gi];
+    GroupVisual v;
+    v.index = static_cast<int32_t>(gi);
+    for (int32_t m : g.members)
+      if (m >= 0 && m < static_cast<int32_t>(grouped.size())) grouped[m] = true;
+    const std::string type(GroupTypeName(g.type));
+    switch (g.type) {
+      case GroupType::kCyclic:
+        v.label = absl::StrFormat("cyclic C%d", g.order);
+        v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction,
+                                      absl::StrFormat("C%d", g.order)));
+        break;
+      case GroupType::kDihedral:
+        v.label = absl::StrFormat("dihedral D%d", g.order);
+        v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction,
+                                      absl::StrFormat("D%d", g.order)));
+        break;
+      case GroupType::kRevolution:
+        v.label = "revolution";
+        v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction, "C\u221e"));
+        break;
+      case GroupType::kExtrusion: {
+        v.label = "extrusion";
+        const Vec3 dir = g.axis_direction.normalized();
+        v.elements.push_back(Arrow(info.centroid, info.centroid + 0.3 * info.diagonal * dir));
+        break;
+      }
+      case GroupType::kLinearPattern: {
+        v.label = absl::StrFormat("linear pattern x%d", g.order);
+        Vec3 start = info.centroid;
+        if (!g.members.empty() && g.members[0] >= 0 &&
+            g.members[0] < static_cast<int32_t>(scene.symmetries.size()))
+          start = scene.symmetries[g.members[0]].centroid_a;
+        for (int i = 0; i + 1 < std::max(g.order, 2); ++i)
+          v.elements.push_back(Arrow(start + i * g.step, start + (i + 1) * g.step));
+        break;
+      }
+      case GroupType::kMirror:
+        v.label = "mirror";
+        for (int32_t m : g.members)
+          if (m >= 0 && m < static_cast<int32_t>(scene.symmetries.size()))
+            for (const SceneElement& e : scene.symmetries[m].elements)
+              if (e.kind == SceneElement::Kind::kPlane) v.elements.push_back(e);
+        break;
+    }
+    if (v.label.empty()) v.label = type;
+    scene.groups.push_back(std::move(v));
+  }
+  for (int k : order)
+    if (!grouped[k] && d.symmetries[k].coverage >= kOverviewCoverage &&
+        static_cast<int>(scene.overview_symmetries.size()) < kOverviewSymmetries)
+      scene.overview_symmetries.push_back(d.symmetries[k].id);
+  return scene;
+}
+
+nlohmann::json SceneJson(const ReportScene& scene) {
+  nlohmann::json j;
+  nlohmann::json faces = nlohmann::json::array();
+  for (const Rgb& c : scene.face_colors) faces.push_back(c.Hex());
+  j["neutral_color"] = kNeutralColor.Hex();
+  j["face_colors"] = faces;
+  j["face_symmetry"] = scene.face_symmetry;
+  nlohmann::json declared = nlohmann::json::array();
+  for (const Rgb& c : scene.declared_colors) declared.push_back(c.Hex());
+  j["declared_colors"] = declared;
+  nlohmann::json syms = nlohmann::json::array();
+  for (const SymmetryVisual& v : scene.symmetries) {
+    nlohmann::json e = nlohmann::json::array();
+    for (const SceneElement& el : v.elements) e.push_back(ElementJson(el));
+    syms.push_back({{"id", v.id},
+                    {"label", v.label},
+                    {"colors", {{"a", v.color_a.Hex()}, {"b", v.color_b.Hex()},
+                                {"both", v.color_both.Hex()}}},
+                    {"faces_a", v.faces_a},
+                    {"faces_b", v.faces_b},
+                    {"faces_both", v.faces_both},
+                    {"centroid_a", Vec3Json(v.centroid_a)},
+                    {"centroid_b", Vec3Json(v.centroid_b)},
+                    {"elements", e}});
+  }
+  j["symmetries"] = syms;
+  nlohmann::json groups = nlohmann::json::array();
+  for (const GroupVisual& v : scene.groups) {
+    nlohmann::json e = nlohmann::json::array();
+    for (const SceneElement& el : v.elements) e.push_back(ElementJson(el));
+    groups.push_back({{"index", v.index}, {"label", v.label}, {"elements", e}});
+  }
+  j["groups"] = groups;
+  j["overview_symmetries"] = scene.overview_symmetries;
+  return j;
+}
+
+nlohmann::json MeshJson(const ModelMesh& mesh) {
+  std::string positions, normals, indices;
+  nlohmann::json faces = nlohmann::json::array();
+  uint32_t vbase = 0, ibase = 0;
+  for (const FaceMesh& f : mesh.faces) {
+    for (const Eigen::Vector3f& p : f.positions)
+      for (int k = 0; k < 3; ++k) AppendLittleEndian(positions, p[k]);
+    for (const Eigen::Vector3f& n : f.normals)
+      for (int k = 0; k < 3; ++k)
+        normals.push_back(static_cast<char>(
+            static_cast<int8_t>(std::lround(std::clamp(n[k], -1.0f, 1.0f) * 127.0f))));
+    for (const auto& t : f.triangles)
+      for (uint32_t v : t) AppendLittleEndian(indices, vbase + v);
+    const uint32_t nv = static_cast<uint32_t>(f.positions.size());
+    const uint32_t ni = static_cast<uint32_t>(3 * f.triangles.size());
+    faces.push_back({vbase, nv, ibase, ni});
+    vbase += nv;
+    ibase += ni;
+  }
+  return {{"vertices", vbase},
+          {"triangles", ibase / 3},
+          {"positions", Base64(positions.data(), positions.size())},
+          {"normals", Base64(normals.data(), normals.size())},
+          {"indices", Base64(indices.data(), indices.size())},
+          {"faces", faces}};
+}
+
+}  // namespace isodex::cli
