@@ -8,21 +8,29 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++ protobuf)
 find_library(GRPCPP_REFLECTION_LIBRARY grpc++_reflection REQUIRED)
 
-set(ISODEX_PROTOS isodex/v1/isodex.proto)
+# The standard health protocol comes from Debian's grpc-proto package (the
+# clients' side: `isodex query health`, tests); the server's side is the
+# default health service built into libgrpc++.
+find_path(GRPC_PROTO_DIR grpc/health/v1/health.proto PATHS /usr/share/grpc-proto REQUIRED)
+
 set(ISODEX_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${ISODEX_PROTO_OUT})
 set(ISODEX_PROTO_SOURCES)
-foreach(proto ${ISODEX_PROTOS})
+foreach(entry "${CMAKE_CURRENT_SOURCE_DIR}|isodex/v1/isodex.proto"
+              "${GRPC_PROTO_DIR}|grpc/health/v1/health.proto")
+  string(REPLACE "|" ";" entry "${entry}")
+  list(GET entry 0 root)
+  list(GET entry 1 proto)
   string(REGEX REPLACE "\\.proto$" "" base ${proto})
   set(outs ${ISODEX_PROTO_OUT}/${base}.pb.cc ${ISODEX_PROTO_OUT}/${base}.pb.h
            ${ISODEX_PROTO_OUT}/${base}.grpc.pb.cc ${ISODEX_PROTO_OUT}/${base}.grpc.pb.h)
   add_custom_command(
     OUTPUT ${outs}
-    COMMAND ${PROTOC_EXECUTABLE} -I ${CMAKE_CURRENT_SOURCE_DIR}
+    COMMAND ${PROTOC_EXECUTABLE} -I ${root}
             --cpp_out=${ISODEX_PROTO_OUT} --grpc_out=${ISODEX_PROTO_OUT}
             --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
-            ${CMAKE_CURRENT_SOURCE_DIR}/${proto}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${proto}
+            ${root}/${proto}
+    DEPENDS ${root}/${proto}
     COMMENT "protoc ${proto}")
   list(APPEND ISODEX_PROTO_SOURCES ${ISODEX_PROTO_OUT}/${base}.pb.cc
        ${ISODEX_PROTO_OUT}/${base}.grpc.pb.cc)
@@ -32,8 +40,10 @@ add_library(isodex_proto ${ISODEX_PROTO_SOURCES})
 # Generated code: no project warnings.
 target_compile_options(isodex_proto PRIVATE -w)
 target_include_directories(isodex_proto SYSTEM PUBLIC ${ISODEX_PROTO_OUT})
-target_link_libraries(isodex_proto PUBLIC PkgConfig::GRPCPP)
+# Server reflection (query/server.cc) comes with it.
+target_link_libraries(isodex_proto PUBLIC PkgConfig::GRPCPP ${GRPCPP_REFLECTION_LIBRARY})
 
-# For query/ (server reflection) and the Python client test.
-set(ISODEX_GRPC_REFLECTION_LIBRARY ${GRPCPP_REFLECTION_LIBRARY} PARENT_SCOPE)
+# For the Python client test (tests/CMakeLists.txt).
 set(ISODEX_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} PARENT_SCOPE)
+set(ISODEX_GRPC_PROTO_DIR ${GRPC_PROTO_DIR} PARENT_SCOPE)
+

@@ -7,3 +7,20 @@ add_library(isodex_search
 target_include_directories(isodex_search PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_search
   PUBLIC isodex_core isodex_storage absl::status absl::statusor absl::strings)
+
+# isodex_service: the gRPC service (server, client, load generator) over
+# the store; proto<->value conversion and status mapping in one place
+# (proto_convert). gRPC and protobuf types stay in proto/ and query/: the
+# public headers server.h, client.h and loadtest.h have none.
+add_library(isodex_service
+  proto_convert.cc
+  detector_process.cc
+  server.cc
+  client.cc
+  loadtest.cc
+)
+target_include_directories(isodex_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(isodex_service
+  PUBLIC isodex_search isodex_storage isodex_indexer absl::status absl::statusor
+         absl::strings absl::str_format
+  PRIVATE isodex_proto)

@@ -67,3 +67,27 @@ isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_occt)
 isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)
 isodex_benchmark(bench_validation SOURCES validation_benchmark.cc LIBS isodex_synthetic)
+
+# --- gRPC service (query/) ---
+# The store the gRPC tests serve, built once per ctest run (fixture).
+add_test(NAME grpc_store_setup
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/grpc_store.sh $<TARGET_FILE:isodex>
+          ${PROJECT_BINARY_DIR}/grpc-fixture)
+set_tests_properties(grpc_store_setup PROPERTIES FIXTURES_SETUP grpc_store)
+add_executable(grpc_service_test grpc_service_test.cc grpc_test_util.cc)
+target_link_libraries(grpc_service_test PRIVATE isodex_service isodex_storage
+  nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(grpc_service_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(grpc_service_test isodex)
+gtest_discover_tests(grpc_service_test DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED grpc_store)
+# A client in another language: Debian's python3-grpcio (the system
+# interpreter, which has it), stubs generated at test time.
+find_program(ISODEX_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME grpc_python_client
+  COMMAND ${ISODEX_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/grpc_client_test.py
+          --isodex $<TARGET_FILE:isodex> --fixture ${PROJECT_BINARY_DIR}/grpc-fixture
+          --proto-dir ${ISODEX_PROTO_DIR} --grpc-proto-dir ${ISODEX_GRPC_PROTO_DIR}
+          --out ${PROJECT_BINARY_DIR}/grpc-python)
+set_tests_properties(grpc_python_client PROPERTIES FIXTURES_REQUIRED grpc_store)

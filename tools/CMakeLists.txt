@@ -10,8 +10,12 @@ add_library(isodex_cli
   gltf_export.cc
   index_command.cc
   inspect_command.cc
+  loadtest_command.cc
   model_input.cc
   output.cc
+  part_json.cc
+  query_command.cc
+  serve_command.cc
   picture_input.cc
   report_command.cc
   report_html.cc
@@ -24,6 +28,8 @@ target_link_libraries(isodex_cli
   PUBLIC isodex_core isodex_occt absl::status absl::statusor absl::str_format
          nlohmann_json::nlohmann_json)
 target_link_libraries(isodex_cli PUBLIC isodex_indexer isodex_storage)
+# The gRPC service and its client (query/); no gRPC type reaches tools/.
+target_link_libraries(isodex_cli PUBLIC isodex_service)
 target_compile_definitions(isodex_cli PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 

@@ -22,6 +22,9 @@ constexpr char kHelp[] =
     "  parts             list the parts of a database (--db FILE)\n"
     "  show PART_ID      the stored detection of a part (--db FILE)\n"
     "  rm PART_ID...     remove parts from a database (--db FILE)\n"
+    "  serve             serve a database over gRPC (--db FILE; docs/api.md)\n"
+    "  query SUBCOMMAND  call a running server: symmetries, similar, index, parts...\n"
+    "  loadtest          load generator against a running server\n"
     "  report MODEL      a self-contained HTML 3-D report of the symmetries (-o FILE)\n"
     "  export MODEL      binary glTF, faces coloured by patch, symmetries in extras\n"
     "  render MODEL      a PNG snapshot of the report (headless Chromium)\n"
@@ -51,6 +54,9 @@ int main(int argc, char** argv) {
   if (command == "parts") return RunParts(argc - 1, argv + 1);
   if (command == "show") return RunShow(argc - 1, argv + 1);
   if (command == "rm") return RunRm(argc - 1, argv + 1);
+  if (command == "serve") return RunServe(argc - 1, argv + 1);
+  if (command == "query") return RunQuery(argc - 1, argv + 1);
+  if (command == "loadtest") return RunLoadTest(argc - 1, argv + 1);
   if (command == "report") return RunReport(argc - 1, argv + 1);
   if (command == "export") return RunExport(argc - 1, argv + 1);
   if (command == "render") return RunRender(argc - 1, argv + 1);

@@ -16,6 +16,7 @@
 #include "tools/detection_json.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
+#include "tools/part_json.h"
 
 namespace isodex::cli {
 namespace {
@@ -62,28 +63,6 @@ absl::StatusOr<std::unique_ptr<SqliteStore>> OpenStore(const Args& args, bool re
   return SqliteStore::Open(*args.Get("db"), options);
 }
 
-nlohmann::json SummaryJson(const PartSummary& s) {
-  nlohmann::json j = {{"part_id", s.part_id},
-                      {"status", std::string(PartStatusName(s.status))},
-                      {"source_path", s.source_path},
-                      {"sha256", s.sha256},
-                      {"detector_version", s.detector_version},
-                      {"indexed_at", s.indexed_at_unix}};
-  if (s.status == PartStatus::kFailed) {
-    j["error"] = s.error;
-  } else {
-    j["format"] = std::string(ModelFormatName(s.format));
-    j["faces"] = s.face_count;
-    j["area"] = s.area;
-    j["diagonal"] = s.diagonal;
-    j["bbox"] = BoxJson(s.bbox);
-    j["symmetries"] = s.symmetry_count;
-    j["groups"] = s.group_count;
-    j["signatures"] = s.signature_count;
-  }
-  return j;
-}
-
 }  // namespace
 
 int RunParts(int argc, char** argv) {
@@ -115,7 +94,7 @@ int RunParts(int argc, char** argv) {
 
   if (args.Has("json")) {
     nlohmann::json j = {{"schema", "isodex.parts/1"}, {"parts", nlohmann::json::array()}};
-    for (const PartSummary& s : parts) j["parts"].push_back(SummaryJson(s));
+    for (const PartSummary& s : parts) j["parts"].push_back(PartSummaryJson(s));
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }

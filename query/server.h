@@ -1,0 +1,69 @@
+// The isodex gRPC server (proto/isodex/v1/isodex.proto): the Isodex
+// service over a part store, plus grpc.health.v1 and server reflection.
+// No gRPC or protobuf type in this header: tools/ calls RunServer only.
+#ifndef ISODEX_QUERY_SERVER_H_
+#define ISODEX_QUERY_SERVER_H_
+
+#include <cstdint>
+#include <string>
+
+#include "absl/status/status.h"
+#include "indexer/worker_process.h"
+
+namespace isodex {
+
+struct ServerOptions {
+  // The SQLite store (created when missing). Required.
+  std::string db_path;
+  // host:port to listen on; port 0 picks a free one (see port_file). Only
+  // loopback (127.x.x.x, localhost, [::1]) or unix: addresses without TLS,
+  // unless `insecure`.
+  std::string listen = "127.0.0.1:50051";
+  // PEM files: server certificate chain and key (TLS), and the CA that
+  // client certificates must chain to (mutual TLS: a client without a
+  // valid certificate is refused during the handshake).
+  std::string tls_cert_file, tls_key_file, tls_client_ca_file;
+  // Serve without TLS on a non-loopback address.
+  bool insecure = false;
+  // A file holding one bearer token; when set, every Isodex call must carry
+  // "authorization: Bearer TOKEN" (else UNAUTHENTICATED). Health and
+  // reflection stay open.
+  std::string token_file;
+  // Largest upload (IndexPart stream, FindSimilarParts model), MiB.
+  int64_t max_upload_mb = 64;
+  // On SIGINT/SIGTERM, calls in flight get this long to finish.
+  double grace_s = 10.0;
+  // Uploaded models detected at once (each in its own worker process).
+  int32_t upload_workers = 1;
+  // Limits of each upload's worker process.
+  WorkerLimits limits;
+  // The detection run on uploads (indexer/model_work.h: DetectionWork) and
+  // the detector version stored with them: the bulk indexer's, so both
+  // skip a part stored with the same content and version.
+  ModelWork work;
+  std::string detector_version;
+  // Request-handling threads at most.
+  int32_t max_threads = 64;
+  // When set, the bound port is written to this file (then renamed into
+  // place) once the server accepts calls.
+  std::string port_file;
+  // One line per call on stderr.
+  bool log_calls = true;
+};
+
+// Checks the options (InvalidArgument naming the option), opens the store,
+// starts the upload detector process and serves until SIGINT or SIGTERM;
+// then health turns NOT_SERVING, new calls get UNAVAILABLE, calls in
+// flight get grace_s to finish, and it returns OK. Call it from a
+// single-threaded process that has not run OpenCASCADE (it forks the
+// detector process first). Blocks SIGINT and SIGTERM in the calling
+// thread while it runs.
+absl::Status RunServer(const ServerOptions& options);
+
+// Whether `listen` (host:port or unix:path) is a loopback or local
+// address.
+bool IsLoopbackAddress(const std::string& listen);
+
+}  // namespace isodex
+
+#endif  // ISODEX_QUERY_SERVER_H_

@@ -1,0 +1,245 @@
+#!/usr/bin/python3
+"""A client of the isodex gRPC service in another language: Debian's
+python3-grpcio and python3-protobuf, with stubs generated at test time from
+proto/isodex/v1/isodex.proto (protoc + grpc_python_plugin) into the build
+tree. Starts `isodex serve` on a copy of the fixture store and calls every
+RPC, the health service and server reflection.
+
+Usage: grpc_client_test.py --isodex BIN --fixture DIR --proto-dir DIR
+                           --grpc-proto-dir DIR --out DIR
+"""
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+ARGS = None
+FAST = ["--target-points", "400", "--pairing-samples", "150", "--seed", "7"]
+
+
+def generate_stubs(out):
+    gen = os.path.join(out, "gen")
+    shutil.rmtree(gen, ignore_errors=True)
+    os.makedirs(gen)
+    plugin = shutil.which("grpc_python_plugin") or "/usr/bin/grpc_python_plugin"
+    for root, proto in [(ARGS.proto_dir, "isodex/v1/isodex.proto"),
+                        (ARGS.grpc_proto_dir, "grpc/health/v1/health.proto"),
+                        (ARGS.grpc_proto_dir, "grpc/reflection/v1alpha/reflection.proto")]:
+        subprocess.run(["protoc", "-I", root, "--python_out", gen, "--grpc_out", gen,
+                        "--plugin=protoc-gen-grpc=" + plugin, os.path.join(root, proto)],
+                       check=True)
+    # Packages for the generated modules (protoc does not write them); gen/grpc
+    # is not one: its subpackages are grafted onto the real grpc package.
+    for dirpath, _, _ in os.walk(gen):
+        if dirpath not in (gen, os.path.join(gen, "grpc")):
+            open(os.path.join(dirpath, "__init__.py"), "a").close()
+    sys.path.insert(0, gen)
+    import grpc
+    grpc.__path__.append(os.path.join(gen, "grpc"))
+
+
+class Server:
+    """`isodex serve` on 127.0.0.1 with a free port."""
+
+    def __init__(self, db, out, extra=()):
+        port_file = os.path.join(out, "port")
+        if os.path.exists(port_file):
+            os.remove(port_file)
+        self.log_path = os.path.join(out, "server.log")
+        self.proc = subprocess.Popen(
+            [ARGS.isodex, "serve", "--db", db, "--listen", "127.0.0.1:0",
+             "--port-file", port_file] + FAST + list(extra),
+            stdout=subprocess.DEVNULL, stderr=open(self.log_path, "w"))
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError("server exited: " + open(self.log_path).read())
+            if os.path.exists(port_file):
+                text = open(port_file).read()
+                if text.endswith("\n"):
+                    self.port = int(text)
+                    return
+            time.sleep(0.02)
+        raise RuntimeError("server did not start")
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        return self.proc.wait(timeout=30)
+
+
+class PythonClientTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        import grpc
+        from isodex.v1 import isodex_pb2, isodex_pb2_grpc
+        from grpc.health.v1 import health_pb2, health_pb2_grpc
+        from grpc.reflection.v1alpha import reflection_pb2, reflection_pb2_grpc
+        cls.grpc = grpc
+        cls.pb = isodex_pb2
+        cls.health_pb2 = health_pb2
+        cls.reflection_pb2 = reflection_pb2
+        cls.db = os.path.join(ARGS.out, "store.db")
+        # The server's own store: a copy made by the CLI-independent way
+        # (sqlite's backup through Python's sqlite3 module).
+        import sqlite3
+        for suffix in ("", "-wal", "-shm"):
+            if os.path.exists(cls.db + suffix):
+                os.remove(cls.db + suffix)
+        src = sqlite3.connect("file:" + os.path.join(ARGS.fixture, "store.db") + "?mode=ro",
+                              uri=True)
+        dst = sqlite3.connect(cls.db)
+        src.backup(dst)
+        dst.close()
+        src.close()
+        cls.server = Server(cls.db, ARGS.out)
+        cls.channel = grpc.insecure_channel("127.0.0.1:%d" % cls.server.port)
+        cls.stub = isodex_pb2_grpc.IsodexStub(cls.channel)
+        cls.health = health_pb2_grpc.HealthStub(cls.channel)
+        cls.reflection = reflection_pb2_grpc.ServerReflectionStub(cls.channel)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.channel.close()
+        code = cls.server.stop()
+        assert code == 0, "server exit code %d" % code
+
+    def cli(self, *args):
+        r = subprocess.run([ARGS.isodex] + list(args), capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return r.stdout
+
+    def test_health_and_reflection(self):
+        r = self.health.Check(self.health_pb2.HealthCheckRequest(service=""), timeout=10)
+        self.assertEqual(r.status, self.health_pb2.HealthCheckResponse.SERVING)
+        r = self.health.Check(self.health_pb2.HealthCheckRequest(service="isodex.v1.Isodex"),
+                              timeout=10)
+        self.assertEqual(r.status, self.health_pb2.HealthCheckResponse.SERVING)
+        req = self.reflection_pb2.ServerReflectionRequest(list_services="")
+        services = set()
+        for resp in self.reflection.ServerReflectionInfo(iter([req]), timeout=10):
+            services.update(s.name for s in resp.list_services_response.service)
+        self.assertIn("isodex.v1.Isodex", services)
+        self.assertIn("grpc.health.v1.Health", services)
+        # The service's schema is discoverable: the file that defines it.
+        req = self.reflection_pb2.ServerReflectionRequest(file_containing_symbol="isodex.v1.Isodex")
+        files = [r.file_descriptor_response for r in
+                 self.reflection.ServerReflectionInfo(iter([req]), timeout=10)]
+        self.assertTrue(files and files[0].file_descriptor_proto)
+
+    def test_every_rpc(self):
+        pb = self.pb
+        # GetPart equals `isodex parts --json` for that part.
+        part = self.stub.GetPart(pb.GetPartRequest(part_id="plate-with-hole"), timeout=10)
+        local = json.loads(self.cli("parts", "--db", self.db, "--json"))
+        mine = [p for p in local["parts"] if p["part_id"] == "plate-with-hole"][0]
+        self.assertEqual(part.face_count, mine["faces"])
+        self.assertEqual(part.sha256, mine["sha256"])
+        self.assertEqual(part.symmetry_count, mine["symmetries"])
+        self.assertEqual(part.status, pb.PART_STATUS_INDEXED)
+
+        # ListParts through every page equals the CLI's list.
+        ids, token, pages = [], "", 0
+        while True:
+            page = self.stub.ListParts(pb.ListPartsRequest(page_size=2, page_token=token),
+                                       timeout=10)
+            ids += [p.part_id for p in page.parts]
+            pages += 1
+            token = page.next_page_token
+            if not token:
+                break
+        self.assertEqual(ids, [p["part_id"] for p in local["parts"]])
+        self.assertEqual(page.total_count, len(ids))
+        failed = self.stub.ListParts(pb.ListPartsRequest(status_filter=pb.PART_STATUS_FAILED),
+                                     timeout=10)
+        self.assertEqual([p.part_id for p in failed.parts], ["garbage"])
+
+        # GetSymmetries equals `isodex show --json`.
+        sym = self.stub.GetSymmetries(pb.GetSymmetriesRequest(part_id="freeform-c4"), timeout=10)
+        shown = json.loads(self.cli("show", "freeform-c4", "--db", self.db, "--json"))
+        self.assertEqual(len(sym.detection.symmetries), len(shown["symmetries"]))
+        for s, j in zip(sym.detection.symmetries, shown["symmetries"]):
+            cls = pb.IsometryClass.Name(getattr(s.params, "class"))
+            self.assertEqual(cls, "ISOMETRY_CLASS_" + j["class"].upper())
+            self.assertEqual(list(s.patch_a.faces), j["patch_a"]["faces"])
+            self.assertEqual(list(s.patch_b.faces), j["patch_b"]["faces"])
+            self.assertEqual(s.support, j["support"])
+            self.assertAlmostEqual(s.rms_deviation, j["rms_deviation"], places=12)
+            self.assertAlmostEqual(s.coverage, j["coverage"], places=12)
+            m = list(s.transform.row_major_3x4)
+            self.assertEqual(m, [v for row in j["matrix"] for v in row])
+        self.assertEqual([g.type for g in sym.detection.groups],
+                         [g["type"] for g in shown["groups"]])
+        self.assertEqual(sym.model.area, shown["model"]["area"])
+
+        # FindSimilarParts: the identical copy ranks first.
+        sim = self.stub.FindSimilarParts(
+            pb.FindSimilarPartsRequest(part_id="freeform-c4", top_k=3), timeout=60)
+        self.assertGreater(len(sim.results), 0)
+        self.assertEqual(sim.results[0].part_id, "freeform-c4-copy")
+        self.assertEqual(sim.results[0].rank, 1)
+        self.assertGreater(sim.results[0].score, 0.9)
+
+        # IndexPart streamed in small chunks, then unchanged, then deleted.
+        with open(os.path.join(ARGS.fixture, "models", "torus.brep"), "rb") as f:
+            data = f.read()
+        def chunks():
+            step = 4096
+            for i in range(0, len(data), step):
+                if i == 0:
+                    yield pb.IndexPartChunk(part_id="py/torus", format=pb.MODEL_FORMAT_BREP,
+                                            data=data[i:i + step])
+                else:
+                    yield pb.IndexPartChunk(data=data[i:i + step])
+        r = self.stub.IndexPart(chunks(), timeout=120)
+        self.assertEqual(r.outcome, pb.INDEX_OUTCOME_INDEXED)
+        self.assertEqual(r.part.part_id, "py/torus")
+        torus = self.stub.GetPart(pb.GetPartRequest(part_id="torus"), timeout=10)
+        self.assertEqual(r.part.sha256, torus.sha256)
+        r = self.stub.IndexPart(chunks(), timeout=120)
+        self.assertEqual(r.outcome, pb.INDEX_OUTCOME_UNCHANGED)
+        self.stub.DeletePart(pb.DeletePartRequest(part_id="py/torus"), timeout=10)
+        with self.assertRaises(self.grpc.RpcError) as e:
+            self.stub.GetPart(pb.GetPartRequest(part_id="py/torus"), timeout=10)
+        self.assertEqual(e.exception.code(), self.grpc.StatusCode.NOT_FOUND)
+
+    def test_errors(self):
+        pb, grpc = self.pb, self.grpc
+        cases = [
+            (lambda: self.stub.GetSymmetries(pb.GetSymmetriesRequest(part_id=""), timeout=10),
+             grpc.StatusCode.INVALID_ARGUMENT, "part_id"),
+            (lambda: self.stub.GetSymmetries(pb.GetSymmetriesRequest(part_id="nope"), timeout=10),
+             grpc.StatusCode.NOT_FOUND, "nope"),
+            (lambda: self.stub.FindSimilarParts(
+                pb.FindSimilarPartsRequest(part_id="torus", face_ids=[10000]), timeout=10),
+             grpc.StatusCode.INVALID_ARGUMENT, "face_ids"),
+            (lambda: self.stub.FindSimilarParts(pb.FindSimilarPartsRequest(), timeout=10),
+             grpc.StatusCode.INVALID_ARGUMENT, "query"),
+            (lambda: self.stub.IndexPart(iter([pb.IndexPartChunk(part_id="x", data=b"junk")]),
+                                         timeout=30),
+             grpc.StatusCode.INVALID_ARGUMENT, "data"),
+        ]
+        for call, code, text in cases:
+            with self.assertRaises(grpc.RpcError) as e:
+                call()
+            self.assertEqual(e.exception.code(), code, e.exception.details())
+            self.assertIn(text, e.exception.details())
+
+
+def main():
+    global ARGS
+    p = argparse.ArgumentParser()
+    for name in ("--isodex", "--fixture", "--proto-dir", "--grpc-proto-dir", "--out"):
+        p.add_argument(name, required=True)
+    ARGS, rest = p.parse_known_args()
+    os.makedirs(ARGS.out, exist_ok=True)
+    generate_stubs(ARGS.out)
+    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,111 @@
+// isodex serve: the gRPC query service over a store (query/server.h).
+#include <iostream>
+
+#include "absl/strings/str_cat.h"
+#include "indexer/model_work.h"
+#include "query/server.h"
+#include "tools/args.h"
+#include "tools/commands.h"
+#include "tools/model_input.h"
+#include "tools/output.h"
+
+namespace isodex::cli {
+
+int RunServe(int argc, char** argv) {
+  const ServerOptions defaults;
+  Args args("isodex serve",
+            "isodex serve --db FILE [--listen HOST:PORT] [--tls-cert PEM --tls-key PEM\n"
+            "       [--tls-client-ca PEM]] [--insecure] [--token-file FILE] [--max-upload-mb M]",
+            "Serves the store FILE over gRPC (proto/isodex/v1/isodex.proto, docs/api.md):\n"
+            "parts, symmetries, similar parts, uploads to index, deletion; plus the\n"
+            "grpc.health.v1 health service and server reflection. Listens on loopback by\n"
+            "default; any other address needs TLS (--tls-cert, --tls-key) unless --insecure\n"
+            "is given. With --tls-client-ca, clients must present a certificate signed by\n"
+            "that CA (mutual TLS). With --token-file, every call must carry\n"
+            "'authorization: Bearer TOKEN'. Uploaded models are detected in isolated worker\n"
+            "processes with the sampling options below; give the ones the store was indexed\n"
+            "with, so that an unchanged upload is recognised. SIGINT or SIGTERM: health\n"
+            "turns NOT_SERVING, calls in flight get --grace seconds, then exit 0. One log\n"
+            "line per call on stderr. Exit 1 when the store cannot be opened or the address\n"
+            "cannot be bound, 2 on bad usage.");
+  args.Option("db", "FILE", "the store (SQLite; created if missing)");
+  args.Option("listen", "HOST:PORT", "address to listen on (port 0: any free port)",
+              defaults.listen);
+  args.Option("tls-cert", "PEM", "server certificate chain (enables TLS)");
+  args.Option("tls-key", "PEM", "server private key");
+  args.Option("tls-client-ca", "PEM", "require client certificates signed by this CA");
+  args.Flag("insecure", "allow a non-loopback address without TLS");
+  args.Option("token-file", "FILE", "require this bearer token (the file's content)");
+  args.Option("max-upload-mb", "M", "largest accepted upload, MiB",
+              absl::StrCat(defaults.max_upload_mb));
+  args.Option("grace", "S", "seconds calls in flight may take after SIGTERM",
+              absl::StrCat(defaults.grace_s));
+  args.Option("upload-workers", "N", "uploads detected at once",
+              absl::StrCat(defaults.upload_workers));
+  args.Option("timeout-per-model", "S", "seconds an upload's detection may take (0: none)",
+              absl::StrCat(defaults.limits.timeout_s));
+  args.Option("max-memory-mb", "M", "address space limit of an upload's worker, MiB (0: none)",
+              absl::StrCat(defaults.limits.max_memory_mb));
+  args.Option("max-threads", "N", "request threads at most", absl::StrCat(defaults.max_threads));
+  args.Option("port-file", "FILE", "write the bound port to FILE once serving");
+  args.Flag("quiet", "no log line per call");
+  AddSamplingOptions(args);
+  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
+    PrintError("serve", s);
+    return kExitUsage;
+  }
+  if (args.help_requested()) {
+    std::cout << args.Help();
+    return kExitOk;
+  }
+  if (!args.positional().empty()) {
+    PrintError("serve", absl::InvalidArgumentError("takes no positional argument"));
+    return kExitUsage;
+  }
+  absl::StatusOr<int64_t> upload_mb = args.GetInt("max-upload-mb", defaults.max_upload_mb, 1, 1024);
+  absl::StatusOr<double> grace = args.GetDouble("grace", defaults.grace_s, 0, 3600);
+  absl::StatusOr<int64_t> workers = args.GetInt("upload-workers", defaults.upload_workers, 1, 64);
+  absl::StatusOr<double> timeout =
+      args.GetDouble("timeout-per-model", defaults.limits.timeout_s, 0, 1e9);
+  absl::StatusOr<int64_t> memory =
+      args.GetInt("max-memory-mb", defaults.limits.max_memory_mb, 0, 1 << 30);
+  absl::StatusOr<int64_t> threads = args.GetInt("max-threads", defaults.max_threads, 4, 4096);
+  absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
+  for (const absl::Status& s : {upload_mb.status(), grace.status(), workers.status(),
+                                timeout.status(), memory.status(), threads.status(),
+                                sampling.status()})
+    if (!s.ok()) {
+      PrintError("serve", s);
+      return kExitUsage;
+    }
+  ServerOptions o;
+  o.db_path = args.GetOr("db", "");
+  o.listen = args.GetOr("listen", defaults.listen);
+  o.tls_cert_file = args.GetOr("tls-cert", "");
+  o.tls_key_file = args.GetOr("tls-key", "");
+  o.tls_client_ca_file = args.GetOr("tls-client-ca", "");
+  o.insecure = args.Has("insecure");
+  o.token_file = args.GetOr("token-file", "");
+  o.max_upload_mb = *upload_mb;
+  o.grace_s = *grace;
+  o.upload_workers = static_cast<int32_t>(*workers);
+  o.limits.timeout_s = *timeout;
+  o.limits.max_memory_mb = *memory;
+  o.max_threads = static_cast<int32_t>(*threads);
+  o.port_file = args.GetOr("port-file", "");
+  o.log_calls = !args.Has("quiet");
+  // The bulk indexer's detection and version (isodex index).
+  DetectOptions detect;
+  detect.seed = sampling->seed;
+  o.work = DetectionWork(*sampling, detect);
+  o.detector_version = DetectorConfig(ISODEX_DETECTOR_VERSION, *sampling);
+
+  absl::Status s = RunServer(o);
+  if (!s.ok()) {
+    PrintError("serve", s);
+    return absl::IsInvalidArgument(s) ? kExitUsage : kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace isodex::cli
