@@ -111,12 +111,14 @@ SampleNet NetFromPoints(std::vector<SamplePoint> points, double spacing, int32_t
   std::vector<Vec3> pos(n);
   for (int32_t i = 0; i < n; ++i) pos[i] = net.points[i].position;
   const double grid_r = 1.8 * spacing, cross_r = 1.2 * spacing;
-  std::vector<std::set<int32_t>> grid(n), cross(n);
+  // Directed edges (i, j) found from i, then symmetrised by sorting.
+  std::vector<std::pair<int32_t, int32_t>> grid_edges, cross_edges;
+  grid_edges.reserve(static_cast<size_t>(n) * 16);
   if (n > 0 && spacing > 0) {
     PointGrid index(pos, grid_r);
     std::vector<int32_t> near;
     std::vector<std::pair<double, int32_t>> same;
-    std::map<int32_t, std::pair<double, int32_t>> other;
+    std::vector<std::pair<int32_t, std::pair<double, int32_t>>> other;  // face, (d, j)
     for (int32_t i = 0; i < n; ++i) {
       near.clear();
       index.Within(pos[i], grid_r, &near);
@@ -125,32 +127,43 @@ SampleNet NetFromPoints(std::vector<SamplePoint> points, double spacing, int32_t
       const int32_t fi = net.points[i].face;
       for (int32_t j : near) {
         if (j == i) continue;
-        const double d = (pos[j] - pos[i]).norm();
+        const double d = (pos[j] - pos[i]).squaredNorm();
         const int32_t fj = net.points[j].face;
         if (fj == fi) {
           same.push_back({d, j});
-        } else if (d <= cross_r) {
-          auto it = other.find(fj);
-          if (it == other.end() || d < it->second.first) other[fj] = {d, j};
+        } else if (d <= cross_r * cross_r) {
+          other.push_back({fj, {d, j}});
         }
       }
-      std::sort(same.begin(), same.end());
-      for (size_t k = 0; k < same.size() && k < 8; ++k) {
-        grid[i].insert(same[k].second);
-        grid[same[k].second].insert(i);
+      if (same.size() > 8) {
+        std::nth_element(same.begin(), same.begin() + 8, same.end());
+        same.resize(8);
       }
-      for (const auto& [f, dj] : other) {
-        cross[i].insert(dj.second);
-        cross[dj.second].insert(i);
+      for (const auto& dj : same) {
+        grid_edges.push_back({i, dj.second});
+        grid_edges.push_back({dj.second, i});
+      }
+      std::sort(other.begin(), other.end());
+      for (size_t k = 0; k < other.size(); ++k) {
+        if (k > 0 && other[k].first == other[k - 1].first) continue;  // nearest per face
+        cross_edges.push_back({i, other[k].second.second});
+        cross_edges.push_back({other[k].second.second, i});
       }
     }
   }
+  for (auto* edges : {&grid_edges, &cross_edges}) {
+    std::sort(edges->begin(), edges->end());
+    edges->erase(std::unique(edges->begin(), edges->end()), edges->end());
+  }
   net.link_offsets.assign(n + 1, 0);
   net.grid_link_count.assign(n, 0);
+  net.links.reserve(grid_edges.size() + cross_edges.size());
+  size_t g = 0, c = 0;
   for (int32_t i = 0; i < n; ++i) {
-    for (int32_t j : grid[i]) net.links.push_back(j);
-    for (int32_t j : cross[i]) net.links.push_back(j);
-    net.grid_link_count[i] = static_cast<uint8_t>(std::min<size_t>(grid[i].size(), 255));
+    const size_t g0 = g;
+    while (g < grid_edges.size() && grid_edges[g].first == i) net.links.push_back(grid_edges[g++].second);
+    net.grid_link_count[i] = static_cast<uint8_t>(std::min<size_t>(g - g0, 255));
+    while (c < cross_edges.size() && cross_edges[c].first == i) net.links.push_back(cross_edges[c++].second);
     net.link_offsets[i + 1] = static_cast<int32_t>(net.links.size());
   }
   int32_t max_face = -1;
@@ -239,7 +252,16 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
     int32_t votes;
   };
   std::vector<Found> found;
+  // Back growth only measures C's side: one round, few refinements.
+  ValidationOptions back_options = options.validation;
+  back_options.growth_rounds = 1;
+  back_options.refine_iterations = 2;
+  const double q_total = NetArea(q);
+  bool done[2] = {false, false};  // a direct / indirect match covering Q
   for (int32_t vi : chosen) {
+    if (done[indirect[vi] ? 1 : 0]) continue;
+    if (!(indirect[vi] ? options.indirect : options.direct)) continue;
+    if (options.stop_at_full && (done[0] || done[1])) break;
     std::vector<Vote> members;
     for (int32_t j = 0; j < nv; ++j)
       if (indirect[j] == indirect[vi] && gap(vi, j) <= tau) members.push_back(votes[j]);
@@ -261,7 +283,9 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
       back.push_back(v);
     }
     std::optional<GrownPatchPair> rev =
-        GrowPatchPair(c, qs, inv, cls, back, q_info.centroid, diag, options.validation);
+        GrowPatchPair(c, qs, inv, cls, back, q_info.centroid, diag, back_options);
+    if (q_total > 0 && AreaOf(q, Distinct(fwd->matches.a)) >= options.full_coverage * q_total)
+      done[indirect[vi] ? 1 : 0] = true;
     Found f{fwd->transform, fwd->matches,
             rev ? Distinct(rev->matches.a) : Distinct(fwd->matches.b), fwd->rms,
             static_cast<int32_t>(members.size())};

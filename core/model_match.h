@@ -40,12 +40,22 @@ struct ModelMatchOptions {
   // four points spanning the query (its centroid and three points half
   // the query's diagonal away) within agree_fraction * query diagonal of
   // where the hypothesis moves them (votes are a few degrees off).
-  int32_t hypotheses = 200;
+  int32_t hypotheses = 1000;
   double agree_fraction = 0.06;
   // Transforms validated at most, most supported first, and the fewest
   // agreeing votes a transform needs.
   int32_t max_transforms = 6;
   int32_t min_votes = 6;
+  // Once a transform of one handedness maps this much of Q's area, the
+  // other hypotheses of that handedness are not validated (a copy needs
+  // no second opinion; partial matches still try them all).
+  double full_coverage = 0.95;
+  // Which transforms to validate (a query that excludes mirror images
+  // need not validate indirect ones), and whether to stop at the first
+  // match of either handedness that maps full_coverage of Q.
+  bool direct = true;
+  bool indirect = true;
+  bool stop_at_full = false;
   VoteOptions votes;
   ValidationOptions validation;
   uint64_t seed = 1;

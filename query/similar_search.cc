@@ -42,11 +42,12 @@ absl::Status CheckFaces(const PartRecord& r, const std::vector<int32_t>& faces,
 
 // Identical parts first (1.0), then moved (0.99) and mirrored (0.985)
 // copies, then partial matches in proportion to their coverage; a loose
-// fit costs up to 5%.
+// fit costs up to 5% (half of it at an RMS deviation of 1% of the net
+// spacing: exact copies fit to ~1e-6 h, a cap deformed by 3% to ~1e-2 h).
 double Score(const ModelMatch& m, bool feature_query, double spacing) {
   const double cov = feature_query ? m.coverage_query
                                    : std::sqrt(m.coverage_query * m.coverage_candidate);
-  const double r = m.rms_deviation / std::max(0.1 * spacing, 1e-12);
+  const double r = m.rms_deviation / std::max(0.01 * spacing, 1e-12);
   const double fit = 1.0 / (1.0 + r * r);
   double s = cov * (0.95 + 0.05 * fit);
   if (!m.identity) s *= 0.99;
@@ -88,6 +89,10 @@ std::optional<SimilarResult> BestMatch(const PartRecord& query, const SampleNet&
                                        const SimilarOptions& options) {
   const SampleNet cnet = NetFromRecord(cand, {}, 0);
   ModelMatchOptions mo;
+  mo.direct = mode != MirroredMode::kOnly;
+  mo.indirect = mode != MirroredMode::kExclude;
+  // A direct copy outscores any mirror image of no more coverage.
+  mo.stop_at_full = mode == MirroredMode::kInclude;
   const ModelMatchResult mr = MatchModels(qnet, qinfo, cnet, cand.model, mo);
   const double h = std::max(qnet.spacing, cnet.spacing);
   std::optional<SimilarResult> best;
@@ -117,7 +122,9 @@ class IndexedSearch : public SimilarSearch {
       : global_(std::move(global)),
         face_(std::move(face)),
         ids_(std::move(ids)),
-        options_(options) {}
+        options_(options) {
+    for (const auto& [key, id] : ids_) keys_[id] = key;
+  }
 
   absl::StatusOr<SimilarResponse> Find(const SimilarQuery& query,
                                        PartStore& store) const override {
@@ -134,7 +141,34 @@ class IndexedSearch : public SimilarSearch {
     PartRecord stored;
     const PartRecord* q = query.uploaded;
     std::string name = "the uploaded model";
-    if (by_id) {
+    if (by_id && query.rank_only) {
+      // The ranking touches no geometry: the summary for the checks, the
+      // descriptors from the index snapshot.
+      absl::StatusOr<PartSummary> sum = store.GetSummary(query.part_id);
+      if (!sum.ok()) {
+        if (absl::IsNotFound(sum.status()))
+          return absl::NotFoundError(absl::StrCat("unknown part '", query.part_id, "'"));
+        return sum.status();
+      }
+      name = absl::StrCat("part '", query.part_id, "'");
+      stored.part_id = sum->part_id;
+      stored.status = sum->status;
+      stored.error = sum->error;
+      stored.model.faces.resize(sum->face_count);
+      for (int32_t f = 0; f < sum->face_count; ++f) stored.model.faces[f].index = f;
+      if (absl::StatusOr<VectorChunk> g = global_.GetChunk(sum->key); g.ok())
+        stored.descriptors.global = g->values;
+      if (absl::StatusOr<VectorChunk> fc = face_.GetChunk(sum->key);
+          fc.ok() && fc->rows() == sum->face_count) {
+        for (int64_t r = 0; r < fc->rows(); ++r)
+          stored.descriptors.per_face.emplace_back(fc->values.begin() + r * fc->dims,
+                                                   fc->values.begin() + (r + 1) * fc->dims);
+      }
+      q = &stored;
+      if (stored.status != PartStatus::kIndexed)
+        return absl::FailedPreconditionError(
+            absl::StrCat(name, " failed indexing: ", stored.error));
+    } else if (by_id) {
       absl::StatusOr<PartRecord> got = store.Get(query.part_id);
       if (!got.ok()) {
         if (absl::IsNotFound(got.status()))
@@ -158,13 +192,13 @@ class IndexedSearch : public SimilarSearch {
     response.faces = faces;
     const auto t0 = Clock::now();
     PartDescriptors desc = q->descriptors;
-    if (desc.global.empty() || desc.per_face.size() != q->model.faces.size())
+    if ((desc.global.empty() || desc.per_face.size() != q->model.faces.size()) &&
+        !q->signatures.empty())
       desc = DescriptorsFromRecord(*q);
     const int32_t want = std::max(options_.verify_candidates, query.top_k);
     int64_t self_key = -1;
     if (by_id)
-      for (const auto& [key, id] : ids_)
-        if (id == query.part_id) self_key = key;
+      if (auto it = keys_.find(query.part_id); it != keys_.end()) self_key = it->second;
     std::vector<std::pair<double, int64_t>> ranked;  // (distance, key)
     if (faces.empty()) {
       if (global_.size() > 0 && static_cast<int32_t>(desc.global.size()) == global_.dims()) {
@@ -180,7 +214,9 @@ class IndexedSearch : public SimilarSearch {
       std::map<int64_t, std::map<int32_t, double>> best;  // key -> query face -> d
       double worst = 0.0;
       for (int32_t f : faces) {
-        if (static_cast<int32_t>(desc.per_face[f].size()) != face_.dims()) continue;
+        if (f >= static_cast<int32_t>(desc.per_face.size()) ||
+            static_cast<int32_t>(desc.per_face[f].size()) != face_.dims())
+          continue;
         absl::StatusOr<std::vector<Neighbor>> nn =
             face_.Knn(desc.per_face[f], options_.face_neighbours);
         if (!nn.ok()) return nn.status();
@@ -208,6 +244,15 @@ class IndexedSearch : public SimilarSearch {
     const auto t1 = Clock::now();
     response.rank_ms = Ms(t0, t1);
 
+    if (query.rank_only) {
+      for (const auto& [distance, key] : ranked) {
+        auto it = ids_.find(key);
+        if (it == ids_.end()) continue;
+        response.ranked_part_ids.push_back(it->second);
+        response.ranked_distances.push_back(distance);
+      }
+      return response;
+    }
     const SampleNet qnet = NetFromRecord(*q, faces, options_.query_pairing_points);
     const ModelInfo qinfo = InfoOf(*q, qnet, faces);
     for (const auto& [distance, key] : ranked) {
@@ -220,6 +265,8 @@ class IndexedSearch : public SimilarSearch {
         if (!s.ok()) continue;  // removed since the snapshot
         id = s->part_id;
       }
+      response.ranked_part_ids.push_back(id);
+      response.ranked_distances.push_back(distance);
       absl::StatusOr<PartRecord> cand = store.Get(id);
       if (!cand.ok()) {
         if (absl::IsNotFound(cand.status())) continue;
@@ -249,6 +296,7 @@ class IndexedSearch : public SimilarSearch {
  private:
   VectorIndex global_, face_;
   std::unordered_map<int64_t, std::string> ids_;
+  std::unordered_map<std::string, int64_t> keys_;
   SimilarOptions options_;
 };
 

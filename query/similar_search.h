@@ -36,6 +36,9 @@ struct SimilarQuery {
   int32_t top_k = 10;        // results at most, >= 1
   double min_score = 0.0;    // in [0, 1]
   MirroredMode mirrored = MirroredMode::kInclude;
+  // Only the descriptor ranking: SimilarResponse::ranked_part_ids and
+  // ranked_distances are filled, nothing is verified, results stay empty.
+  bool rank_only = false;
 };
 
 // One matched patch pair: faces of the query <-> faces of the candidate.
@@ -65,6 +68,10 @@ struct SimilarResponse {
   std::vector<int32_t> faces;
   std::vector<SimilarResult> results;  // by rank
   double rank_ms = 0.0, verify_ms = 0.0;
+  // The candidates in descriptor order (before verification), with their
+  // descriptor distances: what the ranking alone would answer.
+  std::vector<std::string> ranked_part_ids;
+  std::vector<double> ranked_distances;
 };
 
 struct SimilarOptions {
@@ -72,9 +79,9 @@ struct SimilarOptions {
   int32_t verify_candidates = 20;
   // Pairing points of the query's net in verification (each queries its
   // best-matching partners among all non-umbilic points of the candidate).
-  int32_t query_pairing_points = 1500;
+  int32_t query_pairing_points = 800;
   // Face queries: nearest face descriptors looked up per query face.
-  int32_t face_neighbours = 256;
+  int32_t face_neighbours = 1024;
 };
 
 // A snapshot of the store's descriptor indexes. Find is const and safe to

@@ -51,6 +51,10 @@ add_dependencies(index_cli_test isodex)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 
+# --- query ---
+isodex_test(similar_test SOURCES similar_test.cc LIBS isodex_search isodex_occt)
+add_dependencies(similar_test isodex)
+
 # --- tools: report, export, render ---
 find_package(ZLIB REQUIRED)
 add_library(isodex_png_reader STATIC png_reader.cc)
@@ -67,6 +71,7 @@ isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_occt)
 isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)
 isodex_benchmark(bench_validation SOURCES validation_benchmark.cc LIBS isodex_synthetic)
+isodex_benchmark(bench_similar SOURCES similar_benchmark.cc LIBS isodex_search isodex_occt)
 
 # --- gRPC service (query/) ---
 # The store the gRPC tests serve, built once per ctest run (fixture).

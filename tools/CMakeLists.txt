@@ -6,6 +6,7 @@ add_library(isodex_cli
   detection_json.cc
   embedded_js.cc
   evaluate_command.cc
+  evaluate_similar_command.cc
   generate_command.cc
   gltf_export.cc
   index_command.cc
@@ -20,6 +21,7 @@ add_library(isodex_cli
   report_command.cc
   report_html.cc
   report_scene.cc
+  similar_command.cc
   store_commands.cc
   votes_command.cc
 )
@@ -27,7 +29,7 @@ target_include_directories(isodex_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_cli
   PUBLIC isodex_core isodex_occt absl::status absl::statusor absl::str_format
          nlohmann_json::nlohmann_json)
-target_link_libraries(isodex_cli PUBLIC isodex_indexer isodex_storage)
+target_link_libraries(isodex_cli PUBLIC isodex_indexer isodex_storage isodex_search)
 # The gRPC service and its client (query/); no gRPC type reaches tools/.
 target_link_libraries(isodex_cli PUBLIC isodex_service)
 target_compile_definitions(isodex_cli PRIVATE

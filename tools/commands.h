@@ -29,6 +29,9 @@ int RunLoadTest(int argc, char** argv);
 int RunReport(int argc, char** argv);
 int RunExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
+int RunSimilar(int argc, char** argv);
+int RunDuplicates(int argc, char** argv);
+int RunEvaluateSimilar(int argc, char** argv);
 
 // One symmetry in two lines (detect and show print it).
 std::string DescribeSymmetry(const Symmetry& s);

@@ -5,8 +5,10 @@
 
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/occt/part_families.h"
 #include "core/occt/shapes.h"
 #include "core/occt/truth_scenes.h"
 #include "tools/args.h"
@@ -57,7 +59,10 @@ int RunGenerate(int argc, char** argv) {
   args.Positional("OUT_DIR", "directory to write the models into");
   args.Option("family", "NAME",
               "which models: demo (a few models), truth (the evaluation scenes, each with\n"
-              "                          NAME.truth.json giving its true symmetries)",
+              "                          NAME.truth.json giving its true symmetries), similar\n"
+              "                          (the similarity families: base parts, moved and mirror\n"
+              "                          copies, edited variants, containing parts, distractors;\n"
+              "                          relations in similar.truth.json)",
               "demo");
   args.Option("seed", "S", "seed of the truth scenes", "1");
   if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
@@ -73,9 +78,9 @@ int RunGenerate(int argc, char** argv) {
     return kExitUsage;
   }
   const std::string family = args.GetOr("family", "demo");
-  if (family != "demo" && family != "truth") {
+  if (family != "demo" && family != "truth" && family != "similar") {
     PrintError("generate", absl::InvalidArgumentError(absl::StrCat(
-                               "unknown --family '", family, "' (known: demo, truth)")));
+                               "unknown --family '", family, "' (known: demo, truth, similar)")));
     return kExitUsage;
   }
   absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
@@ -93,8 +98,27 @@ int RunGenerate(int argc, char** argv) {
   }
   std::vector<NamedShape> models;
   std::vector<std::string> truths;
+  std::string similar_truth;
   if (family == "demo") {
     models = DemoModels();
+  } else if (family == "similar") {
+    FamilyOptions options;
+    options.seed = static_cast<uint64_t>(*seed);
+    nlohmann::json parts = nlohmann::json::array();
+    for (FamilyPart& p : MakePartFamilies(options)) {
+      const std::string relation = FamilyRelationName(p.relation);
+      models.push_back({p.name, p.base.empty() ? relation : absl::StrCat(relation, " of ", p.base),
+                        p.shape});
+      nlohmann::json m = nlohmann::json::array();
+      for (int r = 0; r < 3; ++r)
+        m.push_back({p.transform.rotation(r, 0), p.transform.rotation(r, 1),
+                     p.transform.rotation(r, 2), p.transform.translation(r)});
+      parts.push_back({{"part_id", p.name}, {"base", p.base}, {"relation", relation},
+                       {"matrix", m}});
+    }
+    similar_truth = nlohmann::json{{"schema", "isodex.similar-truth/1"},
+                                   {"seed", *seed},
+                                   {"parts", parts}}.dump(1) + "\n";
   } else {
     SceneOptions options;
     options.seed = static_cast<uint64_t>(*seed);
@@ -121,6 +145,14 @@ int RunGenerate(int argc, char** argv) {
       }
     }
     std::cout << path << "  " << m.what << "\n";
+  }
+  if (!similar_truth.empty()) {
+    const std::string truth = (dir / "similar.truth.json").string();
+    if (absl::Status s = WriteText(truth, similar_truth); !s.ok()) {
+      PrintError("generate", s);
+      return kExitFailure;
+    }
+    std::cout << truth << "  relations of the parts to their base parts\n";
   }
   return kExitOk;
 }

@@ -28,6 +28,9 @@ constexpr char kHelp[] =
     "  report MODEL      a self-contained HTML 3-D report of the symmetries (-o FILE)\n"
     "  export MODEL      binary glTF, faces coloured by patch, symmetries in extras\n"
     "  render MODEL      a PNG snapshot of the report (headless Chromium)\n"
+    "  similar PART_ID   stored parts that share patches with a part (--db FILE)\n"
+    "  duplicates        groups of near-identical parts of a database (--db FILE)\n"
+    "  evaluate-similar DIR  score similar on the generated family set (--db FILE)\n"
     "\n"
     "Run 'isodex COMMAND --help' for the options of a command.\n";
 
@@ -60,6 +63,9 @@ int main(int argc, char** argv) {
   if (command == "report") return RunReport(argc - 1, argv + 1);
   if (command == "export") return RunExport(argc - 1, argv + 1);
   if (command == "render") return RunRender(argc - 1, argv + 1);
+  if (command == "similar") return RunSimilar(argc - 1, argv + 1);
+  if (command == "duplicates") return RunDuplicates(argc - 1, argv + 1);
+  if (command == "evaluate-similar") return RunEvaluateSimilar(argc - 1, argv + 1);
   std::cerr << "isodex: unknown command '" << command << "' (see isodex --help)\n";
   return kExitUsage;
 }

@@ -2,6 +2,7 @@
 # evaluating surfaces, trimming). It turns B-rep data into plain values.
 add_library(isodex_occt
   brep_model.cc
+  part_families.cc
   sampler.cc
   shapes.cc
   tessellation.cc
@@ -11,4 +12,4 @@ target_include_directories(isodex_occt SYSTEM PUBLIC ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(isodex_occt
   PUBLIC isodex_core nlohmann_json::nlohmann_json
   PUBLIC TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo
-          TKShHealing TKPrim TKBO TKXSBase TKSTEP TKIGES TKMesh)
+          TKShHealing TKPrim TKBO TKFillet TKXSBase TKSTEP TKIGES TKMesh)

@@ -1,0 +1,213 @@
+// Inter-model similarity speed (docs/performance.md): candidate ranking
+// (descriptor k-NN over the FLANN index of a store, no geometry read) at
+// 1,000 and 10,000 parts, p50 and p99 over random query parts; and the
+// verification of one candidate pair of 100-face parts sampled at the
+// indexer's default density.
+//
+// The stores are filled with generated records, not indexed models:
+// indexing 10,000 models through detection would take hours on two cores.
+// Each record has 4-40 faces with a small generated net (a few points per
+// face with random curvatures on a random patch) and the descriptors
+// ComputeDescriptors makes from that net, so the index holds descriptors
+// of the real kind and dimension, spread like those of varied parts.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <random>
+
+#include "core/descriptors.h"
+#include "core/occt/brep_model.h"
+#include "core/occt/part_families.h"
+#include "core/occt/sampler.h"
+#include "core/occt/shapes.h"
+#include "query/similar_search.h"
+#include "storage/sqlite_store.h"
+
+namespace isodex {
+namespace {
+
+namespace fs = std::filesystem;
+
+PartRecord GeneratedRecord(int i, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PartRecord r;
+  r.part_id = "gen-" + std::to_string(i);
+  r.source_path = r.part_id + ".step";
+  r.sha256 = std::string(64, 'a');
+  r.detector_version = "bench";
+  const int faces = 4 + static_cast<int>(36 * u(rng));
+  const double size = 10 + 200 * u(rng);
+  SampleNet net;
+  for (int f = 0; f < faces; ++f) {
+    FaceInfo fi;
+    fi.index = f;
+    fi.surface = static_cast<SurfaceType>(static_cast<int>(u(rng) * 7));
+    fi.area = size * size * (0.01 + 0.2 * u(rng));
+    r.model.faces.push_back(fi);
+    r.model.area += fi.area;
+    const double k1 = fi.surface == SurfaceType::kPlane ? 0.0 : (u(rng) - 0.3) / (0.05 * size);
+    const double k2 = std::min(k1, (u(rng) - 0.7) / (0.1 * size));
+    const Vec3 origin(size * u(rng), size * u(rng), size * u(rng));
+    for (int k = 0; k < 6; ++k) {
+      SamplePoint p;
+      p.position = origin + 0.2 * size * Vec3(u(rng), u(rng), 0.1 * u(rng));
+      p.k1 = k1 * (1 + 0.05 * u(rng));
+      p.k2 = k2 * (1 + 0.05 * u(rng));
+      if (p.k2 > p.k1) std::swap(p.k1, p.k2);
+      p.umbilic = std::abs(p.k1 - p.k2) < 1e-9;
+      p.face = f;
+      r.model.bbox.Add(p.position);
+      net.points.push_back(p);
+    }
+  }
+  r.model.diagonal = r.model.bbox.Diagonal();
+  r.detection.spacing = size / 50;
+  r.signatures = SignaturesFromNet(net);
+  Descriptors d = ComputeDescriptors(net, r.model);
+  r.descriptors.global = d.global;
+  r.descriptors.per_face = d.per_face;
+  return r;
+}
+
+struct BenchStore {
+  fs::path dir;
+  std::string db;
+  std::unique_ptr<SqliteStore> store;
+  std::unique_ptr<SimilarSearch> search;
+  int n = 0;
+};
+
+BenchStore& StoreOf(int n) {
+  static std::map<int, std::unique_ptr<BenchStore>> stores;
+  auto& s = stores[n];
+  if (s) return *s;
+  s = std::make_unique<BenchStore>();
+  s->n = n;
+  s->dir = fs::temp_directory_path() / ("isodex_bench_similar_" + std::to_string(::getpid()) +
+                                        "_" + std::to_string(n));
+  fs::create_directories(s->dir);
+  s->db = (s->dir / "parts.db").string();
+  s->store = *SqliteStore::Open(s->db);
+  std::mt19937_64 rng(n);
+  for (int i = 0; i < n; ++i) {
+    absl::Status st = s->store->Put(GeneratedRecord(i, rng));
+    if (!st.ok()) std::abort();
+  }
+  s->search = *OpenSimilarSearch(*s->store, s->db);
+  return *s;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+}
+
+void BM_RankCandidates(benchmark::State& state) {
+  BenchStore& s = StoreOf(static_cast<int>(state.range(0)));
+  const bool faces = state.range(1) != 0;
+  std::mt19937_64 rng(42);
+  std::vector<double> ms;
+  for (auto _ : state) {
+    SimilarQuery q;
+    q.part_id = "gen-" + std::to_string(rng() % s.n);
+    q.rank_only = true;
+    if (faces) q.faces = {0, 1, 2};
+    const auto t0 = std::chrono::steady_clock::now();
+    absl::StatusOr<SimilarResponse> r = s.search->Find(q, *s.store);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                     .count());
+    if (!r.ok() || r->ranked_part_ids.empty()) state.SkipWithError("ranking failed");
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["p50_ms"] = Percentile(ms, 0.5);
+  state.counters["p99_ms"] = Percentile(ms, 0.99);
+  state.counters["parts"] = s.n;
+}
+BENCHMARK(BM_RankCandidates)
+    ->Args({1000, 0})
+    ->Args({10000, 0})
+    ->Args({1000, 1})
+    ->Args({10000, 1})
+    ->Iterations(400)
+    ->Unit(benchmark::kMillisecond);
+
+// A 100-face part: a filleted block with 90 through holes and a free-form
+// cap, and a moved copy of it, sampled like `isodex index` does by default.
+struct PairFixture {
+  PartRecord a, b;
+  int faces = 0;
+};
+
+PartRecord Sampled(const TopoDS_Shape& shape, const std::string& id) {
+  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, id);
+  if (!model.ok()) std::abort();
+  absl::StatusOr<SampleNet> net = SampleModel(*model, SamplingOptions{});
+  if (!net.ok()) std::abort();
+  PartRecord r;
+  r.part_id = id;
+  r.model = model->info();
+  r.detection.spacing = net->spacing;
+  r.signatures = SignaturesFromNet(*net);
+  return r;
+}
+
+PairFixture& Pair() {
+  static PairFixture* f = [] {
+    FamilyPartParams p;
+    p.dx = 300;
+    p.dy = 200;
+    p.dz = 12;
+    p.fillet = 6;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < 10; ++i)
+      for (int j = 0; j < 9; ++j)
+        p.holes.push_back({20 + 28.5 * i + 4 * u(rng), 20 + 20 * j + 3 * u(rng), 3 + 3 * u(rng)});
+    p.cap_x0 = 20;
+    p.cap_y0 = 20;
+    p.cap_x = 200;
+    p.cap_y = 150;
+    p.cap_amplitude = 25;
+    p.cap_seed = 3;
+    const TopoDS_Shape shape = BuildFamilyPart(p);
+    const RigidTransform motion{
+        Eigen::AngleAxisd(0.9, Vec3(1, -2, 0.5).normalized()).toRotationMatrix(),
+        Vec3(400, 100, -50)};
+    auto* out = new PairFixture;
+    out->a = Sampled(shape, "a");
+    out->b = Sampled(shapes::Transformed(shape, motion), "b");
+    out->faces = static_cast<int>(out->a.model.faces.size());
+    return out;
+  }();
+  return *f;
+}
+
+void BM_VerifyPair(benchmark::State& state) {
+  PairFixture& f = Pair();
+  double coverage = 0.0;
+  for (auto _ : state) {
+    absl::StatusOr<std::optional<SimilarResult>> r =
+        VerifyCandidate(f.a, {}, f.b, MirroredMode::kInclude);
+    if (!r.ok() || !r->has_value()) {
+      state.SkipWithError("verification failed");
+      break;
+    }
+    coverage = std::min((*r)->coverage_query, (*r)->coverage_candidate);
+  }
+  state.counters["faces"] = f.faces;
+  state.counters["points"] = static_cast<double>(f.a.signatures.size());
+  int64_t points = 0;
+  for (const FaceSignatures& s : f.a.signatures) points += static_cast<int64_t>(s.points.size());
+  state.counters["points"] = static_cast<double>(points);
+  state.counters["min_coverage"] = coverage;
+}
+BENCHMARK(BM_VerifyPair)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace isodex
+
+BENCHMARK_MAIN();

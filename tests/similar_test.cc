@@ -1,0 +1,367 @@
+// Inter-model similarity (query/similar_search.h, core/model_match.h) on
+// generated parts with known relations (core/occt/part_families.h): a
+// moved copy gives back its motion and full coverage both ways, a mirror
+// copy an indirect isometry with its plane, a face-subset query the part
+// that contains the patch with the matching faces, a --file query leaves
+// the store unchanged, bad queries get clear errors. Parts are sampled
+// coarsely to keep the suite fast.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <BRepTools.hxx>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "core/descriptors.h"
+#include "core/occt/brep_model.h"
+#include "core/occt/part_families.h"
+#include "core/occt/sampler.h"
+#include "core/occt/shapes.h"
+#include "query/similar_search.h"
+#include "storage/sqlite_store.h"
+
+namespace isodex {
+namespace {
+
+namespace fs = std::filesystem;
+const char kCli[] = ISODEX_BINARY_DIR "/bin/isodex";
+
+// A record as the indexer makes it, without the (here unneeded) detection.
+PartRecord MakeRecord(const TopoDS_Shape& shape, const std::string& id, int32_t points = 3000) {
+  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, id);
+  EXPECT_TRUE(model.ok()) << model.status();
+  SamplingOptions so;
+  so.target_points = points;
+  so.pairing_samples = 1000;
+  absl::StatusOr<SampleNet> net = SampleModel(*model, so);
+  EXPECT_TRUE(net.ok()) << net.status();
+  PartRecord r;
+  r.part_id = id;
+  r.source_path = id + ".brep";
+  r.sha256 = std::string(64, '0');
+  r.detector_version = "test";
+  r.model = model->info();
+  r.detection.spacing = net->spacing;
+  r.signatures = SignaturesFromNet(*net);
+  Descriptors d = ComputeDescriptors(*net, r.model);
+  r.descriptors.global = d.global;
+  r.descriptors.per_face = d.per_face;
+  return r;
+}
+
+FamilyPartParams BaseParams() {
+  FamilyPartParams p;
+  p.dx = 60;
+  p.dy = 40;
+  p.dz = 10;
+  p.fillet = 4;
+  p.holes = {{20, 20, 4}, {45, 15, 3}};
+  p.cap_x0 = 6;
+  p.cap_y0 = 5;
+  p.cap_x = 40;
+  p.cap_y = 28;
+  p.cap_amplitude = 7;
+  p.cap_seed = 11;
+  return p;
+}
+
+double Discrepancy(const RigidTransform& a, const RigidTransform& b, const Box3& box) {
+  double worst = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 x((k & 1) ? box.max.x() : box.min.x(), (k & 2) ? box.max.y() : box.min.y(),
+                 (k & 4) ? box.max.z() : box.min.z());
+    worst = std::max(worst, (a.Apply(x) - b.Apply(x)).norm());
+  }
+  return worst;
+}
+
+class SimilarTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    base_ = new PartRecord(MakeRecord(BuildFamilyPart(BaseParams()), "base"));
+    motion_ = new RigidTransform{
+        Eigen::AngleAxisd(1.1, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix(),
+        Vec3(120, -35, 60)};
+    moved_ = new PartRecord(
+        MakeRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), *motion_), "moved"));
+  }
+  static void TearDownTestSuite() {
+    delete base_;
+    delete moved_;
+    delete motion_;
+  }
+  static PartRecord* base_;
+  static PartRecord* moved_;
+  static RigidTransform* motion_;
+};
+PartRecord* SimilarTest::base_ = nullptr;
+PartRecord* SimilarTest::moved_ = nullptr;
+RigidTransform* SimilarTest::motion_ = nullptr;
+
+TEST_F(SimilarTest, DescriptorsArePoseInvariant) {
+  ASSERT_EQ(base_->descriptors.global.size(), static_cast<size_t>(kGlobalDescriptorDims));
+  double d2 = 0.0;
+  for (int k = 0; k < kGlobalDescriptorDims; ++k) {
+    const double d = base_->descriptors.global[k] - moved_->descriptors.global[k];
+    d2 += d * d;
+  }
+  EXPECT_LT(std::sqrt(d2), 0.02);
+  // A different part is far.
+  FamilyPartParams other = BaseParams();
+  other.dx = 90;
+  other.holes.clear();
+  const PartRecord o = MakeRecord(BuildFamilyPart(other), "other", 1500);
+  double e2 = 0.0;
+  for (int k = 0; k < kGlobalDescriptorDims; ++k) {
+    const double d = base_->descriptors.global[k] - o.descriptors.global[k];
+    e2 += d * d;
+  }
+  EXPECT_GT(std::sqrt(e2), 5 * std::sqrt(d2));
+}
+
+TEST_F(SimilarTest, MovedCopyRecoversTheMotion) {
+  absl::StatusOr<std::optional<SimilarResult>> r =
+      VerifyCandidate(*base_, {}, *moved_, MirroredMode::kInclude);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(r->has_value());
+  const SimilarResult& m = **r;
+  EXPECT_FALSE(m.mirrored);
+  EXPECT_FALSE(IsIndirect(m.cls));
+  EXPECT_NE(m.cls, IsometryClass::kIdentity);
+  EXPECT_LE(Discrepancy(m.transform, *motion_, base_->model.bbox), 1e-3 * base_->model.diagonal);
+  EXPECT_GT(m.coverage_query, 0.95);
+  EXPECT_GT(m.coverage_candidate, 0.95);
+  EXPECT_LT(m.rms_deviation, 1e-2 * base_->detection.spacing + 1e-3);
+  EXPECT_GT(m.score, 0.9);
+  // Every face maps onto one face.
+  EXPECT_GE(m.matches.size(), base_->model.faces.size() / 2);
+}
+
+TEST_F(SimilarTest, SamePoseIsIdentityAndScoresHighest) {
+  const PartRecord same = MakeRecord(BuildFamilyPart(BaseParams()), "same");
+  absl::StatusOr<std::optional<SimilarResult>> id =
+      VerifyCandidate(*base_, {}, same, MirroredMode::kInclude);
+  ASSERT_TRUE(id.ok() && id->has_value());
+  EXPECT_EQ((*id)->cls, IsometryClass::kIdentity);
+  EXPECT_LE(Discrepancy((*id)->transform, RigidTransform{}, base_->model.bbox),
+            1e-3 * base_->model.diagonal);
+  absl::StatusOr<std::optional<SimilarResult>> mv =
+      VerifyCandidate(*base_, {}, *moved_, MirroredMode::kInclude);
+  ASSERT_TRUE(mv.ok() && mv->has_value());
+  EXPECT_GT((*id)->score, (*mv)->score);
+}
+
+TEST_F(SimilarTest, MirrorCopyIsIndirectWithItsPlane) {
+  const Vec3 n = Vec3(0.2, 0.9, -0.4).normalized();
+  const double offset = 35.0;
+  const RigidTransform mirror{Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
+  const PartRecord mirrored =
+      MakeRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), mirror), "mirror");
+  absl::StatusOr<std::optional<SimilarResult>> r =
+      VerifyCandidate(*base_, {}, mirrored, MirroredMode::kInclude);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(r->has_value());
+  const SimilarResult& m = **r;
+  EXPECT_TRUE(m.mirrored);
+  EXPECT_EQ(m.cls, IsometryClass::kReflection);
+  EXPECT_LE(Discrepancy(m.transform, mirror, base_->model.bbox), 1e-3 * base_->model.diagonal);
+  const IsometryParams p = ClassifyIsometry(m.transform, Vec3::Zero(), base_->model.diagonal,
+                                            ClassifyOptions{1e-3, 1e-3});
+  EXPECT_GT(std::abs(p.plane_normal.dot(n)), 1.0 - 1e-6);
+  EXPECT_NEAR(std::abs(p.plane_point.dot(n)), offset, 1e-3 * base_->model.diagonal);
+  EXPECT_GT(m.coverage_query, 0.95);
+  EXPECT_GT(m.coverage_candidate, 0.95);
+  // Excluding mirror images, at most a partial match (the block is nearly
+  // its own mirror image; the free-form cap and the holes are not).
+  absl::StatusOr<std::optional<SimilarResult>> ex =
+      VerifyCandidate(*base_, {}, mirrored, MirroredMode::kExclude);
+  ASSERT_TRUE(ex.ok());
+  if (ex->has_value()) {
+    EXPECT_FALSE((*ex)->mirrored);
+    EXPECT_LT((*ex)->coverage_query, 0.9);
+    EXPECT_LT((*ex)->score, m.score);
+  }
+}
+
+std::vector<int32_t> NonPlanarFaces(const PartRecord& r) {
+  std::vector<int32_t> out;
+  for (const FaceInfo& f : r.model.faces)
+    if (f.surface != SurfaceType::kPlane) out.push_back(f.index);
+  return out;
+}
+
+int32_t OnlyFaceOfType(const PartRecord& r, SurfaceType t) {
+  int32_t found = -1, count = 0;
+  for (const FaceInfo& f : r.model.faces)
+    if (f.surface == t) found = f.index, ++count;
+  return count == 1 ? found : -1;
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/isodex_similar_XXXXXX";
+    path = ::mkdtemp(tmpl);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+TEST_F(SimilarTest, FaceSubsetFindsTheContainingPartAndNamesItsFaces) {
+  TempDir dir;
+  const std::string db = (dir.path / "parts.db").string();
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
+  ASSERT_TRUE(store.ok()) << store.status();
+  const RigidTransform place{
+      Eigen::AngleAxisd(-0.6, Vec3(1, 1, 0).normalized()).toRotationMatrix(), Vec3(-40, 80, 15)};
+  const TopoDS_Shape container = shapes::Compound(
+      {shapes::Transformed(BuildFamilyPart(BaseParams()), place),
+       shapes::Transformed(shapes::Box(60, 80, 10), RigidTransform{Mat3::Identity(), Vec3(150, 0, 0)}),
+       shapes::CylinderFace(15, 20)});
+  FamilyPartParams other = BaseParams();
+  other.cap_seed = 99;
+  other.holes = {{30, 10, 5}};
+  ASSERT_TRUE((*store)->Put(*base_).ok());
+  const PartRecord cont = MakeRecord(container, "container", 4000);
+  ASSERT_TRUE((*store)->Put(cont).ok());
+  ASSERT_TRUE((*store)->Put(MakeRecord(BuildFamilyPart(other), "other", 2000)).ok());
+  ASSERT_TRUE((*store)->Put(MakeRecord(shapes::TorusFace(20, 5), "torus", 1000)).ok());
+  absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(**store, db);
+  ASSERT_TRUE(search.ok()) << search.status();
+  SimilarQuery q;
+  q.part_id = "base";
+  q.faces = NonPlanarFaces(*base_);
+  ASSERT_GE(q.faces.size(), 3u);
+  absl::StatusOr<SimilarResponse> r = (*search)->Find(q, **store);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_FALSE(r->results.empty());
+  const SimilarResult& top = r->results[0];
+  EXPECT_EQ(top.part_id, "container");
+  EXPECT_EQ(top.rank, 1);
+  EXPECT_FALSE(top.mirrored);
+  EXPECT_GT(top.coverage_query, 0.9);
+  EXPECT_LE(Discrepancy(top.transform, place, base_->model.bbox), 1e-3 * base_->model.diagonal);
+  // The cap (the only B-spline face on both sides) is named as matching.
+  const int32_t cap_q = OnlyFaceOfType(*base_, SurfaceType::kBSpline);
+  const int32_t cap_c = OnlyFaceOfType(cont, SurfaceType::kBSpline);
+  ASSERT_GE(cap_q, 0);
+  ASSERT_GE(cap_c, 0);
+  bool named = false;
+  for (const FaceMatch& m : top.matches) {
+    for (int32_t f : m.query_faces) {
+      EXPECT_TRUE(std::find(q.faces.begin(), q.faces.end(), f) != q.faces.end());
+      if (f == cap_q)
+        named = std::find(m.candidate_faces.begin(), m.candidate_faces.end(), cap_c) !=
+                m.candidate_faces.end();
+    }
+  }
+  EXPECT_TRUE(named);
+  // Clear errors.
+  SimilarQuery bad = q;
+  bad.faces = {static_cast<int32_t>(base_->model.faces.size())};
+  absl::StatusOr<SimilarResponse> e1 = (*search)->Find(bad, **store);
+  EXPECT_TRUE(absl::IsInvalidArgument(e1.status()));
+  EXPECT_TRUE(absl::StrContains(e1.status().message(), "out of range")) << e1.status();
+  SimilarQuery unknown;
+  unknown.part_id = "no-such-part";
+  absl::StatusOr<SimilarResponse> e2 = (*search)->Find(unknown, **store);
+  EXPECT_TRUE(absl::IsNotFound(e2.status()));
+  EXPECT_TRUE(absl::StrContains(e2.status().message(), "no-such-part"));
+  SimilarQuery zero = q;
+  zero.top_k = 0;
+  EXPECT_TRUE(absl::IsInvalidArgument((*search)->Find(zero, **store).status()));
+  SimilarQuery both = q;
+  both.uploaded = base_;
+  EXPECT_TRUE(absl::IsInvalidArgument((*search)->Find(both, **store).status()));
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs the CLI; returns its exit code, stdout in *out, stderr in *err.
+int RunCli(const std::vector<std::string>& args, const fs::path& dir, std::string* out,
+        std::string* err) {
+  const std::string o = (dir / "run.out").string(), e = (dir / "run.err").string();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen(o.c_str(), "w", stdout);
+    std::freopen(e.c_str(), "w", stderr);
+    std::vector<char*> argv{const_cast<char*>(kCli)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(kCli, argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  *out = ReadAll(o);
+  *err = ReadAll(e);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(SimilarCliTest, FileQueryLeavesTheStoreUnchangedAndBadOptionsFail) {
+  TempDir dir;
+  const std::string db = (dir.path / "parts.db").string();
+  const TopoDS_Shape base = BuildFamilyPart(BaseParams());
+  FamilyPartParams other = BaseParams();
+  other.cap_seed = 5;
+  const std::string query = (dir.path / "query-moved.brep").string();
+  ASSERT_TRUE(BRepTools::Write(
+      shapes::Transformed(base, RigidTransform{Mat3::Identity(), Vec3(10, 200, -30)}),
+      query.c_str()));
+  std::string out, err;
+  {
+    // Records as the indexer makes them (without detection, not needed here).
+    absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
+    ASSERT_TRUE(store.ok()) << store.status();
+    ASSERT_TRUE((*store)->Put(MakeRecord(base, "base", 1500)).ok());
+    ASSERT_TRUE((*store)->Put(MakeRecord(BuildFamilyPart(other), "other", 1500)).ok());
+  }
+  // The index files are derived and may be (re)written; the store is not.
+  ASSERT_EQ(RunCli({"similar", "base", "--db", db, "--json"}, dir.path, &out, &err), 0) << err;
+  const std::string before = ReadAll(db);
+  ASSERT_EQ(RunCli({"similar", "--file", query, "--db", db, "--json", "--target-points", "1500"},
+                   dir.path, &out, &err),
+            0)
+      << err;
+  EXPECT_EQ(ReadAll(db), before);
+  EXPECT_TRUE(absl::StrContains(out, "\"schema\": \"isodex.similar/1\"")) << out;
+  EXPECT_TRUE(absl::StrContains(out, "\"part_id\": \"base\"")) << out;
+  EXPECT_TRUE(absl::StrContains(out, "\"class\": \"translation\"")) << out;
+  ASSERT_EQ(RunCli({"parts", "--db", db}, dir.path, &out, &err), 0);
+  EXPECT_FALSE(absl::StrContains(out, "query-moved"));
+
+  EXPECT_EQ(RunCli({"similar", "nope", "--db", db}, dir.path, &out, &err), 1);
+  EXPECT_TRUE(absl::StrContains(err, "unknown part 'nope'")) << err;
+  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--faces", "999"}, dir.path, &out, &err), 2);
+  EXPECT_TRUE(absl::StrContains(err, "face 999 out of range")) << err;
+  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--faces", "1,x"}, dir.path, &out, &err), 2);
+  EXPECT_TRUE(absl::StrContains(err, "--faces")) << err;
+  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--mirrored", "maybe"}, dir.path, &out, &err),
+            2);
+  EXPECT_TRUE(absl::StrContains(err, "--mirrored")) << err;
+  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--top", "0"}, dir.path, &out, &err), 2);
+  EXPECT_EQ(RunCli({"similar", "base"}, dir.path, &out, &err), 2);
+  EXPECT_TRUE(absl::StrContains(err, "--db")) << err;
+  EXPECT_EQ(RunCli({"similar", "--db", (dir.path / "missing.db").string(), "base"}, dir.path, &out,
+                &err),
+            1);
+  EXPECT_EQ(RunCli({"duplicates", "--db", db, "--min-coverage", "2"}, dir.path, &out, &err), 2);
+  EXPECT_EQ(RunCli({"similar", "--help"}, dir.path, &out, &err), 0);
+  EXPECT_TRUE(absl::StrContains(out, "--mirrored"));
+}
+
+}  // namespace
+}  // namespace isodex
