@@ -328,6 +328,13 @@ TEST(SimilarCliTest, FileQueryLeavesTheStoreUnchangedAndBadOptionsFail) {
     ASSERT_TRUE(store.ok()) << store.status();
     ASSERT_TRUE((*store)->Put(MakeRecord(base, "base", 1500)).ok());
     ASSERT_TRUE((*store)->Put(MakeRecord(BuildFamilyPart(other), "other", 1500)).ok());
+    const Vec3 n = Vec3(1, 2, 2).normalized();
+    ASSERT_TRUE((*store)
+                    ->Put(MakeRecord(shapes::Transformed(base, RigidTransform{Mat3::Identity() -
+                                                                                  2.0 * n * n.transpose(),
+                                                                              Vec3(0, 0, 0)}),
+                                     "base-mirror", 1500))
+                    .ok());
   }
   // The index files are derived and may be (re)written; the store is not.
   ASSERT_EQ(RunCli({"similar", "base", "--db", db, "--json"}, dir.path, &out, &err), 0) << err;
@@ -358,6 +365,13 @@ TEST(SimilarCliTest, FileQueryLeavesTheStoreUnchangedAndBadOptionsFail) {
   EXPECT_EQ(RunCli({"similar", "--db", (dir.path / "missing.db").string(), "base"}, dir.path, &out,
                 &err),
             1);
+  // The mirror copy is the base's only near-identical part, flagged.
+  ASSERT_EQ(RunCli({"duplicates", "--db", db, "--json"}, dir.path, &out, &err), 0) << err;
+  const std::string dup = out;
+  EXPECT_TRUE(absl::StrContains(dup, "\"schema\": \"isodex.duplicates/1\"")) << dup;
+  EXPECT_EQ(absl::StrContains(dup, "\"part_id\": \"other\""), false) << dup;
+  EXPECT_TRUE(absl::StrContains(dup, "\"part_id\": \"base-mirror\"")) << dup;
+  EXPECT_TRUE(absl::StrContains(dup, "\"mirrored\": true")) << dup;
   EXPECT_EQ(RunCli({"duplicates", "--db", db, "--min-coverage", "2"}, dir.path, &out, &err), 2);
   EXPECT_EQ(RunCli({"similar", "--help"}, dir.path, &out, &err), 0);
   EXPECT_TRUE(absl::StrContains(out, "--mirrored"));
