@@ -14,6 +14,7 @@ add_library(isodex_core
   votes.cc
   detection.cc
   validation.cc
+  part_symmetry.cc
   symmetry_groups.cc
   descriptors.cc
   model_match.cc

@@ -160,6 +160,7 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
   ValidationResult validated = ValidateClustersWithin(net, votes, candidates, info.centroid,
                                                       info.bbox, options.validation);
   const auto t3 = Clock::now();
+  detection.validation_truncated = validated.budget_exhausted;
 
   std::array<int32_t, kIsometryClassCount> clustered{};
   for (size_t k = 0; k < found->size(); ++k) {

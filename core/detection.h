@@ -81,6 +81,9 @@ struct Detection {
   std::vector<Symmetry> symmetries;    // ids 0..n-1 in this order
   std::vector<SymmetryGroup> groups;
   StageTimings timings;
+  // Validation's work budget ran out: smaller clusters were not validated
+  // (ValidationOptions::max_tests_per_point). Not stored by the indexer.
+  bool validation_truncated = false;
   int32_t net_points = 0;
   int32_t pairing_points = 0;
   double spacing = 0.0;

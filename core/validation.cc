@@ -218,6 +218,7 @@ struct Growth {
   // for missing the surface by a little (Rejection::kDeviation).
   int64_t rejected = 0;
   int64_t rejected_by_deviation = 0;
+  int64_t tests() const { return static_cast<int64_t>(points.size()) + rejected; }
 };
 
 Growth Grow(const SampleNet& a, const SampleNet& b, SurfaceTest& test,
@@ -542,15 +543,34 @@ RigidTransform FitRigidInClass(const std::vector<Vec3>& src,
   }
 }
 
-std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
-                                            const SampleNet& b,
-                                            const RigidTransform& t,
-                                            IsometryClass cls,
-                                            const std::vector<Vote>& seeds,
-                                            const Vec3& reference,
-                                            double diagonal,
-                                            const ValidationOptions& options) {
+namespace {
+
+// GrowPatchPair, adding the surface tests it ran (growth visits and
+// refinement matches) to *work.
+std::optional<GrownPatchPair> GrowPatchPairCounted(
+    const SampleNet& a, const SampleNet& b, const RigidTransform& t,
+    IsometryClass cls, const std::vector<Vote>& seeds, const Vec3& reference,
+    double diagonal, const ValidationOptions& options, int64_t* work) {
   assert(diagonal > 0.0);
+  int64_t local_work = 0;
+  if (work == nullptr) work = &local_work;
+  auto Grow = [&](const SampleNet& ga, const SampleNet& gb, SurfaceTest& gt,
+                  const RigidTransform& gtr,
+                  const std::vector<OrientedSeed>& gs, bool skip,
+                  const ValidationOptions& go) {
+    Growth g = isodex::Grow(ga, gb, gt, gtr, gs, skip, go);
+    *work += g.tests();
+    return g;
+  };
+  auto Refine = [&](const SampleNet& ra, const SampleNet& rb, SurfaceTest& rt,
+                    const RigidTransform& start, IsometryClass rc,
+                    const Growth& growth, const Vec3& rr, double rd, double rh,
+                    const ValidationOptions& ro) {
+    *work += std::min<int64_t>(static_cast<int64_t>(growth.points.size()),
+                               std::max<int32_t>(3, ro.max_refine_points)) *
+             ro.refine_iterations;
+    return isodex::Refine(ra, rb, rt, start, rc, growth, rr, rd, rh, ro);
+  };
   const bool same = &a == &b;
   const double h = std::max(a.spacing, b.spacing);
   const Box3 box = NetBox(a);
@@ -661,6 +681,8 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
     sum_sq += growth.matches[k].deviation * growth.matches[k].deviation;
   }
   pair.rms = std::sqrt(sum_sq / growth.points.size());
+  pair.frontier = growth.rejected;
+  pair.frontier_by_deviation = growth.rejected_by_deviation;
   // A tight fit, or a patch that ends where the surface ends (or turns
   // away), not where the deviation reaches the tolerance.
   const bool tight = pair.rms <= options.max_rms_fraction * tolerance;
@@ -681,6 +703,20 @@ std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
     pair.support += ok;
   }
   return pair;
+}
+
+}  // namespace
+
+std::optional<GrownPatchPair> GrowPatchPair(const SampleNet& a,
+                                            const SampleNet& b,
+                                            const RigidTransform& t,
+                                            IsometryClass cls,
+                                            const std::vector<Vote>& seeds,
+                                            const Vec3& reference,
+                                            double diagonal,
+                                            const ValidationOptions& options) {
+  return GrowPatchPairCounted(a, b, t, cls, seeds, reference, diagonal,
+                              options, nullptr);
 }
 
 Symmetry SymmetryFromPatchPair(const SampleNet& a, const SampleNet& b,
@@ -770,14 +806,28 @@ ValidationResult ValidateClustersWithin(
   };
   // Validates the seeds `members` with the representative's isometry: the
   // group it joins or founds, or -1.
+  // Work budget (surface tests), checked before each growth.
+  int64_t work = 0;
+  const int64_t budget =
+      options.max_tests_per_point > 0
+          ? static_cast<int64_t>(options.max_tests_per_point *
+                                 static_cast<double>(net.points.size()))
+          : std::numeric_limits<int64_t>::max();
+  auto over_budget = [&]() {
+    if (work < budget) return false;
+    result.budget_exhausted = true;
+    return true;
+  };
   auto validate = [&](int32_t representative,
                       const std::vector<int32_t>& members) -> int32_t {
     int32_t g = agreeing(votes[representative].transform);
     if (g < 0) {
+      if (over_budget()) return -1;
       const IsometryClass cls = votes[representative].params.cls;
       std::optional<GrownPatchPair> pair =
-          GrowPatchPair(net, net, votes[representative].transform, cls,
-                        seeds_of(members), reference, diagonal, options);
+          GrowPatchPairCounted(net, net, votes[representative].transform,
+                               cls, seeds_of(members), reference, diagonal,
+                               options, &work);
       if (!pair) return -1;
       g = agreeing(pair->transform);
       if (g < 0) {
@@ -834,6 +884,11 @@ ValidationResult ValidateClustersWithin(
 
   // Regrow merged groups from the first isometry with all their seeds.
   const double model_area = NetArea(net);
+  std::vector<double> face_area;  // net area per face
+  for (const SamplePoint& p : net.points) {
+    if (p.face >= static_cast<int32_t>(face_area.size())) face_area.resize(p.face + 1, 0.0);
+    if (p.face >= 0) face_area[p.face] += p.area;
+  }
   struct Kept {
     Symmetry symmetry;
     PatchCorrespondence matches;
@@ -843,11 +898,11 @@ ValidationResult ValidateClustersWithin(
   for (size_t gi = 0; gi < groups.size(); ++gi) {
     Group& g = groups[gi];
     GrownPatchPair pair = std::move(g.pair);
-    if (g.contributions > 1) {
+    if (g.contributions > 1 && !over_budget()) {
       std::optional<GrownPatchPair> merged =
-          GrowPatchPair(net, net, pair.transform, g.cls,
-                        seeds_of(Distinct(g.seeds)), reference, diagonal,
-                        options);
+          GrowPatchPairCounted(net, net, pair.transform, g.cls,
+                               seeds_of(Distinct(g.seeds)), reference,
+                               diagonal, options, &work);
       if (merged && merged->matches.a.size() >= pair.matches.a.size())
         pair = std::move(*merged);
     }
@@ -863,6 +918,14 @@ ValidationResult ValidateClustersWithin(
       continue;
     Symmetry s = SymmetryFromPatchPair(net, net, pair, model_area);
     s.support = static_cast<int32_t>(support.votes);
+    if (options.min_face_fill > 0.0) {
+      std::vector<int32_t> faces = s.patch_a.faces;
+      faces.insert(faces.end(), s.patch_b.faces.begin(), s.patch_b.faces.end());
+      faces = Distinct(faces);
+      double faces_area = 0.0;
+      for (int32_t f : faces) faces_area += face_area[f];
+      if (s.coverage * model_area < options.min_face_fill * faces_area) continue;
+    }
     const double min_area = options.min_patch_area_fraction * model_area;
     if (std::max(s.patch_a.area, s.patch_b.area) < min_area) continue;
     if (std::max(s.patch_a.points, s.patch_b.points) <

@@ -103,6 +103,26 @@ struct ValidationOptions {
   int32_t max_splits_per_cluster = 3;
   int32_t min_remainder_votes = 20;
   double min_remainder_fraction = 0.1;
+  // ValidateClustersWithin only: the two patches together must fill at
+  // least min_face_fill of the area of the faces they touch (area of the
+  // union of both patches over the summed area of every face either
+  // touches). A symmetry maps features, which a B-rep models as faces, onto
+  // features: patches of true symmetries fill their faces (measured
+  // 0.99-1.0 on the evaluation scenes: copies, patterns, mirror halves);
+  // the local self-maps of smooth surfaces that agree to second order
+  // around a point, and partial matches between unrelated pieces, cover a
+  // small disc in the middle of a face (measured 0.01-0.10). 0 disables.
+  double min_face_fill = 0.5;
+  // ValidateClustersWithin only: a work budget, in surface tests (growth
+  // visits and refinement matches) per net point. Once spent, the clusters
+  // not yet validated (the smaller ones: they go largest first) are
+  // skipped and merged groups are not grown again;
+  // ValidationResult::budget_exhausted says so. It bounds the time on
+  // parts made of many surfaces of revolution (a bearing: every ring
+  // validates under dozens of rotations, each a growth over most of the
+  // part). Deterministic (counted, not timed). Default 400 (about 12
+  // million tests at 30,000 net points, a few seconds); 0: no budget.
+  double max_tests_per_point = 400.0;
   // A patch pair is dropped when it has fewer points than this...
   int32_t min_patch_points = 12;
   // ... or when both patches are smaller than this fraction of the model's
@@ -137,6 +157,12 @@ struct GrownPatchPair {
   PatchCorrespondence matches;
   double rms = 0.0;     // RMS of matches.deviation, model units
   int32_t support = 0;  // seed votes that T maps within seed_radius * h
+  // The final growth's rejected (frontier) points, and those of them that
+  // missed the surface by a little (height beyond the tolerance, or normal
+  // within twice its tolerance) rather than falling off it or onto a
+  // surface turned away (see max_deviation_bounded_fraction).
+  int64_t frontier = 0;
+  int64_t frontier_by_deviation = 0;
 };
 
 // The largest distance between T1(x) and T2(x) over the 8 corners x of
@@ -240,6 +266,8 @@ struct ValidationResult {
   // its replacement) validated into (after merging, possibly shared), or
   // -1. Symmetries found in a cluster's remainder are not listed here.
   std::vector<int32_t> cluster_symmetry;
+  // The work budget (ValidationOptions::max_tests_per_point) ran out.
+  bool budget_exhausted = false;
 };
 
 // Intra-model validation of every candidate, largest (most members)
@@ -254,7 +282,8 @@ struct ValidationResult {
 // again from its first isometry with the union of its seeds (kept if it
 // covers no less). Then a symmetry is dropped when its votes are too few
 // for its patch (min_support_density; its `support` is that count of
-// votes of any cluster), when both patches are below
+// votes of any cluster), when its patches fill too little of the faces
+// they touch (min_face_fill), when both patches are below
 // min_patch_area_fraction of the net's area, or when they have fewer than
 // min_patch_points points. `box` is the model's bounding box (its
 // diagonal > 0), `reference` its centroid.

@@ -32,6 +32,7 @@ isodex_test(pairing_test SOURCES pairing_test.cc LIBS isodex_synthetic)
 isodex_test(isometry_test SOURCES isometry_test.cc LIBS isodex_core)
 isodex_test(validation_test SOURCES validation_test.cc LIBS isodex_synthetic)
 isodex_test(groups_test SOURCES groups_test.cc LIBS isodex_core)
+isodex_test(part_symmetry_test SOURCES part_symmetry_test.cc LIBS isodex_core)
 
 # --- core/occt ---
 isodex_test(signature_test SOURCES signature_test.cc LIBS isodex_occt)
@@ -67,6 +68,7 @@ isodex_test(report_browser_test SOURCES report_browser_test.cc LIBS isodex_cli i
 isodex_benchmark(bench_clustering
   SOURCES clustering_benchmark.cc planted_clusters.cc LIBS isodex_core)
 isodex_benchmark(bench_storage SOURCES storage_benchmark.cc LIBS isodex_storage)
+isodex_benchmark(bench_detect SOURCES bench_detect.cc LIBS isodex_occt)
 isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_occt)
 isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)

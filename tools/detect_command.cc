@@ -7,6 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/detect.h"
+#include "core/part_symmetry.h"
 #include "tools/args.h"
 #include "tools/commands.h"
 #include "tools/detection_json.h"
@@ -132,6 +133,13 @@ int RunDetect(int argc, char** argv) {
   for (const SymmetryGroup& g : detection->groups)
     out << absl::StrFormat("  group %s order %d: symmetries [%s]\n", GroupTypeName(g.type),
                            g.order, absl::StrJoin(g.members, ","));
+  if (detection->validation_truncated)
+    out << "  note: validation's work budget ran out; smaller clusters were not validated\n";
+  const PartSymmetry whole =
+      WholePartSymmetry(detection->symmetries, detection->groups, info.diagonal);
+  out << absl::StrFormat("  whole part: %s (generators [%s], coverage %.1f%%)\n",
+                         whole.schoenflies, absl::StrJoin(whole.generators, ","),
+                         100 * whole.coverage);
   out << absl::StrFormat(
       "  time: read %.0f ms, sample %.0f ms, pair %.0f ms, cluster %.0f ms, validate %.0f ms\n",
       t.read_ms, t.sample_ms, t.pair_ms, t.cluster_ms, t.validate_ms);

@@ -1,5 +1,7 @@
 #include "tools/detection_json.h"
 
+#include "core/part_symmetry.h"
+
 #include <cmath>
 
 #include "tools/model_input.h"
@@ -70,6 +72,17 @@ nlohmann::json DetectionJson(const ModelInfo& info, const Detection& d, bool wit
     groups.push_back(e);
   }
   j["groups"] = groups;
+  // The whole part's point group, from the symmetries and groups (as
+  // stored, so show and detect agree).
+  const PartSymmetry whole = WholePartSymmetry(d.symmetries, d.groups, info.diagonal);
+  nlohmann::json part = {{"schoenflies", whole.schoenflies},
+                         {"order", whole.order},
+                         {"generators", whole.generators},
+                         {"coverage", whole.coverage}};
+  if (whole.order != 1)
+    part["axis"] = {{"point", Vec3Json(whole.axis_point)},
+                    {"direction", Vec3Json(whole.axis_direction)}};
+  j["part_symmetry"] = part;
   nlohmann::json classes = nlohmann::json::array();
   for (const ClassClusters& c : d.classes) {
     nlohmann::json clusters = nlohmann::json::array();

@@ -13,6 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "core/clustering.h"
 #include "core/detect.h"
 #include "tools/args.h"
@@ -94,6 +95,7 @@ int RunEvaluate(int argc, char** argv) {
   args.Option("clustering", "METHOD", "spectral or meanshift6d", "spectral");
   args.Option("tolerance", "X", "corner tolerance of a match, fraction of the diagonal", "0.02");
   args.Option("json", "FILE|-", "write the scores as JSON");
+  args.Flag("verbose", "list the false, missed and under-covered symmetries of each scene on stderr");
   AddSamplingOptions(args);
   if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
     PrintError("evaluate", s);
@@ -123,6 +125,7 @@ int RunEvaluate(int argc, char** argv) {
     return kExitUsage;
   }
   options.clustering = *clustering;
+  const bool verbose = args.Has("verbose");
   const fs::path dir = args.positional()[0];
   std::vector<fs::path> scenes;
   std::error_code ec;
@@ -138,9 +141,9 @@ int RunEvaluate(int argc, char** argv) {
 
   // counts[variant][class]; variant "exact" / "approx".
   std::map<std::string, std::map<std::string, Counts>> counts;
-  int negatives = 0, negative_reports = 0;
-  double ari_sum = 0;
-  int ari_n = 0;
+  int negatives = 0, negative_reports = 0, truncated = 0;
+  double ari_sum = 0, ari_true_sum = 0;
+  int ari_n = 0, ari_true_n = 0;
   nlohmann::json per_scene = nlohmann::json::array();
   for (const fs::path& brep : scenes) {
     fs::path truth_path = brep;
@@ -167,6 +170,7 @@ int RunEvaluate(int argc, char** argv) {
       return kExitFailure;
     }
     const std::string variant = approximate ? "approx" : "exact";
+    if (d->validation_truncated) ++truncated;
     if (family == "negative") {
       ++negatives;
       negative_reports += static_cast<int>(d->symmetries.size());
@@ -175,11 +179,18 @@ int RunEvaluate(int argc, char** argv) {
     for (const Symmetry& s : d->symmetries) {
       Counts& c = counts[variant][std::string(IsometryClassName(s.params.cls))];
       ++c.reported;
+      bool right = false;
       for (const Truth& t : *truth)
         if (Matches(s, t, info.bbox, *tolerance)) {
-          ++c.reported_right;
+          right = true;
           break;
         }
+      c.reported_right += right;
+      if (!right && verbose)
+        std::cerr << absl::StrFormat("    false: #%d %s, faces [%s] -> [%s], coverage %.3f, rms %.3g h, support %d\n",
+                                     s.id, IsometryClassName(s.params.cls),
+                                     absl::StrJoin(s.patch_a.faces, ","), absl::StrJoin(s.patch_b.faces, ","),
+                                     s.coverage, s.rms_deviation / sampled->net.spacing, s.support);
     }
     // Recall: each truth is matched by a reported symmetry; covered when it
     // also has at least 0.7 of the true coverage.
@@ -191,6 +202,10 @@ int RunEvaluate(int argc, char** argv) {
         if (Matches(s, t, info.bbox, *tolerance)) best = std::max(best, s.coverage);
       if (best >= 0) ++c.found;
       if (best >= 0.7 * t.coverage) ++c.found_covered;
+      if (verbose && best < 0.7 * t.coverage)
+        std::cerr << absl::StrFormat("    %s: %s, true coverage %.3f, found %.3f\n",
+                                     best < 0 ? "missed" : "undercovered", IsometryClassName(t.cls),
+                                     t.coverage, std::max(0.0, best));
     }
     // ARI over the votes: true label = the true symmetry mapping a to b (or
     // b to a) within one net spacing, else -1.
@@ -211,10 +226,23 @@ int RunEvaluate(int argc, char** argv) {
       }
       ari_sum += AdjustedRandIndex(truth_labels, found_labels);
       ++ari_n;
+      // The same over the true-image votes only: are the votes of each true
+      // transform in one cluster, and those of different ones apart?
+      std::vector<int> true_only, found_true_only;
+      for (size_t v = 0; v < truth_labels.size(); ++v)
+        if (truth_labels[v] >= 0) {
+          true_only.push_back(truth_labels[v]);
+          found_true_only.push_back(found_labels[v]);
+        }
+      if (!true_only.empty()) {
+        ari_true_sum += AdjustedRandIndex(true_only, found_true_only);
+        ++ari_true_n;
+      }
     }
     per_scene.push_back({{"scene", brep.stem().string()},
                          {"reported", d->symmetries.size()},
                          {"truths", truth->size()},
+                         {"validation_truncated", d->validation_truncated},
                          {"ms", ms}});
     std::cerr << absl::StrFormat("  %-32s %3zu reported, %zu true, %.0f ms\n", brep.stem().string(),
                                  d->symmetries.size(), truth->size(), ms);
@@ -251,9 +279,14 @@ int RunEvaluate(int argc, char** argv) {
   }
   const double ari = ari_n ? ari_sum / ari_n : 0.0;
   out << absl::StrFormat("negatives: %d scenes, %d symmetries reported\n", negatives, negative_reports);
-  out << absl::StrFormat("adjusted Rand index of vote clusters vs true transforms: %.3f\n", ari);
+  out << absl::StrFormat("scenes where validation's work budget ran out: %d\n", truncated);
+  const double ari_true = ari_true_n ? ari_true_sum / ari_true_n : 0.0;
+  out << absl::StrFormat("adjusted Rand index of vote clusters vs true transforms: %.3f (all votes, "
+                         "others one group), %.3f (true-image votes only)\n",
+                         ari, ari_true);
   j["negatives"] = {{"scenes", negatives}, {"reported", negative_reports}};
   j["adjusted_rand_index"] = ari;
+  j["adjusted_rand_index_true_votes"] = ari_true;
   j["scenes"] = per_scene;
   if (auto target = args.Get("json")) {
     if (absl::Status s = WriteText(*target, j.dump(2) + "\n"); !s.ok()) {

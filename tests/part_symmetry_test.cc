@@ -1,0 +1,172 @@
+// Whole-part point groups in Schoenflies notation from exact constructed
+// symmetries: C_1, C_s, C_i, C_n, C_nv, C_nh, D_n, D_nh, S_2n, continuous
+// axes, rotations implied by mirror pairs, and partial symmetries ignored.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/detection.h"
+#include "core/isometry.h"
+#include "core/part_symmetry.h"
+#include "core/symmetry_groups.h"
+
+namespace isodex {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDiagonal = 10.0;
+const Vec3 kCentre(1.0, 2.0, -0.5);
+const Vec3 kAxis = Vec3(0.3, -0.2, 1.0).normalized();
+
+RigidTransform Rotation(const Vec3& axis, double angle) {
+  RigidTransform t;
+  t.rotation = Eigen::AngleAxisd(angle, axis.normalized()).matrix();
+  t.translation = kCentre - t.rotation * kCentre;
+  return t;
+}
+
+RigidTransform Mirror(const Vec3& normal) {
+  const Vec3 n = normal.normalized();
+  RigidTransform t;
+  t.rotation = Mat3::Identity() - 2.0 * n * n.transpose();
+  t.translation = 2.0 * kCentre.dot(n) * n;
+  return t;
+}
+
+RigidTransform Rotoreflection(const Vec3& axis, double angle) {
+  return Mirror(axis).Compose(Rotation(axis, angle));
+}
+
+Vec3 Perpendicular(double angle) {
+  const Vec3 e1 = kAxis.unitOrthogonal();
+  const Vec3 e2 = kAxis.cross(e1);
+  return std::cos(angle) * e1 + std::sin(angle) * e2;
+}
+
+void Add(const RigidTransform& t, std::vector<Symmetry>* out, double coverage = 1.0) {
+  Symmetry s;
+  s.id = static_cast<int32_t>(out->size());
+  s.transform = t;
+  s.params = ClassifyIsometry(t, kCentre + Vec3(0.1, 0.2, 0.3), kDiagonal);
+  s.coverage = coverage;
+  out->push_back(s);
+}
+
+void AddCyclic(int n, std::vector<Symmetry>* out) {
+  for (int k = 1; k <= n / 2; ++k) Add(Rotation(kAxis, 2.0 * kPi * k / n), out);
+}
+
+PartSymmetry Summarise(const std::vector<Symmetry>& s) {
+  const std::vector<SymmetryGroup> groups = FindSymmetryGroups(s, kCentre, kDiagonal);
+  return WholePartSymmetry(s, groups, kDiagonal);
+}
+
+TEST(PartSymmetryTest, NothingIsC1) {
+  const PartSymmetry p = Summarise({});
+  EXPECT_EQ(p.schoenflies, "C_1");
+  EXPECT_EQ(p.order, 1);
+  EXPECT_TRUE(p.generators.empty());
+}
+
+TEST(PartSymmetryTest, OneMirrorIsCs) {
+  std::vector<Symmetry> s;
+  Add(Mirror(Perpendicular(0.3)), &s, 0.97);
+  const PartSymmetry p = Summarise(s);
+  EXPECT_EQ(p.schoenflies, "C_s");
+  EXPECT_EQ(p.generators, std::vector<int32_t>{0});
+  EXPECT_DOUBLE_EQ(p.coverage, 0.97);
+}
+
+TEST(PartSymmetryTest, PartialSymmetriesAreNotThePartsGroup) {
+  std::vector<Symmetry> s;
+  Add(Mirror(Perpendicular(0.3)), &s, 0.4);
+  AddCyclic(6, &s);
+  for (Symmetry& x : s) x.coverage = 0.5;
+  EXPECT_EQ(Summarise(s).schoenflies, "C_1");
+}
+
+TEST(PartSymmetryTest, InversionIsCi) {
+  std::vector<Symmetry> s;
+  Add(Rotoreflection(kAxis, kPi), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "C_i");
+}
+
+TEST(PartSymmetryTest, CyclicOrders) {
+  for (int n = 2; n <= 8; ++n) {
+    std::vector<Symmetry> s;
+    AddCyclic(n, &s);
+    const PartSymmetry p = Summarise(s);
+    EXPECT_EQ(p.schoenflies, "C_" + std::to_string(n)) << n;
+    EXPECT_EQ(p.order, n);
+    EXPECT_NEAR(std::abs(p.axis_direction.dot(kAxis)), 1.0, 1e-9);
+    ASSERT_EQ(p.generators.size(), 1u);
+    EXPECT_EQ(p.generators[0], 0);  // the smallest angle
+  }
+}
+
+TEST(PartSymmetryTest, MirrorsThroughTheAxisAreCnv) {
+  std::vector<Symmetry> s;
+  AddCyclic(6, &s);
+  for (int k = 0; k < 6; ++k) Add(Mirror(Perpendicular(kPi * k / 6)), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "C_6v");
+}
+
+TEST(PartSymmetryTest, TwoPerpendicularMirrorsImplyC2v) {
+  // No rotation validated: the half-turn is the mirrors' composition.
+  std::vector<Symmetry> s;
+  Add(Mirror(Perpendicular(0.0)), &s);
+  Add(Mirror(Perpendicular(kPi / 2)), &s);
+  const PartSymmetry p = Summarise(s);
+  EXPECT_EQ(p.schoenflies, "C_2v");
+  EXPECT_EQ(p.order, 2);
+  EXPECT_NEAR(std::abs(p.axis_direction.dot(kAxis)), 1.0, 1e-9);
+}
+
+TEST(PartSymmetryTest, ThreeMirrorsAt60DegreesImplyC3v) {
+  std::vector<Symmetry> s;
+  for (int k = 0; k < 3; ++k) Add(Mirror(Perpendicular(kPi * k / 3)), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "C_3v");
+}
+
+TEST(PartSymmetryTest, PerpendicularMirrorIsCnh) {
+  std::vector<Symmetry> s;
+  AddCyclic(4, &s);
+  Add(Mirror(kAxis), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "C_4h");
+}
+
+TEST(PartSymmetryTest, PerpendicularHalfTurnsAreDn) {
+  std::vector<Symmetry> s;
+  AddCyclic(3, &s);
+  for (int k = 0; k < 3; ++k) Add(Rotation(Perpendicular(kPi * k / 3), kPi), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "D_3");
+}
+
+TEST(PartSymmetryTest, HexPrismIsD6h) {
+  std::vector<Symmetry> s;
+  AddCyclic(6, &s);
+  Add(Mirror(kAxis), &s);
+  for (int k = 0; k < 6; ++k) Add(Mirror(Perpendicular(kPi * k / 6)), &s);
+  for (int k = 0; k < 6; ++k) Add(Rotation(Perpendicular(kPi * k / 6), kPi), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "D_6h");
+}
+
+TEST(PartSymmetryTest, RotoreflectionAloneIsS2n) {
+  std::vector<Symmetry> s;
+  Add(Rotation(kAxis, kPi), &s);
+  Add(Rotoreflection(kAxis, kPi / 2), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "S_4");
+}
+
+TEST(PartSymmetryTest, RevolutionWithMirrorsIsCinfv) {
+  std::vector<Symmetry> s;
+  for (double a : {0.37, 1.1, 2.3, 2.9}) Add(Rotation(kAxis, a), &s);
+  Add(Mirror(Perpendicular(0.2)), &s);
+  const PartSymmetry p = Summarise(s);
+  EXPECT_EQ(p.order, 0);
+  EXPECT_EQ(p.schoenflies, "C_inf_v");
+}
+
+}  // namespace
+}  // namespace isodex
