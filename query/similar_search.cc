@@ -229,13 +229,35 @@ class IndexedSearch : public SimilarSearch {
           if (it == m.end() || n.distance < it->second) m[f] = n.distance;
         }
       }
+      // An area-weighted median: the query faces in order of distance, the
+      // best ones making up half of the query's area, their area-weighted
+      // mean distance. Small faces of a part sampled coarsely (a feature
+      // inside a larger part gets fewer points, a small fillet none) have
+      // noisy descriptors or none, and must not hide it. Face areas come
+      // from the descriptors (0.5 ln area, core/descriptors.h).
+      std::vector<double> area(faces.size(), 1.0);
+      double total = 0.0;
+      for (size_t k = 0; k < faces.size(); ++k) {
+        if (faces[k] < static_cast<int32_t>(desc.per_face.size()) &&
+            desc.per_face[faces[k]].size() > 11)
+          area[k] = std::exp(2.0 * desc.per_face[faces[k]][11]);
+        total += area[k];
+      }
+      std::vector<std::pair<double, double>> per_face;  // (distance, area)
       for (const auto& [key, m] : best) {
-        double d = 0.0;
-        for (int32_t f : faces) {
-          auto it = m.find(f);
-          d += it == m.end() ? worst + 1.0 : it->second;
+        per_face.clear();
+        for (size_t k = 0; k < faces.size(); ++k) {
+          auto it = m.find(faces[k]);
+          per_face.push_back({it == m.end() ? worst + 1.0 : it->second, area[k]});
         }
-        ranked.push_back({d / static_cast<double>(faces.size()), key});
+        std::sort(per_face.begin(), per_face.end());
+        double d = 0.0, a = 0.0;
+        for (const auto& [dist, ar] : per_face) {
+          d += dist * ar;
+          a += ar;
+          if (a >= 0.5 * total) break;
+        }
+        ranked.push_back({a > 0 ? d / a : worst + 1.0, key});
       }
       std::sort(ranked.begin(), ranked.end());
       if (static_cast<int32_t>(ranked.size()) > want) ranked.resize(want);
