@@ -209,12 +209,14 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
   }
   // Half-turns about axes perpendicular to the principal one that meet it.
   int32_t perpendicular_half_turn = -2;  // -2 none; -1 implied; else id
+  Vec3 half_turn_direction = Vec3::Zero();
   for (const Axis& a : axes) {
     if (&a == principal || std::abs(a.direction.dot(d)) > sin_tol) continue;
     if (LineDistance(a.point, a.direction, principal->point, d) > length_tol) continue;
     for (size_t k = 0; k < a.angles.size(); ++k)
       if (std::abs(a.angles[k] - kPi) <= angle_tol) {
         perpendicular_half_turn = a.rotation_ids[k];
+        half_turn_direction = a.direction;
         break;
       }
     if (perpendicular_half_turn != -2) break;
@@ -240,9 +242,16 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
         break;
       }
   } else if (perpendicular_half_turn != -2 || (principal->continuous && sigma_h)) {
+    // A mirror through the principal axis that contains a perpendicular
+    // half-turn's axis composes with it to the perpendicular mirror: D_nh.
+    const bool sigma_v_contains_half_turn =
+        sigma_v && std::abs(sigma_v->normal.dot(half_turn_direction)) <= sin_tol;
     if (sigma_h) {
       out.schoenflies = absl::StrCat("D_", n, "h");
       add_generator(sigma_h->id);
+    } else if (sigma_v_contains_half_turn) {
+      out.schoenflies = absl::StrCat("D_", n, "h");
+      add_generator(sigma_v->id);
     } else if (sigma_v) {
       out.schoenflies = absl::StrCat("D_", n, "d");
       add_generator(sigma_v->id);

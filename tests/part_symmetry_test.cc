@@ -152,6 +152,26 @@ TEST(PartSymmetryTest, HexPrismIsD6h) {
   EXPECT_EQ(Summarise(s).schoenflies, "D_6h");
 }
 
+TEST(PartSymmetryTest, MirrorContainingTheHalfTurnsImpliesDnh) {
+  // A box: two half-turns found, one mirror containing both axes (the
+  // other mirrors missed): the mirror and a half-turn in it compose to the
+  // perpendicular mirror, so D_2h, not D_2d.
+  std::vector<Symmetry> s;
+  Add(Rotation(kAxis, kPi), &s);
+  Add(Rotation(Perpendicular(0.0), kPi), &s);
+  Add(Mirror(Perpendicular(kPi / 2)), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "D_2h");
+}
+
+TEST(PartSymmetryTest, MirrorsBisectingTheHalfTurnsAreDnd) {
+  std::vector<Symmetry> s;
+  Add(Rotation(kAxis, kPi), &s);
+  Add(Rotation(Perpendicular(0.0), kPi), &s);
+  Add(Rotation(Perpendicular(kPi / 2), kPi), &s);
+  Add(Mirror(Perpendicular(kPi / 4)), &s);
+  EXPECT_EQ(Summarise(s).schoenflies, "D_2d");
+}
+
 TEST(PartSymmetryTest, RotoreflectionAloneIsS2n) {
   std::vector<Symmetry> s;
   Add(Rotation(kAxis, kPi), &s);
