@@ -13,12 +13,14 @@
 #include <condition_variable>
 #include <cstdio>
 #include <ctime>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include "absl/strings/ascii.h"
@@ -176,6 +178,57 @@ class SearchHolder {
   std::thread thread_;
 };
 
+// Built GetSymmetries responses by part id, each valid for one stored
+// version of the part (PartSummary::key, new on every Put): a call reads
+// the cheap summary, and only a part not seen in that version is read in
+// full (faces, detection, signatures) and converted. Bounded; the oldest
+// entries go first.
+class DetectionCache {
+ public:
+  explicit DetectionCache(size_t max_bytes) : max_bytes_(max_bytes) {}
+  std::shared_ptr<const v1::GetSymmetriesResponse> Find(const std::string& id, int64_t key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(id);
+    if (it == entries_.end() || it->second.key != key) return nullptr;
+    return it->second.response;
+  }
+  void Add(const std::string& id, int64_t key,
+           std::shared_ptr<const v1::GetSymmetriesResponse> response) {
+    const size_t bytes = response->ByteSizeLong() + id.size() + 64;
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(id);
+    if (it != entries_.end()) {
+      bytes_ -= it->second.bytes;
+      it->second = Entry{key, bytes, std::move(response)};
+      bytes_ += bytes;
+    } else {
+      entries_.insert({id, Entry{key, bytes, std::move(response)}});
+      order_.push_back(id);
+      bytes_ += bytes;
+    }
+    while (bytes_ > max_bytes_ && !order_.empty()) {
+      auto old = entries_.find(order_.front());
+      if (old != entries_.end()) {
+        bytes_ -= old->second.bytes;
+        entries_.erase(old);
+      }
+      order_.pop_front();
+    }
+  }
+
+ private:
+  struct Entry {
+    int64_t key = 0;
+    size_t bytes = 0;
+    std::shared_ptr<const v1::GetSymmetriesResponse> response;
+  };
+  const size_t max_bytes_;
+  std::mutex mutex_;
+  std::unordered_map<std::string, Entry> entries_;
+  std::deque<std::string> order_;  // insertion order of the ids in entries_
+  size_t bytes_ = 0;
+};
+
 std::string Trim(std::string s) {
   return std::string(absl::StripAsciiWhitespace(s));
 }
@@ -288,12 +341,25 @@ class IsodexService final : public v1::Isodex::Service {
       if (absl::Status s = RequirePartId(req->part_id()); !s.ok()) return s;
       absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
       if (!store.ok()) return store.status();
+      absl::StatusOr<PartSummary> summary = (*store)->GetSummary(req->part_id());
+      if (!summary.ok()) return summary.status();
+      if (summary->status == PartStatus::kFailed)
+        return absl::FailedPreconditionError(
+            absl::StrCat("part '", summary->part_id, "' failed to index: ", summary->error));
+      if (auto cached = cache_.Find(req->part_id(), summary->key)) {
+        resp->CopyFrom(*cached);
+        return absl::OkStatus();
+      }
       absl::StatusOr<PartRecord> record = (*store)->Get(req->part_id());
       if (!record.ok()) return record.status();
       if (record->status == PartStatus::kFailed)
         return absl::FailedPreconditionError(
             absl::StrCat("part '", record->part_id, "' failed to index: ", record->error));
-      FillRecord(*record, resp->mutable_part(), resp->mutable_model(), resp->mutable_detection());
+      auto built = std::make_shared<v1::GetSymmetriesResponse>();
+      FillRecord(*record, built->mutable_part(), built->mutable_model(),
+                 built->mutable_detection());
+      resp->CopyFrom(*built);
+      cache_.Add(req->part_id(), summary->key, std::move(built));
       return absl::OkStatus();
     });
   }
@@ -565,6 +631,7 @@ class IsodexService final : public v1::Isodex::Service {
   fs::path upload_dir_;
   std::atomic<int64_t> upload_counter_{0};
   std::atomic<bool> shutting_down_{false};
+  DetectionCache cache_{size_t{64} << 20};  // serialized bytes
   SearchHolder search_;
 };
 

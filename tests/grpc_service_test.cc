@@ -446,13 +446,16 @@ TEST_F(GrpcTest, ShutdownUnderLoadDrainsAndExitsCleanly) {
   EXPECT_EQ(code, 0) << server_.log();
   EXPECT_LT(stop_s, 21) << "drained within the grace period";
   ASSERT_TRUE(report.ok()) << report.status();
-  // Calls before the signal succeeded; after it, the only failure is
-  // UNAVAILABLE (shutting down or no server).
+  // Calls before the signal succeeded; after it, the only failures are
+  // refusals: UNAVAILABLE (shutting down, or no server any more), or
+  // CANCELLED for a call the transport took as it closed, before any
+  // handler ran. Calls whose handler ran all finished (grace 20 s).
   int64_t ok = 0;
   for (const MethodStats& m : report->methods) {
     ok += m.ok;
     for (const auto& [c, n] : m.errors)
-      EXPECT_EQ(c, "UNAVAILABLE") << m.method << ": " << n << " x " << c << " " << m.first_error;
+      EXPECT_TRUE(c == "UNAVAILABLE" || c == "CANCELLED")
+          << m.method << ": " << n << " x " << c << " " << m.first_error;
   }
   EXPECT_GT(ok, 100);
   const std::string log = server_.log();
