@@ -199,6 +199,8 @@ TEST_F(ReportTest, ModelWithoutSymmetry) {
 TEST_F(ReportTest, HundredFaceReportStaysUnderAFewMegabytes) {
   const std::string path = testing::WriteShape(testing::HundredFaces(), *dir_ + "/hundred.brep");
   cli::PictureOptions options = testing::FastOptions();
+  options.sampling.target_points = 2000;  // the size is the mesh's; keep detection short
+  options.sampling.pairing_samples = 400;
   absl::StatusOr<Picture> p = cli::LoadModelPicture(path, options);
   ASSERT_TRUE(p.ok()) << p.status();
   ASSERT_EQ(p->info.faces.size(), 100u);

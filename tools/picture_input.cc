@@ -3,6 +3,8 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "query/similar_search.h"
 #include "core/occt/brep_model.h"
 #include "indexer/sha256.h"
 #include "storage/sqlite_store.h"
@@ -75,7 +77,12 @@ absl::StatusOr<Picture> LoadStoredPicture(const std::string& db, const std::stri
   return Finish(part_id, *model, r.model, r.detection, options);
 }
 
-void AddSimilarOptions(Args& args) {}
+void AddSimilarOptions(Args& args) {
+  args.Flag("similar",
+            "also show the stored parts most similar to PART_ID (needs --db), side by side,\n"
+            "                          matched faces in matching colours, mirror matches flagged");
+  args.Option("top", "K", "matches shown with --similar", "3");
+}
 
 nlohmann::json PictureReport(const Picture& picture) {
   nlohmann::json parts = nlohmann::json::array();
@@ -87,7 +94,89 @@ nlohmann::json PictureReport(const Picture& picture) {
 absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture,
                                            bool* usage_error) {
   *usage_error = false;
-  return PictureReport(picture);
+  if (!args.Has("similar")) return PictureReport(picture);
+  const std::optional<std::string> db = args.Get("db");
+  if (!db) {
+    *usage_error = true;
+    return absl::InvalidArgumentError("--similar needs a stored part: PART_ID --db FILE");
+  }
+  absl::StatusOr<int64_t> top = args.GetInt("top", 3, 1, 10);
+  absl::StatusOr<double> deflection = args.GetDouble("deflection", 0.002, 1e-5, 0.2);
+  for (const absl::Status& s : {top.status(), deflection.status()})
+    if (!s.ok()) {
+      *usage_error = true;
+      return s;
+    }
+  SqliteStoreOptions store_options;
+  store_options.read_only = true;
+  store_options.create = false;
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(*db, store_options);
+  if (!store.ok()) return store.status();
+  absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(**store, *db);
+  if (!search.ok()) return search.status();
+  SimilarQuery query;
+  query.part_id = picture.name;
+  query.top_k = static_cast<int32_t>(*top);
+  absl::StatusOr<SimilarResponse> response = (*search)->Find(query, **store);
+  if (!response.ok()) return response.status();
+
+  PictureOptions options;
+  options.tessellation.relative_deflection = *deflection;
+  nlohmann::json parts = nlohmann::json::array();
+  parts.push_back(ReportPartJson(picture.name, picture.info, picture.detection, picture.mesh,
+                                 picture.scene));
+  parts[0]["caption"] = absl::StrCat("query ", picture.name);
+  nlohmann::json matches = nlohmann::json::array();
+  for (const SimilarResult& r : response->results) {
+    nlohmann::json m = {{"part_id", r.part_id},
+                        {"rank", r.rank},
+                        {"score", r.score},
+                        {"mirrored", r.mirrored},
+                        {"class", std::string(IsometryClassName(r.cls))},
+                        {"coverage_query", r.coverage_query},
+                        {"coverage_candidate", r.coverage_candidate},
+                        {"rms_deviation", r.rms_deviation},
+                        {"part", nullptr}};
+    // Each matched patch pair in one colour, on both parts.
+    std::vector<Rgb> query_colors(picture.info.faces.size(), kNeutralColor);
+    absl::StatusOr<Picture> candidate = LoadStoredPicture(*db, r.part_id, options);
+    if (!candidate.ok()) {
+      m["error"] = std::string(candidate.status().message());
+      m["matched_faces"] = 0;
+      matches.push_back(m);
+      continue;
+    }
+    ReportScene scene = candidate->scene;
+    scene.face_colors.assign(candidate->info.faces.size(), kNeutralColor);
+    int matched = 0;
+    for (size_t j = 0; j < r.matches.size(); ++j) {
+      Rgb a, b, both;
+      SymmetryColors(static_cast<int32_t>(j), &a, &b, &both);
+      for (int32_t f : r.matches[j].query_faces)
+        if (f >= 0 && f < static_cast<int32_t>(query_colors.size())) query_colors[f] = a;
+      for (int32_t f : r.matches[j].candidate_faces)
+        if (f >= 0 && f < static_cast<int32_t>(scene.face_colors.size())) {
+          if (scene.face_colors[f] == kNeutralColor) ++matched;
+          scene.face_colors[f] = a;
+        }
+    }
+    nlohmann::json qc = nlohmann::json::array();
+    for (const Rgb& c : query_colors) qc.push_back(c.Hex());
+    m["query_face_colors"] = qc;
+    m["matched_faces"] = matched;
+    m["part"] = parts.size();
+    nlohmann::json part = ReportPartJson(r.part_id, candidate->info, candidate->detection,
+                                         candidate->mesh, scene);
+    part["caption"] = absl::StrFormat("#%d %s  score %.2f%s", r.rank, r.part_id, r.score,
+                                      r.mirrored ? "  MIRROR" : "");
+    parts.push_back(std::move(part));
+    matches.push_back(std::move(m));
+  }
+  nlohmann::json report = ReportJson(
+      absl::StrCat("isodex report: ", picture.name, " and its similar parts"), std::move(parts));
+  report["similar"] = {{"query", picture.name}, {"matches", matches},
+                       {"rank_ms", response->rank_ms}, {"verify_ms", response->verify_ms}};
+  return report;
 }
 
 }  // namespace isodex::cli

@@ -61,8 +61,12 @@
   const parts = data.parts.map(function (p, index) {
     const min = vec(p.model.bbox[0]), max = vec(p.model.bbox[1]);
     const width = max.x - min.x;
-    const shift = new THREE.Vector3(index === 0 ? 0 : cursor - min.x, 0, 0);
-    cursor = (index === 0 ? max.x : cursor + width) + gap;
+    const mid = min.clone().add(max).multiplyScalar(0.5);
+    // One part stays where it is; several are centred on y = z = 0 and
+    // placed left to right.
+    const shift = data.parts.length === 1 ? new THREE.Vector3()
+        : new THREE.Vector3(cursor - min.x, -mid.y, -mid.z);
+    cursor += width + gap;
     const root = new THREE.Group();
     root.position.copy(shift);
     scene.add(root);
@@ -189,6 +193,7 @@
         const v = s.symmetries[id];
         v.elements.forEach(function (e) { addElement(part, e, v.colors.a); });
       });
+      addCaption(part);
     });
   }
 
@@ -229,7 +234,8 @@
                                  : THREE.Math.degToRad(camera.fov / 2);
     const fit = Math.min(Math.tan(half), Math.tan(half) * aspect);
     const distance = radius / Math.sin(Math.atan(fit)) * 0.92;
-    const dir = new THREE.Vector3(0.55, -0.75, 0.42).normalize();
+    const dir = parts.length > 1 ? new THREE.Vector3(0.2, -1, 0.5).normalize()
+                                 : new THREE.Vector3(0.55, -0.75, 0.42).normalize();
     camera.position.copy(center).addScaledVector(dir, distance);
     camera.near = distance / 100;
     camera.far = distance * 10;
@@ -343,23 +349,40 @@
       row.appendChild(el('td', null, m.part_id));
       row.appendChild(el('td', { class: 'num' }, fmt(m.score, 3)));
       row.appendChild(el('td', null, m.mirrored ? 'mirror' : ''));
-      row.appendChild(el('td', { class: 'faces' }, String(m.matched_faces) + ' faces'));
+      row.appendChild(el('td', { class: 'faces' },
+                         m.error ? m.error : String(m.matched_faces) + ' faces, ' + m['class']));
       row.addEventListener('click', function () {
-        select(row, function () {
-          parts.forEach(function (part, k) {
-            const s = part.data.scene;
-            if (k === 0 || k === i + 1) {
-              const colors = k === 0 ? m.query_face_colors : s.face_colors;
-              paintFaces(part, function (f) { return colors[f]; });
-            } else {
-              paintFaces(part, function () { return kDim; });
-            }
-            clearElements(part);
-          });
-        });
+        select(row, function () { showMatch(m); });
       });
       table.appendChild(row);
+      if (i === 0) firstMatchRow = row;
     });
+  }
+  let firstMatchRow = null;
+
+  // The query coloured by its patches matched in `m`, the match in the same
+  // colours, the other parts dimmed.
+  function showMatch(m) {
+    parts.forEach(function (part, k) {
+      const s = part.data.scene;
+      if (k === 0 && m.query_face_colors) {
+        paintFaces(part, function (f) { return m.query_face_colors[f]; });
+      } else if (k === m.part) {
+        paintFaces(part, function (f) { return s.face_colors[f]; });
+      } else {
+        paintFaces(part, function () { return kDim; });
+      }
+      clearElements(part);
+      addCaption(part);
+    });
+  }
+
+  function addCaption(part) {
+    if (!part.data.caption) return;
+    const s = textSprite(part.data.caption, '#202020', 0.09 * largest);
+    s.position.set(part.center.x - part.elements.parent.position.x, part.center.y,
+                   part.center.z + 1.1 * part.radius);
+    part.elements.add(s);
   }
 
   // Legend overlay (render mode): the symmetries shown, with colours.
@@ -367,6 +390,14 @@
     const legend = document.getElementById('legend');
     const p = data.parts[0];
     legend.appendChild(el('div', { class: 'title' }, p.name));
+    if (data.similar) {
+      data.similar.matches.forEach(function (m) {
+        legend.appendChild(el('div', null, '#' + m.rank + ' ' + m.part_id + '  score ' +
+                              fmt(m.score, 3) + (m.mirrored ? '  (mirror image)' : '') +
+                              (m.error ? '  (' + m.error + ')' : '')));
+      });
+      return;
+    }
     const list = p.scene.overview_symmetries.slice(0, 8);
     if (!p.detection.symmetries.length) legend.appendChild(el('div', null, 'no symmetry found'));
     p.scene.groups.forEach(function (g) { legend.appendChild(el('div', null, 'group ' + g.label)); });
@@ -382,6 +413,9 @@
   fillTables();
   fillLegend();
   showOverview();
+  if (firstMatchRow && !options.has('select')) select(firstMatchRow, function () {
+    showMatch(data.similar.matches[0]);
+  });
   if (options.has('select')) {
     const id = parseInt(options.get('select'), 10);
     const row = document.querySelector('tr[data-symmetry="' + id + '"]');

@@ -137,7 +137,7 @@ int RunReport(int argc, char** argv) {
     return usage ? kExitUsage : kExitFailure;
   }
   const std::string html = ReportHtml(*report);
-  const std::string& out = *args.Get("output");
+  const std::string out = *args.Get("output");
   if (absl::Status s = WriteText(out, html); !s.ok()) {
     PrintError("report", s);
     return kExitFailure;
@@ -170,7 +170,7 @@ int RunExport(int argc, char** argv) {
   }
   const std::string glb =
       WriteGlb(picture->info, picture->detection, picture->mesh, picture->scene);
-  const std::string& out = *args.Get("output");
+  const std::string out = *args.Get("output");
   if (absl::Status s = WriteBytes(out, glb); !s.ok()) {
     PrintError("export", s);
     return kExitFailure;

@@ -56,9 +56,9 @@ absl::StatusOr<ModelMesh> TessellateModel(const BrepModel& model,
   const double deflection = std::max(options.relative_deflection, 1e-5) * diagonal;
   ModelMesh mesh;
   try {
+    // The constructor meshes the shape.
     BRepMesh_IncrementalMesh mesher(model.shape(), deflection, /*isRelative=*/Standard_False,
                                     options.angular_deflection, /*isInParallel=*/Standard_False);
-    mesher.Perform();
     mesh.faces.resize(model.face_count());
     for (int i = 0; i < model.face_count(); ++i) {
       FaceMesh& out = mesh.faces[i];
