@@ -62,6 +62,7 @@ add_library(isodex_png_reader STATIC png_reader.cc)
 target_include_directories(isodex_png_reader PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_png_reader PUBLIC absl::status absl::statusor ZLIB::ZLIB)
 isodex_test(report_test SOURCES report_test.cc LIBS isodex_cli)
+add_dependencies(report_test isodex)
 isodex_test(report_browser_test SOURCES report_browser_test.cc LIBS isodex_cli isodex_png_reader)
 
 # --- benchmarks ---

@@ -17,6 +17,7 @@
 #include "tests/report_fixtures.h"
 #include "tools/embedded_js.h"
 #include "tools/gltf_export.h"
+#include "tools/commands.h"
 #include "tools/report_html.h"
 
 namespace isodex {
@@ -304,6 +305,58 @@ TEST_F(ReportTest, StoredPartIsDrawnFromItsUnchangedSource) {
   ASSERT_FALSE(gone.ok());
   EXPECT_TRUE(absl::StrContains(gone.status().message(), "gone")) << gone.status();
   EXPECT_TRUE(absl::StrContains(gone.status().message(), src)) << gone.status();
+}
+
+}  // namespace
+}  // namespace isodex
+
+namespace isodex {
+namespace {
+
+// --similar: an asymmetric free-form part, a moved copy and its mirror
+// image, indexed by `isodex index`; the report of the part shows both
+// copies side by side, the mirror image flagged, matched faces coloured.
+TEST_F(ReportTest, SimilarShowsTheCopiesAndFlagsTheMirrorImage) {
+  const std::string parts = *dir_ + "/similar";
+  fs::create_directories(parts);
+  const TopoDS_Shape patch = testing::AsymmetricPatch();
+  RigidTransform moved;
+  moved.rotation = Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix();
+  moved.translation = Vec3(80, 10, 5);
+  testing::WriteShape(patch, parts + "/patch.brep");
+  testing::WriteShape(shapes::Transformed(patch, moved), parts + "/patch-moved.brep");
+  testing::WriteShape(shapes::Transformed(patch, testing::MirrorX(120)), parts + "/patch-mirror.brep");
+  const std::string db = *dir_ + "/similar.db";
+  const std::string index = absl::StrCat(ISODEX_BINARY_DIR "/bin/isodex index ", parts, " --db ", db,
+                                         " -j 1 --target-points 3000 --pairing-samples 600 > /dev/null");
+  ASSERT_EQ(std::system(index.c_str()), 0);
+  const std::string out = *dir_ + "/similar.html";
+  std::vector<std::string> args = {"report", "patch", "--db", db, "--similar", "-o", out};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  ASSERT_EQ(cli::RunReport(static_cast<int>(argv.size()), argv.data()), cli::kExitOk);
+  absl::StatusOr<nlohmann::json> j = cli::ReportJsonFromHtml(ReadFile(out));
+  ASSERT_TRUE(j.ok()) << j.status();
+  const nlohmann::json& matches = (*j)["similar"]["matches"];
+  ASSERT_GE(matches.size(), 2u);
+  EXPECT_EQ((*j)["parts"].size(), matches.size() + 1);
+  std::map<std::string, nlohmann::json> by_id;
+  for (const auto& m : matches) by_id[m["part_id"].get<std::string>()] = m;
+  ASSERT_TRUE(by_id.count("patch-moved") && by_id.count("patch-mirror"));
+  EXPECT_FALSE(by_id["patch-moved"]["mirrored"].get<bool>());
+  EXPECT_TRUE(by_id["patch-mirror"]["mirrored"].get<bool>());
+  for (const auto& [id, m] : by_id) {
+    EXPECT_GE(m["matched_faces"].get<int>(), 1) << id;
+    // The query's matched face takes the colour its match has.
+    const int part = m["part"].get<int>();
+    EXPECT_EQ(m["query_face_colors"][0], (*j)["parts"][part]["scene"]["face_colors"][0]) << id;
+    EXPECT_NE(m["query_face_colors"][0], cli::kNeutralColor.Hex()) << id;
+  }
+  // Without --db, --similar is a usage error.
+  std::vector<std::string> bad = {"report", *mirror_path_, "--similar", "-o", out};
+  std::vector<char*> bad_argv;
+  for (std::string& a : bad) bad_argv.push_back(a.data());
+  EXPECT_EQ(cli::RunReport(static_cast<int>(bad_argv.size()), bad_argv.data()), cli::kExitUsage);
 }
 
 }  // namespace

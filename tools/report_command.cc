@@ -51,6 +51,11 @@ std::optional<int> ParsePictureArgs(Args& args, const std::string& command, int 
                                          : "expects exactly one MODEL or PART_ID"));
     return kExitUsage;
   }
+  if (args.Has("similar") && !args.Has("db")) {
+    PrintError(command,
+               absl::InvalidArgumentError("--similar needs a stored part: PART_ID --db FILE"));
+    return kExitUsage;
+  }
   if (!args.Get("output") || args.Get("output")->empty()) {
     PrintError(command, absl::InvalidArgumentError("-o/--output FILE is required"));
     return kExitUsage;
