@@ -18,37 +18,11 @@
 #include "tools/detection_json.h"
 #include "tools/output.h"
 #include "tools/part_json.h"
+#include "tools/similar_json.h"
 
 namespace isodex::cli {
 
 namespace {
-
-// The isodex.similar/1 JSON of `isodex similar --json` (the same fields;
-// tests/grpc_service_test.cc compares the two).
-nlohmann::json SimilarJson(const SimilarResponse& r) {
-  nlohmann::json results = nlohmann::json::array();
-  for (const SimilarResult& s : r.results) {
-    nlohmann::json matches = nlohmann::json::array();
-    for (const FaceMatch& m : s.matches)
-      matches.push_back({{"query_faces", m.query_faces}, {"candidate_faces", m.candidate_faces}});
-    results.push_back({{"part_id", s.part_id},
-                       {"rank", s.rank},
-                       {"score", s.score},
-                       {"class", std::string(IsometryClassName(s.cls))},
-                       {"mirrored", s.mirrored},
-                       {"matrix", MatrixJson(s.transform)},
-                       {"coverage_query", s.coverage_query},
-                       {"coverage_candidate", s.coverage_candidate},
-                       {"rms_deviation", s.rms_deviation},
-                       {"matches", matches},
-                       {"descriptor_distance", s.descriptor_distance}});
-  }
-  return {{"schema", "isodex.similar/1"},
-          {"query", {{"part_id", r.query_part_id}, {"faces", r.faces}}},
-          {"results", results},
-          {"rank_ms", r.rank_ms},
-          {"verify_ms", r.verify_ms}};
-}
 
 constexpr char kQueryHelp[] =
     "isodex query: call a running `isodex serve`\n"
@@ -356,7 +330,7 @@ int RunQuery(int argc, char** argv) {
     absl::StatusOr<SimilarResponse> r = c.FindSimilarParts(q);
     if (!r.ok()) return ServerError(sub, r.status());
     if (!table) {
-      PrintJson(SimilarJson(*r));
+      PrintJson(SimilarResponseJson(*r));
       return kExitOk;
     }
     std::cout << absl::StrFormat("%-4s  %-32s  %6s  %-16s  %8s  %8s  %8s\n", "RANK", "PART_ID",

@@ -16,8 +16,10 @@
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
 #include "tools/commands.h"
+#include "tools/detection_json.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
+#include "tools/similar_json.h"
 
 namespace isodex::cli {
 namespace {
@@ -63,13 +65,6 @@ SamplingOptions StoreSampling(PartStore& store, const Args& args) {
     if (kv.first == "seed" && absl::SimpleAtoi(kv.second, &i)) s.seed = i;
   }
   return s;
-}
-
-nlohmann::json MatrixJson(const RigidTransform& t) {
-  nlohmann::json m = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r)
-    m.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2), t.translation(r)});
-  return m;
 }
 
 }  // namespace
