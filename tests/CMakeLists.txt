@@ -47,7 +47,7 @@ isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage)
 
 # --- tools ---
 isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer)
-isodex_test(index_cli_test SOURCES index_cli_test.cc LIBS isodex_indexer)
+isodex_test(index_cli_test SOURCES index_cli_test.cc cli_process.cc LIBS isodex_indexer)
 add_dependencies(index_cli_test isodex)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
@@ -82,7 +82,7 @@ add_test(NAME grpc_store_setup
   COMMAND ${PROJECT_SOURCE_DIR}/tests/grpc_store.sh $<TARGET_FILE:isodex>
           ${PROJECT_BINARY_DIR}/grpc-fixture)
 set_tests_properties(grpc_store_setup PROPERTIES FIXTURES_SETUP grpc_store)
-add_executable(grpc_service_test grpc_service_test.cc grpc_test_util.cc)
+add_executable(grpc_service_test grpc_service_test.cc grpc_test_util.cc cli_process.cc)
 target_link_libraries(grpc_service_test PRIVATE isodex_service isodex_storage
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(grpc_service_test PRIVATE

@@ -27,6 +27,7 @@
 #include "core/occt/shapes.h"
 #include "indexer/record_wire.h"
 #include "storage/sqlite_store.h"
+#include "tests/cli_process.h"
 
 namespace isodex {
 namespace {
@@ -34,7 +35,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-const char kCli[] = ISODEX_BINARY_DIR "/bin/isodex";
 // Coarse sampling: each model detects in well under a second.
 const std::vector<std::string> kFast = {"--target-points", "400", "--pairing-samples", "150",
                                         "--seed", "7"};
@@ -66,20 +66,7 @@ Process Spawn(const std::vector<std::string>& args, const std::string& out_base)
   Process p;
   p.out_path = out_base + ".out";
   p.err_path = out_base + ".err";
-  p.pid = ::fork();
-  if (p.pid == 0) {
-    FILE* out = std::fopen(p.out_path.c_str(), "w");
-    FILE* err = std::fopen(p.err_path.c_str(), "w");
-    if (!out || !err) ::_exit(120);
-    ::dup2(::fileno(out), 1);
-    ::dup2(::fileno(err), 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(kCli));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(kCli, argv.data());
-    ::_exit(121);
-  }
+  p.pid = isodex::testing::SpawnCli(args, p.out_path, p.err_path);
   return p;
 }
 
