@@ -54,6 +54,15 @@ struct SymmetryGroup {
   Vec3 axis_point = Vec3::Zero();      // cyclic, dihedral, revolution
   Vec3 axis_direction = Vec3::UnitZ(); // cyclic, dihedral, revolution, extrusion
   Vec3 step = Vec3::Zero();            // linear pattern: one step
+  // Continuous groups found from the faces' own invariance (a revolution:
+  // the faces mapped onto themselves by every rotation about the axis; an
+  // extrusion: by every translation along the direction), sorted face
+  // indices. Empty for groups made of validated symmetries only.
+  std::vector<int32_t> faces;
+  // Fraction of the model's area the group covers: the area of `faces`
+  // for a continuous group, the largest member coverage otherwise. 0 when
+  // not computed (stores of schema version 1).
+  double coverage = 0.0;
 };
 
 // One cluster of one isometry class, before or after validation.
