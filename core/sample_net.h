@@ -35,6 +35,43 @@ struct SamplePoint {
   double area = 0.0;     // Surface area this point stands for (model units^2).
 };
 
+// One sample along a face boundary (OUR extension, not the paper's: see
+// method.md, "Boundary samples"). Planar and spherical faces have no
+// principal frame; their edges do. At spacing ~h along every edge of a
+// face, on that face's side: the edge tangent, the face's outward normal and
+// the inward direction (in the face's tangent plane, perpendicular to the
+// edge, pointing into the face): (inward, normal, tangent) is an orthonormal
+// frame whose first two vectors are intrinsic (any isometry maps them onto
+// the image's), the tangent's sign is the edge's orientation (direct
+// isometries keep it, indirect ones flip it). An edge shared by two faces
+// gives samples on both sides.
+struct BoundarySample {
+  Vec3 position = Vec3::Zero();
+  Vec3 tangent = Vec3::UnitX();  // unit, along the edge
+  Vec3 normal = Vec3::UnitZ();   // the face's outward unit normal
+  Vec3 inward = Vec3::UnitY();   // unit, normal x tangent up to sign
+  // Curvature vector of the edge curve split on the frame: geodesic
+  // curvature (component along inward: > 0 when the edge bends into the
+  // face, e.g. the rim of a disc; < 0 around a hole) and normal curvature
+  // (component along normal). 0 for straight edges.
+  double geodesic_curvature = 0.0;
+  double normal_curvature = 0.0;
+  // Signed dihedral angle (radians) to the neighbouring face across the
+  // edge: the turning angle of the outward normal from this face to the
+  // neighbour, > 0 on a convex edge (the outside corner of a box: +pi/2), < 0
+  // on a concave one, 0 for tangent continuity. 0 on a free (naked) edge.
+  double dihedral = 0.0;
+  // Arc length along the edge from the sample to the nearer edge end, and
+  // the edge's length (model units). A closed edge (a circle) has no ends:
+  // end_distance is then -1.
+  double end_distance = 0.0;
+  double edge_length = 0.0;
+  int32_t edge = -1;       // 0-based edge index (TopExp::MapShapes order)
+  int32_t face = -1;       // the face this sample belongs to
+  int32_t neighbour = -1;  // the face across the edge, -1 for a free edge
+  int32_t host = -1;       // nearest net point of `face` (index into points)
+};
+
 // Compressed adjacency: the links of point i are
 // links[link_offsets[i] .. link_offsets[i+1]).
 struct SampleNet {
@@ -52,6 +89,10 @@ struct SampleNet {
   // Per face: first point index and count (points are stored face by face).
   std::vector<int32_t> face_first;
   std::vector<int32_t> face_count;
+  // Samples along face boundaries (see BoundarySample), face by face.
+  // Additive: the points, links and signatures above do not depend on them,
+  // and a net rebuilt from stored signatures has none.
+  std::vector<BoundarySample> boundary;
 
   int32_t size() const { return static_cast<int32_t>(points.size()); }
   int32_t LinkBegin(int32_t i) const { return link_offsets[i]; }
