@@ -2,6 +2,7 @@
 # evaluating surfaces, trimming). It turns B-rep data into plain values.
 add_library(isodex_occt
   brep_model.cc
+  mechanical_parts.cc
   part_families.cc
   sampler.cc
   shapes.cc
