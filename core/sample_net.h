@@ -41,13 +41,16 @@ struct SamplePoint {
 // face, on that face's side: the edge tangent, the face's outward normal and
 // the inward direction (in the face's tangent plane, perpendicular to the
 // edge, pointing into the face): (inward, normal, tangent) is an orthonormal
-// frame whose first two vectors are intrinsic (any isometry maps them onto
-// the image's), the tangent's sign is the edge's orientation (direct
-// isometries keep it, indirect ones flip it). An edge shared by two faces
-// gives samples on both sides.
+// frame whose vectors are intrinsic (any isometry maps them onto the
+// image's); whether that frame is right- or left-handed tells direct from
+// indirect isometries. An edge shared by two faces gives samples on both
+// sides; seams and degenerate edges give none.
 struct BoundarySample {
   Vec3 position = Vec3::Zero();
-  Vec3 tangent = Vec3::UnitX();  // unit, along the edge
+  // Unit, along the edge, pointing away from the nearer edge end (so that
+  // it too is intrinsic: an isometry maps an edge's ends onto the image
+  // edge's ends); on a closed edge (no ends) the edge's own direction.
+  Vec3 tangent = Vec3::UnitX();
   Vec3 normal = Vec3::UnitZ();   // the face's outward unit normal
   Vec3 inward = Vec3::UnitY();   // unit, normal x tangent up to sign
   // Curvature vector of the edge curve split on the frame: geodesic

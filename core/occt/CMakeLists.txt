@@ -1,6 +1,7 @@
 # isodex_occt: everything that touches OpenCASCADE (reading models,
 # evaluating surfaces, trimming). It turns B-rep data into plain values.
 add_library(isodex_occt
+  boundary_sampler.cc
   brep_model.cc
   mechanical_parts.cc
   part_families.cc

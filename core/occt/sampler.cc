@@ -22,6 +22,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/occt/boundary_sampler.h"
 #include "core/signature.h"
 
 namespace isodex {
@@ -284,7 +285,14 @@ absl::StatusOr<SampleNet> SampleModel(const BrepModel& model, const SamplingOpti
   const auto t0 = Clock::now();
   SampleNet net = AssembleNet(grids, info.adjacency, h, options.link_radius * h);
   net.pairing = ChoosePairingSubset(net, options.pairing_samples, options.seed);
-  stats->link_ms += Ms(t0, Clock::now());
+  const auto t1 = Clock::now();
+  stats->link_ms += Ms(t0, t1);
+  if (options.boundary) {
+    BoundaryStats boundary;
+    net.boundary = SampleBoundaries(model, net, h, &boundary);
+    stats->boundary_ms += Ms(t1, Clock::now());
+    stats->boundary_edges = boundary.edges;
+  }
   return net;
 }
 

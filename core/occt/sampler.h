@@ -33,6 +33,9 @@ struct SamplingOptions {
   // Umbilic threshold relative to the curvature magnitude (see
   // SignatureOptions); the absolute floor is 1e-3 / diagonal.
   double relative_umbilic = 1e-3;
+  // Also sample along every face boundary (SampleNet::boundary; OUR
+  // extension, see core/occt/boundary_sampler.h). Default on.
+  bool boundary = true;
 };
 
 struct SamplingStats {
@@ -41,6 +44,8 @@ struct SamplingStats {
   double link_ms = 0.0;    // net assembly and cross-face links
   int64_t cells = 0;       // grid cells evaluated (inside or not)
   int32_t failed_faces = 0;  // faces skipped because OpenCASCADE failed
+  double boundary_ms = 0.0;  // boundary samples (SampleBoundaries)
+  int32_t boundary_edges = 0;  // edge sides sampled
 };
 
 // Samples every face. Faces on which OpenCASCADE throws are skipped and
