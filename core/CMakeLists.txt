@@ -12,6 +12,8 @@ add_library(isodex_core
   point_grid.cc
   signature.cc
   votes.cc
+  boundary_votes.cc
+  face_hypotheses.cc
   detection.cc
   validation.cc
   part_symmetry.cc

@@ -131,6 +131,11 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
 
   const auto t0 = Clock::now();
   std::vector<Vote> votes = ComputeVotesWithin(net, info.centroid, info.diagonal, options.votes);
+  if (options.boundary_votes) {
+    std::vector<Vote> edge_votes =
+        ComputeBoundaryVotes(net, info.centroid, info.diagonal, options.boundary);
+    votes.insert(votes.end(), edge_votes.begin(), edge_votes.end());
+  }
   const auto t1 = Clock::now();
 
   absl::StatusOr<std::vector<FoundCluster>> found =
@@ -157,6 +162,9 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
   std::vector<ClusterCandidate> candidates;
   candidates.reserve(found->size());
   for (const FoundCluster& f : *found) candidates.push_back({f.medoid, f.members});
+  // Whole-part hypotheses: their seed votes are appended after the
+  // clustered ones (indices past every cluster's) and validated first.
+  AppendFaceHypotheses(net, info, options.hypotheses, &votes, &candidates);
   ValidationResult validated = ValidateClustersWithin(net, votes, candidates, info.centroid,
                                                       info.bbox, options.validation);
   const auto t3 = Clock::now();

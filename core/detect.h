@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/boundary_votes.h"
 #include "core/detection.h"
+#include "core/face_hypotheses.h"
 #include "core/mean_shift.h"
 #include "core/model_info.h"
 #include "core/sample_net.h"
@@ -30,6 +32,13 @@ enum class ClusteringMethod {
 
 struct DetectOptions {
   VoteOptions votes;
+  // OUR extensions (method.md "Boundary votes", "Whole-part hypotheses"):
+  // votes from pairs of boundary samples, clustered with the others; and
+  // whole-part hypotheses from face signatures, validated ahead of the
+  // clusters. Off: the paper's pipeline.
+  bool boundary_votes = true;
+  BoundaryVoteOptions boundary;
+  FaceHypothesisOptions hypotheses;
   ClusteringMethod clustering = ClusteringMethod::kSpectral;
   SpectralOptions spectral;
   // Bandwidth of the 6-D mean shift, in its normalised units. Default 0.03

@@ -841,7 +841,8 @@ ValidationResult ValidateClustersWithin(
     return g;
   };
 
-  // Largest clusters first. A cluster whose representative already agrees
+  // Highest priority, then largest clusters first. A cluster whose
+  // representative already agrees
   // with a validated isometry joins it without a growth of its own;
   // otherwise it is grown, and joins the one its refined isometry agrees
   // with, if any. A representative that fails is replaced once by the
@@ -851,6 +852,8 @@ ValidationResult ValidateClustersWithin(
   std::vector<int32_t> order(clusters.size());
   for (size_t c = 0; c < clusters.size(); ++c) order[c] = static_cast<int32_t>(c);
   std::stable_sort(order.begin(), order.end(), [&](int32_t x, int32_t y) {
+    if (clusters[x].priority != clusters[y].priority)
+      return clusters[x].priority > clusters[y].priority;
     return clusters[x].members.size() > clusters[y].members.size();
   });
   std::vector<int32_t> primary(clusters.size(), -1);  // group per cluster

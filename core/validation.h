@@ -254,6 +254,11 @@ Symmetry SymmetryFromPatchPair(const SampleNet& a, const SampleNet& b,
 struct ClusterCandidate {
   int32_t representative = -1;   // its transform and class are the cluster's
   std::vector<int32_t> members;  // the seed votes (usually includes it)
+  // Candidates of higher priority are validated first (then, within a
+  // priority, larger first). The clustered votes have 0; whole-part
+  // hypotheses (core/face_hypotheses.h) more, so that the isometries they
+  // validate are there for the clusters to join.
+  int32_t priority = 0;
 };
 
 struct ValidationResult {
@@ -270,8 +275,9 @@ struct ValidationResult {
   bool budget_exhausted = false;
 };
 
-// Intra-model validation of every candidate, largest (most members)
-// first: a candidate whose representative's transform (or its inverse)
+// Intra-model validation of every candidate, highest priority first, then
+// largest (most members) first: a candidate whose representative's
+// transform (or its inverse)
 // agrees within merge_tolerance with an isometry validated already joins
 // it without a growth of its own; otherwise GrowPatchPair on (net, net) with
 // the members as seeds, and the result joins a validated isometry its

@@ -42,6 +42,7 @@ add_dependencies(model_read_test isodex)
 isodex_test(votes_truth_test SOURCES votes_truth_test.cc LIBS isodex_occt)
 isodex_test(mechanical_parts_test SOURCES mechanical_parts_test.cc LIBS isodex_occt)
 isodex_test(boundary_test SOURCES boundary_test.cc LIBS isodex_occt)
+isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc LIBS isodex_occt)
 
 # --- storage ---
 isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage)
