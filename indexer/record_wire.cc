@@ -212,6 +212,8 @@ void WriteDetection(Writer& w, const Detection& d) {
     w.Vec(g.axis_point);
     w.Vec(g.axis_direction);
     w.Vec(g.step);
+    w.Ints(g.faces);
+    w.Raw(g.coverage);
   }
   const StageTimings& t = d.timings;
   for (double v : {t.read_ms, t.sample_ms, t.pair_ms, t.cluster_ms, t.validate_ms, t.total_ms})
@@ -251,7 +253,8 @@ bool ReadDetection(Reader& r, Detection* d) {
   d->groups.resize(n);
   for (SymmetryGroup& g : d->groups)
     if (!r.Enum(&g.type, kGroupTypeCount) || !r.Raw(&g.order) || !r.Ints(&g.members) ||
-        !r.Vec(&g.axis_point) || !r.Vec(&g.axis_direction) || !r.Vec(&g.step))
+        !r.Vec(&g.axis_point) || !r.Vec(&g.axis_direction) || !r.Vec(&g.step) ||
+        !r.Ints(&g.faces) || !r.Raw(&g.coverage))
       return false;
   StageTimings& t = d->timings;
   for (double* v : {&t.read_ms, &t.sample_ms, &t.pair_ms, &t.cluster_ms, &t.validate_ms,

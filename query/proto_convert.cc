@@ -308,6 +308,8 @@ void ToProto(const Detection& d, v1::Detection* out) {
     Put(g.axis_point, pg->mutable_axis_point());
     Put(g.axis_direction, pg->mutable_axis_direction());
     Put(g.step, pg->mutable_step());
+    for (int32_t f : g.faces) pg->add_faces(f);
+    pg->set_coverage(g.coverage);
   }
   v1::StageTimings* t = out->mutable_timings();
   t->set_read_ms(d.timings.read_ms);
@@ -359,6 +361,8 @@ Detection FromProto(const v1::Detection& d) {
     if (pg.has_axis_point()) g.axis_point = Get(pg.axis_point());
     if (pg.has_axis_direction()) g.axis_direction = Get(pg.axis_direction());
     if (pg.has_step()) g.step = Get(pg.step());
+    g.faces.assign(pg.faces().begin(), pg.faces().end());
+    g.coverage = pg.coverage();
     out.groups.push_back(std::move(g));
   }
   const v1::StageTimings& t = d.timings();

@@ -160,8 +160,27 @@ CREATE TABLE group_members (
 );
 )sql";
 
+// Version 2: continuous symmetry groups (issue 9) name the faces they map
+// onto themselves, and every group records the share of the model it
+// covers. Groups stored by version 1 read back with no faces and coverage
+// 0 ("not computed").
+constexpr char kSchemaV2[] = R"sql(
+ALTER TABLE symmetry_groups ADD COLUMN coverage REAL NOT NULL DEFAULT 0;
+
+CREATE TABLE group_faces (
+  part INTEGER NOT NULL,
+  group_ordinal INTEGER NOT NULL,
+  position INTEGER NOT NULL,
+  face INTEGER NOT NULL,
+  PRIMARY KEY (part, group_ordinal, position),
+  FOREIGN KEY (part, group_ordinal)
+    REFERENCES symmetry_groups (part, ordinal) ON DELETE CASCADE
+);
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, "parts, faces, signatures, detection, descriptors", kSchemaV1},
+    {2, "group faces and coverage", kSchemaV2},
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion,
               "one migration per schema version");

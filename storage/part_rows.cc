@@ -212,12 +212,16 @@ absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
       db.Prepare("INSERT INTO symmetry_groups (part, ordinal, group_type, "
                  "group_order, axis_point_x, axis_point_y, axis_point_z, "
                  "axis_direction_x, axis_direction_y, axis_direction_z, "
-                 "step_x, step_y, step_z) VALUES (" +
-                 Placeholders(13) + ")"));
+                 "step_x, step_y, step_z, coverage) VALUES (" +
+                 Placeholders(14) + ")"));
   ISODEX_ASSIGN_OR_RETURN(
       Statement member,
       db.Prepare("INSERT INTO group_members (part, group_ordinal, position, "
                  "symmetry_id) VALUES (?, ?, ?, ?)"));
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement group_face,
+      db.Prepare("INSERT INTO group_faces (part, group_ordinal, position, face) "
+                 "VALUES (?, ?, ?, ?)"));
   for (size_t g = 0; g < d.groups.size(); ++g) {
     const SymmetryGroup& sg = d.groups[g];
     Binder b(group);
@@ -227,7 +231,8 @@ absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
         .Int(sg.order)
         .Vec(sg.axis_point)
         .Vec(sg.axis_direction)
-        .Vec(sg.step);
+        .Vec(sg.step)
+        .Double(sg.coverage);
     ISODEX_RETURN_IF_ERROR(b.status());
     ISODEX_RETURN_IF_ERROR(group.Run());
     ISODEX_RETURN_IF_ERROR(group.Reset());
@@ -240,6 +245,13 @@ absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
       ISODEX_RETURN_IF_ERROR(bm.status());
       ISODEX_RETURN_IF_ERROR(member.Run());
       ISODEX_RETURN_IF_ERROR(member.Reset());
+    }
+    for (size_t f = 0; f < sg.faces.size(); ++f) {
+      Binder bf(group_face);
+      bf.Int(key).Int(static_cast<int64_t>(g)).Int(static_cast<int64_t>(f)).Int(sg.faces[f]);
+      ISODEX_RETURN_IF_ERROR(bf.status());
+      ISODEX_RETURN_IF_ERROR(group_face.Run());
+      ISODEX_RETURN_IF_ERROR(group_face.Reset());
     }
   }
   return absl::OkStatus();
@@ -291,130 +303,120 @@ absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
   return absl::OkStatus();
 }
 
+// Runs `sql`, whose one parameter is the part key, and hands each row to
+// `row` (a Reader at its first column); stops at the first error.
+template <typename RowFn>
+absl::Status ForEachRow(Database& db, const std::string& sql, int64_t key, RowFn&& row) {
+  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(sql));
+  ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
+  while (true) {
+    ISODEX_ASSIGN_OR_RETURN(bool more, stmt.Step());
+    if (!more) return absl::OkStatus();
+    Reader r(stmt);
+    ISODEX_RETURN_IF_ERROR(row(r));
+  }
+}
+
+// The element `i` of `items`, or DataLoss naming what pointed at it.
+template <typename T>
+absl::StatusOr<T*> Owner(std::vector<T>& items, int64_t i, int64_t key, const char* what) {
+  if (i < 0 || i >= static_cast<int64_t>(items.size()))
+    return absl::DataLossError(absl::StrCat("part key ", key, ": ", what, " ", i));
+  return &items[i];
+}
+
 absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
-  {
-    ISODEX_ASSIGN_OR_RETURN(
-        Statement stmt,
-        db.Prepare("SELECT cls, votes, noise FROM isometry_classes WHERE "
-                   "part = ? ORDER BY ordinal"));
-    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
-    while (true) {
-      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      Reader r(stmt);
-      ClassClusters cc;
-      cc.cls = static_cast<IsometryClass>(r.Int());
-      cc.votes = static_cast<int32_t>(r.Int());
-      cc.noise = static_cast<int32_t>(r.Int());
-      d->classes.push_back(std::move(cc));
-    }
-  }
-  {
-    static const std::string kSql = absl::StrCat(
-        "SELECT class_ordinal, ", ParamColumns("r_"),
-        ", size, spread, symmetry FROM clusters WHERE part = ? ORDER BY "
-        "class_ordinal, ordinal");
-    ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
-    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
-    while (true) {
-      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      Reader r(stmt);
-      const int64_t c = r.Int();
-      if (c < 0 || c >= static_cast<int64_t>(d->classes.size()))
-        return absl::DataLossError(
-            absl::StrCat("part key ", key, ": cluster of missing class ", c));
-      ClusterSummary s;
-      s.representative = r.Params();
-      s.size = static_cast<int32_t>(r.Int());
-      s.spread = r.Double();
-      s.symmetry = static_cast<int32_t>(r.Int());
-      d->classes[c].clusters.push_back(s);
-    }
-  }
-  {
-    static const std::string kSql = absl::StrCat(
-        "SELECT symmetry_id, ", ParamColumns("p_"), ", ", kTransformColumns,
-        ", support, rms_deviation, coverage, a_area, a_points, b_area, "
-        "b_points FROM symmetries WHERE part = ? ORDER BY ordinal");
-    ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
-    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
-    while (true) {
-      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      Reader r(stmt);
-      Symmetry y;
-      y.id = static_cast<int32_t>(r.Int());
-      y.params = r.Params();
-      y.transform = r.Transform();
-      y.support = static_cast<int32_t>(r.Int());
-      y.rms_deviation = r.Double();
-      y.coverage = r.Double();
-      y.patch_a.area = r.Double();
-      y.patch_a.points = static_cast<int32_t>(r.Int());
-      y.patch_b.area = r.Double();
-      y.patch_b.points = static_cast<int32_t>(r.Int());
-      d->symmetries.push_back(std::move(y));
-    }
-  }
-  {
-    ISODEX_ASSIGN_OR_RETURN(
-        Statement stmt,
-        db.Prepare("SELECT symmetry_ordinal, side, face_index FROM "
-                   "symmetry_faces WHERE part = ? ORDER BY symmetry_ordinal, "
-                   "side, position"));
-    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
-    while (true) {
-      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      const int64_t s = stmt.ColumnInt(0);
-      if (s < 0 || s >= static_cast<int64_t>(d->symmetries.size()))
-        return absl::DataLossError(absl::StrCat(
-            "part key ", key, ": patch face of missing symmetry ", s));
-      Symmetry& y = d->symmetries[s];
-      (stmt.ColumnInt(1) == 0 ? y.patch_a : y.patch_b)
-          .faces.push_back(static_cast<int32_t>(stmt.ColumnInt(2)));
-    }
-  }
-  {
-    ISODEX_ASSIGN_OR_RETURN(
-        Statement stmt,
-        db.Prepare("SELECT group_type, group_order, axis_point_x, "
-                   "axis_point_y, axis_point_z, axis_direction_x, "
-                   "axis_direction_y, axis_direction_z, step_x, step_y, "
-                   "step_z FROM symmetry_groups WHERE part = ? ORDER BY "
-                   "ordinal"));
-    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
-    while (true) {
-      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      Reader r(stmt);
-      SymmetryGroup g;
-      g.type = static_cast<GroupType>(r.Int());
-      g.order = static_cast<int32_t>(r.Int());
-      g.axis_point = r.Vec();
-      g.axis_direction = r.Vec();
-      g.step = r.Vec();
-      d->groups.push_back(std::move(g));
-    }
-  }
-  {
-    ISODEX_ASSIGN_OR_RETURN(
-        Statement stmt,
-        db.Prepare("SELECT group_ordinal, symmetry_id FROM group_members "
-                   "WHERE part = ? ORDER BY group_ordinal, position"));
-    ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
-    while (true) {
-      ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      const int64_t g = stmt.ColumnInt(0);
-      if (g < 0 || g >= static_cast<int64_t>(d->groups.size()))
-        return absl::DataLossError(
-            absl::StrCat("part key ", key, ": member of missing group ", g));
-      d->groups[g].members.push_back(static_cast<int32_t>(stmt.ColumnInt(1)));
-    }
-  }
-  return absl::OkStatus();
+  ISODEX_RETURN_IF_ERROR(ForEachRow(
+      db, "SELECT cls, votes, noise FROM isometry_classes WHERE part = ? ORDER BY ordinal", key,
+      [&](Reader& r) {
+        ClassClusters cc;
+        cc.cls = static_cast<IsometryClass>(r.Int());
+        cc.votes = static_cast<int32_t>(r.Int());
+        cc.noise = static_cast<int32_t>(r.Int());
+        d->classes.push_back(std::move(cc));
+        return absl::OkStatus();
+      }));
+  static const std::string kClusterSql = absl::StrCat(
+      "SELECT class_ordinal, ", ParamColumns("r_"),
+      ", size, spread, symmetry FROM clusters WHERE part = ? ORDER BY "
+      "class_ordinal, ordinal");
+  ISODEX_RETURN_IF_ERROR(ForEachRow(db, kClusterSql, key, [&](Reader& r) -> absl::Status {
+    ISODEX_ASSIGN_OR_RETURN(ClassClusters * cc,
+                            Owner(d->classes, r.Int(), key, "cluster of missing class"));
+    ClusterSummary s;
+    s.representative = r.Params();
+    s.size = static_cast<int32_t>(r.Int());
+    s.spread = r.Double();
+    s.symmetry = static_cast<int32_t>(r.Int());
+    cc->clusters.push_back(s);
+    return absl::OkStatus();
+  }));
+  static const std::string kSymmetrySql = absl::StrCat(
+      "SELECT symmetry_id, ", ParamColumns("p_"), ", ", kTransformColumns,
+      ", support, rms_deviation, coverage, a_area, a_points, b_area, "
+      "b_points FROM symmetries WHERE part = ? ORDER BY ordinal");
+  ISODEX_RETURN_IF_ERROR(ForEachRow(db, kSymmetrySql, key, [&](Reader& r) {
+    Symmetry y;
+    y.id = static_cast<int32_t>(r.Int());
+    y.params = r.Params();
+    y.transform = r.Transform();
+    y.support = static_cast<int32_t>(r.Int());
+    y.rms_deviation = r.Double();
+    y.coverage = r.Double();
+    y.patch_a.area = r.Double();
+    y.patch_a.points = static_cast<int32_t>(r.Int());
+    y.patch_b.area = r.Double();
+    y.patch_b.points = static_cast<int32_t>(r.Int());
+    d->symmetries.push_back(std::move(y));
+    return absl::OkStatus();
+  }));
+  ISODEX_RETURN_IF_ERROR(ForEachRow(
+      db,
+      "SELECT symmetry_ordinal, side, face_index FROM symmetry_faces WHERE part = ? "
+      "ORDER BY symmetry_ordinal, side, position",
+      key, [&](Reader& r) -> absl::Status {
+        ISODEX_ASSIGN_OR_RETURN(
+            Symmetry * y, Owner(d->symmetries, r.Int(), key, "patch face of missing symmetry"));
+        Patch& patch = r.Int() == 0 ? y->patch_a : y->patch_b;
+        patch.faces.push_back(static_cast<int32_t>(r.Int()));
+        return absl::OkStatus();
+      }));
+  ISODEX_RETURN_IF_ERROR(ForEachRow(
+      db,
+      "SELECT group_type, group_order, axis_point_x, axis_point_y, axis_point_z, "
+      "axis_direction_x, axis_direction_y, axis_direction_z, step_x, step_y, step_z, "
+      "coverage FROM symmetry_groups WHERE part = ? ORDER BY ordinal",
+      key, [&](Reader& r) {
+        SymmetryGroup g;
+        g.type = static_cast<GroupType>(r.Int());
+        g.order = static_cast<int32_t>(r.Int());
+        g.axis_point = r.Vec();
+        g.axis_direction = r.Vec();
+        g.step = r.Vec();
+        g.coverage = r.Double();
+        d->groups.push_back(std::move(g));
+        return absl::OkStatus();
+      }));
+  ISODEX_RETURN_IF_ERROR(ForEachRow(
+      db,
+      "SELECT group_ordinal, symmetry_id FROM group_members WHERE part = ? "
+      "ORDER BY group_ordinal, position",
+      key, [&](Reader& r) -> absl::Status {
+        ISODEX_ASSIGN_OR_RETURN(SymmetryGroup * g,
+                                Owner(d->groups, r.Int(), key, "member of missing group"));
+        g->members.push_back(static_cast<int32_t>(r.Int()));
+        return absl::OkStatus();
+      }));
+  return ForEachRow(db,
+                    "SELECT group_ordinal, face FROM group_faces WHERE part = ? "
+                    "ORDER BY group_ordinal, position",
+                    key, [&](Reader& r) -> absl::Status {
+                      ISODEX_ASSIGN_OR_RETURN(
+                          SymmetryGroup * g,
+                          Owner(d->groups, r.Int(), key, "face of missing group"));
+                      g->faces.push_back(static_cast<int32_t>(r.Int()));
+                      return absl::OkStatus();
+                    });
 }
 
 }  // namespace

@@ -247,6 +247,10 @@ TEST(RecordWireTest, RoundTripsEveryField) {
   EXPECT_EQ(back->detection.symmetries[2].transform.rotation, r.detection.symmetries[2].transform.rotation);
   EXPECT_EQ(back->detection.seed, r.detection.seed);
   EXPECT_EQ(back->detection.groups[0].members, r.detection.groups[0].members);
+  ASSERT_EQ(back->detection.groups.size(), 3u);
+  EXPECT_FALSE(r.detection.groups[2].faces.empty());
+  EXPECT_EQ(back->detection.groups[2].faces, r.detection.groups[2].faces);
+  EXPECT_EQ(back->detection.groups[2].coverage, r.detection.groups[2].coverage);
   ASSERT_EQ(back->signatures.size(), r.signatures.size());
   EXPECT_EQ(back->signatures[1].points[4].position, r.signatures[1].points[4].position);
   EXPECT_EQ(back->signatures[1].points[3].umbilic, r.signatures[1].points[3].umbilic);

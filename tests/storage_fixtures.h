@@ -128,7 +128,16 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
   SymmetryGroup mirror;
   mirror.type = GroupType::kMirror;
   mirror.members = {0};
+  mirror.coverage = 0.5;
   d.groups.push_back(mirror);
+  SymmetryGroup revolution;  // a continuous group found from faces
+  revolution.type = GroupType::kRevolution;
+  revolution.order = 0;
+  revolution.axis_point = vec();
+  revolution.axis_direction = vec().normalized();
+  for (int32_t f = 0; f < shape.faces; f += 2) revolution.faces.push_back(f);
+  revolution.coverage = std::abs(u(rng)) / 2.0;
+  d.groups.push_back(revolution);
   d.timings = {1.5, 2.5, 3.5, 4.5, 5.5, 17.5};
   d.net_points = shape.faces * shape.points_per_face;
   d.pairing_points = d.net_points / 2;

@@ -159,6 +159,8 @@ void ExpectRecordEq(const PartRecord& a, const PartRecord& b) {
     EXPECT_EQ(da.groups[g].axis_point, db.groups[g].axis_point);
     EXPECT_EQ(da.groups[g].axis_direction, db.groups[g].axis_direction);
     EXPECT_EQ(da.groups[g].step, db.groups[g].step);
+    EXPECT_EQ(da.groups[g].faces, db.groups[g].faces);
+    EXPECT_EQ(da.groups[g].coverage, db.groups[g].coverage);
   }
   EXPECT_EQ(da.timings.read_ms, db.timings.read_ms);
   EXPECT_EQ(da.timings.sample_ms, db.timings.sample_ms);
@@ -407,7 +409,7 @@ TEST_F(StoreTest, RoundTripsEveryStoredObject) {
   EXPECT_EQ(s->area, record.model.area);
   EXPECT_EQ(s->face_count, 6);
   EXPECT_EQ(s->symmetry_count, 3);
-  EXPECT_EQ(s->group_count, 2);
+  EXPECT_EQ(s->group_count, 3);  // cyclic, mirror, revolution
   EXPECT_EQ(s->signature_count, 5 * 20);  // face 1 has none
   absl::StatusOr<PartSummary> by_key = store->GetSummaryByKey(s->key);
   ASSERT_OK(by_key);

@@ -69,6 +69,8 @@ nlohmann::json DetectionJson(const ModelInfo& info, const Detection& d, bool wit
       e["axis"] = {{"point", Vec3Json(g.axis_point)}, {"direction", Vec3Json(g.axis_direction)}};
     if (g.type == GroupType::kExtrusion) e["direction"] = Vec3Json(g.axis_direction);
     if (g.type == GroupType::kLinearPattern) e["step"] = Vec3Json(g.step);
+    e["faces"] = g.faces;
+    e["coverage"] = g.coverage;
     groups.push_back(e);
   }
   j["groups"] = groups;
