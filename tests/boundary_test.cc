@@ -11,8 +11,11 @@
 #include <cmath>
 #include <map>
 
+#include "core/boundary_votes.h"
+#include "core/detect.h"
 #include "core/occt/boundary_sampler.h"
 #include "core/occt/brep_model.h"
+#include "core/occt/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "core/occt/shapes.h"
 
@@ -144,6 +147,55 @@ TEST(BoundaryTest, HoleRimBendsAwayFromThePlateFace) {
     }
   }
   EXPECT_GT(rim, 4 * 31 - 8);  // two rims, each from two faces, ~2 pi r / h
+}
+
+// Whether a symmetry maps (nearly) the whole part onto itself. For an
+// involution (T o T = identity: mirrors, half-turns) validation puts the two
+// halves on the two sides, and patch_a U patch_b is T-invariant: its
+// coverage is what T maps. Otherwise only patch_a is known to map onto the
+// surface (a 90 degree turn taking one leg of an L-bracket onto the other
+// covers the whole part with its two patches but maps only half of it).
+bool WholePart(const Symmetry& s, double model_area, double diagonal) {
+  const RigidTransform twice = s.transform.Compose(s.transform);
+  const bool involution = (twice.rotation - Mat3::Identity()).norm() < 1e-3 &&
+                          twice.translation.norm() < 1e-3 * diagonal;
+  return involution ? s.coverage >= 0.9 : s.patch_a.area >= 0.9 * model_area;
+}
+
+// Boundary votes alone (whole-part hypotheses off) find the mirror planes
+// of L-brackets made only of planes, where the paper's pairing has no point
+// at all.
+TEST(BoundaryTest, PlanarBracketMirrorsFoundFromBoundaryVotes) {
+  const std::vector<MechanicalPart> parts = MakeMechanicalParts({});
+  int tested = 0;
+  for (const MechanicalPart& part : parts) {
+    if (part.name != "bracket-equal" && part.name != "bracket-unequal") continue;
+    SCOPED_TRACE(part.name);
+    ++tested;
+    absl::StatusOr<BrepModel> model = BrepModel::FromShape(part.shape, part.name);
+    ASSERT_TRUE(model.ok()) << model.status();
+    SamplingOptions sampling;
+    sampling.target_points = 8000;
+    absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
+    ASSERT_TRUE(net.ok()) << net.status();
+    EXPECT_TRUE(net->pairing.empty());  // planes only: every point umbilic
+    const std::vector<Vote> votes =
+        ComputeBoundaryVotes(*net, model->info().centroid, model->info().diagonal);
+    EXPECT_GT(votes.size(), 100u);
+    DetectOptions options;
+    options.hypotheses.enabled = false;
+    absl::StatusOr<Detection> d = DetectSymmetries(*net, model->info(), options);
+    ASSERT_TRUE(d.ok()) << d.status();
+    int true_mirrors = 0;
+    for (const Symmetry& s : d->symmetries) {
+      if (!WholePart(s, model->info().area, part.diagonal)) continue;
+      const bool in_group = InTrueGroup(part.truth, s.transform, part.center, part.diagonal);
+      EXPECT_TRUE(in_group) << IsometryClassName(s.params.cls) << " coverage " << s.coverage;
+      true_mirrors += in_group && s.params.cls == IsometryClass::kReflection;
+    }
+    EXPECT_EQ(true_mirrors, static_cast<int>(part.truth.mirrors.size()));
+  }
+  EXPECT_EQ(tested, 2);
 }
 
 }  // namespace
