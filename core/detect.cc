@@ -136,6 +136,10 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
         ComputeBoundaryVotes(net, info.centroid, info.diagonal, options.boundary);
     votes.insert(votes.end(), edge_votes.begin(), edge_votes.end());
   }
+  const int32_t continuous_dropped =
+      options.drop_continuous_votes
+          ? DropContinuousSelfMaps(net, info.faces, &votes, options.continuous)
+          : 0;
   const auto t1 = Clock::now();
 
   absl::StatusOr<std::vector<FoundCluster>> found =
@@ -197,10 +201,16 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
     centre /= static_cast<double>(c.a.size());
     double motion = 0.0, radius2 = 0.0;
     const RigidTransform& t = validated.symmetries[i].transform;
+    const bool reflection =
+        validated.symmetries[i].params.cls == IsometryClass::kReflection;
+    const Vec3 normal = validated.symmetries[i].params.plane_normal.normalized();
     for (int32_t q : c.a) {
       const Vec3& p = net.points[q].position;
       motion += (t.Apply(p) - p).norm();
-      radius2 += (p - centre).squaredNorm();
+      // A reflection moves points along its normal only: compare with the
+      // patch's extent along it (a thin washer's mid-plane mirror moves
+      // its points little against their distance from the axis).
+      radius2 += reflection ? std::pow((p - centre).dot(normal), 2) : (p - centre).squaredNorm();
     }
     motion /= static_cast<double>(c.a.size());
     const double radius = std::sqrt(radius2 / static_cast<double>(c.a.size()));
@@ -212,8 +222,7 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
   for (ClassClusters& cc : detection.classes)
     for (ClusterSummary& s : cc.clusters)
       if (s.symmetry >= 0) s.symmetry = new_id[s.symmetry];
-  detection.groups =
-      FindSymmetryGroups(detection.symmetries, info.centroid, info.diagonal, options.groups);
+  detection.groups = FindSymmetryGroups(detection.symmetries, info, options.groups);
   const auto t4 = Clock::now();
   detection.timings.pair_ms = Ms(t0, t1);
   detection.timings.cluster_ms = Ms(t1, t2);
@@ -224,6 +233,7 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
     for (size_t k = 0; k < found->size(); ++k)
       for (int32_t m : (*found)[k].members) trace->cluster_of_vote[m] = static_cast<int32_t>(k);
     trace->votes = std::move(votes);
+    trace->continuous_votes_dropped = continuous_dropped;
   }
   return detection;
 }

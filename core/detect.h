@@ -57,8 +57,14 @@ struct DetectOptions {
   // validation tolerances under small slides and tilts (a few degrees, a few
   // h); those are not symmetries. Default 0.2 (a cyclic group up to order
   // ~30 still passes: its smallest rotation moves a ring by 2 sin(pi/n) of
-  // its radius).
+  // its radius). For a reflection the RMS distance is measured along its
+  // normal (our change, issue 9: the mid-plane mirror of a thin washer).
   double min_motion = 0.2;
+  // Votes that are self-maps of a continuous family (IsContinuousSelfMap,
+  // from ModelInfo::faces) are dropped before clustering (issue 9; our
+  // extension). Off: the paper's pipeline.
+  bool drop_continuous_votes = true;
+  ContinuousVoteOptions continuous;
   GroupOptions groups;
   uint64_t seed = 1;
 };
@@ -69,6 +75,8 @@ struct DetectTrace {
   // Per vote: the index of its cluster among all clusters of all classes
   // (in the order validated), or -1 for noise or an unclustered vote.
   std::vector<int32_t> cluster_of_vote;
+  // Votes dropped as continuous self-maps (not in `votes`).
+  int32_t continuous_votes_dropped = 0;
 };
 
 // Detects the symmetries of one sampled model. `info` gives its centroid,

@@ -44,6 +44,33 @@ struct FaceInfo {
   bool reversed = false;     // TopAbs_REVERSED: the normal is -(Su x Sv)
   double area = 0.0;         // mm^2
   Box3 bbox;                 // mm
+
+  // Continuous invariance (issue 9; our extension, docs/method.md section
+  // 10). Found from the exact B-rep at read time; not stored.
+  //
+  // The underlying surface is one of revolution about the line
+  // (axis_point, axis_direction): cylinder, cone, sphere, torus, surface
+  // of revolution. The trimmed face need not be.
+  bool revolution_surface = false;
+  // The face itself is mapped onto itself by every rotation about the
+  // axis: its edges are circles about the axis (or arcs), degenerate
+  // edges, seams, and meridian edges shared with faces on a surface of
+  // revolution about the same axis (a cylinder split in two halves counts
+  // with its other half). Planar discs and annuli bounded by circles about
+  // one axis along their normal count too.
+  bool revolution_face = false;
+  Vec3 axis_point = Vec3::Zero();       // revolution_surface or revolution_face
+  Vec3 axis_direction = Vec3::UnitZ();  // unit
+  // The underlying surface is invariant under translation along
+  // extrusion_direction (unit): cylinder (its axis), linear extrusion.
+  bool extrusion_surface = false;
+  Vec3 extrusion_direction = Vec3::UnitZ();
+  // Unit directions d along which the face is a prism face: every edge is
+  // a straight line along d or a curve in a plane normal to d, so a small
+  // translation along d maps the face onto itself up to its two ends
+  // (cylinders and extrusions along their direction, rectangles of planes
+  // along their sides).
+  std::vector<Vec3> prism_directions;
 };
 
 struct ModelInfo {

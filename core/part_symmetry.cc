@@ -20,6 +20,9 @@ struct Axis {
   std::vector<std::pair<int32_t, int32_t>> mirror_pairs;  // implied by mirrors
   bool continuous = false;
   int32_t order = 0;  // 0 = not determined (or continuous)
+  // Continuous from faces of revolution covering the part (their area
+  // fraction; -1 otherwise): every plane through the axis is a mirror.
+  double face_coverage = -1.0;
 };
 
 struct Plane {
@@ -61,7 +64,7 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
       if (std::abs(a.direction.dot(direction)) >= cos_tol &&
           DistanceToLine(point, a.point, a.direction) <= length_tol)
         return a;
-    axes.push_back({point, direction.normalized(), {}, {}, {}, false, 0});
+    axes.push_back({point, direction.normalized(), {}, {}, {}, false, 0, -1.0});
     return axes.back();
   };
   std::vector<Plane> mirrors;
@@ -101,14 +104,17 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
       a.rotation_ids.push_back(-1);
       a.mirror_pairs.push_back({mirrors[i].id, mirrors[j].id});
     }
-  // Continuous axes: revolution groups with a whole-part member.
+  // Continuous axes: revolution groups with a whole-part member, or whose
+  // faces of revolution cover the part.
   for (const SymmetryGroup& g : groups) {
     if (g.type != GroupType::kRevolution) continue;
     bool whole = false;
     for (int32_t id : g.members) whole |= coverage_of(id) >= options.min_coverage;
-    if (!whole) continue;
+    const bool whole_faces = !g.faces.empty() && g.coverage >= options.min_face_coverage;
+    if (!whole && !whole_faces) continue;
     Axis& a = axis_for(g.axis_point, g.axis_direction);
     a.continuous = true;
+    if (whole_faces) a.face_coverage = std::max(a.face_coverage, g.coverage);
     for (int32_t id : g.members)
       if (coverage_of(id) >= options.min_coverage) {
         a.rotation_ids.push_back(id);
@@ -144,12 +150,9 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
                        out.generators.end())
       out.generators.push_back(id);
   };
+  double face_coverage = 1.0;  // of a principal axis from faces of revolution
   auto finish = [&]() {
-    if (out.generators.empty()) {
-      out.coverage = 1.0;
-      return;
-    }
-    out.coverage = 1.0;
+    out.coverage = face_coverage;
     for (int32_t id : out.generators) out.coverage = std::min(out.coverage, coverage_of(id));
   };
   // An inversion: a rotoreflection by 180 degrees.
@@ -169,6 +172,10 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
     return out;
   }
   out.order = principal->continuous ? 0 : principal->order;
+  if (principal->face_coverage >= 0.0) face_coverage = principal->face_coverage;
+  // Faces of revolution covering the part: every plane through the axis is
+  // a mirror (no symmetry id stands for them).
+  const bool implied_sigma_v = principal->face_coverage >= 0.0;
   out.axis_point = principal->point;
   out.axis_direction = CanonicalDirection(principal->direction);
   // The principal generator: its rotation of smallest angle, or the mirror
@@ -245,13 +252,14 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
     // A mirror through the principal axis that contains a perpendicular
     // half-turn's axis composes with it to the perpendicular mirror: D_nh.
     const bool sigma_v_contains_half_turn =
-        sigma_v && std::abs(sigma_v->normal.dot(half_turn_direction)) <= sin_tol;
+        implied_sigma_v ||
+        (sigma_v && std::abs(sigma_v->normal.dot(half_turn_direction)) <= sin_tol);
     if (sigma_h) {
       out.schoenflies = absl::StrCat("D_", n, "h");
       add_generator(sigma_h->id);
     } else if (sigma_v_contains_half_turn) {
       out.schoenflies = absl::StrCat("D_", n, "h");
-      add_generator(sigma_v->id);
+      if (sigma_v) add_generator(sigma_v->id);
     } else if (sigma_v) {
       out.schoenflies = absl::StrCat("D_", n, "d");
       add_generator(sigma_v->id);
@@ -262,9 +270,9 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
   } else if (sigma_h) {
     out.schoenflies = absl::StrCat("C_", n, "h");
     add_generator(sigma_h->id);
-  } else if (sigma_v) {
+  } else if (sigma_v || implied_sigma_v) {
     out.schoenflies = absl::StrCat("C_", n, "v");
-    add_generator(sigma_v->id);
+    if (sigma_v) add_generator(sigma_v->id);
   } else if (s2n && !principal->continuous) {
     out.schoenflies = absl::StrCat("S_", 2 * principal->order);
     add_generator(s2n->id);

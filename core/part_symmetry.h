@@ -26,6 +26,11 @@ struct PartSymmetryOptions {
   double angle_tolerance_deg = 1.0;
   double axis_tolerance = 0.01;
   int32_t max_order = 64;
+  // A revolution group of faces (SymmetryGroup::faces non-empty) makes its
+  // axis continuous when its coverage (their area fraction) is at least
+  // this. Default 0.99: the faces come from the exact B-rep, and a part
+  // with a keyway or a flat is no revolution.
+  double min_face_coverage = 0.99;
 };
 
 // The summary. `schoenflies` is one of C_1, C_s, C_i, C_n, C_nv, C_nh,
@@ -51,7 +56,10 @@ struct PartSymmetry {
 // WholePartSymmetry(detection.symmetries, detection.groups, diagonal).
 // The point group of the part from `symmetries` (classes, canonical
 // parameters and coverage read) and `groups` (a kRevolution group whose
-// members are whole-part symmetries makes its axis continuous). Rotations
+// members are whole-part symmetries, or whose faces cover the part
+// (min_face_coverage), makes its axis continuous; faces of revolution
+// also imply every mirror plane through the axis: C_inf_v at least, and
+// the coverage is at most theirs). Rotations
 // implied by pairs of whole-part mirror planes (the composition of two
 // mirrors at angle phi is a rotation by 2 phi about their line) count as
 // rotations. `diagonal` > 0 scales the length tolerances.

@@ -107,7 +107,80 @@ struct Family {
   Line axis;  // extrusion: only the direction is meaningful
   std::vector<int32_t> members;
   double coverage = 0.0;  // the largest of the unexplained members'
+  // Found from the faces' own invariance (FaceInfo): the faces and their
+  // area fraction; empty / -1 for a family of symmetries only.
+  std::vector<int32_t> faces;
+  double face_coverage = -1.0;
+  // What absorption limits compare with: the larger of the two.
+  double Extent() const { return std::max(coverage, face_coverage); }
 };
+
+// Continuous families of faces (see FaceInfo): the revolution faces about
+// one axis line, and the prism faces along one direction (reported only
+// when one of them is not planar: every box has prism faces).
+struct FaceFamilies {
+  std::vector<Family> revolutions;
+  std::vector<Family> extrusions;
+};
+
+FaceFamilies FamiliesOfFaces(const ModelInfo& info) {
+  FaceFamilies out;
+  if (!(info.area > 0.0)) return out;
+  // The B-rep's own precision, not the symmetries' tolerances.
+  const double cos_parallel = std::cos(1e-3);
+  const double length = std::max(1e-6, 1e-5 * info.diagonal);
+  std::vector<double> revolution_area, extrusion_area;
+  std::vector<uint8_t> curved;
+  for (const FaceInfo& f : info.faces) {
+    if (f.revolution_face) {
+      const Line axis{f.axis_point, f.axis_direction.normalized()};
+      size_t k = 0;
+      for (; k < out.revolutions.size(); ++k) {
+        const Line& a = out.revolutions[k].axis;
+        if (std::abs(a.direction.dot(axis.direction)) >= cos_parallel &&
+            PointLineDistance(axis.point, a) <= length)
+          break;
+      }
+      if (k == out.revolutions.size()) {
+        out.revolutions.push_back({});
+        out.revolutions.back().axis = axis;
+        revolution_area.push_back(0.0);
+      }
+      out.revolutions[k].faces.push_back(f.index);
+      revolution_area[k] += f.area;
+    }
+    for (const Vec3& d0 : f.prism_directions) {
+      const Vec3 d = d0.normalized();
+      size_t k = 0;
+      for (; k < out.extrusions.size(); ++k)
+        if (std::abs(out.extrusions[k].axis.direction.dot(d)) >= cos_parallel) break;
+      if (k == out.extrusions.size()) {
+        out.extrusions.push_back({});
+        out.extrusions.back().axis.direction = d;
+        extrusion_area.push_back(0.0);
+        curved.push_back(0);
+      }
+      out.extrusions[k].faces.push_back(f.index);
+      extrusion_area[k] += f.area;
+      if (f.surface != SurfaceType::kPlane) curved[k] = 1;
+    }
+  }
+  for (size_t k = 0; k < out.revolutions.size(); ++k) {
+    out.revolutions[k].face_coverage = std::min(1.0, revolution_area[k] / info.area);
+    out.revolutions[k].coverage = -1e300;
+  }
+  std::vector<Family> extrusions;
+  for (size_t k = 0; k < out.extrusions.size(); ++k) {
+    if (!curved[k]) continue;
+    out.extrusions[k].face_coverage = std::min(1.0, extrusion_area[k] / info.area);
+    out.extrusions[k].coverage = -1e300;
+    extrusions.push_back(std::move(out.extrusions[k]));
+  }
+  out.extrusions = std::move(extrusions);
+  for (std::vector<Family>* part : {&out.revolutions, &out.extrusions})
+    for (Family& f : *part) std::sort(f.faces.begin(), f.faces.end());
+  return out;
+}
 
 struct RotationGroups {
   std::vector<CyclicCandidate> cyclic;
@@ -148,7 +221,8 @@ std::vector<Rotation> Unexplained(std::vector<Rotation> rotations,
 // rotation by the sum of their angles.
 RotationGroups GroupRotations(const std::vector<Symmetry>& symmetries,
                               const Tolerances& tol,
-                              const GroupOptions& options) {
+                              const GroupOptions& options,
+                              std::vector<Family> face_revolutions) {
   struct Bucket {
     Line axis;
     std::vector<Rotation> rotations;
@@ -170,6 +244,7 @@ RotationGroups GroupRotations(const std::vector<Symmetry>& symmetries,
         .push_back({s.id, s.params.angle, s.coverage});
   }
   RotationGroups out;
+  std::vector<uint8_t> face_used(face_revolutions.size(), 0);
   for (Bucket& b : buckets) {
     std::vector<CyclicCandidate> found, ignored;
     const std::vector<Rotation> remaining =
@@ -177,21 +252,37 @@ RotationGroups GroupRotations(const std::vector<Symmetry>& symmetries,
     for (CyclicCandidate& g : found) g.axis = b.axis;
     const std::vector<Rotation> reflective =
         Unexplained(b.rotoreflections, tol, options, &ignored);
-    if (static_cast<int32_t>(remaining.size() + reflective.size()) <
-        options.min_continuous_members) {
+    size_t face_family = face_revolutions.size();
+    for (size_t k = 0; k < face_revolutions.size(); ++k)
+      if (!face_used[k] && SameLine(face_revolutions[k].axis, b.axis, tol)) face_family = k;
+    const bool evidence = static_cast<int32_t>(remaining.size() + reflective.size()) >=
+                          options.min_continuous_members;
+    if (!evidence && face_family == face_revolutions.size()) {
       out.cyclic.insert(out.cyclic.end(), found.begin(), found.end());
       continue;
     }
-    // A revolution; cyclic groups of a larger region than it stand apart.
+    // A revolution (of symmetries, of faces or both). Its cyclic groups
+    // join it only when it is the whole part's; others stand apart (a
+    // flange: C_6 of its bolt holes about the axis of its round faces).
     // (Its rotoreflections join it below, with the other absorbed classes.)
     Family f;
-    f.axis = b.axis;
+    if (face_family < face_revolutions.size()) {
+      f = std::move(face_revolutions[face_family]);
+      face_used[face_family] = 1;
+    } else {
+      f.axis = b.axis;
+    }
     f.coverage = -1e300;
     for (const std::vector<Rotation>* part : {&remaining, &reflective})
       for (const Rotation& r : *part) f.coverage = std::max(f.coverage, r.coverage);
     for (const Rotation& r : remaining) f.members.push_back(r.id);
+    // A cyclic group joins it when the revolution is the whole part's, or
+    // when it fits rotations of that revolution by chance (no more
+    // coverage than the rotations of no common order).
+    const bool whole = f.Extent() >= options.whole_part_coverage;
     for (CyclicCandidate& g : found) {
-      if (g.coverage.min > f.coverage + options.coverage_slack) {
+      const bool chance = evidence && g.coverage.min <= f.coverage + options.coverage_slack;
+      if (!chance && (!whole || g.coverage.min > f.Extent() + options.coverage_slack)) {
         out.cyclic.push_back(std::move(g));
       } else {
         f.members.insert(f.members.end(), g.members.begin(), g.members.end());
@@ -199,6 +290,8 @@ RotationGroups GroupRotations(const std::vector<Symmetry>& symmetries,
     }
     out.revolutions.push_back(std::move(f));
   }
+  for (size_t k = 0; k < face_revolutions.size(); ++k)
+    if (!face_used[k]) out.revolutions.push_back(std::move(face_revolutions[k]));
   return out;
 }
 
@@ -209,7 +302,8 @@ struct Patterns {
 
 Patterns GroupTranslations(const std::vector<Symmetry>& symmetries,
                            const Tolerances& tol,
-                           const GroupOptions& options) {
+                           const GroupOptions& options,
+                           std::vector<Family> face_extrusions) {
   struct Translation {
     int32_t id = 0;
     Vec3 direction;  // unit
@@ -233,8 +327,14 @@ Patterns GroupTranslations(const std::vector<Symmetry>& symmetries,
     }
   }
   Patterns out;
+  std::vector<uint8_t> face_used(face_extrusions.size(), 0);
   for (std::vector<Translation>& remaining : buckets) {
     const Vec3 direction = remaining[0].direction;
+    size_t face_family = face_extrusions.size();
+    for (size_t k = 0; k < face_extrusions.size(); ++k)
+      if (!face_used[k] &&
+          std::abs(face_extrusions[k].axis.direction.dot(direction)) >= tol.cos_parallel)
+        face_family = k;
     std::stable_sort(remaining.begin(), remaining.end(),
                      [](const Translation& a, const Translation& b) {
                        return a.length < b.length;
@@ -269,22 +369,35 @@ Patterns GroupTranslations(const std::vector<Symmetry>& symmetries,
     }
     // Lone translations of no common step: an extrusion when there are
     // enough of them; patterns of a larger region than it stand apart.
+    // An extrusion of faces along the direction takes its lone
+    // translations too.
     Family f;
-    f.axis.direction = direction;
-    f.coverage = -1e300;
-    for (size_t i = 0; i < found.size(); ++i) {
-      if (found[i].members.size() != 1) continue;
-      f.members.push_back(found[i].members[0]);
-      f.coverage = std::max(f.coverage, coverage[i].max);
+    if (face_family < face_extrusions.size()) {
+      f = std::move(face_extrusions[face_family]);
+      face_used[face_family] = 1;
+    } else {
+      f.axis.direction = direction;
     }
-    if (static_cast<int32_t>(f.members.size()) <
-        options.min_continuous_members) {
+    f.coverage = -1e300;
+    int32_t lone = 0;
+    for (const SymmetryGroup& g : found) lone += g.members.size() == 1 ? 1 : 0;
+    const bool evidence = lone >= options.min_continuous_members;
+    if (evidence)
+      for (size_t i = 0; i < found.size(); ++i) {
+        if (found[i].members.size() != 1) continue;
+        f.members.push_back(found[i].members[0]);
+        f.coverage = std::max(f.coverage, coverage[i].max);
+      }
+    if (!evidence && f.faces.empty()) {
       out.linear.insert(out.linear.end(), found.begin(), found.end());
       continue;
     }
     for (size_t i = 0; i < found.size(); ++i) {
-      if (found[i].members.size() == 1) continue;
-      if (coverage[i].min > f.coverage + options.coverage_slack) {
+      if (found[i].members.size() == 1) {
+        if (!evidence) out.linear.push_back(std::move(found[i]));  // faces only
+        continue;
+      }
+      if (!evidence || coverage[i].min > f.Extent() + options.coverage_slack) {
         out.linear.push_back(std::move(found[i]));
       } else {
         f.members.insert(f.members.end(), found[i].members.begin(),
@@ -293,6 +406,8 @@ Patterns GroupTranslations(const std::vector<Symmetry>& symmetries,
     }
     out.extrusions.push_back(std::move(f));
   }
+  for (size_t k = 0; k < face_extrusions.size(); ++k)
+    if (!face_used[k]) out.extrusions.push_back(std::move(face_extrusions[k]));
   return out;
 }
 
@@ -302,10 +417,15 @@ void SortMembers(std::vector<int32_t>* members) {
                  members->end());
 }
 
+// By smallest member id; groups of faces only after those, by smallest
+// face.
 void SortGroups(std::vector<SymmetryGroup>* groups) {
   std::stable_sort(groups->begin(), groups->end(),
                    [](const SymmetryGroup& a, const SymmetryGroup& b) {
-                     return a.members.front() < b.members.front();
+                     if (a.members.empty() != b.members.empty()) return b.members.empty();
+                     if (!a.members.empty()) return a.members.front() < b.members.front();
+                     if (a.faces.empty() || b.faces.empty()) return b.faces.empty() && !a.faces.empty();
+                     return a.faces.front() < b.faces.front();
                    });
 }
 
@@ -324,11 +444,9 @@ bool PerpendicularHalfTurn(const CyclicCandidate& c, const Line& l,
          LineLineDistance(l, c.axis) <= tol.distance;
 }
 
-}  // namespace
-
-std::vector<SymmetryGroup> FindSymmetryGroups(
-    const std::vector<Symmetry>& symmetries, const Vec3& centroid,
-    double diagonal, const GroupOptions& options) {
+std::vector<SymmetryGroup> Groups(const std::vector<Symmetry>& symmetries,
+                                  FaceFamilies face_families, const Vec3& centroid,
+                                  double diagonal, const GroupOptions& options) {
   assert(diagonal > 0.0);
   Tolerances tol;
   tol.angle = options.angle_tolerance_deg * kPi / 180.0;
@@ -336,7 +454,8 @@ std::vector<SymmetryGroup> FindSymmetryGroups(
   tol.sin_perpendicular = std::sin(tol.angle);
   tol.distance = options.axis_tolerance * diagonal;
 
-  RotationGroups rotations = GroupRotations(symmetries, tol, options);
+  RotationGroups rotations =
+      GroupRotations(symmetries, tol, options, std::move(face_families.revolutions));
   std::vector<CyclicCandidate>& cyclic = rotations.cyclic;
   // Main axes first: highest order, then most members, then smallest id.
   std::stable_sort(cyclic.begin(), cyclic.end(),
@@ -357,13 +476,15 @@ std::vector<SymmetryGroup> FindSymmetryGroups(
   // planes through it, half-turns about axes perpendicular to it.
   std::vector<SymmetryGroup> revolution_out;
   for (const Family& f : rotations.revolutions) {
-    const double limit = f.coverage + options.coverage_slack;
+    const double limit = f.Extent() + options.coverage_slack;
     SymmetryGroup group;
     group.type = GroupType::kRevolution;
     group.order = 0;
     group.axis_direction = CanonicalDirection(f.axis.direction);
     group.axis_point = NearestOnLine(f.axis, centroid);
     group.members = f.members;
+    group.faces = f.faces;
+    group.coverage = f.face_coverage;
     for (const Symmetry& s : symmetries) {
       if (s.coverage > limit) continue;
       const Line axis{s.params.axis_point, s.params.axis_direction.normalized()};
@@ -432,7 +553,8 @@ std::vector<SymmetryGroup> FindSymmetryGroups(
     mirror_out.push_back(std::move(group));
   }
 
-  Patterns patterns = GroupTranslations(symmetries, tol, options);
+  Patterns patterns =
+      GroupTranslations(symmetries, tol, options, std::move(face_families.extrusions));
   std::vector<SymmetryGroup> extrusion_out;
   for (const Family& f : patterns.extrusions) {
     SymmetryGroup group;
@@ -440,6 +562,8 @@ std::vector<SymmetryGroup> FindSymmetryGroups(
     group.order = 0;
     group.axis_direction = CanonicalDirection(f.axis.direction);
     group.members = f.members;
+    group.faces = f.faces;
+    group.coverage = f.face_coverage;
     SortMembers(&group.members);
     extrusion_out.push_back(std::move(group));
   }
@@ -451,7 +575,29 @@ std::vector<SymmetryGroup> FindSymmetryGroups(
     SortGroups(part);
     out.insert(out.end(), part->begin(), part->end());
   }
+  // Coverage of the groups of symmetries: their largest member's.
+  for (SymmetryGroup& g : out) {
+    if (!g.faces.empty()) continue;
+    g.coverage = 0.0;
+    for (int32_t id : g.members)
+      for (const Symmetry& s : symmetries)
+        if (s.id == id) g.coverage = std::max(g.coverage, s.coverage);
+  }
   return out;
+}
+
+}  // namespace
+
+std::vector<SymmetryGroup> FindSymmetryGroups(
+    const std::vector<Symmetry>& symmetries, const Vec3& centroid,
+    double diagonal, const GroupOptions& options) {
+  return Groups(symmetries, {}, centroid, diagonal, options);
+}
+
+std::vector<SymmetryGroup> FindSymmetryGroups(const std::vector<Symmetry>& symmetries,
+                                              const ModelInfo& info,
+                                              const GroupOptions& options) {
+  return Groups(symmetries, FamiliesOfFaces(info), info.centroid, info.diagonal, options);
 }
 
 }  // namespace isodex

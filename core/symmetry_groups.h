@@ -12,6 +12,7 @@
 
 #include "core/detection.h"
 #include "core/geometry.h"
+#include "core/model_info.h"
 
 namespace isodex {
 
@@ -41,6 +42,10 @@ struct GroupOptions {
   // Coverages compared for absorbing a group into a continuous one are
   // equal within this.
   double coverage_slack = 0.01;
+  // A revolution is the whole part's when it covers at least this
+  // fraction of the model (its faces' area, or its members' coverage);
+  // only then do the cyclic groups on its axis join it.
+  double whole_part_coverage = 0.99;
 };
 
 // Groups of `symmetries` (their params.cls, canonical parameters and
@@ -57,12 +62,17 @@ struct GroupOptions {
 // min_continuous_members rotations and rotoreflections about one axis fit
 // no order (a surface of revolution maps onto itself under any angle; two
 // rotoreflections about an axis compose to a rotation by the sum of their
-// angles, so they count too); the cyclic groups found
-// on that axis join it unless all their members cover more of the model
-// than any of those rotations does (a C_n part with a round hub: both are
-// reported). It also takes, when they cover no more than it, the screws and
-// rotoreflections about its axis, the mirror planes through it and the
-// half-turns about axes perpendicular to it that meet it.
+// angles, so they count too), or (the ModelInfo overload) when faces are
+// revolution faces about that axis (FaceInfo::revolution_face; faces set,
+// coverage their area fraction). The cyclic groups found on that axis join
+// it when they cover no more than its rotations of no common order (a
+// chance fit of the continuum), or when it covers the whole part
+// (whole_part_coverage) and they no more than it; otherwise they stand
+// apart (a flange: C_6 of its bolt holes about the axis of its round
+// faces; a C_n part with a round hub). Its extent is the larger of its faces' area fraction and its
+// rotations' coverage; it takes, when they cover no more than that, the
+// screws and rotoreflections about its axis, the mirror planes through it
+// and the half-turns about axes perpendicular to it that meet it.
 // Dihedral (kDihedral): a remaining cyclic group (highest order first)
 // together with the reflections whose planes contain its axis and the
 // half-turns about axes perpendicular to it that meet it. order = n of the
@@ -79,15 +89,26 @@ struct GroupOptions {
 // Extrusion (kExtrusion, order 0, axis_direction set): when at least
 // min_continuous_members translations along one direction are lone
 // patterns (no common step); the direction's other patterns join it unless
-// all their members cover more than any of those translations.
+// all their members cover more than any of those translations. The
+// ModelInfo overload also reports the prism faces along a direction
+// (FaceInfo::prism_directions) when one of them is not planar (faces set,
+// coverage their area fraction); without that translation evidence the
+// patterns along it stay patterns.
 // Glide reflections, and screws and rotoreflections outside revolutions,
 // are not grouped.
 // Output order: dihedral, cyclic, revolution, linear pattern, extrusion,
-// mirror; within a type by smallest member id. Members are sorted
-// ascending.
+// mirror; within a type by smallest member id, groups without members
+// last (by smallest face). Members are sorted ascending. coverage is set
+// for every group (see SymmetryGroup::coverage).
 std::vector<SymmetryGroup> FindSymmetryGroups(
     const std::vector<Symmetry>& symmetries, const Vec3& centroid,
     double diagonal, const GroupOptions& options = {});
+
+// The same with the continuous groups of the faces (FaceInfo invariance
+// fields): info gives the faces, centroid, diagonal (> 0) and area.
+std::vector<SymmetryGroup> FindSymmetryGroups(const std::vector<Symmetry>& symmetries,
+                                              const ModelInfo& info,
+                                              const GroupOptions& options = {});
 
 }  // namespace isodex
 

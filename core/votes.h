@@ -9,6 +9,7 @@
 
 #include "core/geometry.h"
 #include "core/isometry.h"
+#include "core/model_info.h"
 #include "core/orientation.h"
 #include "core/pairing.h"
 #include "core/sample_net.h"
@@ -60,6 +61,50 @@ std::vector<Vote> VotesFromPairs(const SampleNet& a, const SampleNet& b,
 std::vector<Vote> ComputeVotesWithin(const SampleNet& net,
                                      const Vec3& reference, double diagonal,
                                      const VoteOptions& options = {});
+
+// Which votes are self-maps of a continuous family (issue 9; our
+// extension, docs/method.md section 10). A surface of revolution or an
+// extrusion maps onto itself under a continuum of rotations or
+// translations, so its point pairs vote all along that continuum: lines,
+// not clusters, that take the clustering's and validation's budget from
+// the discrete symmetries.
+struct ContinuousVoteOptions {
+  // A direction is mapped onto itself (R d = +-d) within this angle.
+  // Default 0.1 rad: votes' frames are a few degrees off.
+  double angle = 0.1;
+  // The axis line is mapped onto itself when T moves its point nearest
+  // the vote (at distance r from the axis) at most
+  // max(axis_spacings * h, axis_relative * r) away from it.
+  double axis_spacings = 2.0;
+  double axis_relative = 0.15;
+  // A slide along an extrusion direction of more than slide_spacings * h
+  // is continuous.
+  double slide_spacings = 0.6;
+};
+
+// True when the vote `v` (points v.a, v.b of `net`) is a continuous
+// self-map, given the faces' invariance (FaceInfo, indexed by
+// SamplePoint::face; points of faces out of range are never dropped):
+// - both points lie on surfaces of revolution about one axis line L, T
+//   maps L onto itself, and T is not a reflection in a plane normal to L
+//   (rotations about L, screws and translations along it, mirrors through
+//   it and the half-turns and rotoreflections that reverse it all come in
+//   continua; the mirror normal to L is the only discrete one);
+// - or both lie on surfaces invariant under translation along one
+//   direction d (cylinders, extrusions), R d = d, and T slides along d by
+//   more than slide_spacings * h (the discrete part of such a map, a
+//   rotation about an axis along d, a translation normal to d, a mirror
+//   through d, is kept when it does not slide).
+bool IsContinuousSelfMap(const Vote& v, const SampleNet& net,
+                         const std::vector<FaceInfo>& faces,
+                         const ContinuousVoteOptions& options = {});
+
+// Removes the votes IsContinuousSelfMap flags (order kept); returns how
+// many were removed.
+int32_t DropContinuousSelfMaps(const SampleNet& net,
+                               const std::vector<FaceInfo>& faces,
+                               std::vector<Vote>* votes,
+                               const ContinuousVoteOptions& options = {});
 
 // Inter-model votes, isometries from net `a` to net `b`:
 // PairPointsBetween(a, a.pairing, b, b.pairing) then VotesFromPairs.

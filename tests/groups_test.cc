@@ -9,6 +9,7 @@
 
 #include "core/detection.h"
 #include "core/isometry.h"
+#include "core/model_info.h"
 #include "core/symmetry_groups.h"
 
 namespace isodex {
@@ -380,6 +381,125 @@ TEST(SymmetryGroupsTest, ExtrusionFromTranslationsOfNoCommonStep) {
   EXPECT_EQ(groups[1].order, 0);
   EXPECT_EQ(groups[1].members, Ids(4));
   EXPECT_NEAR(std::abs(groups[1].axis_direction.dot(direction)), 1.0, 1e-12);
+}
+
+// A model of faces with the invariance fields set by hand (what
+// core/occt/brep_model.cc finds on a B-rep).
+FaceInfo Face(int32_t index, SurfaceType surface, double area) {
+  FaceInfo f;
+  f.index = index;
+  f.surface = surface;
+  f.area = area;
+  return f;
+}
+
+FaceInfo RevolutionFace(int32_t index, SurfaceType surface, double area,
+                        const Vec3& point, const Vec3& direction) {
+  FaceInfo f = Face(index, surface, area);
+  f.revolution_face = true;
+  f.revolution_surface = surface != SurfaceType::kPlane;
+  f.axis_point = point;
+  f.axis_direction = direction.normalized();
+  return f;
+}
+
+ModelInfo ModelOf(std::vector<FaceInfo> faces) {
+  ModelInfo info;
+  info.faces = std::move(faces);
+  for (const FaceInfo& f : info.faces) info.area += f.area;
+  info.centroid = kCentroid;
+  info.diagonal = kDiagonal;
+  return info;
+}
+
+TEST(SymmetryGroupsFacesTest, RevolutionOfCoaxialFaces) {
+  // A flange: a bore and a rim about kAxis (30% of the area), a bolt hole
+  // on its own axis, flat faces; C_6 of the bolt holes over the whole part
+  // and a mirror through the axis. The C_6 stays apart (a dihedral group),
+  // the revolution has its faces and their area fraction.
+  const Vec3 hole_point = kAxisPoint + 2.0 * Perpendicular(0.0);
+  const ModelInfo info = ModelOf({
+      RevolutionFace(0, SurfaceType::kCylinder, 20.0, kAxisPoint, kAxis),
+      Face(1, SurfaceType::kPlane, 50.0),
+      RevolutionFace(2, SurfaceType::kCylinder, 10.0, kAxisPoint + 3.0 * kAxis, -kAxis),
+      RevolutionFace(3, SurfaceType::kCylinder, 5.0, hole_point, kAxis),
+      Face(4, SurfaceType::kPlane, 15.0),
+  });
+  std::vector<Symmetry> symmetries;
+  AddCyclic(6, &symmetries);                                  // 0-2
+  Add(Mirror(kAxisPoint, Perpendicular(0.2)), &symmetries);   // 3
+  const std::vector<SymmetryGroup> groups = FindSymmetryGroups(symmetries, info);
+  ASSERT_EQ(groups.size(), 3u);
+  EXPECT_EQ(groups[0].type, GroupType::kDihedral);
+  EXPECT_EQ(groups[0].order, 6);
+  EXPECT_EQ(groups[0].members, Ids(4));
+  EXPECT_DOUBLE_EQ(groups[0].coverage, 1.0);
+  EXPECT_EQ(groups[1].type, GroupType::kRevolution);
+  EXPECT_TRUE(groups[1].members.empty());
+  EXPECT_EQ(groups[1].faces, (std::vector<int32_t>{0, 2}));
+  EXPECT_NEAR(groups[1].coverage, 0.3, 1e-12);
+  ExpectAxis(groups[1]);
+  EXPECT_EQ(groups[2].type, GroupType::kRevolution);
+  EXPECT_EQ(groups[2].faces, (std::vector<int32_t>{3}));
+  EXPECT_NEAR(groups[2].coverage, 0.05, 1e-12);
+}
+
+TEST(SymmetryGroupsFacesTest, WholeRevolutionTakesItsCyclicGroups) {
+  // Every face of revolution about kAxis: C_4 and mirrors through the
+  // axis are implied by the revolution and join it; the mirror normal to
+  // the axis stays a mirror.
+  const ModelInfo info = ModelOf({
+      RevolutionFace(0, SurfaceType::kTorus, 60.0, kAxisPoint, kAxis),
+      RevolutionFace(1, SurfaceType::kPlane, 40.0, kAxisPoint - kAxis, kAxis),
+  });
+  std::vector<Symmetry> symmetries;
+  AddCyclic(4, &symmetries);                                 // 0-1
+  Add(Mirror(kAxisPoint, Perpendicular(0.7)), &symmetries);  // 2
+  Add(Mirror(kAxisPoint, kAxis), &symmetries);               // 3
+  const std::vector<SymmetryGroup> groups = FindSymmetryGroups(symmetries, info);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kRevolution);
+  EXPECT_EQ(groups[0].members, Ids(3));
+  EXPECT_EQ(groups[0].faces, (std::vector<int32_t>{0, 1}));
+  EXPECT_DOUBLE_EQ(groups[0].coverage, 1.0);
+  EXPECT_EQ(groups[1].type, GroupType::kMirror);
+  EXPECT_EQ(groups[1].members, (std::vector<int32_t>{3}));
+}
+
+TEST(SymmetryGroupsFacesTest, ExtrusionOfPrismFacesNeedsACurvedFace) {
+  const Vec3 z = Vec3(0.1, 0.2, 1.0).normalized();
+  const Vec3 x = z.unitOrthogonal();
+  FaceInfo side = Face(0, SurfaceType::kPlane, 30.0);
+  side.prism_directions = {z, x};
+  FaceInfo hole = Face(1, SurfaceType::kCylinder, 10.0);
+  hole.prism_directions = {-z};
+  FaceInfo top = Face(2, SurfaceType::kPlane, 60.0);
+  // A translation along x stays a pattern; the faces make an extrusion
+  // along z (along x there are planes only: no group).
+  std::vector<Symmetry> symmetries;
+  Add(Translation(1.5 * x), &symmetries);  // 0
+  const std::vector<SymmetryGroup> groups =
+      FindSymmetryGroups(symmetries, ModelOf({side, hole, top}));
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].type, GroupType::kLinearPattern);
+  EXPECT_EQ(groups[0].members, (std::vector<int32_t>{0}));
+  EXPECT_EQ(groups[1].type, GroupType::kExtrusion);
+  EXPECT_TRUE(groups[1].members.empty());
+  EXPECT_EQ(groups[1].faces, (std::vector<int32_t>{0, 1}));
+  EXPECT_NEAR(groups[1].coverage, 0.4, 1e-12);
+  EXPECT_NEAR(std::abs(groups[1].axis_direction.dot(z)), 1.0, 1e-12);
+}
+
+TEST(SymmetryGroupsFacesTest, NoFacesOfInvarianceNoContinuousGroup) {
+  std::vector<Symmetry> symmetries;
+  AddCyclic(3, &symmetries);
+  const std::vector<SymmetryGroup> groups = FindSymmetryGroups(
+      symmetries, ModelOf({Face(0, SurfaceType::kPlane, 1.0),
+                           Face(1, SurfaceType::kBSpline, 2.0)}));
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].type, GroupType::kCyclic);
+  EXPECT_EQ(groups[0].order, 3);
+  EXPECT_TRUE(groups[0].faces.empty());
 }
 
 }  // namespace

@@ -188,5 +188,52 @@ TEST(PartSymmetryTest, RevolutionWithMirrorsIsCinfv) {
   EXPECT_EQ(p.schoenflies, "C_inf_v");
 }
 
+// A revolution group of faces as FindSymmetryGroups(symmetries, info)
+// reports it.
+SymmetryGroup FaceRevolution(double coverage) {
+  SymmetryGroup g;
+  g.type = GroupType::kRevolution;
+  g.order = 0;
+  g.axis_point = kCentre;
+  g.axis_direction = kAxis;
+  g.faces = {0, 1, 2};
+  g.coverage = coverage;
+  return g;
+}
+
+TEST(PartSymmetryTest, FacesOfRevolutionCoveringThePartAreCinfv) {
+  // No symmetry validated: every plane through the axis is a mirror.
+  const PartSymmetry p = WholePartSymmetry({}, {FaceRevolution(1.0)}, kDiagonal);
+  EXPECT_EQ(p.schoenflies, "C_inf_v");
+  EXPECT_EQ(p.order, 0);
+  EXPECT_NEAR(std::abs(p.axis_direction.dot(kAxis)), 1.0, 1e-9);
+  EXPECT_TRUE(p.generators.empty());
+  EXPECT_DOUBLE_EQ(p.coverage, 1.0);
+}
+
+TEST(PartSymmetryTest, FacesOfRevolutionWithNormalMirrorAreDinfh) {
+  std::vector<Symmetry> s;
+  Add(Mirror(kAxis), &s, 0.98);
+  const PartSymmetry p = WholePartSymmetry(s, {FaceRevolution(1.0)}, kDiagonal);
+  EXPECT_EQ(p.schoenflies, "D_inf_h");
+  EXPECT_EQ(p.generators, std::vector<int32_t>{0});
+  EXPECT_DOUBLE_EQ(p.coverage, 0.98);
+}
+
+TEST(PartSymmetryTest, PartialFacesOfRevolutionLeaveTheDiscreteGroup) {
+  // A flange: round faces about the axis over 40% of the part, six bolt
+  // holes: C_6 with mirrors through the axis and the mirror normal to it.
+  std::vector<Symmetry> s;
+  AddCyclic(6, &s);
+  for (int k = 0; k < 6; ++k) Add(Mirror(Perpendicular(kPi * k / 6)), &s);
+  Add(Mirror(kAxis), &s);
+  const std::vector<SymmetryGroup> groups = {FaceRevolution(0.4)};
+  const PartSymmetry p = WholePartSymmetry(s, groups, kDiagonal);
+  EXPECT_EQ(p.schoenflies, "D_6h");
+  EXPECT_EQ(p.order, 6);
+  // A keyway or a flat: 98% of revolution faces is no revolution.
+  EXPECT_EQ(WholePartSymmetry({}, {FaceRevolution(0.98)}, kDiagonal).schoenflies, "C_1");
+}
+
 }  // namespace
 }  // namespace isodex

@@ -1,6 +1,8 @@
 #include "core/occt/brep_model.h"
 
+#include <BRepAdaptor_Curve.hxx>
 #include <BRepAdaptor_Surface.hxx>
+#include <BRep_Tool.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepGProp.hxx>
@@ -22,15 +24,25 @@
 #include <Standard_Failure.hxx>
 #include <TColStd_SequenceOfAsciiString.hxx>
 #include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopTools_ListOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Face.hxx>
+#include <TopoDS_Edge.hxx>
 #include <TopoDS_Shape.hxx>
+#include <gp_Circ.hxx>
+#include <gp_Cone.hxx>
+#include <gp_Cylinder.hxx>
+#include <gp_Pln.hxx>
+#include <gp_Sphere.hxx>
+#include <gp_Torus.hxx>
+#include <gp_Lin.hxx>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -189,6 +201,240 @@ Box3 ToBox(const Bnd_Box& b) {
   return box;
 }
 
+
+Vec3 ToVec(const gp_XYZ& p) { return Vec3(p.X(), p.Y(), p.Z()); }
+Vec3 ToVec(const gp_Pnt& p) { return Vec3(p.X(), p.Y(), p.Z()); }
+Vec3 ToVec(const gp_Dir& d) { return Vec3(d.X(), d.Y(), d.Z()); }
+
+// Tolerances of the exact-geometry tests of continuous invariance.
+struct InvarianceTolerance {
+  double length = 0.0;  // mm
+  double cos_parallel = std::cos(1e-3);
+  double sin_perpendicular = std::sin(1e-3);
+};
+
+bool Parallel(const Vec3& a, const Vec3& b, const InvarianceTolerance& tol) {
+  return std::abs(a.dot(b)) >= tol.cos_parallel;
+}
+
+double LineDistance(const Vec3& x, const Vec3& point, const Vec3& direction) {
+  return (x - point).cross(direction).norm();
+}
+
+// Sample points of an edge (ends included).
+std::vector<Vec3> EdgePoints(const BRepAdaptor_Curve& c, int n = 7) {
+  std::vector<Vec3> out;
+  const double t0 = c.FirstParameter(), t1 = c.LastParameter();
+  for (int i = 0; i < n; ++i) out.push_back(ToVec(c.Value(t0 + (t1 - t0) * i / (n - 1))));
+  return out;
+}
+
+// How an edge of a face lies relative to an axis of revolution.
+enum class EdgeKind { kInvariant, kMeridian, kOther };
+
+EdgeKind EdgeAgainstAxis(const TopoDS_Edge& edge, const TopoDS_Face& face, const Vec3& point,
+                         const Vec3& direction, const InvarianceTolerance& tol) {
+  if (BRep_Tool::Degenerated(edge)) return EdgeKind::kInvariant;
+  if (BRep_Tool::IsClosed(edge, face)) return EdgeKind::kInvariant;  // a seam
+  const BRepAdaptor_Curve c(edge);
+  if (c.GetType() == GeomAbs_Circle) {
+    const gp_Circ circ = c.Circle();
+    if (Parallel(ToVec(circ.Axis().Direction()), direction, tol) &&
+        LineDistance(ToVec(circ.Location()), point, direction) <= tol.length)
+      return EdgeKind::kInvariant;
+    return EdgeKind::kOther;
+  }
+  // A meridian: every point in one half-plane bounded by the axis.
+  Vec3 radial_ref = Vec3::Zero();
+  for (const Vec3& p : EdgePoints(c)) {
+    Vec3 r = p - point;
+    r -= r.dot(direction) * direction;
+    if (r.norm() <= tol.length) continue;  // on the axis
+    if (radial_ref.isZero()) {
+      radial_ref = r.normalized();
+      continue;
+    }
+    if (r.normalized().dot(radial_ref) < tol.cos_parallel) return EdgeKind::kOther;
+  }
+  return EdgeKind::kMeridian;
+}
+
+// Whether every edge of the face is a line along d or lies in one plane
+// normal to d.
+bool PrismAlong(const TopoDS_Face& face, const Vec3& d, const InvarianceTolerance& tol) {
+  for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+    const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+    if (BRep_Tool::Degenerated(edge)) continue;
+    const BRepAdaptor_Curve c(edge);
+    if (c.GetType() == GeomAbs_Line && Parallel(ToVec(c.Line().Direction()), d, tol)) continue;
+    const std::vector<Vec3> points = EdgePoints(c);
+    double lo = 1e300, hi = -1e300;
+    for (const Vec3& p : points) {
+      lo = std::min(lo, p.dot(d));
+      hi = std::max(hi, p.dot(d));
+    }
+    if (hi - lo > tol.length) return false;
+  }
+  return true;
+}
+
+void AddDirection(const Vec3& d, std::vector<Vec3>* out, const InvarianceTolerance& tol) {
+  for (const Vec3& e : *out)
+    if (Parallel(e, d, tol)) return;
+  out->push_back(d.normalized());
+}
+
+// Fills the continuous-invariance fields of every face (see FaceInfo).
+// `edge_faces` maps edges to the faces that share them.
+void AnalyseInvariance(const TopTools_IndexedMapOfShape& face_map,
+                       const TopTools_IndexedDataMapOfShapeListOfShape& edge_faces,
+                       ModelInfo* info) {
+  InvarianceTolerance tol;
+  tol.length = std::max(1e-6, 1e-5 * info->diagonal);
+  const int n = face_map.Extent();
+  // Per face: the faces across its meridian edges (-1: a meridian edge on
+  // the model's border).
+  std::vector<std::vector<int32_t>> across(n);
+  std::vector<uint8_t> candidate(n, 0);
+  for (int i = 0; i < n; ++i) {
+    const TopoDS_Face& face = TopoDS::Face(face_map(i + 1));
+    FaceInfo& fi = info->faces[i];
+    const BRepAdaptor_Surface s(face, Standard_False);
+    bool has_axis = false;
+    switch (s.GetType()) {
+      case GeomAbs_Cylinder: {
+        const gp_Ax1 a = s.Cylinder().Axis();
+        fi.axis_point = ToVec(a.Location());
+        fi.axis_direction = ToVec(a.Direction());
+        fi.revolution_surface = fi.extrusion_surface = has_axis = true;
+        fi.extrusion_direction = fi.axis_direction;
+        AddDirection(fi.axis_direction, &fi.prism_directions, tol);
+        break;
+      }
+      case GeomAbs_Cone: {
+        const gp_Ax1 a = s.Cone().Axis();
+        fi.axis_point = ToVec(a.Location());
+        fi.axis_direction = ToVec(a.Direction());
+        fi.revolution_surface = has_axis = true;
+        break;
+      }
+      case GeomAbs_Torus: {
+        const gp_Ax1 a = s.Torus().Axis();
+        fi.axis_point = ToVec(a.Location());
+        fi.axis_direction = ToVec(a.Direction());
+        fi.revolution_surface = has_axis = true;
+        break;
+      }
+      case GeomAbs_SurfaceOfRevolution: {
+        const gp_Ax1 a = s.AxeOfRevolution();
+        fi.axis_point = ToVec(a.Location());
+        fi.axis_direction = ToVec(a.Direction());
+        fi.revolution_surface = has_axis = true;
+        break;
+      }
+      case GeomAbs_Sphere: {
+        // Any line through the centre is an axis: take the one of its
+        // circle edges, if any, else the sphere's own.
+        const gp_Sphere sphere = s.Sphere();
+        fi.axis_point = ToVec(sphere.Location());
+        fi.axis_direction = ToVec(sphere.Position().Direction());
+        for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+          const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+          if (BRep_Tool::Degenerated(edge)) continue;
+          const BRepAdaptor_Curve c(edge);
+          if (c.GetType() != GeomAbs_Circle) continue;
+          const gp_Circ circ = c.Circle();
+          const Vec3 d = ToVec(circ.Axis().Direction());
+          if (LineDistance(fi.axis_point, ToVec(circ.Location()), d) <= tol.length) {
+            fi.axis_direction = d;
+            break;
+          }
+        }
+        fi.revolution_surface = has_axis = true;
+        break;
+      }
+      case GeomAbs_SurfaceOfExtrusion: {
+        fi.extrusion_surface = true;
+        fi.extrusion_direction = ToVec(s.Direction());
+        AddDirection(fi.extrusion_direction, &fi.prism_directions, tol);
+        break;
+      }
+      case GeomAbs_Plane: {
+        const Vec3 normal = ToVec(s.Plane().Axis().Direction());
+        for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+          const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+          if (BRep_Tool::Degenerated(edge)) continue;
+          const BRepAdaptor_Curve c(edge);
+          if (c.GetType() == GeomAbs_Line) {
+            AddDirection(ToVec(c.Line().Direction()), &fi.prism_directions, tol);
+          } else if (c.GetType() == GeomAbs_Circle && !has_axis) {
+            const gp_Circ circ = c.Circle();
+            if (Parallel(ToVec(circ.Axis().Direction()), normal, tol)) {
+              fi.axis_point = ToVec(circ.Location());
+              fi.axis_direction = normal;
+              has_axis = true;
+            }
+          }
+        }
+        break;
+      }
+      default:
+        break;
+    }
+    // Prism directions: keep those the whole boundary agrees with.
+    std::vector<Vec3> prism;
+    for (const Vec3& d : fi.prism_directions)
+      if (PrismAlong(face, d, tol)) prism.push_back(d);
+    fi.prism_directions = std::move(prism);
+    if (!has_axis) continue;
+    bool invariant = true;
+    for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More() && invariant; ex.Next()) {
+      const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+      switch (EdgeAgainstAxis(edge, face, fi.axis_point, fi.axis_direction, tol)) {
+        case EdgeKind::kInvariant: break;
+        case EdgeKind::kOther: invariant = false; break;
+        case EdgeKind::kMeridian: {
+          const int e = edge_faces.FindIndex(edge);
+          if (e == 0) {
+            across[i].push_back(-1);
+            break;
+          }
+          bool found = false;
+          for (TopTools_ListOfShape::Iterator it(edge_faces(e)); it.More(); it.Next()) {
+            const int other = face_map.FindIndex(it.Value()) - 1;
+            if (other != i && other >= 0) {
+              across[i].push_back(other);
+              found = true;
+            }
+          }
+          if (!found) across[i].push_back(-1);
+          break;
+        }
+      }
+    }
+    candidate[i] = invariant ? 1 : 0;
+  }
+  // A face with meridian edges is invariant together with the faces across
+  // them: those must be candidates about the same axis (iterated until no
+  // face is dropped).
+  auto coaxial = [&](const FaceInfo& a, const FaceInfo& b) {
+    return Parallel(a.axis_direction, b.axis_direction, tol) &&
+           LineDistance(b.axis_point, a.axis_point, a.axis_direction) <= tol.length;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int i = 0; i < n; ++i) {
+      if (!candidate[i]) continue;
+      for (int32_t j : across[i]) {
+        if (j >= 0 && candidate[j] && coaxial(info->faces[i], info->faces[j])) continue;
+        candidate[i] = 0;
+        changed = true;
+        break;
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) info->faces[i].revolution_face = candidate[i] != 0;
+}
 }  // namespace
 
 BrepModel::BrepModel(std::shared_ptr<const Data> data) : data_(std::move(data)) {}
@@ -249,6 +495,7 @@ absl::StatusOr<BrepModel> BrepModel::FromShape(const TopoDS_Shape& shape,
             adjacency.insert({std::min(ids[a], ids[b]), std::max(ids[a], ids[b])});
     }
     info.adjacency.assign(adjacency.begin(), adjacency.end());
+    AnalyseInvariance(face_map, edge_faces, &info);
   } catch (const Standard_Failure& e) {
     return Error(name, absl::StrCat("OpenCASCADE failed while analysing the model: ",
                                     e.GetMessageString()));
