@@ -38,8 +38,13 @@ struct BoundaryVoteOptions {
   double relative_length_tolerance = 0.01;
   // At most this many samples take part (a seeded uniform subset), and at
   // most max_partners partners per sample (a seeded subset of its matches).
-  int32_t max_samples = 3000;
-  int32_t max_partners = 64;
+  // Defaults 1,000 and 8 (at most 8,000 votes, about twice that with the
+  // middle-of-edge doubles): on the generated mechanical parts 3,000 and 64
+  // found no more symmetries but took 2-4 times as long to detect (a
+  // 611-face pocket plate: 22.7 s against 6.3 s, measured on the loaded
+  // 2-core machine), the extra votes only adding partial symmetries.
+  int32_t max_samples = 1000;
+  int32_t max_partners = 8;
   uint64_t seed = 1;
   // As VoteOptions::classify.
   ClassifyOptions classify = {0.05, 0.01};
