@@ -15,11 +15,15 @@ namespace isodex {
 
 struct PartSymmetryOptions {
   // A symmetry is one of the whole part when it covers at least this
-  // fraction of the model's area (Symmetry::coverage). Default 0.9: the
+  // fraction of the model's area (Symmetry::coverage). Default 0.985: the
   // union of the two patches of a whole-part symmetry is the whole surface
   // up to faces the net cannot see well (umbilic planes are still sampled
-  // and grown over; tiny faces may fall below the spacing).
-  double min_coverage = 0.9;
+  // and grown over; tiny faces may fall below the spacing). On the
+  // generated mechanical parts (issue 9) every true whole-part symmetry
+  // covered more than 0.999 and the symmetries of the part without the
+  // feature that breaks them (a hole off the mid-plane, one fillet, a
+  // missing bolt hole) 0.90-0.983; 0.9 took those for the part's.
+  double min_coverage = 0.985;
   // As in GroupOptions: directions parallel / perpendicular, angles
   // multiples of 360/n within this; axes meet / lie in planes within
   // axis_tolerance * diagonal.

@@ -41,6 +41,7 @@ isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_occt)
 add_dependencies(model_read_test isodex)
 isodex_test(votes_truth_test SOURCES votes_truth_test.cc LIBS isodex_occt)
 isodex_test(mechanical_parts_test SOURCES mechanical_parts_test.cc LIBS isodex_occt)
+isodex_test(mechanical_detect_test SOURCES mechanical_detect_test.cc LIBS isodex_occt)
 isodex_test(boundary_test SOURCES boundary_test.cc LIBS isodex_occt)
 isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc LIBS isodex_occt)
 

@@ -71,11 +71,25 @@ TEST(PartSymmetryTest, NothingIsC1) {
 
 TEST(PartSymmetryTest, OneMirrorIsCs) {
   std::vector<Symmetry> s;
-  Add(Mirror(Perpendicular(0.3)), &s, 0.97);
+  Add(Mirror(Perpendicular(0.3)), &s, 0.99);
   const PartSymmetry p = Summarise(s);
   EXPECT_EQ(p.schoenflies, "C_s");
   EXPECT_EQ(p.generators, std::vector<int32_t>{0});
-  EXPECT_DOUBLE_EQ(p.coverage, 0.97);
+  EXPECT_DOUBLE_EQ(p.coverage, 0.99);
+}
+
+TEST(PartSymmetryTest, AMirrorMissingOneFeatureIsNotThePartsGroup) {
+  // A box with one filleted edge: its other mirror planes map everything
+  // but the fillet (coverage 0.95-0.98 measured), the mirror through the
+  // fillet everything.
+  std::vector<Symmetry> s;
+  Add(Mirror(Perpendicular(0.3)), &s, 0.983);
+  Add(Mirror(Perpendicular(0.3 + kPi / 2)), &s, 0.953);
+  EXPECT_EQ(Summarise(s).schoenflies, "C_1");
+  Add(Mirror(kAxis), &s, 0.9995);
+  const PartSymmetry p = Summarise(s);
+  EXPECT_EQ(p.schoenflies, "C_s");
+  EXPECT_EQ(p.generators, std::vector<int32_t>{2});
 }
 
 TEST(PartSymmetryTest, PartialSymmetriesAreNotThePartsGroup) {
@@ -213,11 +227,11 @@ TEST(PartSymmetryTest, FacesOfRevolutionCoveringThePartAreCinfv) {
 
 TEST(PartSymmetryTest, FacesOfRevolutionWithNormalMirrorAreDinfh) {
   std::vector<Symmetry> s;
-  Add(Mirror(kAxis), &s, 0.98);
+  Add(Mirror(kAxis), &s, 0.995);
   const PartSymmetry p = WholePartSymmetry(s, {FaceRevolution(1.0)}, kDiagonal);
   EXPECT_EQ(p.schoenflies, "D_inf_h");
   EXPECT_EQ(p.generators, std::vector<int32_t>{0});
-  EXPECT_DOUBLE_EQ(p.coverage, 0.98);
+  EXPECT_DOUBLE_EQ(p.coverage, 0.995);
 }
 
 TEST(PartSymmetryTest, PartialFacesOfRevolutionLeaveTheDiscreteGroup) {
