@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <set>
 
@@ -96,6 +97,48 @@ std::vector<FacePatchMatch> FaceGroups(const SampleNet& q, const SampleNet& c,
     return x.query_faces < y.query_faces;
   });
   return out;
+}
+
+
+// Point-to-plane ICP of `t` (a -> b) over an even subset of a's points
+// (at most 2,000), each paired with b's nearest point within 2 h (then
+// 1 h) whose normal agrees within 30 degrees; the update is composed after
+// t, so its handedness stays. A few Gauss-Newton steps; t itself when
+// fewer than 6 points pair.
+RigidTransform RefineOverAll(const SampleNet& a, const SampleNet& b, const PointGrid& b_grid,
+                             RigidTransform t, double h) {
+  const int32_t n = a.size();
+  const int32_t step = std::max(1, n / 2000);
+  const double cos_max = std::cos(30.0 * M_PI / 180.0);
+  for (int iter = 0; iter < 6; ++iter) {
+    const double radius = iter < 2 ? 2.0 * h : 1.0 * h;
+    Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
+    int32_t used = 0;
+    for (int32_t i = 0; i < n; i += step) {
+      const Vec3 x = t.Apply(a.points[i].position);
+      const int32_t j = b_grid.Nearest(x, radius);
+      if (j < 0) continue;
+      const Vec3& nb = b.points[j].normal;
+      if (t.ApplyLinear(a.points[i].normal).dot(nb) < cos_max) continue;
+      const double r = (x - b.points[j].position).dot(nb);
+      Eigen::Matrix<double, 6, 1> jac;
+      jac << x.cross(nb), nb;
+      ata += jac * jac.transpose();
+      atb -= jac * r;
+      ++used;
+    }
+    if (used < 6) break;
+    ata.diagonal().array() += 1e-9 * std::max(1.0, ata.diagonal().maxCoeff());
+    const Eigen::Matrix<double, 6, 1> d = ata.ldlt().solve(atb);
+    const Vec3 w = d.head<3>();
+    RigidTransform u;
+    if (w.norm() > 0) u.rotation = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    u.translation = d.tail<3>();
+    t = u.Compose(t);
+    if (w.norm() < 1e-9 && d.tail<3>().norm() < 1e-6 * h) break;
+  }
+  return t;
 }
 
 }  // namespace
@@ -235,6 +278,8 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   for (const auto& [neg, vi] : scored) {
     if (-neg < options.min_votes) break;
     if (static_cast<int32_t>(chosen.size()) >= options.max_transforms) break;
+    // Only transforms of an admitted handedness take a slot.
+    if (!(indirect[vi] ? options.indirect : options.direct)) continue;
     bool dup = false;
     for (int32_t cv : chosen)
       if (indirect[cv] == indirect[vi] && gap(cv, vi) <= 2 * tau) dup = true;
@@ -257,7 +302,11 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   back_options.growth_rounds = 1;
   back_options.refine_iterations = 2;
   const double q_total = NetArea(q);
+  std::vector<Vec3> c_pos(c.size());
+  for (int32_t i = 0; i < c.size(); ++i) c_pos[i] = c.points[i].position;
+  std::unique_ptr<PointGrid> c_grid;  // built when first needed
   bool done[2] = {false, false};  // a direct / indirect match covering Q
+  bool regrown[2] = {false, false};  // a direct / indirect growth redone
   for (int32_t vi : chosen) {
     if (done[indirect[vi] ? 1 : 0]) continue;
     if (!(indirect[vi] ? options.indirect : options.direct)) continue;
@@ -270,6 +319,66 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
         GrowPatchPair(qs, c, votes[vi].transform, cls, members, c_info.centroid, diag,
                       options.validation);
     if (!fwd) continue;
+    // The growth stops where Q's image leaves C's surface by more than the
+    // test's tolerance, and a rejected point stays rejected. A patch whose
+    // surfaces leave a direction free (cylinders and planes parallel to
+    // one axis: the sides and holes of a block) pins the transform only
+    // across it, so a vote off along that direction by more than the
+    // tolerance grows the sides alone and the refinement cannot recover the
+    // rest; and the growth reaches only the connected regions of Q's net
+    // that hold a seed (a part of several bodies keeps regions no seed vote
+    // fell on). So when the growth covers less than full_coverage of Q:
+    // refine the transform over all of Q (point-to-plane ICP against C's
+    // nearest points, the fit the patch alone could not make), seed every
+    // face left mostly unmatched (up to 3 points each, paired with their
+    // images' nearest points of C), grow again, and keep the larger patch.
+    // Only for the best-supported validated transform of each handedness
+    // (a part with many partial self-matches would otherwise pay a second
+    // growth for each).
+    if (!regrown[indirect[vi] ? 1 : 0] && q_total > 0 &&
+        AreaOf(q, Distinct(fwd->matches.a)) < options.full_coverage * q_total) {
+      regrown[indirect[vi] ? 1 : 0] = true;
+      const double h = std::max(qs.spacing, c.spacing);
+      if (!c_grid) c_grid = std::make_unique<PointGrid>(c_pos, 2.0 * h);
+      const RigidTransform refined = RefineOverAll(qs, c, *c_grid, fwd->transform, h);
+      std::vector<int32_t> matched_in_face(qs.face_count.size(), 0);
+      std::vector<bool> is_matched(qs.size(), false);
+      for (int32_t a : Distinct(fwd->matches.a)) {
+        is_matched[a] = true;
+        if (qs.points[a].face >= 0) matched_in_face[qs.points[a].face]++;
+      }
+      std::vector<Vote> reseeded;
+      for (const Vote& v : members) {
+        Vote w = v;
+        w.transform = refined;
+        reseeded.push_back(w);
+      }
+      int32_t added = 0;
+      for (size_t f = 0; f < qs.face_count.size(); ++f) {
+        const int32_t n = qs.face_count[f];
+        if (n == 0 || 2 * matched_in_face[f] >= n) continue;
+        int32_t tried = 0;
+        for (int32_t k = 0; k < n && tried < 3; k += std::max(1, n / 3)) {
+          const int32_t i = qs.face_first[f] + k;
+          if (is_matched[i]) continue;
+          ++tried;
+          const int32_t j = c_grid->Nearest(refined.Apply(qs.points[i].position),
+                                            options.validation.seed_radius * h);
+          if (j < 0) continue;
+          Vote v;
+          v.a = i;
+          v.b = j;
+          v.transform = refined;
+          reseeded.push_back(v);
+          ++added;
+        }
+      }
+      ValidationOptions vo = options.validation;
+      vo.max_seeds += added;
+      std::optional<GrownPatchPair> again =
+          GrowPatchPair(qs, c, refined, cls, reseeded, c_info.centroid, diag, vo);
+      if (again && again->matches.a.size() > fwd->matches.a.size()) fwd = std::move(again);
+    }
     // Back from C onto Q with the inverse, seeded by the correspondences.
     const RigidTransform inv = fwd->transform.Inverse();
     std::vector<Vote> back;

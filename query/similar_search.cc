@@ -1,17 +1,24 @@
 #include "query/similar_search.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <list>
 #include <map>
+#include <mutex>
 #include <numeric>
+#include <random>
 #include <set>
+#include <thread>
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/descriptors.h"
 #include "core/model_match.h"
+#include "core/pairing.h"
 #include "storage/stored_index.h"
 
 namespace isodex {
@@ -64,8 +71,8 @@ bool Admitted(const ModelMatch& m, MirroredMode mode) {
   return true;
 }
 
-ModelInfo InfoOf(const PartRecord& r, const SampleNet& net, const std::vector<int32_t>& faces) {
-  ModelInfo info = r.model;
+ModelInfo InfoOf(const ModelInfo& model, const SampleNet& net, const std::vector<int32_t>& faces) {
+  ModelInfo info = model;
   if (faces.empty()) return info;
   // A feature query: the selected faces are the model.
   Box3 box;
@@ -77,23 +84,22 @@ ModelInfo InfoOf(const PartRecord& r, const SampleNet& net, const std::vector<in
     area += p.area;
   }
   info.bbox = box;
-  info.diagonal = box.Diagonal() > 0 ? box.Diagonal() : r.model.diagonal;
+  info.diagonal = box.Diagonal() > 0 ? box.Diagonal() : model.diagonal;
   info.area = area;
-  info.centroid = area > 0 ? Vec3(c / area) : r.model.centroid;
+  info.centroid = area > 0 ? Vec3(c / area) : model.centroid;
   return info;
 }
 
-std::optional<SimilarResult> BestMatch(const PartRecord& query, const SampleNet& qnet,
-                                       const ModelInfo& qinfo, bool feature_query,
-                                       const PartRecord& cand, MirroredMode mode,
-                                       const SimilarOptions& options) {
-  const SampleNet cnet = NetFromRecord(cand, {}, 0);
+std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& qinfo,
+                                       bool feature_query, const std::string& cand_id,
+                                       const SampleNet& cnet, const ModelInfo& cinfo,
+                                       MirroredMode mode) {
   ModelMatchOptions mo;
   mo.direct = mode != MirroredMode::kOnly;
   mo.indirect = mode != MirroredMode::kExclude;
   // A direct copy outscores any mirror image of no more coverage.
   mo.stop_at_full = mode == MirroredMode::kInclude;
-  const ModelMatchResult mr = MatchModels(qnet, qinfo, cnet, cand.model, mo);
+  const ModelMatchResult mr = MatchModels(qnet, qinfo, cnet, cinfo, mo);
   const double h = std::max(qnet.spacing, cnet.spacing);
   std::optional<SimilarResult> best;
   for (const ModelMatch& m : mr.matches) {
@@ -101,7 +107,7 @@ std::optional<SimilarResult> BestMatch(const PartRecord& query, const SampleNet&
     const double score = Score(m, feature_query, h);
     if (best && best->score >= score) continue;
     SimilarResult r;
-    r.part_id = cand.part_id;
+    r.part_id = cand_id;
     r.score = score;
     r.cls = m.identity ? IsometryClass::kIdentity : m.params.cls;
     r.mirrored = m.mirrored;
@@ -115,6 +121,215 @@ std::optional<SimilarResult> BestMatch(const PartRecord& query, const SampleNet&
   return best;
 }
 
+// The points of a record's stored signatures (faces: all when empty), each
+// standing for its face's area over the face's point count.
+std::vector<SamplePoint> PointsFromRecord(const PartRecord& record,
+                                          const std::vector<int32_t>& faces) {
+  const std::set<int32_t> keep(faces.begin(), faces.end());
+  std::vector<SamplePoint> points;
+  for (const FaceSignatures& fs : record.signatures) {
+    if (!keep.empty() && !keep.count(fs.face)) continue;
+    if (fs.points.empty()) continue;
+    const double area =
+        fs.face >= 0 && fs.face < static_cast<int32_t>(record.model.faces.size())
+            ? record.model.faces[fs.face].area / static_cast<double>(fs.points.size())
+            : 0.0;
+    for (const StoredSignature& s : fs.points) {
+      SamplePoint p;
+      p.position = s.position.cast<double>();
+      p.normal = s.normal.cast<double>().normalized();
+      p.t1 = s.t1.cast<double>();
+      p.t1 = (p.t1 - p.t1.dot(p.normal) * p.normal).normalized();
+      p.t2 = p.normal.cross(p.t1);
+      p.k1 = s.k1;
+      p.k2 = s.k2;
+      p.umbilic = s.umbilic;
+      p.face = fs.face;
+      p.area = area;
+      points.push_back(p);
+    }
+  }
+  return points;
+}
+
+// Greedy Poisson-disk thinning per face (ThinnedNetFromRecord). Returns
+// the kept points (areas adjusted) and sets *scale to sqrt(n / kept).
+std::vector<SamplePoint> ThinPoints(std::vector<SamplePoint> points, int32_t max_points,
+                                    uint64_t seed, double* scale) {
+  *scale = 1.0;
+  const int32_t n = static_cast<int32_t>(points.size());
+  if (max_points <= 0 || n <= max_points) return points;
+  double total = 0.0;
+  for (const SamplePoint& p : points) total += p.area;
+  if (!(total > 0)) return points;
+  std::vector<int32_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  // A maximal random disk packing holds about 0.7 / r^2 points per area;
+  // on a regular stored grid the count jumps near the grid step, so r is
+  // bisected, keeping the largest result of at most 1.1 max_points (or
+  // the smallest one when none is).
+  double r = std::sqrt(0.7 * total / max_points);
+  double lo = 0.0, hi = 0.0;  // r keeping too many / too few (0: unknown)
+  std::vector<int32_t> kept, best;
+  for (int pass = 0; pass < 6; ++pass) {
+    kept.clear();
+    const double inv = 1.0 / r;
+    std::unordered_map<int64_t, std::vector<int32_t>> grid;
+    grid.reserve(static_cast<size_t>(2 * max_points));
+    auto cell = [&](const Vec3& x, int k) { return static_cast<int64_t>(std::floor(x[k] * inv)); };
+    auto key = [](int64_t x, int64_t y, int64_t z) {
+      return ((x & 0x1FFFFF) << 42) | ((y & 0x1FFFFF) << 21) | (z & 0x1FFFFF);
+    };
+    const double r2 = r * r;
+    for (int32_t i : order) {
+      const Vec3& x = points[i].position;
+      const int64_t cx = cell(x, 0), cy = cell(x, 1), cz = cell(x, 2);
+      bool near = false;
+      for (int64_t dx = -1; dx <= 1 && !near; ++dx)
+        for (int64_t dy = -1; dy <= 1 && !near; ++dy)
+          for (int64_t dz = -1; dz <= 1 && !near; ++dz) {
+            auto it = grid.find(key(cx + dx, cy + dy, cz + dz));
+            if (it == grid.end()) continue;
+            for (int32_t j : it->second)
+              if (points[j].face == points[i].face &&
+                  (points[j].position - x).squaredNorm() < r2) {
+                near = true;
+                break;
+              }
+          }
+      if (near) continue;
+      grid[key(cx, cy, cz)].push_back(i);
+      kept.push_back(i);
+    }
+    const double ratio = static_cast<double>(kept.size()) / max_points;
+    const bool fits = ratio <= 1.1;
+    if (best.empty() || (fits && (best.size() > 1.1 * max_points || kept.size() > best.size())) ||
+        (!fits && best.size() > 1.1 * max_points && kept.size() < best.size()))
+      best = kept;
+    if (fits && ratio >= 0.8) break;
+    if (fits) hi = r; else lo = r;
+    r = lo > 0 && hi > 0 ? 0.5 * (lo + hi) : r * std::sqrt(ratio);
+  }
+  kept = std::move(best);
+  // Each face's area spread over its kept points.
+  std::map<int32_t, std::pair<double, int32_t>> face_area;  // face -> (area, kept)
+  for (const SamplePoint& p : points) face_area[p.face].first += p.area;
+  std::sort(kept.begin(), kept.end());
+  for (int32_t i : kept) face_area[points[i].face].second++;
+  std::vector<SamplePoint> out;
+  out.reserve(kept.size());
+  for (int32_t i : kept) {
+    SamplePoint p = points[i];
+    const auto& fa = face_area[p.face];
+    p.area = fa.first / std::max(1, fa.second);
+    out.push_back(p);
+  }
+  *scale = std::sqrt(static_cast<double>(n) / std::max<size_t>(1, out.size()));
+  return out;
+}
+
+// A part's verification net (no pairing subset) and its model info, as the
+// net cache holds them.
+struct Prepared {
+  SampleNet net;
+  ModelInfo info;
+  int64_t bytes = 0;
+};
+
+std::shared_ptr<const Prepared> Prepare(const PartRecord& record, int32_t max_points) {
+  auto p = std::make_shared<Prepared>();
+  p->net = ThinnedNetFromRecord(record, {}, 0, max_points);
+  p->info = record.model;
+  p->bytes = static_cast<int64_t>(p->net.points.size() * sizeof(SamplePoint) +
+                                  p->net.links.size() * sizeof(int32_t) +
+                                  p->net.link_offsets.size() * sizeof(int32_t) +
+                                  p->net.grid_link_count.size() +
+                                  p->info.faces.size() * sizeof(FaceInfo) +
+                                  p->info.adjacency.size() * 8 + 512);
+  return p;
+}
+
+// A memory-bounded LRU of verification nets keyed by store key and content
+// hash. Thread-safe.
+class NetCache {
+ public:
+  explicit NetCache(int64_t capacity) : capacity_(capacity) {}
+  std::shared_ptr<const Prepared> Find(int64_t key, const std::string& sha) {
+    if (capacity_ <= 0) return nullptr;
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = map_.find(key);
+    if (it == map_.end() || it->second->sha != sha) return nullptr;
+    lru_.splice(lru_.begin(), lru_, it->second);
+    return it->second->value;
+  }
+  void Insert(int64_t key, const std::string& sha, std::shared_ptr<const Prepared> value) {
+    if (capacity_ <= 0 || !value || value->bytes > capacity_) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = map_.find(key); it != map_.end()) {
+      bytes_ -= it->second->value->bytes;
+      lru_.erase(it->second);
+      map_.erase(it);
+    }
+    lru_.push_front({key, sha, value});
+    map_[key] = lru_.begin();
+    bytes_ += value->bytes;
+    while (bytes_ > capacity_ && !lru_.empty()) {
+      bytes_ -= lru_.back().value->bytes;
+      map_.erase(lru_.back().key);
+      lru_.pop_back();
+    }
+  }
+
+ private:
+  struct Entry {
+    int64_t key;
+    std::string sha;
+    std::shared_ptr<const Prepared> value;
+  };
+  const int64_t capacity_;
+  std::mutex mu_;
+  std::list<Entry> lru_;
+  std::unordered_map<int64_t, std::list<Entry>::iterator> map_;
+  int64_t bytes_ = 0;
+};
+
+// The query's net for verification: the prepared net of the whole part
+// (restricted to `faces` when not empty) with its pairing subset.
+SampleNet QueryNet(const Prepared& prepared, const std::vector<int32_t>& faces,
+                   int32_t pairing_points) {
+  if (faces.empty()) {
+    SampleNet net = prepared.net;
+    net.pairing = ChoosePairingSubset(net, pairing_points, 1);
+    return net;
+  }
+  const std::set<int32_t> keep(faces.begin(), faces.end());
+  std::vector<SamplePoint> points;
+  for (const SamplePoint& p : prepared.net.points)
+    if (keep.count(p.face)) points.push_back(p);
+  return NetFromPoints(std::move(points), prepared.net.spacing, pairing_points);
+}
+
+// Runs f(i) for i in [0, n) on up to `threads` threads (the caller's among
+// them).
+template <typename F>
+void ParallelFor(int32_t n, int32_t threads, F f) {
+  const int32_t t = std::max(1, std::min(threads, n));
+  if (t <= 1) {
+    for (int32_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  std::atomic<int32_t> next{0};
+  auto work = [&] {
+    for (int32_t i = next++; i < n; i = next++) f(i);
+  };
+  std::vector<std::thread> pool;
+  for (int32_t k = 1; k < t; ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+}
+
 class IndexedSearch : public SimilarSearch {
  public:
   IndexedSearch(VectorIndex global, VectorIndex face, std::unordered_map<int64_t, std::string> ids,
@@ -122,7 +337,8 @@ class IndexedSearch : public SimilarSearch {
       : global_(std::move(global)),
         face_(std::move(face)),
         ids_(std::move(ids)),
-        options_(options) {
+        options_(options),
+        cache_(std::make_unique<NetCache>(options.net_cache_bytes)) {
     for (const auto& [key, id] : ids_) keys_[id] = key;
   }
 
@@ -138,18 +354,26 @@ class IndexedSearch : public SimilarSearch {
     if (!(query.min_score >= 0.0 && query.min_score <= 1.0))
       return absl::InvalidArgumentError(
           absl::StrCat("min_score must be in [0, 1], got ", query.min_score));
+    if (query.candidates != 0 && (query.candidates < query.top_k || query.candidates > 1000))
+      return absl::InvalidArgumentError(absl::StrCat(
+          "candidates must be 0 or in [top_k, 1000] = [", query.top_k, ", 1000], got ",
+          query.candidates));
+    // A stored query is read by its summary and the index snapshot's
+    // descriptors; its full record (signatures) only when its net is not
+    // cached or its descriptors are not in the snapshot.
     PartRecord stored;
+    std::optional<PartRecord> full;
     const PartRecord* q = query.uploaded;
     std::string name = "the uploaded model";
-    if (by_id && query.rank_only) {
-      // The ranking touches no geometry: the summary for the checks, the
-      // descriptors from the index snapshot.
+    PartSummary qsum;
+    if (by_id) {
       absl::StatusOr<PartSummary> sum = store.GetSummary(query.part_id);
       if (!sum.ok()) {
         if (absl::IsNotFound(sum.status()))
           return absl::NotFoundError(absl::StrCat("unknown part '", query.part_id, "'"));
         return sum.status();
       }
+      qsum = *sum;
       name = absl::StrCat("part '", query.part_id, "'");
       stored.part_id = sum->part_id;
       stored.status = sum->status;
@@ -168,20 +392,18 @@ class IndexedSearch : public SimilarSearch {
       if (stored.status != PartStatus::kIndexed)
         return absl::FailedPreconditionError(
             absl::StrCat(name, " failed indexing: ", stored.error));
-    } else if (by_id) {
+    }
+    auto load_query = [&]() -> absl::Status {
+      if (!by_id || full) return absl::OkStatus();
       absl::StatusOr<PartRecord> got = store.Get(query.part_id);
       if (!got.ok()) {
         if (absl::IsNotFound(got.status()))
           return absl::NotFoundError(absl::StrCat("unknown part '", query.part_id, "'"));
         return got.status();
       }
-      stored = *std::move(got);
-      q = &stored;
-      name = absl::StrCat("part '", query.part_id, "'");
-      if (stored.status != PartStatus::kIndexed)
-        return absl::FailedPreconditionError(
-            absl::StrCat(name, " failed indexing: ", stored.error));
-    }
+      full = *std::move(got);
+      return absl::OkStatus();
+    };
     if (absl::Status s = CheckFaces(*q, query.faces, name); !s.ok()) return s;
     std::vector<int32_t> faces = query.faces;
     std::sort(faces.begin(), faces.end());
@@ -192,10 +414,20 @@ class IndexedSearch : public SimilarSearch {
     response.faces = faces;
     const auto t0 = Clock::now();
     PartDescriptors desc = q->descriptors;
-    if ((desc.global.empty() || desc.per_face.size() != q->model.faces.size()) &&
-        !q->signatures.empty())
-      desc = DescriptorsFromRecord(*q);
-    const int32_t want = std::max(options_.verify_candidates, query.top_k);
+    if (desc.global.empty() || desc.per_face.size() != q->model.faces.size()) {
+      if (by_id) {
+        if (absl::Status s = load_query(); !s.ok()) return s;
+        desc = full->descriptors;
+        if ((desc.global.empty() || desc.per_face.size() != full->model.faces.size()) &&
+            !full->signatures.empty())
+          desc = DescriptorsFromRecord(*full);
+      } else if (!q->signatures.empty()) {
+        desc = DescriptorsFromRecord(*q);
+      }
+    }
+    const int32_t want = query.candidates > 0
+                             ? query.candidates
+                             : std::max(options_.verify_candidates, query.top_k);
     int64_t self_key = -1;
     if (by_id)
       if (auto it = keys_.find(query.part_id); it != keys_.end()) self_key = it->second;
@@ -208,59 +440,7 @@ class IndexedSearch : public SimilarSearch {
           if (RowKey(n.id) != self_key) ranked.push_back({n.distance, RowKey(n.id)});
       }
     } else if (face_.size() > 0) {
-      // Per query face the nearest face descriptors; a part's distance is
-      // the sum over the query faces of its best face's distance (a face
-      // it lacks counts as the farthest distance seen, plus one).
-      std::map<int64_t, std::map<int32_t, double>> best;  // key -> query face -> d
-      double worst = 0.0;
-      for (int32_t f : faces) {
-        if (f >= static_cast<int32_t>(desc.per_face.size()) ||
-            static_cast<int32_t>(desc.per_face[f].size()) != face_.dims())
-          continue;
-        absl::StatusOr<std::vector<Neighbor>> nn =
-            face_.Knn(desc.per_face[f], options_.face_neighbours);
-        if (!nn.ok()) return nn.status();
-        for (const Neighbor& n : *nn) {
-          const int64_t key = RowKey(n.id);
-          if (key == self_key) continue;
-          worst = std::max(worst, static_cast<double>(n.distance));
-          auto& m = best[key];
-          auto it = m.find(f);
-          if (it == m.end() || n.distance < it->second) m[f] = n.distance;
-        }
-      }
-      // An area-weighted median: the query faces in order of distance, the
-      // best ones making up half of the query's area, their area-weighted
-      // mean distance. Small faces of a part sampled coarsely (a feature
-      // inside a larger part gets fewer points, a small fillet none) have
-      // noisy descriptors or none, and must not hide it. Face areas come
-      // from the descriptors (0.5 ln area, core/descriptors.h).
-      std::vector<double> area(faces.size(), 1.0);
-      double total = 0.0;
-      for (size_t k = 0; k < faces.size(); ++k) {
-        if (faces[k] < static_cast<int32_t>(desc.per_face.size()) &&
-            desc.per_face[faces[k]].size() > 11)
-          area[k] = std::exp(2.0 * desc.per_face[faces[k]][11]);
-        total += area[k];
-      }
-      std::vector<std::pair<double, double>> per_face;  // (distance, area)
-      for (const auto& [key, m] : best) {
-        per_face.clear();
-        for (size_t k = 0; k < faces.size(); ++k) {
-          auto it = m.find(faces[k]);
-          per_face.push_back({it == m.end() ? worst + 1.0 : it->second, area[k]});
-        }
-        std::sort(per_face.begin(), per_face.end());
-        double d = 0.0, a = 0.0;
-        for (const auto& [dist, ar] : per_face) {
-          d += dist * ar;
-          a += ar;
-          if (a >= 0.5 * total) break;
-        }
-        ranked.push_back({a > 0 ? d / a : worst + 1.0, key});
-      }
-      std::sort(ranked.begin(), ranked.end());
-      if (static_cast<int32_t>(ranked.size()) > want) ranked.resize(want);
+      if (absl::Status s = RankByFaces(desc, faces, self_key, want, &ranked); !s.ok()) return s;
     }
     if (static_cast<int32_t>(ranked.size()) > want) ranked.resize(want);
     const auto t1 = Clock::now();
@@ -275,30 +455,79 @@ class IndexedSearch : public SimilarSearch {
       }
       return response;
     }
-    const SampleNet qnet = NetFromRecord(*q, faces, options_.query_pairing_points);
-    const ModelInfo qinfo = InfoOf(*q, qnet, faces);
-    for (const auto& [distance, key] : ranked) {
-      auto it = ids_.find(key);
+
+    // The query's net: cached for a stored part (by its key and hash).
+    std::shared_ptr<const Prepared> qprep;
+    if (by_id) {
+      qprep = cache_->Find(qsum.key, qsum.sha256);
+      if (!qprep) {
+        if (absl::Status s = load_query(); !s.ok()) return s;
+        qprep = Prepare(*full, options_.max_verify_points);
+        if (full->sha256 == qsum.sha256) cache_->Insert(qsum.key, qsum.sha256, qprep);
+      }
+    } else {
+      qprep = Prepare(*q, options_.max_verify_points);
+    }
+    const SampleNet qnet = QueryNet(*qprep, faces, options_.query_pairing_points);
+    const ModelInfo qinfo = InfoOf(qprep->info, qnet, faces);
+
+    // Candidates: summaries, the area bound, cached nets or full records
+    // (read here: the store connection is this thread's), then verified on
+    // the pool.
+    struct Task {
       std::string id;
-      if (it != ids_.end()) {
-        id = it->second;
-      } else {
-        absl::StatusOr<PartSummary> s = store.GetSummaryByKey(key);
-        if (!s.ok()) continue;  // removed since the snapshot
-        id = s->part_id;
-      }
-      response.ranked_part_ids.push_back(id);
+      double distance = 0.0;
+      int64_t key = 0;
+      std::string sha;
+      std::shared_ptr<const Prepared> prep;
+      std::optional<PartRecord> record;
+      std::optional<SimilarResult> result;
+    };
+    std::vector<Task> tasks;
+    for (const auto& [distance, key] : ranked) {
+      absl::StatusOr<PartSummary> s = store.GetSummaryByKey(key);
+      if (!s.ok()) continue;  // removed since the snapshot
+      response.ranked_part_ids.push_back(s->part_id);
       response.ranked_distances.push_back(distance);
-      absl::StatusOr<PartRecord> cand = store.Get(id);
-      if (!cand.ok()) {
-        if (absl::IsNotFound(cand.status())) continue;
-        return cand.status();
+      // Score <= coverage <= what the areas allow (a patch of Q maps onto
+      // one of C of the same area; 10% slack for the borders).
+      if (query.min_score > 0 && qinfo.area > 0 && s->area > 0) {
+        const double ratio = 1.1 * s->area / qinfo.area;
+        const double bound = faces.empty() ? std::sqrt(std::min({1.0, ratio, 1.21 / ratio}))
+                                           : std::min(1.0, ratio);
+        if (bound < query.min_score) continue;
       }
-      std::optional<SimilarResult> r =
-          BestMatch(*q, qnet, qinfo, !faces.empty(), *cand, query.mirrored, options_);
-      if (!r || r->score < query.min_score) continue;
-      r->descriptor_distance = distance;
-      response.results.push_back(*std::move(r));
+      Task t;
+      t.id = s->part_id;
+      t.distance = distance;
+      t.key = s->key;
+      t.sha = s->sha256;
+      t.prep = cache_->Find(s->key, s->sha256);
+      if (!t.prep) {
+        absl::StatusOr<PartRecord> cand = store.Get(t.id);
+        if (!cand.ok()) {
+          if (absl::IsNotFound(cand.status())) continue;
+          return cand.status();
+        }
+        if (cand->status != PartStatus::kIndexed) continue;
+        t.record = *std::move(cand);
+      }
+      tasks.push_back(std::move(t));
+    }
+    ParallelFor(static_cast<int32_t>(tasks.size()), options_.verify_threads, [&](int32_t i) {
+      Task& t = tasks[i];
+      if (!t.prep) {
+        t.prep = Prepare(*t.record, options_.max_verify_points);
+        if (t.record->sha256 == t.sha) cache_->Insert(t.key, t.sha, t.prep);
+        t.record.reset();
+      }
+      t.result = BestMatch(qnet, qinfo, !faces.empty(), t.id, t.prep->net, t.prep->info,
+                           query.mirrored);
+    });
+    for (Task& t : tasks) {
+      if (!t.result || t.result->score < query.min_score) continue;
+      t.result->descriptor_distance = t.distance;
+      response.results.push_back(*std::move(t.result));
     }
     std::stable_sort(response.results.begin(), response.results.end(),
                      [](const SimilarResult& a, const SimilarResult& b) {
@@ -316,10 +545,85 @@ class IndexedSearch : public SimilarSearch {
   const std::unordered_map<int64_t, std::string>& ids() const { return ids_; }
 
  private:
+  // Face queries: per query face the nearest face descriptors; a part's
+  // distance is an area-weighted median over the query faces of its best
+  // face's distance (a face it lacks counts as the farthest distance seen,
+  // plus one).
+  absl::Status RankByFaces(const PartDescriptors& desc, const std::vector<int32_t>& faces,
+                           int64_t self_key, int32_t want,
+                           std::vector<std::pair<double, int64_t>>* ranked) const {
+    const size_t nf = faces.size();
+    // key -> slot; per slot nf best distances (infinity: not seen).
+    std::unordered_map<int64_t, int32_t> slot;
+    std::vector<int64_t> slot_key;
+    std::vector<double> best;
+    const double kNone = std::numeric_limits<double>::infinity();
+    double worst = 0.0;
+    for (size_t k = 0; k < nf; ++k) {
+      const int32_t f = faces[k];
+      if (f >= static_cast<int32_t>(desc.per_face.size()) ||
+          static_cast<int32_t>(desc.per_face[f].size()) != face_.dims())
+        continue;
+      absl::StatusOr<std::vector<Neighbor>> nn =
+          face_.Knn(desc.per_face[f], options_.face_neighbours);
+      if (!nn.ok()) return nn.status();
+      for (const Neighbor& n : *nn) {
+        const int64_t key = RowKey(n.id);
+        if (key == self_key) continue;
+        worst = std::max(worst, static_cast<double>(n.distance));
+        auto [it, added] = slot.try_emplace(key, static_cast<int32_t>(slot_key.size()));
+        if (added) {
+          slot_key.push_back(key);
+          best.resize(best.size() + nf, kNone);
+        }
+        double& b = best[static_cast<size_t>(it->second) * nf + k];
+        b = std::min(b, static_cast<double>(n.distance));
+      }
+    }
+    // An area-weighted median: the query faces in order of distance, the
+    // best ones making up half of the query's area, their area-weighted
+    // mean distance. Small faces of a part sampled coarsely (a feature
+    // inside a larger part gets fewer points, a small fillet none) have
+    // noisy descriptors or none, and must not hide it. Face areas come
+    // from the descriptors (0.5 ln area, core/descriptors.h).
+    std::vector<double> area(nf, 1.0);
+    double total = 0.0;
+    for (size_t k = 0; k < nf; ++k) {
+      if (faces[k] < static_cast<int32_t>(desc.per_face.size()) &&
+          desc.per_face[faces[k]].size() > 11)
+        area[k] = std::exp(2.0 * desc.per_face[faces[k]][11]);
+      total += area[k];
+    }
+    std::vector<std::pair<double, double>> per_face(nf);  // (distance, area)
+    ranked->reserve(slot_key.size());
+    for (size_t s = 0; s < slot_key.size(); ++s) {
+      for (size_t k = 0; k < nf; ++k) {
+        const double b = best[s * nf + k];
+        per_face[k] = {b == kNone ? worst + 1.0 : b, area[k]};
+      }
+      std::sort(per_face.begin(), per_face.end());
+      double d = 0.0, a = 0.0;
+      for (const auto& [dist, ar] : per_face) {
+        d += dist * ar;
+        a += ar;
+        if (a >= 0.5 * total) break;
+      }
+      ranked->push_back({a > 0 ? d / a : worst + 1.0, slot_key[s]});
+    }
+    if (static_cast<int32_t>(ranked->size()) > want) {
+      std::partial_sort(ranked->begin(), ranked->begin() + want, ranked->end());
+      ranked->resize(want);
+    } else {
+      std::sort(ranked->begin(), ranked->end());
+    }
+    return absl::OkStatus();
+  }
+
   VectorIndex global_, face_;
   std::unordered_map<int64_t, std::string> ids_;
   std::unordered_map<std::string, int64_t> keys_;
   SimilarOptions options_;
+  std::unique_ptr<NetCache> cache_;
 };
 
 absl::StatusOr<VectorIndex> OpenKind(PartStore& store, const std::string& db_path,
@@ -351,31 +655,15 @@ absl::StatusOr<std::unordered_map<int64_t, std::string>> PartIds(PartStore& stor
 
 SampleNet NetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
                         int32_t pairing_points) {
-  const std::set<int32_t> keep(faces.begin(), faces.end());
-  std::vector<SamplePoint> points;
-  for (const FaceSignatures& fs : record.signatures) {
-    if (!keep.empty() && !keep.count(fs.face)) continue;
-    if (fs.points.empty()) continue;
-    const double area =
-        fs.face >= 0 && fs.face < static_cast<int32_t>(record.model.faces.size())
-            ? record.model.faces[fs.face].area / static_cast<double>(fs.points.size())
-            : 0.0;
-    for (const StoredSignature& s : fs.points) {
-      SamplePoint p;
-      p.position = s.position.cast<double>();
-      p.normal = s.normal.cast<double>().normalized();
-      p.t1 = s.t1.cast<double>();
-      p.t1 = (p.t1 - p.t1.dot(p.normal) * p.normal).normalized();
-      p.t2 = p.normal.cross(p.t1);
-      p.k1 = s.k1;
-      p.k2 = s.k2;
-      p.umbilic = s.umbilic;
-      p.face = fs.face;
-      p.area = area;
-      points.push_back(p);
-    }
-  }
-  return NetFromPoints(std::move(points), SpacingOf(record), pairing_points);
+  return NetFromPoints(PointsFromRecord(record, faces), SpacingOf(record), pairing_points);
+}
+
+SampleNet ThinnedNetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
+                               int32_t pairing_points, int32_t max_points, uint64_t seed) {
+  double scale = 1.0;
+  std::vector<SamplePoint> points =
+      ThinPoints(PointsFromRecord(record, faces), max_points, seed, &scale);
+  return NetFromPoints(std::move(points), SpacingOf(record) * scale, pairing_points);
 }
 
 PartDescriptors DescriptorsFromRecord(const PartRecord& record) {
@@ -398,9 +686,11 @@ absl::StatusOr<std::optional<SimilarResult>> VerifyCandidate(const PartRecord& q
   std::vector<int32_t> f = faces;
   std::sort(f.begin(), f.end());
   f.erase(std::unique(f.begin(), f.end()), f.end());
-  const SampleNet qnet = NetFromRecord(query, f, options.query_pairing_points);
-  const ModelInfo qinfo = InfoOf(query, qnet, f);
-  return BestMatch(query, qnet, qinfo, !f.empty(), candidate, mirrored, options);
+  const std::shared_ptr<const Prepared> qprep = Prepare(query, options.max_verify_points);
+  const SampleNet qnet = QueryNet(*qprep, f, options.query_pairing_points);
+  const ModelInfo qinfo = InfoOf(qprep->info, qnet, f);
+  const std::shared_ptr<const Prepared> cprep = Prepare(candidate, options.max_verify_points);
+  return BestMatch(qnet, qinfo, !f.empty(), candidate.part_id, cprep->net, cprep->info, mirrored);
 }
 
 absl::StatusOr<std::unique_ptr<SimilarSearch>> OpenSimilarSearch(PartStore& store,

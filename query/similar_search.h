@@ -39,6 +39,10 @@ struct SimilarQuery {
   // Only the descriptor ranking: SimilarResponse::ranked_part_ids and
   // ranked_distances are filled, nothing is verified, results stay empty.
   bool rank_only = false;
+  // Candidates ranked by descriptor and then verified: 0 for
+  // max(top_k, SimilarOptions::verify_candidates); otherwise this many
+  // (at least top_k, at most 1000).
+  int32_t candidates = 0;
 };
 
 // One matched patch pair: faces of the query <-> faces of the candidate.
@@ -75,13 +79,23 @@ struct SimilarResponse {
 };
 
 struct SimilarOptions {
-  // Candidates ranked by descriptor and then verified, at least top_k.
-  int32_t verify_candidates = 20;
+  // Candidates ranked by descriptor and then verified when the query does
+  // not say (SimilarQuery::candidates): max(top_k, verify_candidates).
+  int32_t verify_candidates = 5;
   // Pairing points of the query's net in verification (each queries its
   // best-matching partners among all non-umbilic points of the candidate).
   int32_t query_pairing_points = 800;
   // Face queries: nearest face descriptors looked up per query face.
   int32_t face_neighbours = 1024;
+  // Nets used in verification have at most about this many points (0: all
+  // the stored points): a part stored with more is thinned (ThinnedNet).
+  int32_t max_verify_points = 4000;
+  // Candidates verified at once (threads of one Find call; 1: in the
+  // calling thread).
+  int32_t verify_threads = 2;
+  // Memory bound of the snapshot's cache of verification nets (rebuilt
+  // from stored signatures, keyed by store key and content hash); 0: none.
+  int64_t net_cache_bytes = int64_t{256} << 20;
 };
 
 // A snapshot of the store's descriptor indexes. Find is const and safe to
@@ -112,6 +126,16 @@ absl::StatusOr<std::unique_ptr<SimilarSearch>> OpenSimilarSearch(
 // `pairing_points` pairing points.
 SampleNet NetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
                         int32_t pairing_points);
+
+// NetFromRecord with at most about `max_points` points (0 or more than the
+// record has: all of them): each face's points thinned by a seeded greedy
+// Poisson-disk pass (points taken in a seeded random order, each kept when
+// no kept point of its face lies within a radius r; r chosen for the whole
+// part so that about max_points remain), each kept point standing for its
+// face's area over the face's kept count, the spacing scaled by
+// sqrt(stored points / kept points). Every face keeps at least one point.
+SampleNet ThinnedNetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
+                               int32_t pairing_points, int32_t max_points, uint64_t seed = 1);
 
 // The descriptors of a record computed from its stored signatures
 // (core/descriptors.h); the same as the indexer stores.

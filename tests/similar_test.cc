@@ -143,6 +143,42 @@ TEST_F(SimilarTest, MovedCopyRecoversTheMotion) {
   EXPECT_GE(m.matches.size(), base_->model.faces.size() / 2);
 }
 
+// Verification nets are thinned to about SimilarOptions::max_verify_points:
+// the area and every face are kept, the spacing grows with the thinning,
+// and a moved copy verified at that size still recovers the motion with
+// full coverage, with --mirrored exclude too (the direct motion itself
+// validates).
+TEST_F(SimilarTest, ThinnedNetsKeepAreaFacesAndTheMotion) {
+  const SampleNet full = NetFromRecord(*base_, {}, 0);
+  const SampleNet thin = ThinnedNetFromRecord(*base_, {}, 0, 1200);
+  ASSERT_GT(full.size(), 2000);
+  EXPECT_LE(thin.size(), 1320);
+  EXPECT_GE(thin.size(), 700);
+  double full_area = 0.0, thin_area = 0.0;
+  for (const SamplePoint& p : full.points) full_area += p.area;
+  for (const SamplePoint& p : thin.points) thin_area += p.area;
+  EXPECT_NEAR(thin_area, full_area, 1e-6 * full_area);
+  for (size_t f = 0; f < full.face_count.size(); ++f)
+    if (full.face_count[f] > 0) EXPECT_GT(thin.face_count[f], 0) << "face " << f;
+  EXPECT_NEAR(thin.spacing / full.spacing,
+              std::sqrt(static_cast<double>(full.size()) / thin.size()), 1e-9);
+  // The same seed gives the same net.
+  EXPECT_EQ(ThinnedNetFromRecord(*base_, {}, 0, 1200).size(), thin.size());
+  SimilarOptions options;
+  options.max_verify_points = 1200;
+  for (MirroredMode mode : {MirroredMode::kInclude, MirroredMode::kExclude}) {
+    absl::StatusOr<std::optional<SimilarResult>> r =
+        VerifyCandidate(*base_, {}, *moved_, mode, options);
+    ASSERT_TRUE(r.ok()) << r.status();
+    ASSERT_TRUE(r->has_value());
+    EXPECT_FALSE((*r)->mirrored);
+    EXPECT_LE(Discrepancy((*r)->transform, *motion_, base_->model.bbox),
+              1e-3 * base_->model.diagonal);
+    EXPECT_GT((*r)->coverage_query, 0.95);
+    EXPECT_GT((*r)->coverage_candidate, 0.95);
+  }
+}
+
 TEST_F(SimilarTest, SamePoseIsIdentityAndScoresHighest) {
   const PartRecord same = MakeRecord(BuildFamilyPart(BaseParams()), "same");
   absl::StatusOr<std::optional<SimilarResult>> id =
