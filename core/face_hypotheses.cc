@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <limits>
+#include <memory>
 #include <set>
 
 #include "core/point_grid.h"
@@ -93,37 +95,95 @@ std::vector<FaceFeatures> ComputeFaceFeatures(const SampleNet& net, const ModelI
   return out;
 }
 
+namespace {
+
+// Faces with their signatures, equal-signature lists and a grid of face
+// centroids, for the face-permutation test.
+struct FaceTable {
+  double h = 0.0;
+  std::vector<FaceFeatures> feat;
+  std::vector<int32_t> by_area;  // faces with area, ascending area
+  std::vector<int32_t> by_size;  // the same, largest first
+  std::vector<std::vector<int32_t>> same;  // sorted, each face in its own
+  double total_area = 0.0;
+  double radius = 0.0;  // centroid tolerance (model units)
+  std::vector<Vec3> centroids;
+  std::unique_ptr<PointGrid> grid;
+
+  FaceTable(const SampleNet& net, const ModelInfo& info, const FaceHypothesisOptions& o) {
+    h = net.spacing > 0.0 ? net.spacing : 1e-3 * info.diagonal;
+    feat = ComputeFaceFeatures(net, info);
+    const int32_t n = static_cast<int32_t>(feat.size());
+    for (int32_t f = 0; f < n; ++f)
+      if (feat[f].area > 0.0) by_area.push_back(f);
+    std::sort(by_area.begin(), by_area.end(),
+              [&](int32_t x, int32_t y) { return feat[x].area < feat[y].area; });
+    same.resize(n);
+    for (size_t i = 0; i < by_area.size(); ++i) {
+      const int32_t f = by_area[i];
+      same[f].push_back(f);
+      for (size_t j = i + 1; j < by_area.size(); ++j) {
+        const int32_t g = by_area[j];
+        if (feat[g].area > feat[f].area * (1.0 + o.relative_area_tolerance)) break;
+        if (SameSignature(feat[f], feat[g], h, o)) {
+          same[f].push_back(g);
+          same[g].push_back(f);
+        }
+      }
+    }
+    for (auto& list : same) std::sort(list.begin(), list.end());
+    for (int32_t f : by_area) total_area += feat[f].area;
+    by_size.assign(by_area.rbegin(), by_area.rend());
+    centroids.assign(n, Vec3::Constant(1e300));
+    for (int32_t f : by_area) centroids[f] = feat[f].centroid;
+    radius = o.centroid_tolerance * h;
+    grid = std::make_unique<PointGrid>(centroids, radius, by_area);
+  }
+
+  // The area T maps face-onto-face (centroid within radius of the centroid
+  // of a face of equal signature), largest face first; -1 as soon as more
+  // than `allowed` area failed.
+  double MappedArea(const RigidTransform& t, double allowed) const {
+    double mapped = 0.0, missed = 0.0;
+    std::vector<int32_t> near;
+    for (int32_t f : by_size) {
+      grid->Within(t.Apply(feat[f].centroid), radius, &near);
+      bool ok = false;
+      for (int32_t g : near)
+        if (std::binary_search(same[f].begin(), same[f].end(), g)) {
+          ok = true;
+          break;
+        }
+      (ok ? mapped : missed) += feat[f].area;
+      if (missed > allowed) return -1.0;
+    }
+    return mapped;
+  }
+};
+
+}  // namespace
+
+double FaceMappedFraction(const SampleNet& net, const ModelInfo& info, const RigidTransform& t,
+                          const FaceHypothesisOptions& options) {
+  if (net.points.empty() || !(info.diagonal > 0.0)) return 0.0;
+  const FaceTable table(net, info, options);
+  if (!(table.total_area > 0.0)) return 0.0;
+  return table.MappedArea(t, std::numeric_limits<double>::infinity()) / table.total_area;
+}
+
 std::vector<FaceHypothesis> FaceHypotheses(const SampleNet& net, const ModelInfo& info,
                                            const FaceHypothesisOptions& o) {
   std::vector<FaceHypothesis> out;
   if (!o.enabled || net.points.empty() || !(info.diagonal > 0.0)) return out;
-  const double h = net.spacing > 0.0 ? net.spacing : 1e-3 * info.diagonal;
-  const std::vector<FaceFeatures> feat = ComputeFaceFeatures(net, info);
-  const int32_t n = static_cast<int32_t>(feat.size());
+  const FaceTable table(net, info, o);
+  const double h = table.h;
+  const std::vector<FaceFeatures>& feat = table.feat;
+  const std::vector<int32_t>& by_area = table.by_area;
+  const std::vector<int32_t>& by_size = table.by_size;
+  const std::vector<std::vector<int32_t>>& same = table.same;
+  const double total_area = table.total_area;
+  const double radius = table.radius;
   const Vec3 c = info.centroid;
-
-  // Faces of equal signature (sorted lists, each face in its own).
-  std::vector<int32_t> by_area;
-  for (int32_t f = 0; f < n; ++f)
-    if (feat[f].area > 0.0) by_area.push_back(f);
-  std::sort(by_area.begin(), by_area.end(),
-            [&](int32_t x, int32_t y) { return feat[x].area < feat[y].area; });
-  std::vector<std::vector<int32_t>> same(n);
-  for (size_t i = 0; i < by_area.size(); ++i) {
-    const int32_t f = by_area[i];
-    same[f].push_back(f);
-    for (size_t j = i + 1; j < by_area.size(); ++j) {
-      const int32_t g = by_area[j];
-      if (feat[g].area > feat[f].area * (1.0 + o.relative_area_tolerance)) break;
-      if (SameSignature(feat[f], feat[g], h, o)) {
-        same[f].push_back(g);
-        same[g].push_back(f);
-      }
-    }
-  }
-  for (auto& s : same) std::sort(s.begin(), s.end());
-  double total_area = 0.0;
-  for (int32_t f : by_area) total_area += feat[f].area;
   if (!(total_area > 0.0)) return out;
 
   // Anchors.
@@ -179,28 +239,8 @@ std::vector<FaceHypothesis> FaceHypotheses(const SampleNet& net, const ModelInfo
   }
   if (u2.isZero()) return out;
 
-  std::vector<Vec3> centroids(n, Vec3::Constant(1e300));
-  for (int32_t f : by_area) centroids[f] = feat[f].centroid;
-  const double radius = o.centroid_tolerance * h;
-  const PointGrid grid(centroids, radius, by_area);
-  std::vector<int32_t> by_size = by_area;
-  std::reverse(by_size.begin(), by_size.end());  // largest first
-  std::vector<int32_t> near;
   auto mapped_area = [&](const RigidTransform& t) {
-    double mapped = 0.0, missed = 0.0;
-    const double allowed = (1.0 - o.min_mapped_area_fraction) * total_area;
-    for (int32_t f : by_size) {
-      grid.Within(t.Apply(feat[f].centroid), radius, &near);
-      bool ok = false;
-      for (int32_t g : near)
-        if (std::binary_search(same[f].begin(), same[f].end(), g)) {
-          ok = true;
-          break;
-        }
-      (ok ? mapped : missed) += feat[f].area;
-      if (missed > allowed) return -1.0;
-    }
-    return mapped;
+    return table.MappedArea(t, (1.0 - o.min_mapped_area_fraction) * total_area);
   };
 
   const Mat3 fu_direct = FrameOf(u1, u2, 1.0);

@@ -77,6 +77,18 @@ struct FaceFeatures {
 };
 std::vector<FaceFeatures> ComputeFaceFeatures(const SampleNet& net, const ModelInfo& info);
 
+// The face-permutation test: the fraction of the part's face area (faces
+// with net points) whose centroid T maps within centroid_tolerance * h of
+// the centroid of a face of equal signature. 1 (up to the centroids'
+// sampling noise) for a symmetry of the whole part; less for a partial one
+// that leaves a feature unmatched, however large its patches (a box's
+// mirror on a box with one filleted edge or an off-centre hole validates
+// with coverage 0.94-0.96; its fraction is below 1 by the odd faces' area).
+// 0 for a net without points.
+double FaceMappedFraction(const SampleNet& net, const ModelInfo& info,
+                          const RigidTransform& t,
+                          const FaceHypothesisOptions& options = {});
+
 // One whole-part hypothesis: the isometry and the seed votes (pairs of net
 // points it maps onto each other).
 struct FaceHypothesis {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/detect.h"
 #include "core/occt/brep_model.h"
 #include "core/occt/mechanical_parts.h"
 #include "core/occt/sampler.h"
@@ -127,6 +128,38 @@ TEST(FaceHypothesesTest, NoWholePartSymmetryOnAsymmetricParts) {
     for (const Symmetry& s : r.validated.symmetries) EXPECT_LT(s.coverage, 0.9);
   }
   EXPECT_GE(tested, 3);
+}
+
+// Large partial symmetries found by the boundary votes (a box's mirrors on
+// a box with one filleted edge or off-centre holes: coverage over 0.9) fail
+// the face-permutation test; the true whole-part symmetries pass it.
+TEST(FaceHypothesesTest, FacePermutationTestSeparatesNearGlobalPartialSymmetries) {
+  int near_global = 0, true_whole = 0;
+  for (const std::string name : {"box-fillet-one", "negative-box-holes", "flange-n6"}) {
+    SCOPED_TRACE(name);
+    const MechanicalPart& part = Part(name);
+    absl::StatusOr<BrepModel> model = BrepModel::FromShape(part.shape, part.name);
+    ASSERT_TRUE(model.ok()) << model.status();
+    SamplingOptions sampling;
+    sampling.target_points = 8000;
+    absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
+    ASSERT_TRUE(net.ok()) << net.status();
+    absl::StatusOr<Detection> d = DetectSymmetries(*net, model->info(), DetectOptions{});
+    ASSERT_TRUE(d.ok()) << d.status();
+    for (const Symmetry& s : d->symmetries) {
+      if (s.coverage < 0.9) continue;
+      const double fraction = FaceMappedFraction(*net, model->info(), s.transform);
+      if (InTrueGroup(part.truth, s.transform, part.center, part.diagonal)) {
+        ++true_whole;
+        EXPECT_GE(fraction, 0.99) << IsometryClassName(s.params.cls);
+      } else {
+        ++near_global;
+        EXPECT_LT(fraction, 0.99) << IsometryClassName(s.params.cls) << " coverage " << s.coverage;
+      }
+    }
+  }
+  EXPECT_GT(true_whole, 10);
+  EXPECT_GT(near_global, 0);  // the boundary votes do find them
 }
 
 }  // namespace
