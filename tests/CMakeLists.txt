@@ -53,6 +53,7 @@ isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage)
 isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer)
 isodex_test(index_cli_test SOURCES index_cli_test.cc cli_process.cc LIBS isodex_indexer)
 add_dependencies(index_cli_test isodex)
+isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc LIBS isodex_cli)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 

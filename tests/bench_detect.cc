@@ -2,7 +2,9 @@
 // 5 s on the project's 2-core machine), with the per-stage times as
 // counters (ms): sample, pair (pairing + orientation + votes), cluster,
 // validate (validation + merging + groups). Run: build/bin/bench_detect
-// (or `make bench`).
+// (or `make bench`). BM_DetectPlanar500 (issue 9: under 10 s): a posed
+// plate with a 10 x 10 grid of rectangular pockets, 506 faces, all planar
+// (core/occt/mechanical_parts.h MakePocketPlate).
 #include <benchmark/benchmark.h>
 
 #include <BRepBuilderAPI_MakeFace.hxx>
@@ -16,6 +18,7 @@
 
 #include "core/detect.h"
 #include "core/occt/brep_model.h"
+#include "core/occt/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "core/occt/shapes.h"
 
@@ -90,6 +93,16 @@ void BM_Detect100Faces(benchmark::State& state) {
   DetectModel(state, RotatedPatchPattern(5, 5, 4), "c4-of-25-faces");
 }
 BENCHMARK(BM_Detect100Faces)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_DetectPlanar500(benchmark::State& state) {
+  const MechanicalPart plate = MakePocketPlate(10, 1);
+  if (plate.shape.IsNull()) {
+    state.SkipWithError("could not build the pocket plate");
+    return;
+  }
+  DetectModel(state, plate.shape, "pocket-plate-10x10");
+}
+BENCHMARK(BM_DetectPlanar500)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace isodex

@@ -6,12 +6,14 @@ add_library(isodex_cli
   detection_json.cc
   embedded_js.cc
   evaluate_command.cc
+  evaluate_mechanical_command.cc
   evaluate_similar_command.cc
   generate_command.cc
   gltf_export.cc
   index_command.cc
   inspect_command.cc
   loadtest_command.cc
+  mechanical_score.cc
   model_input.cc
   output.cc
   part_json.cc

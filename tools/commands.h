@@ -32,6 +32,7 @@ int RunRender(int argc, char** argv);
 int RunSimilar(int argc, char** argv);
 int RunDuplicates(int argc, char** argv);
 int RunEvaluateSimilar(int argc, char** argv);
+int RunEvaluateMechanical(int argc, char** argv);
 
 // One symmetry in two lines (detect and show print it).
 std::string DescribeSymmetry(const Symmetry& s);

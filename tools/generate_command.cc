@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/occt/mechanical_parts.h"
 #include "core/occt/part_families.h"
 #include "core/occt/shapes.h"
 #include "core/occt/truth_scenes.h"
@@ -62,9 +63,13 @@ int RunGenerate(int argc, char** argv) {
               "                          NAME.truth.json giving its true symmetries), similar\n"
               "                          (the similarity families: base parts, moved and mirror\n"
               "                          copies, edited variants, containing parts, distractors;\n"
-              "                          relations in similar.truth.json)",
+              "                          relations in similar.truth.json), mechanical (plates,\n"
+              "                          flanges, gears, L-brackets, filleted boxes, hex nuts,\n"
+              "                          extrusions, revolution parts, negatives, each with\n"
+              "                          NAME.truth.json giving its true point group)",
               "demo");
-  args.Option("seed", "S", "seed of the truth scenes", "1");
+  args.Flag("with-large", "--family mechanical: also the ~500-face pocket plate");
+  args.Option("seed", "S", "seed of the truth scenes and of the mechanical parts' poses", "1");
   if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
     PrintError("generate", s);
     return kExitUsage;
@@ -78,9 +83,10 @@ int RunGenerate(int argc, char** argv) {
     return kExitUsage;
   }
   const std::string family = args.GetOr("family", "demo");
-  if (family != "demo" && family != "truth" && family != "similar") {
-    PrintError("generate", absl::InvalidArgumentError(absl::StrCat(
-                               "unknown --family '", family, "' (known: demo, truth, similar)")));
+  if (family != "demo" && family != "truth" && family != "similar" && family != "mechanical") {
+    PrintError("generate", absl::InvalidArgumentError(
+                               absl::StrCat("unknown --family '", family,
+                                            "' (known: demo, truth, similar, mechanical)")));
     return kExitUsage;
   }
   absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
@@ -101,6 +107,21 @@ int RunGenerate(int argc, char** argv) {
   std::string similar_truth;
   if (family == "demo") {
     models = DemoModels();
+  } else if (family == "mechanical") {
+    MechanicalOptions options;
+    options.seed = static_cast<uint64_t>(*seed);
+    options.include_large = args.Has("with-large");
+    for (const MechanicalPart& p : MakeMechanicalParts(options)) {
+      if (p.shape.IsNull()) {
+        PrintError("generate", absl::InternalError(absl::StrCat(
+                                   p.name, ": OpenCASCADE could not build the part")));
+        return kExitFailure;
+      }
+      models.push_back({p.name, absl::StrCat(p.family, ", ", p.truth.schoenflies, ": ",
+                                             p.description),
+                        p.shape});
+      truths.push_back(MechanicalTruthJson(p));
+    }
   } else if (family == "similar") {
     FamilyOptions options;
     options.seed = static_cast<uint64_t>(*seed);

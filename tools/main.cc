@@ -31,6 +31,7 @@ constexpr char kHelp[] =
     "  similar PART_ID   stored parts that share patches with a part (--db FILE)\n"
     "  duplicates        groups of near-identical parts of a database (--db FILE)\n"
     "  evaluate-similar DIR  score similar on the generated family set (--db FILE)\n"
+    "  evaluate-mechanical DIR  score whole-part symmetry on generated mechanical parts\n"
     "\n"
     "Run 'isodex COMMAND --help' for the options of a command.\n";
 
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
   if (command == "similar") return RunSimilar(argc - 1, argv + 1);
   if (command == "duplicates") return RunDuplicates(argc - 1, argv + 1);
   if (command == "evaluate-similar") return RunEvaluateSimilar(argc - 1, argv + 1);
+  if (command == "evaluate-mechanical") return RunEvaluateMechanical(argc - 1, argv + 1);
   std::cerr << "isodex: unknown command '" << command << "' (see isodex --help)\n";
   return kExitUsage;
 }
