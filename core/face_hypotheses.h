@@ -31,8 +31,8 @@ struct FaceHypothesisOptions {
   // relative_area_tolerance; perimeters (from the boundary samples) within
   // relative_length_tolerance; the square roots of the second-moment
   // eigenvalues (lengths) within moment_tolerance * h plus
-  // relative_moment_tolerance of the largest; area-weighted mean
-  // curvatures within curvature_tolerance / h... (see FaceFeatures).
+  // relative_moment_tolerance of the largest; area-weighted mean principal
+  // curvatures within 5% plus curvature_tolerance / h (see FaceFeatures).
   double relative_area_tolerance = 2e-3;
   double relative_length_tolerance = 1e-2;
   double moment_tolerance = 0.5;
