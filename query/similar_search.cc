@@ -158,7 +158,8 @@ std::vector<SamplePoint> ThinPoints(std::vector<SamplePoint> points, int32_t max
                                     uint64_t seed, double* scale) {
   *scale = 1.0;
   const int32_t n = static_cast<int32_t>(points.size());
-  if (max_points <= 0 || n <= max_points) return points;
+  // Up to 1.1 max_points (what the thinning itself may leave): as stored.
+  if (max_points <= 0 || n <= 1.1 * max_points) return points;
   double total = 0.0;
   for (const SamplePoint& p : points) total += p.area;
   if (!(total > 0)) return points;

@@ -88,8 +88,9 @@ struct SimilarOptions {
   // Face queries: nearest face descriptors looked up per query face.
   int32_t face_neighbours = 1024;
   // Nets used in verification have at most about this many points (0: all
-  // the stored points): a part stored with more is thinned (ThinnedNet).
-  int32_t max_verify_points = 4000;
+  // the stored points): a part stored with more than 1.1 times as many is
+  // thinned (ThinnedNetFromRecord).
+  int32_t max_verify_points = 3000;
   // Candidates verified at once (threads of one Find call; 1: in the
   // calling thread).
   int32_t verify_threads = 2;
@@ -127,8 +128,8 @@ absl::StatusOr<std::unique_ptr<SimilarSearch>> OpenSimilarSearch(
 SampleNet NetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
                         int32_t pairing_points);
 
-// NetFromRecord with at most about `max_points` points (0 or more than the
-// record has: all of them): each face's points thinned by a seeded greedy
+// NetFromRecord with at most about `max_points` points (0, or a record of
+// at most 1.1 max_points: all of them): each face's points thinned by a seeded greedy
 // Poisson-disk pass (points taken in a seeded random order, each kept when
 // no kept point of its face lies within a radius r; r chosen for the whole
 // part so that about max_points remain), each kept point standing for its
