@@ -165,7 +165,9 @@ PartScore ScoreMechanical(const std::string& name, const std::string& family,
   }
   for (const SymmetryGroup& g : d.groups) {
     if (g.type != GroupType::kRevolution && g.type != GroupType::kExtrusion) continue;
-    if (g.coverage < o.min_coverage) continue;
+    // Whole-part as the summary takes it: by its face coverage or by a
+    // member symmetry that covers the part.
+    if (!GroupWhole(g, d.symmetries, o)) continue;
     ++out.whole_part;
     bool ok = false;
     if (g.type == GroupType::kRevolution && truth.continuous_axis && !truth.axes.empty())
