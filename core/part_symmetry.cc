@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "absl/strings/str_cat.h"
 
@@ -41,7 +42,23 @@ double LineDistance(const Vec3& p1, const Vec3& d1, const Vec3& p2, const Vec3& 
   return std::abs((p2 - p1).dot(c.normalized()));
 }
 
+// |faces(a) & faces(b)| / |faces(a) | faces(b)| (face lists sorted); 1 when
+// both are empty.
+double FaceOverlap(const Patch& a, const Patch& b) {
+  std::vector<int32_t> both, either;
+  std::set_intersection(a.faces.begin(), a.faces.end(), b.faces.begin(), b.faces.end(),
+                        std::back_inserter(both));
+  std::set_union(a.faces.begin(), a.faces.end(), b.faces.begin(), b.faces.end(),
+                 std::back_inserter(either));
+  return either.empty() ? 1.0 : static_cast<double>(both.size()) / either.size();
+}
+
 }  // namespace
+
+bool IsWholePartSymmetry(const Symmetry& s, const PartSymmetryOptions& options) {
+  return s.coverage >= options.min_coverage &&
+         FaceOverlap(s.patch_a, s.patch_b) >= options.min_face_overlap;
+}
 
 PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
                                const std::vector<SymmetryGroup>& groups,
@@ -51,7 +68,7 @@ PartSymmetry WholePartSymmetry(const std::vector<Symmetry>& symmetries,
   const double sin_tol = std::sin(options.angle_tolerance_deg * kPi / 180.0);
   const double angle_tol = options.angle_tolerance_deg * kPi / 180.0;
   const double length_tol = options.axis_tolerance * diagonal;
-  auto global = [&](const Symmetry& s) { return s.coverage >= options.min_coverage; };
+  auto global = [&](const Symmetry& s) { return IsWholePartSymmetry(s, options); };
   auto coverage_of = [&](int32_t id) {
     for (const Symmetry& s : symmetries)
       if (s.id == id) return s.coverage;

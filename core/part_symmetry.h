@@ -24,6 +24,14 @@ struct PartSymmetryOptions {
   // feature that breaks them (a hole off the mid-plane, one fillet, a
   // missing bolt hole) 0.90-0.983; 0.9 took those for the part's.
   double min_coverage = 0.985;
+  // And each of its two patches must touch (nearly) the faces the other
+  // touches: |faces(a) & faces(b)| / |faces(a) | faces(b)| at least this.
+  // A map that sends one half onto the other and the other half elsewhere
+  // (the 90-degree turn of an equal-leg L-bracket, taking one leg onto the
+  // other) has patches whose union is the whole part but whose face sets
+  // are disjoint halves; a symmetry of the whole part maps every face onto
+  // a face, so both patches are the whole part.
+  double min_face_overlap = 0.9;
   // As in GroupOptions: directions parallel / perpendicular, angles
   // multiples of 360/n within this; axes meet / lie in planes within
   // axis_tolerance * diagonal.
@@ -54,6 +62,11 @@ struct PartSymmetry {
   std::vector<int32_t> generators;
   double coverage = 1.0;
 };
+
+// Whether `s` is a symmetry of the whole part: it covers min_coverage of
+// the model and its two patches touch the same faces (min_face_overlap).
+// WholePartSymmetry builds the group from these; scorers use the same rule.
+bool IsWholePartSymmetry(const Symmetry& s, const PartSymmetryOptions& options = {});
 
 // Computed from a Detection's symmetries and groups (the store keeps
 // those), so every consumer gets the same answer:

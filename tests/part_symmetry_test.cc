@@ -249,5 +249,24 @@ TEST(PartSymmetryTest, PartialFacesOfRevolutionLeaveTheDiscreteGroup) {
   EXPECT_EQ(WholePartSymmetry({}, {FaceRevolution(0.98)}, kDiagonal).schoenflies, "C_1");
 }
 
+// The 90-degree turn of an equal-leg L-bracket takes one leg onto the other
+// and the other leg elsewhere: its two patches together cover the part,
+// but each is a different half of it, so it is no symmetry of the whole
+// part. The bracket's mirror (both patches the whole part) is.
+TEST(PartSymmetryTest, AMapOfOneHalfOntoTheOtherIsNotTheParts) {
+  std::vector<Symmetry> s;
+  Add(Mirror(Perpendicular(0.3)), &s, 1.0);
+  s.back().patch_a.faces = s.back().patch_b.faces = {0, 1, 2, 3, 4, 5, 6, 7};
+  Add(Rotation(kAxis, kPi / 2), &s, 1.0);
+  s.back().patch_a.faces = {0, 1, 2, 3, 4};
+  s.back().patch_b.faces = {3, 4, 5, 6, 7};
+  const PartSymmetry p = Summarise(s);
+  EXPECT_EQ(p.schoenflies, "C_s");
+  EXPECT_EQ(p.generators, std::vector<int32_t>{0});
+  // With the same face sets on both sides the turn counts: C_4v.
+  s.back().patch_a.faces = s.back().patch_b.faces = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_EQ(Summarise(s).schoenflies, "C_4v");
+}
+
 }  // namespace
 }  // namespace isodex
