@@ -48,9 +48,13 @@ void Renumber(Detection& d) {
   for (size_t i = 0; i < d.symmetries.size(); ++i) d.symmetries[i].id = static_cast<int32_t>(i);
 }
 
+// The counting at a whole-part coverage of 0.9 (the hand-made detections
+// below sit around it; the default is 0.985).
 PartScore Score(const MechanicalPart& p, Detection d) {
   Renumber(d);
-  return ScoreMechanical(p.name, p.family, p.truth, d, p.center, p.diagonal);
+  MechanicalScoreOptions o;
+  o.min_coverage = 0.9;
+  return ScoreMechanical(p.name, p.family, p.truth, d, p.center, p.diagonal, o);
 }
 
 // The principal (highest-order) axis and a mirror containing it / the one
@@ -141,11 +145,13 @@ TEST(EvaluateMechanicalTest, ContinuousAxisAndExtrusionGroups) {
   rev.order = 0;
   rev.axis_point = a.point;
   rev.axis_direction = a.direction;
+  rev.faces = {0, 1, 2};
   rev.coverage = 1.0;
   d.groups.push_back(rev);
   SymmetryGroup ext;
   ext.type = GroupType::kExtrusion;
   ext.axis_direction = a.direction;
+  ext.faces = {1};
   ext.coverage = 0.95;
   d.groups.push_back(ext);
   // A rotation by 37 degrees about the axis and a mirror containing it are
@@ -157,6 +163,27 @@ TEST(EvaluateMechanicalTest, ContinuousAxisAndExtrusionGroups) {
   EXPECT_EQ(s.found_mirrors, 0);
   EXPECT_EQ(s.whole_part, 4);
   EXPECT_EQ(s.false_symmetries, 1);  // the extrusion
+}
+
+// The 90-degree turn of an equal-leg L-bracket maps one leg onto the
+// other: its patches' union is the whole part (coverage 1) but they lie on
+// different faces, so it is not a whole-part symmetry and not counted as a
+// false one; with both patches on the same faces it would be.
+TEST(EvaluateMechanicalTest, AHalfMappedOntoTheOtherIsNoWholePartSymmetry) {
+  const MechanicalPart& p = Part("bracket-equal");
+  ASSERT_EQ(p.truth.schoenflies, "C_2v");
+  const Vec3 axis = p.truth.axes.at(0).direction.unitOrthogonal();
+  Detection d;
+  d.symmetries.push_back(Sym(p, Rotation(p.center, axis, 90), 1.0));
+  d.symmetries[0].patch_a.faces = {0, 1, 2, 3};
+  d.symmetries[0].patch_b.faces = {4, 5, 6, 7};
+  PartScore s = Score(p, d);
+  EXPECT_EQ(s.whole_part, 0);
+  EXPECT_EQ(s.false_symmetries, 0);
+  d.symmetries[0].patch_b.faces = d.symmetries[0].patch_a.faces;
+  s = Score(p, d);
+  EXPECT_EQ(s.whole_part, 1);
+  EXPECT_EQ(s.false_symmetries, 1);
 }
 
 TEST(EvaluateMechanicalTest, NegativeAndSchoenfliesMatch) {

@@ -82,7 +82,10 @@ int RunEvaluateMechanical(int argc, char** argv) {
   args.Option("tolerance", "X",
               "isometries agree when they move every corner of the part's bounding cube by\n"
               "                          less than X * diagonal apart", "0.01");
-  args.Option("min-coverage", "C", "a symmetry is a whole-part one at this coverage", "0.9");
+  args.Option("min-coverage", "C",
+              "a symmetry is a whole-part one at this coverage (and with both patches\n"
+              "                          on the same faces, as the summary rules)",
+              "0.985");
   args.Option("clustering", "METHOD", "spectral or meanshift6d", "spectral");
   args.Option("json", "FILE|-", "write per-part and per-family scores as JSON");
   args.Flag("verbose", "list missed and false symmetries of each part on stderr");
@@ -102,7 +105,7 @@ int RunEvaluateMechanical(int argc, char** argv) {
   }
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   absl::StatusOr<double> tolerance = args.GetDouble("tolerance", 0.01, 1e-6, 1.0);
-  absl::StatusOr<double> min_coverage = args.GetDouble("min-coverage", 0.9, 0.0, 1.0);
+  absl::StatusOr<double> min_coverage = args.GetDouble("min-coverage", 0.985, 0.0, 1.0);
   absl::StatusOr<ClusteringMethod> clustering =
       ParseClustering(args.GetOr("clustering", "spectral"));
   for (const absl::Status& s :

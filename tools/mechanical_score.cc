@@ -60,12 +60,17 @@ struct Matcher {
 };
 
 bool Whole(const Symmetry& s, const MechanicalScoreOptions& o) {
-  return s.coverage >= o.min_coverage && s.params.cls != IsometryClass::kIdentity;
+  PartSymmetryOptions po;
+  po.min_coverage = o.min_coverage;
+  return s.params.cls != IsometryClass::kIdentity && IsWholePartSymmetry(s, po);
 }
 
 bool GroupWhole(const SymmetryGroup& g, const std::vector<Symmetry>& syms,
                 const MechanicalScoreOptions& o) {
-  if (g.coverage >= o.min_coverage) return true;
+  // A group of faces (revolution, extrusion) by its area; one of
+  // symmetries by a whole-part member (its coverage is only the largest
+  // member's).
+  if (!g.faces.empty() && g.coverage >= o.min_coverage) return true;
   for (int32_t m : g.members)
     if (m >= 0 && m < static_cast<int32_t>(syms.size()) && Whole(syms[m], o)) return true;
   return false;

@@ -18,9 +18,11 @@
 namespace isodex::cli {
 
 struct MechanicalScoreOptions {
-  // A detected symmetry or group is a whole-part one at this coverage
-  // (core/part_symmetry.h's default).
-  double min_coverage = 0.9;
+  // A detected symmetry is a whole-part one by core/part_symmetry.h's rule
+  // (IsWholePartSymmetry: this coverage, and both patches touching the
+  // same faces), the rule the summary uses; a continuous group of faces by
+  // its face coverage. Default: PartSymmetryOptions' 0.985.
+  double min_coverage = 0.985;
   // Two isometries agree when IsometryGap (mechanical_parts.h) is below
   // this: ~0.01 of the diagonal, ~1 degree.
   double tolerance = 0.01;
