@@ -179,6 +179,7 @@
 
   const kDim = '#e4e4e4';
   const kGroupColor = '#303030';
+  const kFaceGroupColor = '#3b7dd8';
 
   // What each part shows: the overview, or one selection.
   function showOverview() {
@@ -197,9 +198,10 @@
     });
   }
 
-  // Faces of the symmetries `ids` of part 0 in their pair colours, the rest
-  // dimmed; the elements of those symmetries (and `extra` elements).
-  function showSymmetries(ids, extra) {
+  // Faces of the symmetries `ids` of part 0 in their pair colours, the
+  // faces `groupFaces` (a continuous group's own faces) in the group colour,
+  // the rest dimmed; the elements of those symmetries (and `extra` elements).
+  function showSymmetries(ids, extra, groupFaces) {
     const part = parts[0];
     const s = part.data.scene;
     const color = {};
@@ -209,6 +211,7 @@
       v.faces_b.forEach(function (f) { if (!(f in color)) color[f] = v.colors.b; });
       v.faces_both.forEach(function (f) { if (!(f in color)) color[f] = v.colors.both; });
     });
+    (groupFaces || []).forEach(function (f) { if (!(f in color)) color[f] = kFaceGroupColor; });
     paintFaces(part, function (f) { return f in color ? color[f] : kDim; });
     clearElements(part);
     ids.forEach(function (id) {
@@ -326,12 +329,17 @@
       if (g.step) params = 'step ' + fmtVec(g.step);
       if (g.direction) params = 'direction ' + fmtVec(g.direction);
       row.appendChild(el('td', { class: 'params' }, params));
-      row.appendChild(el('td', { class: 'faces' }, '#' + g.members.join(', #')));
-      let coverage = 0;
+      // Members (symmetry ids) and, for a continuous group of faces, its faces.
+      const faces = g.faces || [];
+      const what = [];
+      if (g.members.length) what.push('#' + g.members.join(', #'));
+      if (faces.length) what.push('faces ' + faces.join(', '));
+      row.appendChild(el('td', { class: 'faces' }, what.join('; ')));
+      let coverage = g.coverage || 0;
       g.members.forEach(function (m) { coverage = Math.max(coverage, d.symmetries[m].coverage); });
       row.appendChild(el('td', { class: 'num' }, (100 * coverage).toFixed(1) + '%'));
       row.addEventListener('click', function () {
-        select(row, function () { showSymmetries(g.members, v.elements); });
+        select(row, function () { showSymmetries(g.members, v.elements, faces); });
       });
       grp.appendChild(row);
     });
