@@ -171,7 +171,6 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
   AppendFaceHypotheses(net, info, options.hypotheses, &votes, &candidates);
   ValidationResult validated = ValidateClustersWithin(net, votes, candidates, info.centroid,
                                                       info.bbox, options.validation);
-  const auto t3 = Clock::now();
   detection.validation_truncated = validated.budget_exhausted;
 
   std::array<int32_t, kIsometryClassCount> clustered{};
