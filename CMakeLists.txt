@@ -41,6 +41,7 @@ add_subdirectory(indexer)
 add_subdirectory(query)
 add_subdirectory(proto)
 add_subdirectory(tools)
+add_subdirectory(eval)
 
 include(CTest)
 if(BUILD_TESTING)

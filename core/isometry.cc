@@ -42,10 +42,6 @@ Vec3 InPlaneFixedPoint(const Vec3& axis, double angle, const Vec3& t_perp) {
   return 0.5 * (t_perp + cot_half * axis.cross(t_perp));
 }
 
-Mat3 Mirror(const Vec3& unit_normal) {
-  return Mat3::Identity() - 2.0 * unit_normal * unit_normal.transpose();
-}
-
 IsometryParams ClassifyDirect(const Mat3& r, const Vec3& t,
                               const Vec3& reference, double shift_tol,
                               const ClassifyOptions& options) {
@@ -232,6 +228,27 @@ bool IsIndirect(IsometryClass c) {
          c == IsometryClass::kRotoreflection;
 }
 
+RigidTransform RigidTransform::Translation(const Vec3& t) { return {Mat3::Identity(), t}; }
+
+RigidTransform RigidTransform::Rotation(const Vec3& axis, double angle, const Vec3& point) {
+  const Mat3 r = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  return {r, point - r * point};
+}
+
+Mat3 MirrorMatrix(const Vec3& unit_normal) {
+  return Mat3::Identity() - 2.0 * unit_normal * unit_normal.transpose();
+}
+
+RigidTransform RigidTransform::Mirror(const Vec3& normal, const Vec3& point) {
+  const Mat3 r = MirrorMatrix(normal.normalized());
+  return {r, point - r * point};
+}
+
+RigidTransform RigidTransform::Mirror(const Vec3& normal, double offset) {
+  const Vec3 n = normal.normalized();
+  return {MirrorMatrix(n), 2.0 * offset * n};
+}
+
 RigidTransform RigidTransform::Inverse() const {
   RigidTransform inv;
   inv.rotation = rotation.transpose();
@@ -283,7 +300,7 @@ RigidTransform TransformFromParams(const IsometryParams& p) {
       break;
     case IsometryClass::kReflection:
     case IsometryClass::kGlideReflection:
-      out.rotation = Mirror(p.plane_normal);
+      out.rotation = MirrorMatrix(p.plane_normal);
       out.translation =
           2.0 * p.plane_point.dot(p.plane_normal) * p.plane_normal;
       if (p.cls == IsometryClass::kGlideReflection) {
@@ -292,7 +309,7 @@ RigidTransform TransformFromParams(const IsometryParams& p) {
       break;
     case IsometryClass::kRotoreflection:
       out.rotation = Eigen::AngleAxisd(p.angle, p.axis_direction).matrix() *
-                     Mirror(p.axis_direction);
+                     MirrorMatrix(p.axis_direction);
       out.translation = p.axis_point - out.rotation * p.axis_point;
       break;
   }

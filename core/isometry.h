@@ -29,10 +29,27 @@ std::string_view IsometryClassName(IsometryClass c);
 // True for reflection, glide reflection and rotoreflection (det R = -1).
 bool IsIndirect(IsometryClass c);
 
+// The linear part of a mirror in a plane of unit normal n: I - 2 n n^T.
+// The one place this matrix is built; n must already be unit length.
+Mat3 MirrorMatrix(const Vec3& unit_normal);
+
 // x -> rotation * x + translation, rotation orthogonal (det +1 or -1).
 struct RigidTransform {
   Mat3 rotation = Mat3::Identity();
   Vec3 translation = Vec3::Zero();
+
+  // x -> x + t.
+  static RigidTransform Translation(const Vec3& t);
+  // The rotation by `angle` (radians, right-handed) about the line through
+  // `point` along `axis` (any length > 0).
+  static RigidTransform Rotation(const Vec3& axis, double angle,
+                                 const Vec3& point = Vec3::Zero());
+  // The mirror in the plane through `point` with normal `normal` (any
+  // length > 0): R = I - 2 n n^T, t = point - R point.
+  static RigidTransform Mirror(const Vec3& normal, const Vec3& point);
+  // The mirror in the plane {x : n.x = offset}, n = normal normalised:
+  // R = I - 2 n n^T, t = 2 offset n.
+  static RigidTransform Mirror(const Vec3& normal, double offset);
 
   Vec3 Apply(const Vec3& x) const { return rotation * x + translation; }
   Vec3 ApplyLinear(const Vec3& x) const { return rotation * x; }

@@ -4,6 +4,7 @@
 #define ISODEX_CORE_MODEL_INFO_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -37,6 +38,12 @@ std::string_view SurfaceTypeName(SurfaceType t);
 enum class ModelFormat : int { kStep = 0, kIges = 1, kBrep = 2 };
 // "step", "iges", "brep".
 std::string_view ModelFormatName(ModelFormat f);
+// The one table of model file extensions, case-insensitive: .step/.stp,
+// .iges/.igs, .brep/.brp. nullopt for any other extension, for none, and
+// for a name that is only an extension (".step").
+std::optional<ModelFormat> FormatFromExtension(std::string_view path);
+// The extension isodex writes for a format: ".step", ".iges", ".brep".
+std::string_view FormatExtension(ModelFormat f);
 
 struct FaceInfo {
   int32_t index = 0;         // 0-based, TopExp::MapShapes(shape, FACE) order

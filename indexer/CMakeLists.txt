@@ -2,6 +2,7 @@
 # in an isolated worker process (fork; POSIX/Linux). Orchestration only: the
 # detection is core/, the storage is storage/.
 add_library(isodex_indexer
+  detect_file.cc
   indexer.cc
   model_files.cc
   model_work.cc

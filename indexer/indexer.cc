@@ -42,8 +42,8 @@ class Batch {
     summary_.storage_s += Seconds(t0, Clock::now());
     if (absl::IsNotFound(stored.status())) return false;
     if (!stored.ok()) return stored.status();
-    return stored->sha256 == sha256 && stored->detector_version == options_.detector_version &&
-           (stored->status == PartStatus::kIndexed || !options_.retry_failed);
+    return StoredResultIsCurrent(*stored, sha256, options_.detector_version,
+                                 options_.retry_failed);
   }
 
   void Skipped(const ModelJob& job) {
@@ -164,6 +164,12 @@ std::string_view JobOutcomeName(JobOutcome outcome) {
       return "failed";
   }
   return "failed";
+}
+
+bool StoredResultIsCurrent(const PartSummary& stored, std::string_view sha256,
+                           std::string_view detector_version, bool retry_failed) {
+  return stored.sha256 == sha256 && stored.detector_version == detector_version &&
+         (stored.status == PartStatus::kIndexed || !retry_failed);
 }
 
 int32_t DefaultWorkerCount() {

@@ -82,11 +82,18 @@ struct IndexSummary {
   int64_t faces = 0;
 };
 
+// The one skip rule, of the bulk indexer and of the server's uploads: the
+// stored result `stored` of a part is current for a file of content
+// `sha256` when it has that sha256 and `detector_version`, and it is
+// indexed or (unless `retry_failed`) failed. A current result is kept and
+// the file is not detected again.
+bool StoredResultIsCurrent(const PartSummary& stored, std::string_view sha256,
+                           std::string_view detector_version, bool retry_failed);
+
 // Indexes `jobs` into `store` with `work` running in worker processes
 // (indexer/worker_process.h: the caller must be single-threaded and must
-// not have run OpenCASCADE). A model is skipped when the store holds its
-// part id with the same sha256 and detector version (and, unless
-// retry_failed, whatever its status) and reindex is off. Models go largest
+// not have run OpenCASCADE). A model is skipped when reindex is off and
+// the store holds a current result for its part id (StoredResultIsCurrent). Models go largest
 // file first. A model that cannot be hashed (missing, unreadable, not a
 // regular file) is stored as failed without a worker; so is one whose
 // worker fails, crashes or times out.

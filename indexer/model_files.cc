@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "absl/strings/ascii.h"
+#include "core/model_info.h"
 #include "absl/strings/str_cat.h"
 
 namespace isodex {
@@ -169,11 +170,7 @@ absl::StatusOr<std::vector<CsvRow>> ParseCsv(std::string_view text, const std::s
 }  // namespace
 
 bool IsModelFileName(std::string_view name) {
-  const size_t dot = name.rfind('.');
-  if (dot == std::string_view::npos || dot == 0) return false;
-  const std::string ext = Lower(name.substr(dot + 1));
-  return ext == "step" || ext == "stp" || ext == "iges" || ext == "igs" || ext == "brep" ||
-         ext == "brp";
+  return FormatFromExtension(name).has_value();
 }
 
 absl::StatusOr<std::vector<ModelJob>> FindModelFiles(const std::vector<std::string>& roots,

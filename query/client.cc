@@ -34,16 +34,6 @@ PartDetection FromProto(const v1::Part& p, const v1::ModelInfo& m, const v1::Det
 
 }  // namespace
 
-std::optional<ModelFormat> FormatFromExtension(const std::string& path) {
-  const size_t dot = path.rfind('.');
-  if (dot == std::string::npos) return std::nullopt;
-  const std::string ext = absl::AsciiStrToLower(path.substr(dot));
-  if (ext == ".step" || ext == ".stp") return ModelFormat::kStep;
-  if (ext == ".iges" || ext == ".igs") return ModelFormat::kIges;
-  if (ext == ".brep" || ext == ".brp") return ModelFormat::kBrep;
-  return std::nullopt;
-}
-
 struct QueryClient::Impl {
   ClientOptions options;
   std::shared_ptr<grpc::Channel> channel;

@@ -95,10 +95,6 @@ class QueryClient {
   std::unique_ptr<Impl> impl_;
 };
 
-// The format named by a file's extension (.step/.stp, .iges/.igs,
-// .brep/.brp); nullopt otherwise (the server recognises the content).
-std::optional<ModelFormat> FormatFromExtension(const std::string& path);
-
 }  // namespace isodex
 
 #endif  // ISODEX_QUERY_CLIENT_H_

@@ -142,16 +142,7 @@ absl::StatusOr<std::optional<ModelFormat>> FromProto(v1::ModelFormat f, const ch
 }
 
 std::string ExtensionOf(std::optional<ModelFormat> f) {
-  if (!f) return ".model";
-  switch (*f) {
-    case ModelFormat::kStep:
-      return ".step";
-    case ModelFormat::kIges:
-      return ".iges";
-    case ModelFormat::kBrep:
-      return ".brep";
-  }
-  return ".model";
+  return f ? std::string(FormatExtension(*f)) : ".model";
 }
 
 v1::PartStatus ToProto(PartStatus s) {
@@ -166,28 +157,6 @@ IsometryClass FromProto(v1::IsometryClass c) {
   const int v = static_cast<int>(c) - 1;
   return v >= 0 && v < kIsometryClassCount ? static_cast<IsometryClass>(v)
                                            : IsometryClass::kIdentity;
-}
-
-PartSummary SummaryOf(const PartRecord& r) {
-  PartSummary s;
-  s.part_id = r.part_id;
-  s.source_path = r.source_path;
-  s.sha256 = r.sha256;
-  s.detector_version = r.detector_version;
-  s.status = r.status;
-  s.error = r.error;
-  s.indexed_at_unix = r.indexed_at_unix;
-  s.format = r.model.format;
-  s.source_unit = r.model.source_unit;
-  s.unit_to_mm = r.model.unit_to_mm;
-  s.bbox = r.model.bbox;
-  s.diagonal = r.model.diagonal;
-  s.area = r.model.area;
-  s.face_count = static_cast<int32_t>(r.model.faces.size());
-  s.symmetry_count = static_cast<int32_t>(r.detection.symmetries.size());
-  s.group_count = static_cast<int32_t>(r.detection.groups.size());
-  for (const FaceSignatures& f : r.signatures) s.signature_count += f.points.size();
-  return s;
 }
 
 void ToProto(const PartSummary& s, v1::Part* out) {

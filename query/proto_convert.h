@@ -40,8 +40,6 @@ std::string ExtensionOf(std::optional<ModelFormat> f);
 
 // --- values to messages (server) ---
 void ToProto(const PartSummary& s, v1::Part* out);
-// A summary made from a full record (what Put stored).
-PartSummary SummaryOf(const PartRecord& r);
 void ToProto(const ModelInfo& m, v1::ModelInfo* out);
 void ToProto(const Detection& d, v1::Detection* out);
 void ToProto(const SimilarResponse& r, v1::FindSimilarPartsResponse* out);

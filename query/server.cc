@@ -27,6 +27,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "indexer/indexer.h"
 #include "indexer/sha256.h"
 #include "isodex/v1/isodex.grpc.pb.h"
 #include "query/detector_process.h"
@@ -480,9 +481,9 @@ class IsodexService final : public v1::Isodex::Service {
         absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
         if (!store.ok()) return store.status();
         absl::StatusOr<PartSummary> stored = (*store)->GetSummary(part_id);
-        if (stored.ok() && stored->sha256 == sha &&
-            stored->detector_version == options_.detector_version &&
-            stored->status == PartStatus::kIndexed) {
+        // A failed result is retried: the upload may be the cure.
+        if (stored.ok() && StoredResultIsCurrent(*stored, sha, options_.detector_version,
+                                                 /*retry_failed=*/true)) {
           absl::StatusOr<PartRecord> record = (*store)->Get(part_id);
           if (!record.ok()) return record.status();
           resp->set_outcome(v1::INDEX_OUTCOME_UNCHANGED);

@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "storage/sqlite_db.h"
-#include "storage/status_macros.h"
+#include "core/status_macros.h"
 
 namespace isodex {
 namespace {

@@ -92,6 +92,10 @@ struct PartSummary {
   int64_t signature_count = 0;  // all stored net points of the part
 };
 
+// The summary of a full record: what GetSummary returns after Put(r)
+// (key 0: the store assigns it).
+PartSummary SummaryOf(const PartRecord& r);
+
 }  // namespace isodex
 
 #endif  // ISODEX_STORAGE_PART_RECORD_H_

@@ -6,7 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "storage/record_codec.h"
 #include "storage/sqlite_rows.h"
-#include "storage/status_macros.h"
+#include "core/status_macros.h"
 
 namespace isodex {
 namespace {

@@ -1,7 +1,7 @@
 #include "storage/sqlite_rows.h"
 
 #include "absl/strings/str_cat.h"
-#include "storage/status_macros.h"
+#include "core/status_macros.h"
 
 namespace isodex {
 

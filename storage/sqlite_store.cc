@@ -15,7 +15,7 @@
 #include "storage/part_rows.h"
 #include "storage/sqlite_db.h"
 #include "storage/sqlite_rows.h"
-#include "storage/status_macros.h"
+#include "core/status_macros.h"
 
 namespace isodex {
 namespace {

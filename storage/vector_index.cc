@@ -18,7 +18,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "storage/checksum.h"
-#include "storage/status_macros.h"
+#include "core/status_macros.h"
 
 namespace isodex {
 namespace {

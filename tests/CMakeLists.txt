@@ -35,30 +35,30 @@ isodex_test(groups_test SOURCES groups_test.cc LIBS isodex_core)
 isodex_test(part_symmetry_test SOURCES part_symmetry_test.cc LIBS isodex_core)
 
 # --- core/occt ---
-isodex_test(signature_test SOURCES signature_test.cc LIBS isodex_occt)
-isodex_test(sampler_test SOURCES sampler_test.cc LIBS isodex_occt)
-isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_occt)
+isodex_test(signature_test SOURCES signature_test.cc LIBS isodex_eval_models)
+isodex_test(sampler_test SOURCES sampler_test.cc LIBS isodex_eval_models)
+isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_eval_models)
 add_dependencies(model_read_test isodex)
-isodex_test(votes_truth_test SOURCES votes_truth_test.cc LIBS isodex_occt)
-isodex_test(mechanical_parts_test SOURCES mechanical_parts_test.cc LIBS isodex_occt)
-isodex_test(mechanical_detect_test SOURCES mechanical_detect_test.cc LIBS isodex_occt)
-isodex_test(boundary_test SOURCES boundary_test.cc LIBS isodex_occt)
-isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc LIBS isodex_occt)
+isodex_test(votes_truth_test SOURCES votes_truth_test.cc LIBS isodex_eval_models)
+isodex_test(mechanical_parts_test SOURCES mechanical_parts_test.cc LIBS isodex_eval_models)
+isodex_test(mechanical_detect_test SOURCES mechanical_detect_test.cc LIBS isodex_eval_models)
+isodex_test(boundary_test SOURCES boundary_test.cc LIBS isodex_eval_models)
+isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc LIBS isodex_eval_models)
 
 # --- storage ---
 isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage)
 
 # --- tools ---
-isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer)
-isodex_test(index_cli_test SOURCES index_cli_test.cc cli_process.cc LIBS isodex_indexer)
+isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer isodex_eval_models)
+isodex_test(index_cli_test SOURCES index_cli_test.cc cli_process.cc LIBS isodex_indexer isodex_eval_models)
 add_dependencies(index_cli_test isodex)
-isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc LIBS isodex_cli)
+isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc LIBS isodex_eval)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 
 # --- query ---
-isodex_test(similar_test SOURCES similar_test.cc LIBS isodex_search isodex_occt)
+isodex_test(similar_test SOURCES similar_test.cc LIBS isodex_search isodex_eval_models)
 add_dependencies(similar_test isodex)
 
 # --- tools: report, export, render ---
@@ -66,20 +66,20 @@ find_package(ZLIB REQUIRED)
 add_library(isodex_png_reader STATIC png_reader.cc)
 target_include_directories(isodex_png_reader PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_png_reader PUBLIC absl::status absl::statusor ZLIB::ZLIB)
-isodex_test(report_test SOURCES report_test.cc LIBS isodex_cli)
+isodex_test(report_test SOURCES report_test.cc LIBS isodex_cli isodex_eval_models)
 add_dependencies(report_test isodex)
-isodex_test(report_browser_test SOURCES report_browser_test.cc LIBS isodex_cli isodex_png_reader)
+isodex_test(report_browser_test SOURCES report_browser_test.cc LIBS isodex_cli isodex_eval_models isodex_png_reader)
 
 # --- benchmarks ---
 isodex_benchmark(bench_clustering
   SOURCES clustering_benchmark.cc planted_clusters.cc LIBS isodex_core)
 isodex_benchmark(bench_storage SOURCES storage_benchmark.cc LIBS isodex_storage)
-isodex_benchmark(bench_detect SOURCES bench_detect.cc LIBS isodex_occt)
-isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_occt)
+isodex_benchmark(bench_detect SOURCES bench_detect.cc LIBS isodex_eval_models)
+isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_eval_models)
 isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)
 isodex_benchmark(bench_validation SOURCES validation_benchmark.cc LIBS isodex_synthetic)
-isodex_benchmark(bench_similar SOURCES similar_benchmark.cc LIBS isodex_search isodex_occt)
+isodex_benchmark(bench_similar SOURCES similar_benchmark.cc LIBS isodex_search isodex_eval_models)
 
 # --- gRPC service (query/) ---
 # The store the gRPC tests serve, built once per ctest run (fixture).

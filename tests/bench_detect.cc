@@ -4,7 +4,7 @@
 // validate (validation + merging + groups). Run: build/bin/bench_detect
 // (or `make bench`). BM_DetectPlanar500 (issue 9: under 10 s): a posed
 // plate with a 10 x 10 grid of rectangular pockets, 506 faces, all planar
-// (core/occt/mechanical_parts.h MakePocketPlate).
+// (eval/models/mechanical_parts.h MakePocketPlate).
 #include <benchmark/benchmark.h>
 
 #include <BRepBuilderAPI_MakeFace.hxx>
@@ -18,9 +18,9 @@
 
 #include "core/detect.h"
 #include "core/occt/brep_model.h"
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {

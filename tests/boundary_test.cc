@@ -15,9 +15,9 @@
 #include "core/detect.h"
 #include "core/occt/boundary_sampler.h"
 #include "core/occt/brep_model.h"
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {

@@ -1,4 +1,4 @@
-// The mechanical scorer's counting (tools/mechanical_score.h) against
+// The mechanical scorer's counting (eval/mechanical_score.h) against
 // hand-made detections on generated parts: independent of how good
 // detection is.
 #include <gtest/gtest.h>
@@ -11,9 +11,10 @@
 #include "core/occt/brep_model.h"
 #include "tests/surface_probe.h"
 
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
+#include "eval/commands.h"
 #include "tools/commands.h"
-#include "tools/mechanical_score.h"
+#include "eval/mechanical_score.h"
 
 namespace isodex::cli {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "core/detect.h"
 #include "core/occt/brep_model.h"
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "core/validation.h"
 

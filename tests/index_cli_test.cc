@@ -24,7 +24,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 #include "indexer/record_wire.h"
 #include "storage/sqlite_store.h"
 #include "tests/cli_process.h"

@@ -16,9 +16,10 @@
 #include <thread>
 
 #include "absl/strings/match.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 #include "indexer/indexer.h"
 #include "indexer/model_files.h"
+#include "indexer/detect_file.h"
 #include "indexer/model_work.h"
 #include "indexer/progress.h"
 #include "indexer/record_wire.h"
@@ -612,7 +613,7 @@ TEST(ModelWorkTest, DetectsARealModelInAWorker) {
   EXPECT_FALSE(record.detection.symmetries.empty());  // a plate with a centred hole is symmetric
   EXPECT_GT(record.detection.timings.read_ms, 0.0);
   // The same in this process: identical detection (timings aside).
-  absl::StatusOr<PartRecord> here = DetectModel(path, sampling, detect);
+  absl::StatusOr<PartRecord> here = DetectFile(path, sampling, detect);
   ASSERT_TRUE(here.ok()) << here.status();
   here->detection.timings = record.detection.timings;
   EXPECT_EQ(EncodeRecordWire(*here), EncodeRecordWire(record));

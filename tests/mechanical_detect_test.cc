@@ -1,5 +1,5 @@
 // Detection on the generated mechanical families (issue 9,
-// core/occt/mechanical_parts.h): per family, the faces' continuous
+// eval/models/mechanical_parts.h): per family, the faces' continuous
 // invariance read from the B-rep (revolution faces, prism faces), the
 // continuous groups FindSymmetryGroups reports from them, and the
 // whole-part point group of the full detection against the part's true
@@ -13,7 +13,7 @@
 
 #include "core/detect.h"
 #include "core/occt/brep_model.h"
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "core/part_symmetry.h"
 

@@ -1,7 +1,7 @@
 // The generated mechanical parts and their true symmetry (issue 9): every
 // true group element maps points of the surface onto the surface, and
 // isometries outside the group do not. A wrong truth fails here.
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 #include "tests/surface_probe.h"
 
 #include <BRepBndLib.hxx>

@@ -17,7 +17,7 @@
 #include <sys/wait.h>
 
 #include "core/occt/brep_model.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 #include "tools/picture_input.h"
 
 namespace isodex::testing {

@@ -8,7 +8,7 @@
 
 #include "core/occt/brep_model.h"
 #include "core/occt/sampler.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 #include "core/point_grid.h"
 
 namespace isodex {

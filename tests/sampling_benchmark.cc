@@ -6,7 +6,7 @@
 
 #include "core/occt/brep_model.h"
 #include "core/occt/sampler.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {

@@ -21,9 +21,9 @@
 
 #include "core/descriptors.h"
 #include "core/occt/brep_model.h"
-#include "core/occt/part_families.h"
+#include "eval/models/part_families.h"
 #include "core/occt/sampler.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 

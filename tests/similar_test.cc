@@ -1,5 +1,5 @@
 // Inter-model similarity (query/similar_search.h, core/model_match.h) on
-// generated parts with known relations (core/occt/part_families.h): a
+// generated parts with known relations (eval/models/part_families.h): a
 // moved copy gives back its motion and full coverage both ways, a mirror
 // copy an indirect isometry with its plane, a face-subset query the part
 // that contains the patch with the matching faces, a --file query leaves
@@ -20,9 +20,9 @@
 #include "absl/strings/str_cat.h"
 #include "core/descriptors.h"
 #include "core/occt/brep_model.h"
-#include "core/occt/part_families.h"
+#include "eval/models/part_families.h"
 #include "core/occt/sampler.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 

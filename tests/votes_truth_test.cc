@@ -8,7 +8,7 @@
 
 #include "core/occt/brep_model.h"
 #include "core/occt/sampler.h"
-#include "core/occt/truth_scenes.h"
+#include "eval/models/truth_scenes.h"
 #include "core/votes.h"
 
 namespace isodex {

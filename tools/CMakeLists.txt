@@ -5,15 +5,10 @@ add_library(isodex_cli
   detect_command.cc
   detection_json.cc
   embedded_js.cc
-  evaluate_command.cc
-  evaluate_mechanical_command.cc
-  evaluate_similar_command.cc
-  generate_command.cc
   gltf_export.cc
   index_command.cc
   inspect_command.cc
   loadtest_command.cc
-  mechanical_score.cc
   model_input.cc
   output.cc
   part_json.cc
@@ -53,4 +48,4 @@ add_executable(isodex main.cc)
 target_compile_definitions(isodex PRIVATE
   ISODEX_VERSION="${PROJECT_VERSION}"
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
-target_link_libraries(isodex PRIVATE isodex_cli)
+target_link_libraries(isodex PRIVATE isodex_cli isodex_eval)

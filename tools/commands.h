@@ -15,10 +15,8 @@ inline constexpr int kExitUsage = 2;
 
 // argv[0] is the subcommand name.
 int RunInspect(int argc, char** argv);
-int RunGenerate(int argc, char** argv);
 int RunVotes(int argc, char** argv);
 int RunDetect(int argc, char** argv);
-int RunEvaluate(int argc, char** argv);
 int RunIndex(int argc, char** argv);
 int RunParts(int argc, char** argv);
 int RunShow(int argc, char** argv);
@@ -31,8 +29,6 @@ int RunExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunSimilar(int argc, char** argv);
 int RunDuplicates(int argc, char** argv);
-int RunEvaluateSimilar(int argc, char** argv);
-int RunEvaluateMechanical(int argc, char** argv);
 
 // One symmetry in two lines (detect and show print it).
 std::string DescribeSymmetry(const Symmetry& s);

@@ -8,6 +8,7 @@
 #include "absl/strings/str_join.h"
 #include "core/detect.h"
 #include "core/part_symmetry.h"
+#include "indexer/detect_file.h"
 #include "tools/args.h"
 #include "tools/commands.h"
 #include "tools/detection_json.h"
@@ -100,22 +101,14 @@ int RunDetect(int argc, char** argv) {
   options.clustering = *clustering;
   options.votes.orientation.method = *orientation;
 
-  absl::StatusOr<SampledModel> sampled = ReadAndSample(args.positional()[0], *sampling);
-  if (!sampled.ok()) {
-    PrintError("detect", sampled.status());
+  absl::StatusOr<PartRecord> record = DetectFile(args.positional()[0], *sampling, options);
+  if (!record.ok()) {
+    PrintError("detect", record.status());
     return kExitFailure;
   }
-  const ModelInfo& info = sampled->model.info();
-  absl::StatusOr<Detection> detection = DetectSymmetries(sampled->net, info, options);
-  if (!detection.ok()) {
-    PrintError("detect", absl::InvalidArgumentError(
-                             absl::StrCat(info.path, ": ", detection.status().message())));
-    return kExitFailure;
-  }
-  StageTimings& t = detection->timings;
-  t.read_ms = sampled->read_ms;
-  t.sample_ms = sampled->sample_ms;
-  t.total_ms = t.read_ms + t.sample_ms + t.pair_ms + t.cluster_ms + t.validate_ms;
+  const ModelInfo& info = record->model;
+  const Detection* detection = &record->detection;
+  const StageTimings& t = detection->timings;
 
   if (auto target = args.Get("json")) {
     const nlohmann::json j = DetectionJson(info, *detection, !args.Has("no-timings"));

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "eval/commands.h"
 #include "tools/commands.h"
 
 namespace {

@@ -6,6 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "query/similar_search.h"
 #include "core/occt/brep_model.h"
+#include "indexer/detect_file.h"
 #include "indexer/sha256.h"
 #include "storage/sqlite_store.h"
 #include "tools/model_input.h"
@@ -30,17 +31,12 @@ absl::StatusOr<Picture> Finish(std::string name, const BrepModel& model, ModelIn
 }  // namespace
 
 absl::StatusOr<Picture> LoadModelPicture(const std::string& path, const PictureOptions& options) {
-  absl::StatusOr<SampledModel> sampled = ReadAndSample(path, options.sampling);
-  if (!sampled.ok()) return sampled.status();
-  const ModelInfo& info = sampled->model.info();
-  absl::StatusOr<Detection> detection = DetectSymmetries(sampled->net, info, options.detect);
-  if (!detection.ok())
-    return absl::InvalidArgumentError(absl::StrCat(path, ": ", detection.status().message()));
-  detection->timings.read_ms = sampled->read_ms;
-  detection->timings.sample_ms = sampled->sample_ms;
-  StageTimings& t = detection->timings;
-  t.total_ms = t.read_ms + t.sample_ms + t.pair_ms + t.cluster_ms + t.validate_ms;
-  return Finish(path, sampled->model, info, *std::move(detection), options);
+  std::optional<BrepModel> model;
+  DetectFileExtras extras;
+  extras.model = &model;
+  absl::StatusOr<PartRecord> record = DetectFile(path, options.sampling, options.detect, extras);
+  if (!record.ok()) return record.status();
+  return Finish(path, *model, std::move(record->model), std::move(record->detection), options);
 }
 
 absl::StatusOr<Picture> LoadStoredPicture(const std::string& db, const std::string& part_id,

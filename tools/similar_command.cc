@@ -11,7 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "core/descriptors.h"
+#include "indexer/detect_file.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
@@ -182,19 +182,13 @@ int RunSimilar(int argc, char** argv) {
         sampling = *given;
         break;
       }
-    absl::StatusOr<SampledModel> model = ReadAndSample(*args.Get("file"), sampling);
-    if (!model.ok()) {
-      PrintError("similar", model.status());
+    absl::StatusOr<PartRecord> sampled = SampleFile(*args.Get("file"), sampling);
+    if (!sampled.ok()) {
+      PrintError("similar", sampled.status());
       return kExitFailure;
     }
-    uploaded.part_id = "";
+    uploaded = *std::move(sampled);
     uploaded.source_path = *args.Get("file");
-    uploaded.model = model->model.info();
-    uploaded.detection.spacing = model->net.spacing;
-    uploaded.signatures = SignaturesFromNet(model->net);
-    Descriptors d = ComputeDescriptors(model->net, uploaded.model);
-    uploaded.descriptors.global = std::move(d.global);
-    uploaded.descriptors.per_face = std::move(d.per_face);
     query.uploaded = &uploaded;
   } else {
     query.part_id = args.positional()[0];

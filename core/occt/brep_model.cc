@@ -83,14 +83,6 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::optional<ModelFormat> FormatFromExtension(const std::string& path) {
-  const std::string ext = Lower(fs::path(path).extension().string());
-  if (ext == ".step" || ext == ".stp") return ModelFormat::kStep;
-  if (ext == ".iges" || ext == ".igs") return ModelFormat::kIges;
-  if (ext == ".brep" || ext == ".brp") return ModelFormat::kBrep;
-  return std::nullopt;
-}
-
 // Recognises the format from the first bytes of the file.
 std::optional<ModelFormat> FormatFromContent(const std::string& head) {
   size_t start = 0;

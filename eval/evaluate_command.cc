@@ -16,7 +16,9 @@
 #include "absl/strings/str_join.h"
 #include "core/clustering.h"
 #include "core/detect.h"
+#include "indexer/detect_file.h"
 #include "tools/args.h"
+#include "eval/commands.h"
 #include "tools/commands.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
@@ -155,20 +157,20 @@ int RunEvaluate(int argc, char** argv) {
       PrintError("evaluate", truth.status());
       return kExitFailure;
     }
-    absl::StatusOr<SampledModel> sampled = ReadAndSample(brep.string(), *sampling);
-    if (!sampled.ok()) {
-      PrintError("evaluate", sampled.status());
-      return kExitFailure;
-    }
-    const ModelInfo& info = sampled->model.info();
     DetectTrace trace;
-    const auto t0 = std::chrono::steady_clock::now();
-    absl::StatusOr<Detection> d = DetectSymmetries(sampled->net, info, options, &trace);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!d.ok()) {
-      PrintError("evaluate", d.status());
+    SampleNet net;
+    DetectFileExtras extras;
+    extras.trace = &trace;
+    extras.net = &net;
+    absl::StatusOr<PartRecord> record = DetectFile(brep.string(), *sampling, options, extras);
+    if (!record.ok()) {
+      PrintError("evaluate", record.status());
       return kExitFailure;
     }
+    const ModelInfo& info = record->model;
+    const Detection* d = &record->detection;
+    const StageTimings& timings = d->timings;
+    const double ms = timings.pair_ms + timings.cluster_ms + timings.validate_ms;
     const std::string variant = approximate ? "approx" : "exact";
     if (d->validation_truncated) ++truncated;
     if (family == "negative") {
@@ -190,7 +192,7 @@ int RunEvaluate(int argc, char** argv) {
         std::cerr << absl::StrFormat("    false: #%d %s, faces [%s] -> [%s], coverage %.3f, rms %.3g h, support %d\n",
                                      s.id, IsometryClassName(s.params.cls),
                                      absl::StrJoin(s.patch_a.faces, ","), absl::StrJoin(s.patch_b.faces, ","),
-                                     s.coverage, s.rms_deviation / sampled->net.spacing, s.support);
+                                     s.coverage, s.rms_deviation / net.spacing, s.support);
     }
     // Recall: each truth is matched by a reported symmetry; covered when it
     // also has at least 0.7 of the true coverage.
@@ -212,13 +214,13 @@ int RunEvaluate(int argc, char** argv) {
     if (!truth->empty()) {
       std::vector<int> truth_labels, found_labels;
       for (size_t v = 0; v < trace.votes.size(); ++v) {
-        const Vec3& pa = sampled->net.points[trace.votes[v].a].position;
-        const Vec3& pb = sampled->net.points[trace.votes[v].b].position;
+        const Vec3& pa = net.points[trace.votes[v].a].position;
+        const Vec3& pb = net.points[trace.votes[v].b].position;
         int label = -1;
         for (size_t k = 0; k < truth->size() && label < 0; ++k) {
           const RigidTransform& t = (*truth)[k].transform;
-          if ((t.Apply(pa) - pb).norm() <= sampled->net.spacing ||
-              (t.Apply(pb) - pa).norm() <= sampled->net.spacing)
+          if ((t.Apply(pa) - pb).norm() <= net.spacing ||
+              (t.Apply(pb) - pa).norm() <= net.spacing)
             label = static_cast<int>(k);
         }
         truth_labels.push_back(label);

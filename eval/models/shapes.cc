@@ -1,4 +1,4 @@
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepAlgoAPI_Cut.hxx>

@@ -1,8 +1,8 @@
 // Builders of B-rep shapes with known geometry: analytic faces, free-form
 // B-spline patches, simple solids, rigid motions. Used by the model
 // generator (isodex generate), the demo and the tests as ground truth.
-#ifndef ISODEX_CORE_OCCT_SHAPES_H_
-#define ISODEX_CORE_OCCT_SHAPES_H_
+#ifndef ISODEX_EVAL_MODELS_SHAPES_H_
+#define ISODEX_EVAL_MODELS_SHAPES_H_
 
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
@@ -46,4 +46,4 @@ TopoDS_Shape Compound(const std::vector<TopoDS_Shape>& pieces);
 
 }  // namespace isodex::shapes
 
-#endif  // ISODEX_CORE_OCCT_SHAPES_H_
+#endif  // ISODEX_EVAL_MODELS_SHAPES_H_

@@ -16,6 +16,7 @@
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
+#include "eval/commands.h"
 #include "tools/commands.h"
 #include "tools/output.h"
 

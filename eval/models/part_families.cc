@@ -1,4 +1,4 @@
-#include "core/occt/part_families.h"
+#include "eval/models/part_families.h"
 
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepFilletAPI_MakeFillet.hxx>
@@ -16,7 +16,7 @@
 #include <cstdio>
 #include <random>
 
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {
@@ -69,7 +69,7 @@ RigidTransform RandomMirror(std::mt19937_64& rng, double shift) {
   std::normal_distribution<double> n(0.0, 1.0);
   const Vec3 m = Vec3(n(rng), n(rng), n(rng)).normalized();
   RigidTransform t;
-  t.rotation = Mat3::Identity() - 2.0 * m * m.transpose();
+  t.rotation = MirrorMatrix(m);
   t.translation = 2.0 * shift * n(rng) * m;  // a pure reflection in a plane
   return t;
 }

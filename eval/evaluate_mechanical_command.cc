@@ -1,7 +1,7 @@
 // isodex evaluate-mechanical: runs detection (as `isodex detect` does) on
 // the mechanical parts written by `isodex generate --family mechanical`
 // and/or on OCCT data models with a truth file, and scores the whole-part
-// symmetries against the true point groups (tools/mechanical_score.h).
+// symmetries against the true point groups (eval/mechanical_score.h).
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -12,10 +12,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/detect.h"
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
+#include "indexer/detect_file.h"
 #include "tools/args.h"
+#include "eval/commands.h"
 #include "tools/commands.h"
-#include "tools/mechanical_score.h"
+#include "eval/mechanical_score.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
 
@@ -191,20 +193,15 @@ int RunEvaluateMechanical(int argc, char** argv) {
   for (const Job& job : jobs) {
     if (!only.empty() && job.name.find(only) == std::string::npos) continue;
     const auto t0 = std::chrono::steady_clock::now();
-    absl::StatusOr<SampledModel> sampled = ReadAndSample(job.model_path, *sampling);
-    if (!sampled.ok()) {
-      PrintError("evaluate-mechanical", sampled.status());
-      return kExitFailure;
-    }
-    const ModelInfo& info = sampled->model.info();
-    absl::StatusOr<Detection> d = DetectSymmetries(sampled->net, info, options);
+    absl::StatusOr<PartRecord> record = DetectFile(job.model_path, *sampling, options);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!d.ok()) {
-      PrintError("evaluate-mechanical", absl::InvalidArgumentError(
-                                            absl::StrCat(job.model_path, ": ", d.status().message())));
+    if (!record.ok()) {
+      PrintError("evaluate-mechanical", record.status());
       return kExitFailure;
     }
+    const ModelInfo& info = record->model;
+    const Detection* d = &record->detection;
     MechanicalTruth truth;
     Vec3 center;
     double diagonal;

@@ -4,8 +4,8 @@
 // mirror copies, edited variants, parts that contain a base part as a
 // sub-feature, and unrelated distractors, each with its relation to its
 // base part.
-#ifndef ISODEX_CORE_OCCT_PART_FAMILIES_H_
-#define ISODEX_CORE_OCCT_PART_FAMILIES_H_
+#ifndef ISODEX_EVAL_MODELS_PART_FAMILIES_H_
+#define ISODEX_EVAL_MODELS_PART_FAMILIES_H_
 
 #include <TopoDS_Shape.hxx>
 
@@ -70,4 +70,4 @@ std::vector<FamilyPart> MakePartFamilies(const FamilyOptions& options);
 
 }  // namespace isodex
 
-#endif  // ISODEX_CORE_OCCT_PART_FAMILIES_H_
+#endif  // ISODEX_EVAL_MODELS_PART_FAMILIES_H_

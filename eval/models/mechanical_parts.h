@@ -5,8 +5,8 @@
 // the point group of the part as plain values (no OpenCASCADE types in the
 // truth). `isodex generate --family mechanical` writes them;
 // `isodex evaluate-mechanical` scores detection against them.
-#ifndef ISODEX_CORE_OCCT_MECHANICAL_PARTS_H_
-#define ISODEX_CORE_OCCT_MECHANICAL_PARTS_H_
+#ifndef ISODEX_EVAL_MODELS_MECHANICAL_PARTS_H_
+#define ISODEX_EVAL_MODELS_MECHANICAL_PARTS_H_
 
 #include <TopoDS_Shape.hxx>
 
@@ -119,4 +119,4 @@ absl::StatusOr<ParsedMechanicalTruth> ParseMechanicalTruthJson(const std::string
 
 }  // namespace isodex
 
-#endif  // ISODEX_CORE_OCCT_MECHANICAL_PARTS_H_
+#endif  // ISODEX_EVAL_MODELS_MECHANICAL_PARTS_H_

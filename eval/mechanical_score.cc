@@ -1,4 +1,4 @@
-#include "tools/mechanical_score.h"
+#include "eval/mechanical_score.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,17 +14,6 @@
 
 namespace isodex::cli {
 namespace {
-
-RigidTransform MirrorTransform(const Vec3& point, const Vec3& normal) {
-  const Vec3 n = normal.normalized();
-  const Mat3 r = Mat3::Identity() - 2.0 * n * n.transpose();
-  return {r, point - r * point};
-}
-
-RigidTransform RotationTransform(const Vec3& point, const Vec3& dir, double angle) {
-  const Mat3 r = Eigen::AngleAxisd(angle, dir.normalized()).toRotationMatrix();
-  return {r, point - r * point};
-}
 
 std::string V(const Vec3& v) { return absl::StrFormat("(%.3g, %.3g, %.3g)", v.x(), v.y(), v.z()); }
 
@@ -119,7 +108,7 @@ PartScore ScoreMechanical(const std::string& name, const std::string& family,
   // Mirrors.
   out.true_mirrors = static_cast<int>(truth.mirrors.size());
   for (const TrueMirror& m : truth.mirrors) {
-    const RigidTransform t = MirrorTransform(m.point, m.normal);
+    const RigidTransform t = RigidTransform::Mirror(m.normal, m.point);
     bool found = false;
     for (const Symmetry* s : whole)
       if (s->params.cls == IsometryClass::kReflection &&
@@ -270,7 +259,7 @@ absl::StatusOr<std::vector<OcctTruthLine>> ParseOcctTruth(const std::string& tex
         if (!p.ok()) return p.status();
         if (!n.ok()) return n.status();
         if (n->norm() < 1e-12) return absl::InvalidArgumentError(absl::StrCat(where, ": zero normal"));
-        t.generators.push_back(MirrorTransform(*p, *n));
+        t.generators.push_back(RigidTransform::Mirror(*n, *p));
       }
     if (cols[3] != "-")
       for (absl::string_view item : absl::StrSplit(cols[3], ';')) {
@@ -289,7 +278,7 @@ absl::StatusOr<std::vector<OcctTruthLine>> ParseOcctTruth(const std::string& tex
           t.continuous = true;
           t.continuous_axis = {*p, d->normalized(), 0};
         } else {
-          t.generators.push_back(RotationTransform(*p, *d, 2 * M_PI / order));
+          t.generators.push_back(RigidTransform::Rotation(*d, 2 * M_PI / order, *p));
         }
       }
     if (cols.size() >= 5 && !absl::SimpleAtod(cols[4], &t.tolerance))

@@ -8,11 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
-#include "core/occt/mechanical_parts.h"
-#include "core/occt/part_families.h"
-#include "core/occt/shapes.h"
-#include "core/occt/truth_scenes.h"
+#include "eval/models/mechanical_parts.h"
+#include "eval/models/part_families.h"
+#include "eval/models/shapes.h"
+#include "eval/models/truth_scenes.h"
 #include "tools/args.h"
+#include "eval/commands.h"
 #include "tools/commands.h"
 #include "tools/output.h"
 
@@ -25,26 +26,17 @@ struct NamedShape {
   TopoDS_Shape shape;
 };
 
-RigidTransform Rotation(const Vec3& axis, double angle, const Vec3& shift = Vec3::Zero()) {
-  return {Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix(), shift};
-}
-
-RigidTransform Mirror(const Vec3& normal, double offset) {
-  const Vec3 n = normal.normalized();
-  return {Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
-}
-
 std::vector<NamedShape> DemoModels() {
   std::vector<NamedShape> out;
   out.push_back({"plate-with-hole", "60 x 40 x 5 mm plate with a 16 mm through hole",
                  shapes::PlateWithHole(60, 40, 5, 8)});
   const TopoDS_Shape patch = shapes::FreeFormPatch(40, 30, 8, 7);
   out.push_back({"freeform-mirror-pair", "a free-form patch and its mirror image in x = 50",
-                 shapes::Compound({patch, shapes::Transformed(patch, Mirror(Vec3::UnitX(), 50))})});
+                 shapes::Compound({patch, shapes::Transformed(patch, RigidTransform::Mirror(Vec3::UnitX(), 50))})});
   std::vector<TopoDS_Shape> ring;
   const TopoDS_Shape moved =
       shapes::Transformed(patch, RigidTransform{Mat3::Identity(), Vec3(30, -15, 0)});
-  for (int k = 0; k < 4; ++k) ring.push_back(shapes::Transformed(moved, Rotation(Vec3::UnitZ(), k * M_PI / 2)));
+  for (int k = 0; k < 4; ++k) ring.push_back(shapes::Transformed(moved, RigidTransform::Rotation(Vec3::UnitZ(), k * M_PI / 2)));
   out.push_back({"freeform-c4", "four copies of a free-form patch rotated by 90 degrees about z",
                  shapes::Compound(ring)});
   out.push_back({"torus", "torus R = 20, r = 6 (analytic)", shapes::TorusFace(20, 6)});

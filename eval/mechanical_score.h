@@ -4,8 +4,8 @@
 // Schoenflies match. Pure computation over Detection values, so the
 // counting is tested with hand-made detections (tests/
 // evaluate_mechanical_test.cc).
-#ifndef ISODEX_TOOLS_MECHANICAL_SCORE_H_
-#define ISODEX_TOOLS_MECHANICAL_SCORE_H_
+#ifndef ISODEX_EVAL_MECHANICAL_SCORE_H_
+#define ISODEX_EVAL_MECHANICAL_SCORE_H_
 
 #include <map>
 #include <string>
@@ -13,7 +13,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/detection.h"
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 
 namespace isodex::cli {
 
@@ -90,4 +90,4 @@ absl::StatusOr<MechanicalTruth> OcctTruth(const OcctTruthLine& line, const Vec3&
 
 }  // namespace isodex::cli
 
-#endif  // ISODEX_TOOLS_MECHANICAL_SCORE_H_
+#endif  // ISODEX_EVAL_MECHANICAL_SCORE_H_

@@ -1,6 +1,6 @@
-// Early-return helpers for absl::Status / StatusOr, internal to storage/.
-#ifndef ISODEX_STORAGE_STATUS_MACROS_H_
-#define ISODEX_STORAGE_STATUS_MACROS_H_
+// Early-return helpers for absl::Status / StatusOr, shared by every library.
+#ifndef ISODEX_CORE_STATUS_MACROS_H_
+#define ISODEX_CORE_STATUS_MACROS_H_
 
 #include <string_view>
 #include <utility>
@@ -32,4 +32,4 @@ inline absl::string_view Sv(std::string_view s) { return {s.data(), s.size()}; }
   ISODEX_ASSIGN_OR_RETURN_IMPL(ISODEX_STATUS_CONCAT(_statusor_, __LINE__), \
                                lhs, expr)
 
-#endif  // ISODEX_STORAGE_STATUS_MACROS_H_
+#endif  // ISODEX_CORE_STATUS_MACROS_H_

@@ -3,8 +3,8 @@
 // mirrored, rotated (n copies), translated (linear patterns), screwed,
 // glided and rotoreflected copies, in random poses, copies
 // re-parameterised, exact or smoothly deformed; and negatives with nothing to find.
-#ifndef ISODEX_CORE_OCCT_TRUTH_SCENES_H_
-#define ISODEX_CORE_OCCT_TRUTH_SCENES_H_
+#ifndef ISODEX_EVAL_MODELS_TRUTH_SCENES_H_
+#define ISODEX_EVAL_MODELS_TRUTH_SCENES_H_
 
 #include <TopoDS_Shape.hxx>
 
@@ -56,4 +56,4 @@ std::string TruthJson(const TruthScene& scene);
 
 }  // namespace isodex
 
-#endif  // ISODEX_CORE_OCCT_TRUTH_SCENES_H_
+#endif  // ISODEX_EVAL_MODELS_TRUTH_SCENES_H_

@@ -1,4 +1,4 @@
-#include "core/occt/truth_scenes.h"
+#include "eval/models/truth_scenes.h"
 
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepTools.hxx>
@@ -14,12 +14,20 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {
 
 constexpr double kSize = 40.0;  // patch extent, mm
+
+// The rotation about the line along `axis` through the origin, then the
+// shift `shift` (a screw when the shift is along the axis).
+RigidTransform Screw(const Vec3& axis, double angle, const Vec3& shift) {
+  RigidTransform t = RigidTransform::Rotation(axis, angle);
+  t.translation = shift;
+  return t;
+}
 
 RigidTransform RandomPose(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);
@@ -27,15 +35,6 @@ RigidTransform RandomPose(std::mt19937_64& rng) {
   t.rotation = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
   t.translation = Vec3(g(rng), g(rng), g(rng)) * 50.0;
   return t;
-}
-
-RigidTransform Rotation(const Vec3& axis, double angle, const Vec3& shift = Vec3::Zero()) {
-  return {Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix(), shift};
-}
-
-RigidTransform Mirror(const Vec3& normal, double offset) {
-  const Vec3 n = normal.normalized();
-  return {Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
 }
 
 int FaceCount(const TopoDS_Shape& s) {
@@ -191,7 +190,7 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
       const bool reparam = !three;
       // Mirror: copy 1 = mirror in x = 50 of the patch.
       {
-        const RigidTransform m = Mirror(Vec3::UnitX(), 50.0);
+        const RigidTransform m = RigidTransform::Mirror(Vec3::UnitX(), 50.0);
         scenes.push_back(Assemble(absl::StrCat("mirror-", faces, "-", tag), "mirror", approx, base,
                                   {id, m}, {{m, {{0, 1}}}}, rng, options.perturbation, reparam));
       }
@@ -199,10 +198,10 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
       for (int n : {3, 4, 6}) {
         const RigidTransform off{Mat3::Identity(), Vec3(35, -15, 0)};
         std::vector<RigidTransform> copies;
-        for (int k = 0; k < n; ++k) copies.push_back(Rotation(Vec3::UnitZ(), 2 * M_PI * k / n).Compose(off));
+        for (int k = 0; k < n; ++k) copies.push_back(RigidTransform::Rotation(Vec3::UnitZ(), 2 * M_PI * k / n).Compose(off));
         std::vector<CopyMap> maps;
         for (int k = 1; k <= n / 2; ++k) {
-          CopyMap m{Rotation(Vec3::UnitZ(), 2 * M_PI * k / n), {}};
+          CopyMap m{RigidTransform::Rotation(Vec3::UnitZ(), 2 * M_PI * k / n), {}};
           for (int c = 0; c < n; ++c) m.copy_pairs.push_back({c, (c + k) % n});
           maps.push_back(m);
         }
@@ -228,7 +227,7 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
       // Screw: rotation by 70 degrees about z with a 45 mm shift along it.
       {
         const RigidTransform off{Mat3::Identity(), Vec3(30, -10, 0)};
-        const RigidTransform s = Rotation(Vec3::UnitZ(), 70 * M_PI / 180, Vec3(0, 0, 45));
+        const RigidTransform s = Screw(Vec3::UnitZ(), 70 * M_PI / 180, Vec3(0, 0, 45));
         scenes.push_back(Assemble(absl::StrCat("screw-", faces, "-", tag), "screw", approx, base,
                                   {off, s.Compose(off)}, {{s, {{0, 1}}}}, rng,
                                   options.perturbation, reparam));
@@ -236,7 +235,7 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
       // Glide: mirror in y = 0 then a 60 mm shift along x.
       {
         const RigidTransform g =
-            RigidTransform{Mat3::Identity(), Vec3(60, 0, 0)}.Compose(Mirror(Vec3::UnitY(), -5.0));
+            RigidTransform{Mat3::Identity(), Vec3(60, 0, 0)}.Compose(RigidTransform::Mirror(Vec3::UnitY(), -5.0));
         scenes.push_back(Assemble(absl::StrCat("glide-", faces, "-", tag), "glide", approx, base,
                                   {id, g}, {{g, {{0, 1}}}}, rng, options.perturbation, reparam));
       }
@@ -244,7 +243,7 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
       {
         const RigidTransform off{Mat3::Identity(), Vec3(30, -10, 15)};
         const RigidTransform r =
-            Mirror(Vec3::UnitZ(), 0.0).Compose(Rotation(Vec3::UnitZ(), M_PI / 2));
+            RigidTransform::Mirror(Vec3::UnitZ(), 0.0).Compose(RigidTransform::Rotation(Vec3::UnitZ(), M_PI / 2));
         scenes.push_back(Assemble(absl::StrCat("rotoreflection-", faces, "-", tag),
                                   "rotoreflection", approx, base, {off, r.Compose(off)},
                                   {{r, {{0, 1}}}}, rng, options.perturbation, reparam));

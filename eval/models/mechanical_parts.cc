@@ -1,4 +1,4 @@
-#include "core/occt/mechanical_parts.h"
+#include "eval/models/mechanical_parts.h"
 
 #include <BRepAdaptor_Curve.hxx>
 #include <BRepAlgoAPI_Common.hxx>
@@ -34,24 +34,12 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
-#include "core/occt/shapes.h"
+#include "eval/models/shapes.h"
 
 namespace isodex {
 namespace {
 
 // ---- transforms of the local frame -------------------------------------
-
-RigidTransform Rot(const Vec3& axis, double angle, const Vec3& point = Vec3::Zero()) {
-  const Mat3 r = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-  return {r, point - r * point};
-}
-
-// The mirror in the plane through `point` with normal `normal`.
-RigidTransform Mir(const Vec3& normal, const Vec3& point = Vec3::Zero()) {
-  const Vec3 n = normal.normalized();
-  const Mat3 r = Mat3::Identity() - 2.0 * n * n.transpose();
-  return {r, point - r * point};
-}
 
 RigidTransform RandomPose(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);
@@ -184,14 +172,14 @@ void Plates(std::vector<LocalPart>& out) {
   {
     LocalPart p{"plate-grid-3x2", "plate", "80x50x8 plate, 3x2 grid of 8 mm through holes", "D_2h"};
     p.shape = Cut(CenteredBox(80, 50, 8), HoleGrid({-25, 0, 25}, {-12, 12}, 4, 10));
-    p.generators = {Mir(Vec3::UnitX()), Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"plate-grid-4x4-square", "plate", "70x70x6 square plate, 4x4 grid of 7 mm holes",
                 "D_4h"};
     p.shape = Cut(CenteredBox(70, 70, 6), HoleGrid({-27, -9, 9, 27}, {-27, -9, 9, 27}, 3.5, 10));
-    p.generators = {Rot(Vec3::UnitZ(), M_PI / 2), Mir(Vec3::UnitX()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Rotation(Vec3::UnitZ(), M_PI / 2), RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -200,7 +188,7 @@ void Plates(std::vector<LocalPart>& out) {
     std::vector<TopoDS_Shape> holes = HoleGrid({-25, 0, 25}, {-12, 12}, 4, 10);
     holes.push_back(Cylinder(2, 31, 17, -10, 10, 3));
     p.shape = Cut(CenteredBox(80, 50, 8), holes);
-    p.generators = {Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -210,7 +198,7 @@ void Plates(std::vector<LocalPart>& out) {
     holes.push_back(Cylinder(2, -36, 15, -10, 10, 3));
     holes.push_back(Cylinder(2, -36, -15, -10, 10, 3));
     p.shape = Cut(CenteredBox(90, 50, 8), holes);
-    p.generators = {Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
 }
@@ -235,7 +223,7 @@ void Flanges(std::vector<LocalPart>& out) {
                 absl::StrCat("flange R 40 x 10 with a 24 mm bore and ", n, " bolt holes"),
                 absl::StrCat("D_", n, "h")};
     p.shape = Flange(n, false, false);
-    p.generators = {Rot(Vec3::UnitZ(), 2 * M_PI / n), Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Rotation(Vec3::UnitZ(), 2 * M_PI / n), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   for (int n : {3, 5, 6, 8}) {
@@ -243,14 +231,14 @@ void Flanges(std::vector<LocalPart>& out) {
                 absl::StrCat("flange with a hub (r 20, 15 high) and ", n, " bolt holes"),
                 absl::StrCat("C_", n, "v")};
     p.shape = Flange(n, true, false);
-    p.generators = {Rot(Vec3::UnitZ(), 2 * M_PI / n), Mir(Vec3::UnitY())};
+    p.generators = {RigidTransform::Rotation(Vec3::UnitZ(), 2 * M_PI / n), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"flange-n6-missing", "flange", "flange with 5 of 6 bolt holes (one left out)",
                 "C_2v"};
     p.shape = Flange(6, false, true);
-    p.generators = {Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
 }
@@ -271,7 +259,7 @@ void Gears(std::vector<LocalPart>& out) {
                 absl::StrCat("spur gear, ", n, " trapezoid teeth, 12 mm wide, bore"),
                 absl::StrCat("D_", n, "h")};
     p.shape = Cut(PolygonPrism(pts, 12), {Cylinder(2, 0, 0, -10, 10, 0.35 * rr)});
-    p.generators = {Rot(Vec3::UnitZ(), pitch), Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Rotation(Vec3::UnitZ(), pitch), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
 }
@@ -289,20 +277,20 @@ void Brackets(std::vector<LocalPart>& out) {
     LocalPart p{"bracket-equal", "bracket", "L-bracket, equal legs 50, 6 thick, 30 wide (planes only)",
                 "C_2v"};
     p.shape = LProfile(50, 50);
-    p.generators = {Mir(diag_normal), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(diag_normal, Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"bracket-equal-holes", "bracket", "L-bracket, equal legs 50, one 8 mm hole per leg",
                 "C_2v"};
     p.shape = Cut(LProfile(50, 50), {Cylinder(1, 0, 32, -1, 7, 4), Cylinder(0, 32, 0, -1, 7, 4)});
-    p.generators = {Mir(diag_normal), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(diag_normal, Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"bracket-unequal", "bracket", "L-bracket, legs 60 and 35 (planes only)", "C_s"};
     p.shape = LProfile(60, 35);
-    p.generators = {Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -319,20 +307,20 @@ void Boxes(std::vector<LocalPart>& out) {
   {
     LocalPart p{"box-fillet-all", "box", "60x40x30 box, every edge filleted r 4", "D_2h"};
     p.shape = FilletEdges(box, 4, [](const Vec3&, const Vec3&) { return true; });
-    p.generators = {Mir(Vec3::UnitX()), Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"box-fillet-vertical", "box", "60x40x30 box, the 4 vertical edges filleted r 5",
                 "D_2h"};
     p.shape = FilletEdges(box, 5, vertical);
-    p.generators = {Mir(Vec3::UnitX()), Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"box-fillet-top", "box", "60x40x30 box, the 4 top edges filleted r 4", "C_2v"};
     p.shape = FilletEdges(box, 4, [](const Vec3& m, const Vec3&) { return Near(m.z(), 15); });
-    p.generators = {Mir(Vec3::UnitX()), Mir(Vec3::UnitY())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -340,7 +328,7 @@ void Boxes(std::vector<LocalPart>& out) {
     p.shape = FilletEdges(box, 6, [&](const Vec3& m, const Vec3& d) {
       return vertical(m, d) && Near(m.x(), 30) && Near(m.y(), 20);
     });
-    p.generators = {Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -349,14 +337,14 @@ void Boxes(std::vector<LocalPart>& out) {
     p.shape = FilletEdges(box, 6, [&](const Vec3& m, const Vec3& d) {
       return vertical(m, d) && Near(m.x() * m.y(), 600);
     });
-    p.generators = {Rot(Vec3::UnitZ(), M_PI), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Rotation(Vec3::UnitZ(), M_PI), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"cube-fillet-all", "box", "40 mm cube, every edge filleted r 5", "O_h"};
     p.shape = FilletEdges(CenteredBox(40, 40, 40), 5, [](const Vec3&, const Vec3&) { return true; });
-    p.generators = {Rot(Vec3::UnitZ(), M_PI / 2), Rot(Vec3(1, 1, 1), 2 * M_PI / 3),
-                    Mir(Vec3::UnitX())};
+    p.generators = {RigidTransform::Rotation(Vec3::UnitZ(), M_PI / 2), RigidTransform::Rotation(Vec3(1, 1, 1), 2 * M_PI / 3),
+                    RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero())};
     out.push_back(p);
   }
 }
@@ -380,23 +368,23 @@ TopoDS_Shape HexNut(int chamfer) {
 }
 
 void Nuts(std::vector<LocalPart>& out) {
-  const RigidTransform r6 = Rot(Vec3::UnitZ(), M_PI / 3);
+  const RigidTransform r6 = RigidTransform::Rotation(Vec3::UnitZ(), M_PI / 3);
   {
     LocalPart p{"hexnut-plain", "nut", "hex nut 24 AF x 12, 13 mm hole", "D_6h"};
     p.shape = HexNut(0);
-    p.generators = {r6, Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {r6, RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"hexnut-chamfer-both", "nut", "hex nut, 30 degree chamfer on both sides", "D_6h"};
     p.shape = HexNut(2);
-    p.generators = {r6, Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {r6, RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
     LocalPart p{"hexnut-chamfer-top", "nut", "hex nut, 30 degree chamfer on the top only", "C_6v"};
     p.shape = HexNut(1);
-    p.generators = {r6, Mir(Vec3::UnitY())};
+    p.generators = {r6, RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero())};
     out.push_back(p);
   }
 }
@@ -406,7 +394,7 @@ void Extrusions(std::vector<LocalPart>& out) {
     LocalPart p{"extrusion-asym", "extrusion", "prism 60 long of an asymmetric hexagon profile",
                 "C_s"};
     p.shape = PolygonPrism({{{0, 0}}, {{30, 0}}, {{30, 8}}, {{12, 8}}, {{9, 20}}, {{0, 14}}}, 60);
-    p.generators = {Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -414,7 +402,7 @@ void Extrusions(std::vector<LocalPart>& out) {
     p.shape = PolygonPrism({{{-15, 0}}, {{15, 0}}, {{15, 5}}, {{3, 5}}, {{3, 25}}, {{-3, 25}},
                             {{-3, 5}}, {{-15, 5}}},
                            60);
-    p.generators = {Mir(Vec3::UnitX()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
   {
@@ -423,7 +411,7 @@ void Extrusions(std::vector<LocalPart>& out) {
                             {{12, 11}}, {{12, 15}}, {{-12, 15}}, {{-12, 11}}, {{-2.5, 11}},
                             {{-2.5, -11}}, {{-12, -11}}},
                            60);
-    p.generators = {Mir(Vec3::UnitX()), Mir(Vec3::UnitY()), Mir(Vec3::UnitZ())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero())};
     out.push_back(p);
   }
 }
@@ -434,7 +422,7 @@ void Revolutions(std::vector<LocalPart>& out) {
     p.shape = Revolved({{{8, -1.5}}, {{20, -1.5}}, {{20, 1.5}}, {{8, 1.5}}});
     // The finite part D_2h (the inversion, not a product of the other two
     // with a rotation in it, is a generator).
-    p.generators = {Mir(Vec3::UnitY()), Mir(Vec3::UnitZ()), {-Mat3::Identity(), Vec3::Zero()}};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero()), RigidTransform::Mirror(Vec3::UnitZ(), Vec3::Zero()), {-Mat3::Identity(), Vec3::Zero()}};
     p.continuous = true;
     out.push_back(p);
   }
@@ -442,7 +430,7 @@ void Revolutions(std::vector<LocalPart>& out) {
     LocalPart p{"shaft-stepped", "revolution", "stepped shaft 20/12 mm, 55 long, chamfered end",
                 "C_inf_v"};
     p.shape = Revolved({{{0, -25}}, {{10, -25}}, {{10, 5}}, {{6, 5}}, {{6, 28}}, {{5, 30}}, {{0, 30}}});
-    p.generators = {Mir(Vec3::UnitY())};
+    p.generators = {RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero())};
     p.continuous = true;
     out.push_back(p);
   }
@@ -707,7 +695,7 @@ MechanicalPart MakePocketPlate(int cells, uint64_t seed) {
   } catch (const Standard_Failure&) {
     lp.shape = TopoDS_Shape();
   }
-  lp.generators = {Rot(Vec3::UnitZ(), M_PI / 2), Mir(Vec3::UnitX())};
+  lp.generators = {RigidTransform::Rotation(Vec3::UnitZ(), M_PI / 2), RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero())};
   std::mt19937_64 rng(seed + 99);
   return Finish(std::move(lp), RandomPose(rng));
 }

@@ -1,0 +1,30 @@
+# Evaluation, kept apart from the product: no product library (core,
+# core/occt, storage, indexer, query) links these.
+#
+# isodex_eval_models: generators of models with known geometry and their
+# ground truth (shape builders, truth scenes, mechanical parts, the
+# similarity family set) and the truth files' I/O. OpenCASCADE types are
+# allowed here: these build B-reps.
+add_library(isodex_eval_models
+  models/shapes.cc
+  models/truth_scenes.cc
+  models/mechanical_parts.cc
+  models/part_families.cc
+)
+target_include_directories(isodex_eval_models PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(isodex_eval_models
+  PUBLIC isodex_occt nlohmann_json::nlohmann_json absl::status absl::statusor
+         TKPrim TKBO TKFillet)
+
+# isodex_eval: the scorers and the `generate` / `evaluate*` subcommands.
+add_library(isodex_eval
+  mechanical_score.cc
+  generate_command.cc
+  evaluate_command.cc
+  evaluate_mechanical_command.cc
+  evaluate_similar_command.cc
+)
+target_include_directories(isodex_eval PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(isodex_eval PUBLIC isodex_eval_models isodex_cli)
+target_compile_definitions(isodex_eval PRIVATE
+  ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
