@@ -179,6 +179,56 @@ void ToProto(const PartSummary& s, v1::Part* out) {
   out->set_unit_to_mm(s.unit_to_mm);
 }
 
+absl::StatusOr<ListOptions> FromProto(const v1::ListPartsRequest& r) {
+  ListOptions list;
+  if (r.page_size() < 0 || r.page_size() > kMaxPageSize)
+    return absl::InvalidArgumentError(
+        absl::StrCat("page_size: must be in [0, ", kMaxPageSize, "], got ", r.page_size()));
+  list.page_size = r.page_size() == 0 ? 100 : r.page_size();
+  list.page_token = r.page_token();
+  switch (r.status_filter()) {
+    case v1::PART_STATUS_UNSPECIFIED:
+      break;
+    case v1::PART_STATUS_INDEXED:
+      list.status = PartStatus::kIndexed;
+      break;
+    case v1::PART_STATUS_FAILED:
+      list.status = PartStatus::kFailed;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("status_filter: unknown status ", r.status_filter()));
+  }
+  return list;
+}
+
+absl::StatusOr<SimilarQuery> FromProto(const v1::FindSimilarPartsRequest& r) {
+  SimilarQuery query;
+  if (r.top_k() < 0 || r.top_k() > 1000)
+    return absl::InvalidArgumentError(absl::StrCat("top_k: must be in [0, 1000], got ", r.top_k()));
+  query.top_k = r.top_k() == 0 ? 10 : r.top_k();
+  if (!(r.min_score() >= 0.0 && r.min_score() <= 1.0))
+    return absl::InvalidArgumentError(
+        absl::StrCat("min_score: must be in [0, 1], got ", r.min_score()));
+  query.min_score = r.min_score();
+  switch (r.mirrored()) {
+    case v1::MIRRORED_MODE_INCLUDE:
+      query.mirrored = MirroredMode::kInclude;
+      break;
+    case v1::MIRRORED_MODE_EXCLUDE:
+      query.mirrored = MirroredMode::kExclude;
+      break;
+    case v1::MIRRORED_MODE_ONLY:
+      query.mirrored = MirroredMode::kOnly;
+      break;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat("mirrored: unknown mode ", r.mirrored()));
+  }
+  query.faces.assign(r.face_ids().begin(), r.face_ids().end());
+  if (r.query_case() == v1::FindSimilarPartsRequest::kPartId) query.part_id = r.part_id();
+  return query;
+}
+
 PartSummary FromProto(const v1::Part& p) {
   PartSummary s;
   s.part_id = p.part_id();

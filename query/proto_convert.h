@@ -17,6 +17,7 @@
 #include "isodex/v1/isodex.pb.h"
 #include "query/similar_search.h"
 #include "storage/part_record.h"
+#include "storage/part_store.h"
 
 namespace isodex {
 
@@ -43,6 +44,13 @@ void ToProto(const PartSummary& s, v1::Part* out);
 void ToProto(const ModelInfo& m, v1::ModelInfo* out);
 void ToProto(const Detection& d, v1::Detection* out);
 void ToProto(const SimilarResponse& r, v1::FindSimilarPartsResponse* out);
+
+// --- requests to values (server): InvalidArgument naming the field ---
+// page_size in [0, kMaxPageSize] (0: 100), page_token, status_filter.
+absl::StatusOr<ListOptions> FromProto(const v1::ListPartsRequest& r);
+// top_k in [0, 1000] (0: 10), min_score in [0, 1], mirrored, face_ids and
+// part_id; the uploaded model is the caller's (it must be detected).
+absl::StatusOr<SimilarQuery> FromProto(const v1::FindSimilarPartsRequest& r);
 
 // --- messages to values (client) ---
 PartSummary FromProto(const v1::Part& p);

@@ -27,6 +27,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/status_macros.h"
 #include "indexer/indexer.h"
 #include "indexer/sha256.h"
 #include "isodex/v1/isodex.grpc.pb.h"
@@ -248,6 +249,88 @@ absl::Status RequirePartId(const std::string& id, const char* field = "part_id")
   return absl::OkStatus();
 }
 
+// --- the handlers' work, over store values (no gRPC type) ---
+
+// FailedPrecondition for a part whose indexing failed.
+absl::Status RequireIndexed(const std::string& part_id, PartStatus status,
+                            const std::string& error) {
+  if (status != PartStatus::kFailed) return absl::OkStatus();
+  return absl::FailedPreconditionError(
+      absl::StrCat("part '", part_id, "' failed to index: ", error));
+}
+
+// The summary of an indexed part: NotFound, or FailedPrecondition when it
+// failed to index.
+absl::StatusOr<PartSummary> IndexedSummary(PartStore& store, const std::string& part_id) {
+  ISODEX_ASSIGN_OR_RETURN(PartSummary summary, store.GetSummary(part_id));
+  ISODEX_RETURN_IF_ERROR(RequireIndexed(summary.part_id, summary.status, summary.error));
+  return summary;
+}
+
+// A page of parts; a bad page token is the request's page_token field.
+absl::StatusOr<ListPage> ListPartsPage(PartStore& store, const ListOptions& list) {
+  absl::StatusOr<ListPage> page = store.List(list);
+  if (absl::IsInvalidArgument(page.status()))
+    return absl::InvalidArgumentError(absl::StrCat("page_token: ", page.status().message()));
+  return page;
+}
+
+// Every face id of the query names a face of the query part.
+absl::Status CheckFaceIds(const SimilarQuery& query, int64_t face_count) {
+  for (int32_t f : query.faces)
+    if (f < 0 || f >= face_count)
+      return absl::InvalidArgumentError(absl::StrCat(
+          "face_ids: face ", f, " out of range [0, ", face_count, ") of ",
+          query.uploaded ? std::string("the uploaded model")
+                         : absl::StrCat("part '", query.part_id, "'")));
+  return absl::OkStatus();
+}
+
+// An IndexPart stream, read whole.
+struct Upload {
+  std::string part_id;
+  v1::ModelFormat format = v1::MODEL_FORMAT_UNSPECIFIED;
+  bool reindex = false;
+  std::string data;
+  int64_t received = 0;   // bytes sent, counted past the limit
+  bool too_large = false;  // more than the limit: reading stopped
+};
+
+// Reads the chunks of an upload: the first names the part (also set in
+// *part_id as soon as it is known, for the log line); later ones may
+// repeat its id and format but not change them. Stops at `max_bytes`.
+absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader,
+                                  int64_t max_bytes, std::string* part_id) {
+  Upload up;
+  v1::IndexPartChunk chunk;
+  bool first = true;
+  while (reader->Read(&chunk)) {
+    if (first) {
+      up.part_id = chunk.part_id();
+      up.format = chunk.format();
+      up.reindex = chunk.reindex();
+      *part_id = up.part_id;
+      if (!RequirePartId(up.part_id).ok())
+        return absl::InvalidArgumentError("part_id: must be set in the first chunk");
+      first = false;
+    } else {
+      if (!chunk.part_id().empty() && chunk.part_id() != up.part_id)
+        return absl::InvalidArgumentError("part_id: differs between chunks");
+      if (chunk.format() != v1::MODEL_FORMAT_UNSPECIFIED && chunk.format() != up.format)
+        return absl::InvalidArgumentError("format: differs between chunks");
+    }
+    up.received += static_cast<int64_t>(chunk.data().size());
+    if (up.received > max_bytes) {
+      // Stop storing, but keep the reason: the client learns the limit.
+      up.too_large = true;
+      return up;
+    }
+    up.data += chunk.data();
+  }
+  if (first) return absl::InvalidArgumentError("part_id: no chunk received");
+  return up;
+}
+
 class IsodexService final : public v1::Isodex::Service {
  public:
   IsodexService(const ServerOptions& options, std::string token,
@@ -300,38 +383,13 @@ class IsodexService final : public v1::Isodex::Service {
   grpc::Status ListParts(grpc::ServerContext* ctx, const v1::ListPartsRequest* req,
                          v1::ListPartsResponse* resp) override {
     return Call("ListParts", ctx, "", [&]() -> absl::Status {
-      ListOptions list;
-      if (req->page_size() < 0 || req->page_size() > kMaxPageSize)
-        return absl::InvalidArgumentError(absl::StrCat("page_size: must be in [0, ", kMaxPageSize,
-                                                       "], got ", req->page_size()));
-      list.page_size = req->page_size() == 0 ? 100 : req->page_size();
-      list.page_token = req->page_token();
-      switch (req->status_filter()) {
-        case v1::PART_STATUS_UNSPECIFIED:
-          break;
-        case v1::PART_STATUS_INDEXED:
-          list.status = PartStatus::kIndexed;
-          break;
-        case v1::PART_STATUS_FAILED:
-          list.status = PartStatus::kFailed;
-          break;
-        default:
-          return absl::InvalidArgumentError(
-              absl::StrCat("status_filter: unknown status ", req->status_filter()));
-      }
-      absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
-      if (!store.ok()) return store.status();
-      absl::StatusOr<ListPage> page = (*store)->List(list);
-      if (!page.ok()) {
-        if (absl::IsInvalidArgument(page.status()))
-          return absl::InvalidArgumentError(absl::StrCat("page_token: ", page.status().message()));
-        return page.status();
-      }
-      absl::StatusOr<int64_t> count = (*store)->Count(list.status);
-      if (!count.ok()) return count.status();
-      for (const PartSummary& s : page->parts) ToProto(s, resp->add_parts());
-      resp->set_next_page_token(page->next_page_token);
-      resp->set_total_count(*count);
+      ISODEX_ASSIGN_OR_RETURN(const ListOptions list, FromProto(*req));
+      ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
+      ISODEX_ASSIGN_OR_RETURN(const ListPage page, ListPartsPage(*store, list));
+      ISODEX_ASSIGN_OR_RETURN(const int64_t count, store->Count(list.status));
+      for (const PartSummary& s : page.parts) ToProto(s, resp->add_parts());
+      resp->set_next_page_token(page.next_page_token);
+      resp->set_total_count(count);
       return absl::OkStatus();
     });
   }
@@ -339,28 +397,21 @@ class IsodexService final : public v1::Isodex::Service {
   grpc::Status GetSymmetries(grpc::ServerContext* ctx, const v1::GetSymmetriesRequest* req,
                              v1::GetSymmetriesResponse* resp) override {
     return Call("GetSymmetries", ctx, req->part_id(), [&]() -> absl::Status {
-      if (absl::Status s = RequirePartId(req->part_id()); !s.ok()) return s;
-      absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
-      if (!store.ok()) return store.status();
-      absl::StatusOr<PartSummary> summary = (*store)->GetSummary(req->part_id());
-      if (!summary.ok()) return summary.status();
-      if (summary->status == PartStatus::kFailed)
-        return absl::FailedPreconditionError(
-            absl::StrCat("part '", summary->part_id, "' failed to index: ", summary->error));
-      if (auto cached = cache_.Find(req->part_id(), summary->key)) {
+      ISODEX_RETURN_IF_ERROR(RequirePartId(req->part_id()));
+      ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
+      ISODEX_ASSIGN_OR_RETURN(const PartSummary summary, IndexedSummary(*store, req->part_id()));
+      if (auto cached = cache_.Find(req->part_id(), summary.key)) {
         resp->CopyFrom(*cached);
         return absl::OkStatus();
       }
-      absl::StatusOr<PartRecord> record = (*store)->Get(req->part_id());
+      absl::StatusOr<PartRecord> record = store->Get(req->part_id());
       if (!record.ok()) return record.status();
-      if (record->status == PartStatus::kFailed)
-        return absl::FailedPreconditionError(
-            absl::StrCat("part '", record->part_id, "' failed to index: ", record->error));
+      ISODEX_RETURN_IF_ERROR(RequireIndexed(record->part_id, record->status, record->error));
       auto built = std::make_shared<v1::GetSymmetriesResponse>();
       FillRecord(*record, built->mutable_part(), built->mutable_model(),
                  built->mutable_detection());
       resp->CopyFrom(*built);
-      cache_.Add(req->part_id(), summary->key, std::move(built));
+      cache_.Add(req->part_id(), summary.key, std::move(built));
       return absl::OkStatus();
     });
   }
@@ -369,69 +420,27 @@ class IsodexService final : public v1::Isodex::Service {
                                 v1::FindSimilarPartsResponse* resp) override {
     const std::string id = req->has_model() ? "(uploaded model)" : req->part_id();
     return Call("FindSimilarParts", ctx, id, [&]() -> absl::Status {
-      SimilarQuery query;
-      if (req->top_k() < 0 || req->top_k() > 1000)
-        return absl::InvalidArgumentError(
-            absl::StrCat("top_k: must be in [0, 1000], got ", req->top_k()));
-      query.top_k = req->top_k() == 0 ? 10 : req->top_k();
-      if (!(req->min_score() >= 0.0 && req->min_score() <= 1.0))
-        return absl::InvalidArgumentError(
-            absl::StrCat("min_score: must be in [0, 1], got ", req->min_score()));
-      query.min_score = req->min_score();
-      switch (req->mirrored()) {
-        case v1::MIRRORED_MODE_INCLUDE:
-          query.mirrored = MirroredMode::kInclude;
-          break;
-        case v1::MIRRORED_MODE_EXCLUDE:
-          query.mirrored = MirroredMode::kExclude;
-          break;
-        case v1::MIRRORED_MODE_ONLY:
-          query.mirrored = MirroredMode::kOnly;
-          break;
-        default:
-          return absl::InvalidArgumentError(
-              absl::StrCat("mirrored: unknown mode ", req->mirrored()));
-      }
-      query.faces.assign(req->face_ids().begin(), req->face_ids().end());
-      absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
-      if (!store.ok()) return store.status();
+      ISODEX_ASSIGN_OR_RETURN(SimilarQuery query, FromProto(*req));
+      ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
       int64_t face_count = 0;
       PartRecord uploaded;
       if (req->query_case() == v1::FindSimilarPartsRequest::kPartId) {
-        if (absl::Status s = RequirePartId(req->part_id()); !s.ok()) return s;
-        absl::StatusOr<PartSummary> summary = (*store)->GetSummary(req->part_id());
-        if (!summary.ok()) return summary.status();
-        if (summary->status == PartStatus::kFailed)
-          return absl::FailedPreconditionError(
-              absl::StrCat("part '", summary->part_id, "' failed to index: ", summary->error));
-        face_count = summary->face_count;
-        query.part_id = req->part_id();
+        ISODEX_RETURN_IF_ERROR(RequirePartId(req->part_id()));
+        ISODEX_ASSIGN_OR_RETURN(const PartSummary summary,
+                                IndexedSummary(*store, req->part_id()));
+        face_count = summary.face_count;
       } else if (req->query_case() == v1::FindSimilarPartsRequest::kModel) {
-        const v1::UploadedModel& m = req->model();
-        if (static_cast<int64_t>(m.data().size()) > max_upload_bytes_)
-          return UploadTooLarge(static_cast<int64_t>(m.data().size()));
-        absl::StatusOr<std::optional<ModelFormat>> format = FromProto(m.format(), "model.format");
-        if (!format.ok()) return format.status();
-        absl::StatusOr<PartRecord> record = DetectUpload(ctx, m.data(), *format, "query");
-        if (!record.ok()) return record.status();
-        uploaded = *std::move(record);
+        ISODEX_ASSIGN_OR_RETURN(uploaded, DetectQueryModel(ctx, req->model()));
         face_count = static_cast<int64_t>(uploaded.model.faces.size());
         query.uploaded = &uploaded;
       } else {
         return absl::InvalidArgumentError("query: give part_id or model");
       }
-      for (int32_t f : query.faces)
-        if (f < 0 || f >= face_count)
-          return absl::InvalidArgumentError(absl::StrCat(
-              "face_ids: face ", f, " out of range [0, ", face_count, ") of ",
-              query.uploaded ? std::string("the uploaded model")
-                             : absl::StrCat("part '", query.part_id, "'")));
-      absl::StatusOr<std::shared_ptr<const SimilarSearch>> search = search_.Get();
-      if (!search.ok()) return search.status();
-      absl::StatusOr<SimilarResponse> found = (*search)->Find(query, **store);
-      if (!found.ok()) return found.status();
+      ISODEX_RETURN_IF_ERROR(CheckFaceIds(query, face_count));
+      ISODEX_ASSIGN_OR_RETURN(const std::shared_ptr<const SimilarSearch> search, search_.Get());
+      ISODEX_ASSIGN_OR_RETURN(const SimilarResponse found, search->Find(query, *store));
       if (Expired(ctx)) return absl::DeadlineExceededError("deadline exceeded");
-      ToProto(*found, resp);
+      ToProto(found, resp);
       return absl::OkStatus();
     });
   }
@@ -440,74 +449,29 @@ class IsodexService final : public v1::Isodex::Service {
                          v1::IndexPartResponse* resp) override {
     std::string part_id;
     return Call("IndexPart", ctx, &part_id, [&]() -> absl::Status {
-      v1::IndexPartChunk chunk;
-      std::string data;
-      v1::ModelFormat format_field = v1::MODEL_FORMAT_UNSPECIFIED;
-      bool first = true, reindex = false, too_large = false;
-      int64_t received = 0;
-      while (reader->Read(&chunk)) {
-        if (first) {
-          part_id = chunk.part_id();
-          format_field = chunk.format();
-          reindex = chunk.reindex();
-          if (absl::Status s = RequirePartId(part_id); !s.ok())
-            return absl::InvalidArgumentError(
-                absl::StrCat("part_id: must be set in the first chunk"));
-          first = false;
-        } else {
-          if (!chunk.part_id().empty() && chunk.part_id() != part_id)
-            return absl::InvalidArgumentError("part_id: differs between chunks");
-          if (chunk.format() != v1::MODEL_FORMAT_UNSPECIFIED && chunk.format() != format_field)
-            return absl::InvalidArgumentError("format: differs between chunks");
-        }
-        received += static_cast<int64_t>(chunk.data().size());
-        if (received > max_upload_bytes_) {
-          // Stop storing, but keep the reason: the client learns the limit.
-          too_large = true;
-          break;
-        }
-        data += chunk.data();
-      }
-      if (too_large) return UploadTooLarge(received);
-      if (first) return absl::InvalidArgumentError("part_id: no chunk received");
+      ISODEX_ASSIGN_OR_RETURN(Upload up, ReadUpload(reader, max_upload_bytes_, &part_id));
+      if (up.too_large) return UploadTooLarge(up.received);
       if (ctx->IsCancelled()) return absl::CancelledError("call cancelled during the upload");
-      if (data.empty()) return absl::InvalidArgumentError("data: the upload is empty");
-      absl::StatusOr<std::optional<ModelFormat>> format = FromProto(format_field, "format");
-      if (!format.ok()) return format.status();
-
-      const std::string sha = Sha256Hex(data);
-      if (!reindex) {
-        // The bulk indexer's rule: same content and detector version, kept.
-        absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
-        if (!store.ok()) return store.status();
-        absl::StatusOr<PartSummary> stored = (*store)->GetSummary(part_id);
-        // A failed result is retried: the upload may be the cure.
-        if (stored.ok() && StoredResultIsCurrent(*stored, sha, options_.detector_version,
-                                                 /*retry_failed=*/true)) {
-          absl::StatusOr<PartRecord> record = (*store)->Get(part_id);
-          if (!record.ok()) return record.status();
+      if (up.data.empty()) return absl::InvalidArgumentError("data: the upload is empty");
+      ISODEX_ASSIGN_OR_RETURN(const std::optional<ModelFormat> format,
+                              FromProto(up.format, "format"));
+      const std::string sha = Sha256Hex(up.data);
+      if (!up.reindex) {
+        ISODEX_ASSIGN_OR_RETURN(std::optional<PartRecord> current,
+                                CurrentRecord(up.part_id, sha));
+        if (current) {
           resp->set_outcome(v1::INDEX_OUTCOME_UNCHANGED);
-          FillRecord(*record, resp->mutable_part(), resp->mutable_model(),
+          FillRecord(*current, resp->mutable_part(), resp->mutable_model(),
                      resp->mutable_detection());
           return absl::OkStatus();
         }
-        if (!stored.ok() && !absl::IsNotFound(stored.status())) return stored.status();
       }
-      absl::StatusOr<PartRecord> record = DetectUpload(ctx, data, *format, part_id);
-      if (!record.ok()) return record.status();
-      PartRecord& r = *record;
-      r.part_id = part_id;
-      r.source_path = absl::StrCat("upload:", part_id, ExtensionOf(*format));
-      r.model.path = r.source_path;
-      r.sha256 = sha;
-      r.detector_version = options_.detector_version;
-      r.status = PartStatus::kIndexed;
-      r.error.clear();
-      r.indexed_at_unix = static_cast<int64_t>(std::time(nullptr));
+      ISODEX_ASSIGN_OR_RETURN(PartRecord r, DetectUpload(ctx, up.data, format, up.part_id));
+      StampUpload(up.part_id, format, sha, &r);
       if (Expired(ctx)) return absl::DeadlineExceededError("deadline exceeded before storing");
       {
         std::lock_guard<std::mutex> lock(writer_mutex_);
-        if (absl::Status s = writer_->Put(r); !s.ok()) return s;
+        ISODEX_RETURN_IF_ERROR(writer_->Put(r));
       }
       MarkStoreChanged();
       resp->set_outcome(v1::INDEX_OUTCOME_INDEXED);
@@ -546,6 +510,44 @@ class IsodexService final : public v1::Isodex::Service {
     ToProto(SummaryOf(r), part);
     ToProto(r.model, model);
     ToProto(r.detection, detection);
+  }
+
+  // The stored record of `part_id` when it is current for content `sha`
+  // (the bulk indexer's rule; a failed result is retried: the upload may
+  // be the cure); nullopt when the upload must be detected.
+  absl::StatusOr<std::optional<PartRecord>> CurrentRecord(const std::string& part_id,
+                                                          const std::string& sha) {
+    ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
+    absl::StatusOr<PartSummary> stored = store->GetSummary(part_id);
+    if (absl::IsNotFound(stored.status())) return std::nullopt;
+    if (!stored.ok()) return stored.status();
+    if (!StoredResultIsCurrent(*stored, sha, options_.detector_version, /*retry_failed=*/true))
+      return std::nullopt;
+    ISODEX_ASSIGN_OR_RETURN(PartRecord record, store->Get(part_id));
+    return std::optional<PartRecord>(std::move(record));
+  }
+
+  // The identity of an uploaded part's record.
+  void StampUpload(const std::string& part_id, std::optional<ModelFormat> format,
+                   const std::string& sha, PartRecord* r) const {
+    r->part_id = part_id;
+    r->source_path = absl::StrCat("upload:", part_id, ExtensionOf(format));
+    r->model.path = r->source_path;
+    r->sha256 = sha;
+    r->detector_version = options_.detector_version;
+    r->status = PartStatus::kIndexed;
+    r->error.clear();
+    r->indexed_at_unix = static_cast<int64_t>(std::time(nullptr));
+  }
+
+  // The model of a FindSimilarParts request, detected like an upload.
+  absl::StatusOr<PartRecord> DetectQueryModel(grpc::ServerContext* ctx,
+                                              const v1::UploadedModel& m) {
+    if (static_cast<int64_t>(m.data().size()) > max_upload_bytes_)
+      return UploadTooLarge(static_cast<int64_t>(m.data().size()));
+    ISODEX_ASSIGN_OR_RETURN(const std::optional<ModelFormat> format,
+                            FromProto(m.format(), "model.format"));
+    return DetectUpload(ctx, m.data(), format, "query");
   }
 
   void MarkStoreChanged() {

@@ -27,7 +27,7 @@ enum class MirroredMode { kInclude, kExclude, kOnly };
 
 struct SimilarQuery {
   // Exactly one of the two: a stored part, or a record made from a model
-  // that is not in the store (DetectModel fills it; it is not added).
+  // that is not in the store (SampleFile or DetectFile fills it; it is not added).
   std::string part_id;
   const PartRecord* uploaded = nullptr;
   // Empty: whole-part similarity. Otherwise a feature search: parts that
