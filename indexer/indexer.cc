@@ -10,10 +10,21 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/status_macros.h"
 #include "indexer/sha256.h"
 
 namespace isodex {
 namespace {
+
+// The failure stored for a part id that several files give.
+absl::Status CollisionError(const ModelJob& job) {
+  return absl::FailedPreconditionError(absl::StrCat(
+      "part id '", job.part_id, "' is given by ", job.also_given_by.size() + 1, " files: ",
+      job.path, " and ", absl::StrJoin(job.also_given_by, " and "),
+      "; none is indexed (give them distinct ids, e.g. --part-id "
+      "relative-path-with-extension, or a manifest)"));
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -207,6 +218,10 @@ absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, Part
     while (processes.running() < workers && next < order.size()) {
       const size_t index = order[next++].second;
       const ModelJob& job = jobs[index];
+      if (!job.also_given_by.empty()) {
+        ISODEX_RETURN_IF_ERROR(batch.Store(job, "", CollisionError(job), 0.0));
+        continue;
+      }
       absl::StatusOr<std::string> sha = Sha256OfFile(job.path);
       if (!sha.ok()) {
         if (absl::Status s = batch.Store(job, "", sha.status(), 0.0); !s.ok()) return s;

@@ -29,27 +29,31 @@ std::string NormalAbsolute(const fs::path& p) {
   return a.lexically_normal().string();
 }
 
-// Adds `file` found under `root` to `ids`, refusing a second file with the
-// same id.
-absl::Status AddJob(const fs::path& root, const fs::path& file, bool file_is_root,
-                    PartIdMode mode, std::map<std::string, std::string>& ids) {
-  std::string id;
-  if (file_is_root || mode == PartIdMode::kStem) {
-    id = file.stem().string();
-  } else {
-    const fs::path rel = file.lexically_relative(root);
-    id = (rel.parent_path() / rel.stem()).generic_string();
-  }
-  const std::string path = NormalAbsolute(file);
-  auto [it, inserted] = ids.emplace(id, path);
-  if (!inserted && it->second != path)
-    return absl::InvalidArgumentError(absl::StrCat("part id '", id, "' given by two files: ",
-                                                   it->second, " and ", path));
-  return absl::OkStatus();
+// Part id -> the files that give it, in the order found.
+using IdFiles = std::map<std::string, std::vector<std::string>>;
+
+void AddFile(const std::string& id, const std::string& path, IdFiles& ids) {
+  std::vector<std::string>& files = ids[id];
+  if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
 }
 
-absl::Status Walk(const fs::path& root, const fs::path& dir, PartIdMode mode,
-                  std::map<std::string, std::string>& ids, std::vector<std::string>* warnings) {
+std::string PartIdOf(const fs::path& root, const fs::path& file, bool file_is_root,
+                     PartIdMode mode) {
+  if (mode == PartIdMode::kRelativePathWithExtension)
+    return file_is_root ? file.filename().string() : file.lexically_relative(root).generic_string();
+  if (file_is_root || mode == PartIdMode::kStem) return file.stem().string();
+  const fs::path rel = file.lexically_relative(root);
+  return (rel.parent_path() / rel.stem()).generic_string();
+}
+
+// Adds `file` found under `root` to `ids`.
+void AddJob(const fs::path& root, const fs::path& file, bool file_is_root, PartIdMode mode,
+            IdFiles& ids) {
+  AddFile(PartIdOf(root, file, file_is_root, mode), NormalAbsolute(file), ids);
+}
+
+absl::Status Walk(const fs::path& root, const fs::path& dir, PartIdMode mode, IdFiles& ids,
+                  std::vector<std::string>* warnings) {
   std::error_code ec;
   fs::directory_iterator it(dir, ec);
   if (ec) {
@@ -75,15 +79,19 @@ absl::Status Walk(const fs::path& root, const fs::path& dir, PartIdMode mode,
     // A symbolic link to a directory is not followed; any other entry with
     // a model name is a job (the indexer reports what is wrong with it).
     if (fs::is_symlink(link_status) && fs::is_directory(e.status(ec))) continue;
-    if (absl::Status s = AddJob(root, e.path(), false, mode, ids); !s.ok()) return s;
+    AddJob(root, e.path(), false, mode, ids);
   }
   return absl::OkStatus();
 }
 
-std::vector<ModelJob> ToJobs(const std::map<std::string, std::string>& ids) {
+std::vector<ModelJob> ToJobs(const IdFiles& ids) {
   std::vector<ModelJob> jobs;
   jobs.reserve(ids.size());
-  for (const auto& [id, path] : ids) jobs.push_back({id, path});
+  for (const auto& [id, files] : ids) {
+    ModelJob job{id, files.front(), {}};
+    job.also_given_by.assign(files.begin() + 1, files.end());
+    jobs.push_back(std::move(job));
+  }
   return jobs;
 }
 
@@ -176,7 +184,7 @@ bool IsModelFileName(std::string_view name) {
 absl::StatusOr<std::vector<ModelJob>> FindModelFiles(const std::vector<std::string>& roots,
                                                      PartIdMode mode,
                                                      std::vector<std::string>* warnings) {
-  std::map<std::string, std::string> ids;
+  IdFiles ids;
   for (const std::string& root_text : roots) {
     const fs::path root(root_text);
     std::error_code ec;
@@ -189,7 +197,7 @@ absl::StatusOr<std::vector<ModelJob>> FindModelFiles(const std::vector<std::stri
     if (!IsModelFileName(root.filename().string()))
       return absl::InvalidArgumentError(absl::StrCat(
           root_text, ": not a model file (.step/.stp, .iges/.igs, .brep/.brp) or a directory"));
-    if (absl::Status s = AddJob(root.parent_path(), root, true, mode, ids); !s.ok()) return s;
+    AddJob(root.parent_path(), root, true, mode, ids);
   }
   return ToJobs(ids);
 }
@@ -215,7 +223,7 @@ absl::StatusOr<std::vector<ModelJob>> ParseManifest(std::string_view text,
     }
   }
   const size_t needed = std::max(id_column, path_column) + 1;
-  std::map<std::string, std::pair<int, std::string>> ids;  // id -> (line, path)
+  IdFiles ids;
   for (size_t r = first; r < rows->size(); ++r) {
     const CsvRow& row = (*rows)[r];
     if (row.fields.size() < needed)
@@ -229,14 +237,9 @@ absl::StatusOr<std::vector<ModelJob>> ParseManifest(std::string_view text,
       return absl::InvalidArgumentError(absl::StrCat(name, ":", row.line, ": empty file_path"));
     fs::path p(file);
     if (p.is_relative()) p = fs::path(folder) / p;
-    auto [it, inserted] = ids.emplace(id, std::make_pair(row.line, NormalAbsolute(p)));
-    if (!inserted)
-      return absl::InvalidArgumentError(absl::StrCat(name, ": part id '", id, "' on lines ",
-                                                     it->second.first, " and ", row.line));
+    AddFile(id, NormalAbsolute(p), ids);
   }
-  std::vector<ModelJob> jobs;
-  for (const auto& [id, line_path] : ids) jobs.push_back({id, line_path.second});
-  return jobs;
+  return ToJobs(ids);
 }
 
 absl::StatusOr<std::vector<ModelJob>> ReadManifest(const std::string& csv_path) {

@@ -16,6 +16,11 @@ namespace isodex {
 struct ModelJob {
   std::string part_id;  // the store key
   std::string path;     // absolute, lexically normal
+  // Other files that give the same part id (a collision: the same part as
+  // a.stp and a.igs, say). Such a job is not detected: the indexer stores
+  // the part id as failed with an error naming every file, and the rest of
+  // the batch goes on.
+  std::vector<std::string> also_given_by;
 };
 
 enum class PartIdMode {
@@ -25,6 +30,10 @@ enum class PartIdMode {
   kRelativePath,
   // The file name without its extension: ROOT/occ/bottle.brep -> "bottle".
   kStem,
+  // The path relative to the root with its extension: ROOT/occ/bottle.brep
+  // -> "occ/bottle.brep" (a.stp and a.igs get two ids). A file given
+  // directly as a root gets its file name.
+  kRelativePathWithExtension,
 };
 
 // True for the model extensions, in any case: .step .stp .iges .igs .brep
@@ -34,10 +43,10 @@ bool IsModelFileName(std::string_view name);
 // The model files under each root (a directory, walked recursively, or a
 // model file), sorted by part id. Symbolic links to files are listed (a
 // dangling one too: indexing then records why it cannot be read);
-// symbolic links to directories are not followed. Errors:
+// symbolic links to directories are not followed. Files that give the
+// same part id make one job with `also_given_by` set. Errors:
 //  NotFound          a root does not exist
-//  InvalidArgument   two files give the same part id (naming both), or a
-//                    root that is a file without a model extension
+//  InvalidArgument   a root that is a file without a model extension
 // Directories that cannot be listed are skipped; each is described in
 // `warnings` when given.
 absl::StatusOr<std::vector<ModelJob>> FindModelFiles(
@@ -51,9 +60,10 @@ absl::StatusOr<std::vector<ModelJob>> FindModelFiles(
 // blank lines are skipped; CRLF line ends are accepted. Relative file
 // paths resolve against the manifest's folder. Files are not checked
 // (a missing one is recorded as failed by the indexer). Sorted by part id.
+// A part id on several rows with different files makes one job with
+// `also_given_by` set; the same row twice counts once.
 // Errors (InvalidArgument naming the manifest and line): a row with fewer
-// columns, an empty part id or path, a part id given twice (both lines),
-// an unterminated quote. NotFound / PermissionDenied when the manifest
+// columns, an empty part id or path, an unterminated quote. NotFound / PermissionDenied when the manifest
 // cannot be read.
 absl::StatusOr<std::vector<ModelJob>> ReadManifest(const std::string& csv_path);
 

@@ -153,20 +153,34 @@ TEST(ModelFilesTest, WalksRecursivelyWithRelativePathAndStemIds) {
   EXPECT_EQ(Ids(*file), (std::vector<std::string>{"b"}));
 }
 
-TEST(ModelFilesTest, DuplicateIdsAndBadRootsAreErrors) {
+TEST(ModelFilesTest, CollidingIdsMakeOneJobNamingEveryFile) {
   TempDir dir;
   WriteFile(dir / "r/a.step", "x");
   WriteFile(dir / "r/a.brep", "x");
+  WriteFile(dir / "r/c.igs", "x");
   WriteFile(dir / "s/x/b.step", "x");
   WriteFile(dir / "s/y/b.step", "x");
-  const absl::Status same_rel = FindModelFiles({dir / "r"}, PartIdMode::kRelativePath).status();
-  EXPECT_TRUE(absl::IsInvalidArgument(same_rel));
-  EXPECT_TRUE(absl::StrContains(same_rel.message(), "a.step")) << same_rel;
-  EXPECT_TRUE(absl::StrContains(same_rel.message(), "a.brep")) << same_rel;
-  const absl::Status same_stem = FindModelFiles({dir / "s"}, PartIdMode::kStem).status();
-  EXPECT_TRUE(absl::IsInvalidArgument(same_stem));
-  EXPECT_TRUE(absl::StrContains(same_stem.message(), "x/b.step")) << same_stem;
-  EXPECT_TRUE(absl::StrContains(same_stem.message(), "y/b.step")) << same_stem;
+  absl::StatusOr<std::vector<ModelJob>> rel = FindModelFiles({dir / "r"}, PartIdMode::kRelativePath);
+  ASSERT_TRUE(rel.ok()) << rel.status();
+  ASSERT_EQ(Ids(*rel), (std::vector<std::string>{"a", "c"}));
+  EXPECT_EQ((*rel)[0].path, dir / "r/a.brep");
+  EXPECT_EQ((*rel)[0].also_given_by, (std::vector<std::string>{dir / "r/a.step"}));
+  EXPECT_TRUE((*rel)[1].also_given_by.empty());
+  absl::StatusOr<std::vector<ModelJob>> stem = FindModelFiles({dir / "s"}, PartIdMode::kStem);
+  ASSERT_TRUE(stem.ok()) << stem.status();
+  ASSERT_EQ(stem->size(), 1u);
+  EXPECT_EQ((*stem)[0].path, dir / "s/x/b.step");
+  EXPECT_EQ((*stem)[0].also_given_by, (std::vector<std::string>{dir / "s/y/b.step"}));
+  // Ids with the extension keep the two files apart.
+  absl::StatusOr<std::vector<ModelJob>> ext =
+      FindModelFiles({dir / "r"}, PartIdMode::kRelativePathWithExtension);
+  ASSERT_TRUE(ext.ok()) << ext.status();
+  EXPECT_EQ(Ids(*ext), (std::vector<std::string>{"a.brep", "a.step", "c.igs"}));
+  for (const ModelJob& j : *ext) EXPECT_TRUE(j.also_given_by.empty()) << j.part_id;
+  absl::StatusOr<std::vector<ModelJob>> one =
+      FindModelFiles({dir / "s/x/b.step"}, PartIdMode::kRelativePathWithExtension);
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_EQ(Ids(*one), (std::vector<std::string>{"b.step"}));
   EXPECT_TRUE(FindModelFiles({dir / "s"}, PartIdMode::kRelativePath).ok());
   EXPECT_TRUE(absl::IsNotFound(FindModelFiles({dir / "nope"}, PartIdMode::kStem).status()));
   WriteFile(dir / "notes.txt", "x");
@@ -213,7 +227,6 @@ TEST(ManifestTest, ErrorsNameTheLine) {
   };
   for (const Case& c : std::vector<Case>{
            {"part_id,file_path\na,a.step\nb\n", "m.csv:3"},
-           {"a,a.step\nb,b.step\na,c.step\n", "lines 1 and 3"},
            {"a,a.step\n,b.step\n", "m.csv:2: empty part_id"},
            {"a,\"a.step\nb,b.step\n", "m.csv:1: unterminated"},
            {"a,\"a\"x.step\n", "text after a closing quote"},
@@ -223,6 +236,17 @@ TEST(ManifestTest, ErrorsNameTheLine) {
     EXPECT_TRUE(absl::StrContains(s.message(), c.expected)) << s << " for " << c.text;
   }
   EXPECT_TRUE(absl::IsNotFound(ReadManifest("/no/such/manifest.csv").status()));
+}
+
+TEST(ManifestTest, AnIdOnTwoRowsWithOtherFilesIsACollision) {
+  absl::StatusOr<std::vector<ModelJob>> jobs =
+      ParseManifest("a,a.step\nb,b.step\na,c.step\nb,b.step\n", "/m", "m.csv");
+  ASSERT_TRUE(jobs.ok()) << jobs.status();
+  ASSERT_EQ(jobs->size(), 2u);
+  EXPECT_EQ((*jobs)[0].part_id, "a");
+  EXPECT_EQ((*jobs)[0].path, "/m/a.step");
+  EXPECT_EQ((*jobs)[0].also_given_by, (std::vector<std::string>{"/m/c.step"}));
+  EXPECT_TRUE((*jobs)[1].also_given_by.empty());  // the same row twice counts once
 }
 
 TEST(ManifestTest, ReadsAFileAndResolvesAgainstItsFolder) {
@@ -577,6 +601,26 @@ TEST_F(BatchTest, RefusesDuplicateIdsAndMissingVersion) {
   options_.detector_version.clear();
   EXPECT_TRUE(absl::IsInvalidArgument(IndexModels(Jobs(), *store_, FakeWork, options_).status()));
   EXPECT_EQ(*store_->Count(), 0);
+}
+
+TEST_F(BatchTest, ACollisionIsStoredAsFailedAndTheBatchGoesOn) {
+  const std::vector<ModelJob> alone = Jobs();
+  std::vector<ModelJob> jobs = alone;
+  jobs.push_back({"clash", dir_ / "m/clash.step", {dir_ / "m/clash.igs"}});
+  absl::StatusOr<IndexSummary> s = IndexModels(jobs, *store_, FakeWork, options_);
+  ASSERT_TRUE(s.ok()) << s.status();
+  options_.reindex = true;
+  const IndexSummary without = Index(nullptr, alone);
+  EXPECT_EQ(s->failed, without.failed + 1);
+  EXPECT_EQ(s->indexed, without.indexed);
+  absl::StatusOr<PartSummary> stored = store_->GetSummary("clash");
+  ASSERT_TRUE(stored.ok()) << stored.status();
+  EXPECT_EQ(stored->status, PartStatus::kFailed);
+  EXPECT_TRUE(absl::StrContains(stored->error, "clash.step")) << stored->error;
+  EXPECT_TRUE(absl::StrContains(stored->error, "clash.igs")) << stored->error;
+  EXPECT_TRUE(absl::StrContains(stored->error, "relative-path-with-extension")) << stored->error;
+  // Every other job was stored as it would have been alone.
+  EXPECT_EQ(*store_->Count(), static_cast<int64_t>(jobs.size()));
 }
 
 TEST_F(BatchTest, StopsOnAStoreThatCannotBeWritten) {
