@@ -16,6 +16,10 @@ add_library(isodex_core
   face_hypotheses.cc
   detection.cc
   validation.cc
+  patch_pair.cc
+  growth.cc
+  surface_icp.cc
+  rigid_fit.cc
   part_symmetry.cc
   symmetry_groups.cc
   descriptors.cc

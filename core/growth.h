@@ -1,0 +1,129 @@
+// Region growth over a sample net (internal to core/ validation): the
+// surface test that accepts a point of net A under an isometry T when T(q)
+// lies on net B's surface with agreeing normal, and the breadth-first
+// growth of a patch from seed pairs (core/validation.h describes the
+// method). Pure computation over SampleNet.
+#ifndef ISODEX_CORE_GROWTH_H_
+#define ISODEX_CORE_GROWTH_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/isometry.h"
+#include "core/sample_net.h"
+#include "core/validation.h"
+#include "core/votes.h"
+
+namespace isodex {
+
+// State of a net point of A during one growth.
+enum : uint8_t { kUnvisited = 0, kAccepted = 1, kRejected = 2 };
+
+// A seed pair oriented so that T maps a onto (near) b.
+struct OrientedSeed {
+  int32_t a = -1;
+  int32_t b = -1;
+  double residual = 0.0;  // |T(pa) - pb|
+};
+
+// Why a point of A was rejected.
+enum class Rejection : uint8_t {
+  kNone = 0,
+  kOffSurface,  // no point of B within the match radius of T(q)
+  kTurnedAway,  // points of B near, their normals off by over twice the
+                // normal tolerance (another surface: an edge, a wall)
+  kDeviation,   // the surface of B there, missed by a little: the height
+                // or the normal (within twice its tolerance) off
+};
+
+// The match of one point of A under T, or b == -1 when it is rejected.
+struct Match {
+  int32_t b = -1;
+  double deviation = 0.0;  // |height of T(q) above b's osculating quadric|
+  Rejection rejection = Rejection::kNone;  // when b == -1
+};
+
+// The surface of B near net point p, to second order: in p's frame
+// (t1, t2, n) the height over the tangent plane is (k1 x1^2 + k2 x2^2) / 2
+// (SamplePoint's curvature convention) and the normal tilts to
+// n - k1 x1 t1 - k2 x2 t2.
+struct LocalSurface {
+  double height = 0.0;  // of x above the quadric, along n
+  Vec3 normal;          // unit, of the quadric below x
+};
+
+LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x);
+
+class BallIndex;
+
+// The acceptance test of ValidationOptions against net B, through a grid
+// index over B's positions. Keeps references to both nets.
+class SurfaceTest {
+ public:
+  SurfaceTest(const SampleNet& a, const SampleNet& b,
+              const ValidationOptions& options);
+  ~SurfaceTest();
+
+  // The nearest point p of B within the match radius of T(q) whose local
+  // surface passes T(q) closely, with a normal agreeing with R n_q. Points
+  // equally near (the copies of one edge point on the faces that share the
+  // edge) are ties: one on `preferred_face`, if any, wins, otherwise the
+  // lowest index.
+  Match Test(const RigidTransform& t, int32_t q, int32_t preferred_face = -1);
+
+  // T(q) moved along its match's normal onto the match's local surface.
+  Vec3 Foot(const RigidTransform& t, int32_t q, int32_t match) const;
+
+ private:
+  // Whether p beats `current` as a tie.
+  bool Preferred(int32_t p, int32_t current, int32_t preferred_face) const;
+
+  const SampleNet& a_;
+  const SampleNet& b_;
+  double radius_ = 0.0;
+  double height_tolerance_ = 0.0;
+  double cos_normal_ = 1.0;
+  double cos_twice_normal_ = 1.0;
+  double tie_ = 0.0;  // distances this close are ties
+  std::vector<Vec3> positions_;
+  std::unique_ptr<BallIndex> index_;  // over positions_
+  std::vector<int32_t> near_;        // scratch
+};
+
+// The result of one growth: accepted points of A in growth order, their
+// matches, and the per-point state.
+struct Growth {
+  std::vector<int32_t> points;
+  std::vector<Match> matches;
+  std::vector<uint8_t> state;  // per point of A
+  // Rejected points (the growth's frontier), and those of them rejected
+  // for missing the surface by a little (Rejection::kDeviation).
+  int64_t rejected = 0;
+  int64_t rejected_by_deviation = 0;
+  int64_t tests() const { return static_cast<int64_t>(points.size()) + rejected; }
+};
+
+// The patch of A that T maps onto B: breadth-first from each unused seed
+// in order (at most options.max_seeds of them) over A's links, by
+// `test`. With `skip_mirrored_seeds` (an involution within one net) a seed
+// whose pair is already covered the other way round is skipped.
+Growth Grow(const SampleNet& a, const SampleNet& b, SurfaceTest& test,
+            const RigidTransform& t, const std::vector<OrientedSeed>& seeds,
+            bool skip_mirrored_seeds, const ValidationOptions& options);
+
+// Orients each vote so that T maps its a onto its b (swapping when the
+// nets are the same and T maps b onto a better), keeps those that map
+// within `radius`, best first.
+std::vector<OrientedSeed> OrientSeeds(const SampleNet& a, const SampleNet& b,
+                                      const RigidTransform& t,
+                                      const std::vector<Vote>& votes,
+                                      double radius);
+
+// RMS of a growth's deviations (0 when empty).
+double Rms(const Growth& g);
+
+}  // namespace isodex
+
+#endif  // ISODEX_CORE_GROWTH_H_
