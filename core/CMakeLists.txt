@@ -3,6 +3,11 @@ add_library(isodex_core
   clustering.cc
   mean_shift.cc
   spectral_clustering.cc
+  spectral_graph.cc
+  spectral_eigen.cc
+  spectral_split.cc
+  spectral_merge.cc
+  kmeans.cc
   isometry.cc
   detect.cc
   sample_net.cc
