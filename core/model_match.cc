@@ -141,6 +141,382 @@ RigidTransform RefineOverAll(const SampleNet& a, const SampleNet& b, const Point
   return t;
 }
 
+// Directed links (i, j) of NetFromPoints, found from i: the up to 8
+// nearest points of i's face within grid_r, and the nearest point of every
+// other face within cross_r.
+void LinksFromPoints(const SampleNet& net, const std::vector<Vec3>& pos,
+                     double grid_r, double cross_r,
+                     std::vector<std::pair<int32_t, int32_t>>* grid_edges,
+                     std::vector<std::pair<int32_t, int32_t>>* cross_edges) {
+  const int32_t n = net.size();
+  PointGrid index(pos, grid_r);
+  std::vector<int32_t> near;
+  std::vector<std::pair<double, int32_t>> same;
+  std::vector<std::pair<int32_t, std::pair<double, int32_t>>> other;  // face, (d, j)
+  for (int32_t i = 0; i < n; ++i) {
+    near.clear();
+    index.Within(pos[i], grid_r, &near);
+    same.clear();
+    other.clear();
+    const int32_t fi = net.points[i].face;
+    for (int32_t j : near) {
+      if (j == i) continue;
+      const double d = (pos[j] - pos[i]).squaredNorm();
+      const int32_t fj = net.points[j].face;
+      if (fj == fi) {
+        same.push_back({d, j});
+      } else if (d <= cross_r * cross_r) {
+        other.push_back({fj, {d, j}});
+      }
+    }
+    if (same.size() > 8) {
+      std::nth_element(same.begin(), same.begin() + 8, same.end());
+      same.resize(8);
+    }
+    for (const auto& dj : same) {
+      grid_edges->push_back({i, dj.second});
+      grid_edges->push_back({dj.second, i});
+    }
+    std::sort(other.begin(), other.end());
+    for (size_t k = 0; k < other.size(); ++k) {
+      if (k > 0 && other[k].first == other[k - 1].first) continue;  // nearest per face
+      cross_edges->push_back({i, other[k].second.second});
+      cross_edges->push_back({other[k].second.second, i});
+    }
+  }
+}
+
+// The net's link arrays from the sorted, distinct edges: per point its grid
+// links, then its cross links.
+void StoreLinks(const std::vector<std::pair<int32_t, int32_t>>& grid_edges,
+                const std::vector<std::pair<int32_t, int32_t>>& cross_edges,
+                SampleNet* net) {
+  const int32_t n = net->size();
+  net->link_offsets.assign(n + 1, 0);
+  net->grid_link_count.assign(n, 0);
+  net->links.reserve(grid_edges.size() + cross_edges.size());
+  size_t g = 0, c = 0;
+  for (int32_t i = 0; i < n; ++i) {
+    const size_t g0 = g;
+    while (g < grid_edges.size() && grid_edges[g].first == i) net->links.push_back(grid_edges[g++].second);
+    net->grid_link_count[i] = static_cast<uint8_t>(std::min<size_t>(g - g0, 255));
+    while (c < cross_edges.size() && cross_edges[c].first == i) net->links.push_back(cross_edges[c++].second);
+    net->link_offsets[i + 1] = static_cast<int32_t>(net->links.size());
+  }
+}
+
+// face_first / face_count of the points grouped by face.
+void StoreFaceRanges(SampleNet* net) {
+  const int32_t n = net->size();
+  int32_t max_face = -1;
+  for (const SamplePoint& p : net->points) max_face = std::max(max_face, p.face);
+  net->face_first.assign(max_face + 1, 0);
+  net->face_count.assign(max_face + 1, 0);
+  for (int32_t i = n - 1; i >= 0; --i) {
+    const int32_t f = net->points[i].face;
+    if (f < 0) continue;
+    net->face_first[f] = i;
+    net->face_count[f]++;
+  }
+}
+
+// The votes Q -> C: pairs of Q's pairing points with C's non-umbilic points.
+std::vector<Vote> VotesBetween(const SampleNet& qs, const SampleNet& c,
+                               const ModelInfo& c_info, double diag,
+                               const ModelMatchOptions& options) {
+  std::vector<int32_t> c_ids;
+  for (int32_t i = 0; i < c.size(); ++i)
+    if (!c.points[i].umbilic) c_ids.push_back(i);
+  VoteOptions vopt = options.votes;
+  vopt.pairing.max_partners_per_point = options.max_partners;
+  const std::vector<PointPair> pairs = PairPointsBetween(qs, qs.pairing, c, c_ids, vopt.pairing);
+  return VotesFromPairs(qs, c, pairs, c_info.centroid, diag, vopt);
+}
+
+// Consensus over the images of four anchors spanning the moved query:
+// two votes agree when they move every anchor alike.
+struct Consensus {
+  std::vector<std::array<Vec3, 4>> image;  // per vote
+  std::vector<bool> indirect;              // per vote
+  double tau = 0.0;                        // agreement distance
+
+  double Gap(int32_t i, int32_t j) const {
+    double g = 0.0;
+    for (int k = 0; k < 4; ++k) g = std::max(g, (image[i][k] - image[j][k]).norm());
+    return g;
+  }
+  bool Agree(int32_t i, int32_t j) const {
+    return indirect[j] == indirect[i] && Gap(i, j) <= tau;
+  }
+};
+
+Consensus ConsensusOf(const SampleNet& qs, const std::vector<Vote>& votes,
+                      double diag_q, const ModelMatchOptions& options) {
+  Vec3 centre = Vec3::Zero();
+  for (const SamplePoint& p : qs.points) centre += p.position;
+  centre /= static_cast<double>(qs.size());
+  const std::array<Vec3, 4> anchors = {centre, centre + 0.5 * diag_q * Vec3::UnitX(),
+                                       centre + 0.5 * diag_q * Vec3::UnitY(),
+                                       centre + 0.5 * diag_q * Vec3::UnitZ()};
+  const int32_t nv = static_cast<int32_t>(votes.size());
+  Consensus con;
+  con.image.resize(nv);
+  con.indirect.resize(nv);
+  for (int32_t i = 0; i < nv; ++i) {
+    for (int k = 0; k < 4; ++k) con.image[i][k] = votes[i].transform.Apply(anchors[k]);
+    con.indirect[i] = votes[i].transform.rotation.determinant() < 0;
+  }
+  con.tau = options.agree_fraction * diag_q;
+  return con;
+}
+
+// The hypotheses to validate: of `hypotheses` evenly spread (seeded) votes,
+// those most agreed with, at least min_votes, at most max_transforms, of an
+// admitted handedness, none within 2 tau of one chosen before.
+std::vector<int32_t> ChosenHypotheses(const Consensus& con,
+                                      const ModelMatchOptions& options) {
+  const int32_t nv = static_cast<int32_t>(con.image.size());
+  const int32_t h = std::min(nv, std::max(1, options.hypotheses));
+  std::vector<std::pair<int32_t, int32_t>> scored;  // (-count, vote)
+  for (int32_t s = 0; s < h; ++s) {
+    const int32_t i = static_cast<int32_t>((static_cast<int64_t>(s) * nv) / h +
+                                           (options.seed % std::max(1, nv / h)));
+    const int32_t vi = std::min(i, nv - 1);
+    int32_t count = 0;
+    for (int32_t j = 0; j < nv; ++j)
+      if (con.indirect[j] == con.indirect[vi] && con.Gap(vi, j) <= con.tau) ++count;
+    scored.push_back({-count, vi});
+  }
+  std::sort(scored.begin(), scored.end());
+  std::vector<int32_t> chosen;
+  for (const auto& [neg, vi] : scored) {
+    if (-neg < options.min_votes) break;
+    if (static_cast<int32_t>(chosen.size()) >= options.max_transforms) break;
+    // Only transforms of an admitted handedness take a slot.
+    if (!(con.indirect[vi] ? options.indirect : options.direct)) continue;
+    bool dup = false;
+    for (int32_t cv : chosen)
+      if (con.indirect[cv] == con.indirect[vi] && con.Gap(cv, vi) <= 2 * con.tau) dup = true;
+    if (!dup) chosen.push_back(vi);
+  }
+  return chosen;
+}
+
+// One validated transform before merging.
+struct Found {
+  RigidTransform t;  // qs -> c
+  PatchCorrespondence fwd;
+  std::vector<int32_t> c_points;
+  double rms;
+  int32_t votes;
+};
+
+// What the validation of each hypothesis reads: the nets (Q moved), their
+// infos and sizes, and C's point grid, built when first needed.
+struct MatchNets {
+  const SampleNet& q;
+  const SampleNet& qs;  // q moved by the query shift
+  const SampleNet& c;
+  const ModelInfo& q_info;
+  const ModelInfo& c_info;
+  const ModelMatchOptions& options;
+  double diag;
+  double q_total;  // area of Q's net
+  Box3 q_box;
+  std::vector<Vec3> c_pos;
+  std::unique_ptr<PointGrid> c_grid;
+
+  const PointGrid& CGrid(double h) {
+    if (!c_grid) c_grid = std::make_unique<PointGrid>(c_pos, 2.0 * h);
+    return *c_grid;
+  }
+  double MatchedArea(const GrownPatchPair& fwd) const {
+    return AreaOf(q, Distinct(fwd.matches.a));
+  }
+};
+
+// The growth again after refining the transform over all of Q, seeded also
+// on every face of Q left mostly unmatched (up to 3 points each, paired with
+// their images' nearest points of C); nullopt when it grows no larger.
+std::optional<GrownPatchPair> RegrownOverAll(MatchNets& nets,
+                                             const GrownPatchPair& fwd,
+                                             const std::vector<Vote>& members,
+                                             IsometryClass cls) {
+  const SampleNet& qs = nets.qs;
+  const double h = std::max(qs.spacing, nets.c.spacing);
+  const PointGrid& c_grid = nets.CGrid(h);
+  const RigidTransform refined = RefineOverAll(qs, nets.c, c_grid, fwd.transform, h);
+  std::vector<int32_t> matched_in_face(qs.face_count.size(), 0);
+  std::vector<bool> is_matched(qs.size(), false);
+  for (int32_t a : Distinct(fwd.matches.a)) {
+    is_matched[a] = true;
+    if (qs.points[a].face >= 0) matched_in_face[qs.points[a].face]++;
+  }
+  std::vector<Vote> reseeded;
+  for (const Vote& v : members) {
+    Vote w = v;
+    w.transform = refined;
+    reseeded.push_back(w);
+  }
+  int32_t added = 0;
+  for (size_t f = 0; f < qs.face_count.size(); ++f) {
+    const int32_t n = qs.face_count[f];
+    if (n == 0 || 2 * matched_in_face[f] >= n) continue;
+    int32_t tried = 0;
+    for (int32_t k = 0; k < n && tried < 3; k += std::max(1, n / 3)) {
+      const int32_t i = qs.face_first[f] + k;
+      if (is_matched[i]) continue;
+      ++tried;
+      const int32_t j = c_grid.Nearest(refined.Apply(qs.points[i].position),
+                                       nets.options.validation.seed_radius * h);
+      if (j < 0) continue;
+      Vote v;
+      v.a = i;
+      v.b = j;
+      v.transform = refined;
+      reseeded.push_back(v);
+      ++added;
+    }
+  }
+  ValidationOptions vo = nets.options.validation;
+  vo.max_seeds += added;
+  std::optional<GrownPatchPair> again =
+      GrowPatchPair(qs, nets.c, refined, cls, reseeded, nets.c_info.centroid, nets.diag, vo);
+  if (again && again->matches.a.size() > fwd.matches.a.size()) return again;
+  return std::nullopt;
+}
+
+// C's matched points: grown back from C onto Q with the inverse, seeded by
+// (up to ~300 of) the correspondences; C's side of them when that fails.
+std::vector<int32_t> CandidatePoints(const MatchNets& nets, const GrownPatchPair& fwd,
+                                     IsometryClass cls) {
+  // Back growth only measures C's side: one round, few refinements.
+  ValidationOptions back_options = nets.options.validation;
+  back_options.growth_rounds = 1;
+  back_options.refine_iterations = 2;
+  const RigidTransform inv = fwd.transform.Inverse();
+  std::vector<Vote> back;
+  const size_t m = fwd.matches.a.size();
+  const size_t step = std::max<size_t>(1, m / 300);
+  for (size_t k = 0; k < m; k += step) {
+    Vote v;
+    v.a = fwd.matches.b[k];
+    v.b = fwd.matches.a[k];
+    v.transform = inv;
+    back.push_back(v);
+  }
+  std::optional<GrownPatchPair> rev =
+      GrowPatchPair(nets.c, nets.qs, inv, cls, back, nets.q_info.centroid, nets.diag,
+                    back_options);
+  return rev ? Distinct(rev->matches.a) : Distinct(fwd.matches.b);
+}
+
+// Adds f to `found`, merged into the first transform it agrees with (the
+// larger patch's transform and RMS kept).
+void AddOrMerge(Found f, const Box3& c_box, double tolerance,
+                std::vector<Found>* found) {
+  for (Found& g : *found) {
+    if (TransformDiscrepancy(g.t, f.t, c_box) <= tolerance) {
+      if (f.fwd.a.size() > g.fwd.a.size()) std::swap(g.t, f.t), std::swap(g.rms, f.rms);
+      g.fwd.a.insert(g.fwd.a.end(), f.fwd.a.begin(), f.fwd.a.end());
+      g.fwd.b.insert(g.fwd.b.end(), f.fwd.b.begin(), f.fwd.b.end());
+      g.fwd.deviation.insert(g.fwd.deviation.end(), f.fwd.deviation.begin(),
+                             f.fwd.deviation.end());
+      g.c_points = Distinct([&] {
+        std::vector<int32_t> u = g.c_points;
+        u.insert(u.end(), f.c_points.begin(), f.c_points.end());
+        return u;
+      }());
+      g.votes += f.votes;
+      return;
+    }
+  }
+  found->push_back(std::move(f));
+}
+
+// Validates each chosen hypothesis (Q onto C, then C back onto Q) and
+// merges the transforms that agree.
+std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>& votes,
+                                       const Consensus& con,
+                                       const std::vector<int32_t>& chosen) {
+  const ModelMatchOptions& options = nets.options;
+  const int32_t nv = static_cast<int32_t>(votes.size());
+  const Box3 c_box = BoxOf(nets.c);
+  std::vector<Found> found;
+  bool done[2] = {false, false};  // a direct / indirect match covering Q
+  bool regrown[2] = {false, false};  // a direct / indirect growth redone
+  for (int32_t vi : chosen) {
+    const int hand = con.indirect[vi] ? 1 : 0;
+    if (done[hand]) continue;
+    if (!(con.indirect[vi] ? options.indirect : options.direct)) continue;
+    if (options.stop_at_full && (done[0] || done[1])) break;
+    std::vector<Vote> members;
+    for (int32_t j = 0; j < nv; ++j)
+      if (con.Agree(vi, j)) members.push_back(votes[j]);
+    const IsometryClass cls = con.indirect[vi] ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
+    std::optional<GrownPatchPair> fwd =
+        GrowPatchPair(nets.qs, nets.c, votes[vi].transform, cls, members, nets.c_info.centroid,
+                      nets.diag, options.validation);
+    if (!fwd) continue;
+    // The growth stops where Q's image leaves C's surface by more than the
+    // test's tolerance, and a rejected point stays rejected. A patch whose
+    // surfaces leave a direction free (cylinders and planes parallel to
+    // one axis: the sides and holes of a block) pins the transform only
+    // across it, so a vote off along that direction by more than the
+    // tolerance grows the sides alone and the refinement cannot recover the
+    // rest; and the growth reaches only the connected regions of Q's net
+    // that hold a seed (a part of several bodies keeps regions no seed vote
+    // fell on). So when the growth covers less than full_coverage of Q:
+    // refine the transform over all of Q (point-to-plane ICP against C's
+    // nearest points, the fit the patch alone could not make), seed every
+    // face left mostly unmatched, grow again, and keep the larger patch.
+    // Only for the best-supported validated transform of each handedness
+    // (a part with many partial self-matches would otherwise pay a second
+    // growth for each).
+    if (!regrown[hand] && nets.q_total > 0 &&
+        nets.MatchedArea(*fwd) < options.full_coverage * nets.q_total) {
+      regrown[hand] = true;
+      std::optional<GrownPatchPair> again = RegrownOverAll(nets, *fwd, members, cls);
+      if (again) fwd = std::move(again);
+    }
+    std::vector<int32_t> c_points = CandidatePoints(nets, *fwd, cls);
+    if (nets.q_total > 0 && nets.MatchedArea(*fwd) >= options.full_coverage * nets.q_total)
+      done[hand] = true;
+    Found f{fwd->transform, fwd->matches, std::move(c_points), fwd->rms,
+            static_cast<int32_t>(members.size())};
+    AddOrMerge(std::move(f), c_box, options.validation.merge_tolerance * nets.diag, &found);
+  }
+  return found;
+}
+
+// The reported match of a merged transform: composed back with the query
+// shift, classified, with its coverages, RMS and face groups.
+ModelMatch MatchOfFound(const Found& f, const MatchNets& nets, const RigidTransform& shift,
+                        double diag_q, double q_area, double c_area) {
+  const SampleNet& q = nets.q;
+  const SampleNet& c = nets.c;
+  const ModelMatchOptions& options = nets.options;
+  const ClassifyOptions out_classify{1e-3, 1e-3};
+  ModelMatch mm;
+  mm.transform = f.t.Compose(shift);
+  mm.mirrored = mm.transform.rotation.determinant() < 0;
+  mm.identity = !mm.mirrored && TransformDiscrepancy(mm.transform, RigidTransform{}, nets.q_box) <=
+                                    options.validation.merge_tolerance * diag_q;
+  mm.params = ClassifyIsometry(mm.transform, nets.c_info.centroid, nets.diag, out_classify);
+  if (mm.identity) mm.params = IsometryParams{};
+  mm.query_points = Distinct(f.fwd.a);
+  mm.candidate_points = f.c_points;
+  mm.coverage_query = q_area > 0 ? std::min(1.0, AreaOf(q, mm.query_points) / q_area) : 0.0;
+  mm.coverage_candidate =
+      c_area > 0 ? std::min(1.0, AreaOf(c, mm.candidate_points) / c_area) : 0.0;
+  double ss = 0.0;
+  for (double d : f.fwd.deviation) ss += d * d;
+  mm.rms_deviation = f.fwd.deviation.empty() ? 0.0 : std::sqrt(ss / f.fwd.deviation.size());
+  mm.votes = f.votes;
+  mm.matches = FaceGroups(q, c, f.fwd);
+  return mm;
+}
+
 }  // namespace
 
 SampleNet NetFromPoints(std::vector<SamplePoint> points, double spacing, int32_t pairing_count,
@@ -157,68 +533,14 @@ SampleNet NetFromPoints(std::vector<SamplePoint> points, double spacing, int32_t
   // Directed edges (i, j) found from i, then symmetrised by sorting.
   std::vector<std::pair<int32_t, int32_t>> grid_edges, cross_edges;
   grid_edges.reserve(static_cast<size_t>(n) * 16);
-  if (n > 0 && spacing > 0) {
-    PointGrid index(pos, grid_r);
-    std::vector<int32_t> near;
-    std::vector<std::pair<double, int32_t>> same;
-    std::vector<std::pair<int32_t, std::pair<double, int32_t>>> other;  // face, (d, j)
-    for (int32_t i = 0; i < n; ++i) {
-      near.clear();
-      index.Within(pos[i], grid_r, &near);
-      same.clear();
-      other.clear();
-      const int32_t fi = net.points[i].face;
-      for (int32_t j : near) {
-        if (j == i) continue;
-        const double d = (pos[j] - pos[i]).squaredNorm();
-        const int32_t fj = net.points[j].face;
-        if (fj == fi) {
-          same.push_back({d, j});
-        } else if (d <= cross_r * cross_r) {
-          other.push_back({fj, {d, j}});
-        }
-      }
-      if (same.size() > 8) {
-        std::nth_element(same.begin(), same.begin() + 8, same.end());
-        same.resize(8);
-      }
-      for (const auto& dj : same) {
-        grid_edges.push_back({i, dj.second});
-        grid_edges.push_back({dj.second, i});
-      }
-      std::sort(other.begin(), other.end());
-      for (size_t k = 0; k < other.size(); ++k) {
-        if (k > 0 && other[k].first == other[k - 1].first) continue;  // nearest per face
-        cross_edges.push_back({i, other[k].second.second});
-        cross_edges.push_back({other[k].second.second, i});
-      }
-    }
-  }
+  if (n > 0 && spacing > 0)
+    LinksFromPoints(net, pos, grid_r, cross_r, &grid_edges, &cross_edges);
   for (auto* edges : {&grid_edges, &cross_edges}) {
     std::sort(edges->begin(), edges->end());
     edges->erase(std::unique(edges->begin(), edges->end()), edges->end());
   }
-  net.link_offsets.assign(n + 1, 0);
-  net.grid_link_count.assign(n, 0);
-  net.links.reserve(grid_edges.size() + cross_edges.size());
-  size_t g = 0, c = 0;
-  for (int32_t i = 0; i < n; ++i) {
-    const size_t g0 = g;
-    while (g < grid_edges.size() && grid_edges[g].first == i) net.links.push_back(grid_edges[g++].second);
-    net.grid_link_count[i] = static_cast<uint8_t>(std::min<size_t>(g - g0, 255));
-    while (c < cross_edges.size() && cross_edges[c].first == i) net.links.push_back(cross_edges[c++].second);
-    net.link_offsets[i + 1] = static_cast<int32_t>(net.links.size());
-  }
-  int32_t max_face = -1;
-  for (const SamplePoint& p : net.points) max_face = std::max(max_face, p.face);
-  net.face_first.assign(max_face + 1, 0);
-  net.face_count.assign(max_face + 1, 0);
-  for (int32_t i = n - 1; i >= 0; --i) {
-    const int32_t f = net.points[i].face;
-    if (f < 0) continue;
-    net.face_first[f] = i;
-    net.face_count[f]++;
-  }
+  StoreLinks(grid_edges, cross_edges, &net);
+  StoreFaceRanges(&net);
   net.pairing = ChoosePairingSubset(net, pairing_count, seed);
   return net;
 }
@@ -232,192 +554,16 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   const RigidTransform shift = QueryShift(diag);
   const SampleNet qs = Moved(q, shift);
 
-  std::vector<int32_t> c_ids;
-  for (int32_t i = 0; i < c.size(); ++i)
-    if (!c.points[i].umbilic) c_ids.push_back(i);
-  VoteOptions vopt = options.votes;
-  vopt.pairing.max_partners_per_point = options.max_partners;
-  const std::vector<PointPair> pairs = PairPointsBetween(qs, qs.pairing, c, c_ids, vopt.pairing);
-  const std::vector<Vote> votes = VotesFromPairs(qs, c, pairs, c_info.centroid, diag, vopt);
+  const std::vector<Vote> votes = VotesBetween(qs, c, c_info, diag, options);
   result.vote_count = static_cast<int32_t>(votes.size());
   if (votes.empty()) return result;
+  const Consensus con = ConsensusOf(qs, votes, diag_q, options);
+  const std::vector<int32_t> chosen = ChosenHypotheses(con, options);
 
-  // Consensus over the images of four anchors spanning the moved query.
-  Vec3 centre = Vec3::Zero();
-  for (const SamplePoint& p : qs.points) centre += p.position;
-  centre /= static_cast<double>(qs.size());
-  const std::array<Vec3, 4> anchors = {centre, centre + 0.5 * diag_q * Vec3::UnitX(),
-                                       centre + 0.5 * diag_q * Vec3::UnitY(),
-                                       centre + 0.5 * diag_q * Vec3::UnitZ()};
-  const int32_t nv = static_cast<int32_t>(votes.size());
-  std::vector<std::array<Vec3, 4>> image(nv);
-  std::vector<bool> indirect(nv);
-  for (int32_t i = 0; i < nv; ++i) {
-    for (int k = 0; k < 4; ++k) image[i][k] = votes[i].transform.Apply(anchors[k]);
-    indirect[i] = votes[i].transform.rotation.determinant() < 0;
-  }
-  const double tau = options.agree_fraction * diag_q;
-  auto gap = [&](int32_t i, int32_t j) {
-    double g = 0.0;
-    for (int k = 0; k < 4; ++k) g = std::max(g, (image[i][k] - image[j][k]).norm());
-    return g;
-  };
-  const int32_t h = std::min(nv, std::max(1, options.hypotheses));
-  std::vector<std::pair<int32_t, int32_t>> scored;  // (-count, vote)
-  for (int32_t s = 0; s < h; ++s) {
-    const int32_t i = static_cast<int32_t>((static_cast<int64_t>(s) * nv) / h +
-                                           (options.seed % std::max(1, nv / h)));
-    const int32_t vi = std::min(i, nv - 1);
-    int32_t count = 0;
-    for (int32_t j = 0; j < nv; ++j)
-      if (indirect[j] == indirect[vi] && gap(vi, j) <= tau) ++count;
-    scored.push_back({-count, vi});
-  }
-  std::sort(scored.begin(), scored.end());
-  std::vector<int32_t> chosen;
-  for (const auto& [neg, vi] : scored) {
-    if (-neg < options.min_votes) break;
-    if (static_cast<int32_t>(chosen.size()) >= options.max_transforms) break;
-    // Only transforms of an admitted handedness take a slot.
-    if (!(indirect[vi] ? options.indirect : options.direct)) continue;
-    bool dup = false;
-    for (int32_t cv : chosen)
-      if (indirect[cv] == indirect[vi] && gap(cv, vi) <= 2 * tau) dup = true;
-    if (!dup) chosen.push_back(vi);
-  }
-
-  const Box3 c_box = BoxOf(c);
-  const Box3 q_box = BoxOf(q);
-  const ClassifyOptions out_classify{1e-3, 1e-3};
-  struct Found {
-    RigidTransform t;  // qs -> c
-    PatchCorrespondence fwd;
-    std::vector<int32_t> c_points;
-    double rms;
-    int32_t votes;
-  };
-  std::vector<Found> found;
-  // Back growth only measures C's side: one round, few refinements.
-  ValidationOptions back_options = options.validation;
-  back_options.growth_rounds = 1;
-  back_options.refine_iterations = 2;
-  const double q_total = NetArea(q);
-  std::vector<Vec3> c_pos(c.size());
-  for (int32_t i = 0; i < c.size(); ++i) c_pos[i] = c.points[i].position;
-  std::unique_ptr<PointGrid> c_grid;  // built when first needed
-  bool done[2] = {false, false};  // a direct / indirect match covering Q
-  bool regrown[2] = {false, false};  // a direct / indirect growth redone
-  for (int32_t vi : chosen) {
-    if (done[indirect[vi] ? 1 : 0]) continue;
-    if (!(indirect[vi] ? options.indirect : options.direct)) continue;
-    if (options.stop_at_full && (done[0] || done[1])) break;
-    std::vector<Vote> members;
-    for (int32_t j = 0; j < nv; ++j)
-      if (indirect[j] == indirect[vi] && gap(vi, j) <= tau) members.push_back(votes[j]);
-    const IsometryClass cls = indirect[vi] ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
-    std::optional<GrownPatchPair> fwd =
-        GrowPatchPair(qs, c, votes[vi].transform, cls, members, c_info.centroid, diag,
-                      options.validation);
-    if (!fwd) continue;
-    // The growth stops where Q's image leaves C's surface by more than the
-    // test's tolerance, and a rejected point stays rejected. A patch whose
-    // surfaces leave a direction free (cylinders and planes parallel to
-    // one axis: the sides and holes of a block) pins the transform only
-    // across it, so a vote off along that direction by more than the
-    // tolerance grows the sides alone and the refinement cannot recover the
-    // rest; and the growth reaches only the connected regions of Q's net
-    // that hold a seed (a part of several bodies keeps regions no seed vote
-    // fell on). So when the growth covers less than full_coverage of Q:
-    // refine the transform over all of Q (point-to-plane ICP against C's
-    // nearest points, the fit the patch alone could not make), seed every
-    // face left mostly unmatched (up to 3 points each, paired with their
-    // images' nearest points of C), grow again, and keep the larger patch.
-    // Only for the best-supported validated transform of each handedness
-    // (a part with many partial self-matches would otherwise pay a second
-    // growth for each).
-    if (!regrown[indirect[vi] ? 1 : 0] && q_total > 0 &&
-        AreaOf(q, Distinct(fwd->matches.a)) < options.full_coverage * q_total) {
-      regrown[indirect[vi] ? 1 : 0] = true;
-      const double h = std::max(qs.spacing, c.spacing);
-      if (!c_grid) c_grid = std::make_unique<PointGrid>(c_pos, 2.0 * h);
-      const RigidTransform refined = RefineOverAll(qs, c, *c_grid, fwd->transform, h);
-      std::vector<int32_t> matched_in_face(qs.face_count.size(), 0);
-      std::vector<bool> is_matched(qs.size(), false);
-      for (int32_t a : Distinct(fwd->matches.a)) {
-        is_matched[a] = true;
-        if (qs.points[a].face >= 0) matched_in_face[qs.points[a].face]++;
-      }
-      std::vector<Vote> reseeded;
-      for (const Vote& v : members) {
-        Vote w = v;
-        w.transform = refined;
-        reseeded.push_back(w);
-      }
-      int32_t added = 0;
-      for (size_t f = 0; f < qs.face_count.size(); ++f) {
-        const int32_t n = qs.face_count[f];
-        if (n == 0 || 2 * matched_in_face[f] >= n) continue;
-        int32_t tried = 0;
-        for (int32_t k = 0; k < n && tried < 3; k += std::max(1, n / 3)) {
-          const int32_t i = qs.face_first[f] + k;
-          if (is_matched[i]) continue;
-          ++tried;
-          const int32_t j = c_grid->Nearest(refined.Apply(qs.points[i].position),
-                                            options.validation.seed_radius * h);
-          if (j < 0) continue;
-          Vote v;
-          v.a = i;
-          v.b = j;
-          v.transform = refined;
-          reseeded.push_back(v);
-          ++added;
-        }
-      }
-      ValidationOptions vo = options.validation;
-      vo.max_seeds += added;
-      std::optional<GrownPatchPair> again =
-          GrowPatchPair(qs, c, refined, cls, reseeded, c_info.centroid, diag, vo);
-      if (again && again->matches.a.size() > fwd->matches.a.size()) fwd = std::move(again);
-    }
-    // Back from C onto Q with the inverse, seeded by the correspondences.
-    const RigidTransform inv = fwd->transform.Inverse();
-    std::vector<Vote> back;
-    const size_t m = fwd->matches.a.size();
-    const size_t step = std::max<size_t>(1, m / 300);
-    for (size_t k = 0; k < m; k += step) {
-      Vote v;
-      v.a = fwd->matches.b[k];
-      v.b = fwd->matches.a[k];
-      v.transform = inv;
-      back.push_back(v);
-    }
-    std::optional<GrownPatchPair> rev =
-        GrowPatchPair(c, qs, inv, cls, back, q_info.centroid, diag, back_options);
-    if (q_total > 0 && AreaOf(q, Distinct(fwd->matches.a)) >= options.full_coverage * q_total)
-      done[indirect[vi] ? 1 : 0] = true;
-    Found f{fwd->transform, fwd->matches,
-            rev ? Distinct(rev->matches.a) : Distinct(fwd->matches.b), fwd->rms,
-            static_cast<int32_t>(members.size())};
-    bool merged = false;
-    for (Found& g : found) {
-      if (TransformDiscrepancy(g.t, f.t, c_box) <= options.validation.merge_tolerance * diag) {
-        if (f.fwd.a.size() > g.fwd.a.size()) std::swap(g.t, f.t), std::swap(g.rms, f.rms);
-        g.fwd.a.insert(g.fwd.a.end(), f.fwd.a.begin(), f.fwd.a.end());
-        g.fwd.b.insert(g.fwd.b.end(), f.fwd.b.begin(), f.fwd.b.end());
-        g.fwd.deviation.insert(g.fwd.deviation.end(), f.fwd.deviation.begin(),
-                               f.fwd.deviation.end());
-        g.c_points = Distinct([&] {
-          std::vector<int32_t> u = g.c_points;
-          u.insert(u.end(), f.c_points.begin(), f.c_points.end());
-          return u;
-        }());
-        g.votes += f.votes;
-        merged = true;
-        break;
-      }
-    }
-    if (!merged) found.push_back(std::move(f));
-  }
+  MatchNets nets{q, qs, c, q_info, c_info, options, diag, NetArea(q), BoxOf(q), {}, nullptr};
+  nets.c_pos.resize(c.size());
+  for (int32_t i = 0; i < c.size(); ++i) nets.c_pos[i] = c.points[i].position;
+  const std::vector<Found> found = ValidatedTransforms(nets, votes, con, chosen);
 
   const double q_area = AreaOf(q, [&] {
     std::vector<int32_t> all(q.size());
@@ -425,26 +571,8 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
     return all;
   }());
   const double c_area = NetArea(c);
-  for (const Found& f : found) {
-    ModelMatch mm;
-    mm.transform = f.t.Compose(shift);
-    mm.mirrored = mm.transform.rotation.determinant() < 0;
-    mm.identity = !mm.mirrored && TransformDiscrepancy(mm.transform, RigidTransform{}, q_box) <=
-                                      options.validation.merge_tolerance * diag_q;
-    mm.params = ClassifyIsometry(mm.transform, c_info.centroid, diag, out_classify);
-    if (mm.identity) mm.params = IsometryParams{};
-    mm.query_points = Distinct(f.fwd.a);
-    mm.candidate_points = f.c_points;
-    mm.coverage_query = q_area > 0 ? std::min(1.0, AreaOf(q, mm.query_points) / q_area) : 0.0;
-    mm.coverage_candidate =
-        c_area > 0 ? std::min(1.0, AreaOf(c, mm.candidate_points) / c_area) : 0.0;
-    double ss = 0.0;
-    for (double d : f.fwd.deviation) ss += d * d;
-    mm.rms_deviation = f.fwd.deviation.empty() ? 0.0 : std::sqrt(ss / f.fwd.deviation.size());
-    mm.votes = f.votes;
-    mm.matches = FaceGroups(q, c, f.fwd);
-    result.matches.push_back(std::move(mm));
-  }
+  for (const Found& f : found)
+    result.matches.push_back(MatchOfFound(f, nets, shift, diag_q, q_area, c_area));
   std::sort(result.matches.begin(), result.matches.end(),
             [](const ModelMatch& a, const ModelMatch& b) {
               return a.coverage_query * a.coverage_candidate >
