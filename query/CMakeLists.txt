@@ -3,6 +3,12 @@
 # SQL or OpenCASCADE type here.
 add_library(isodex_search
   similar_search.cc
+  ranking.cc
+  verification.cc
+  net_cache.cc
+  record_nets.cc
+  store_indexes.cc
+  duplicates.cc
 )
 target_include_directories(isodex_search PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_search
