@@ -18,8 +18,8 @@
 
 namespace isodex {
 
-// State of a net point of A during one growth.
-enum : uint8_t { kUnvisited = 0, kAccepted = 1, kRejected = 2 };
+// State of a net point of A during one growth (Growth::state).
+enum GrowthState : uint8_t { kUnvisited = 0, kAccepted = 1, kRejected = 2 };
 
 // A seed pair oriented so that T maps a onto (near) b.
 struct OrientedSeed {
