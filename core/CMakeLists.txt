@@ -3,6 +3,11 @@ add_library(isodex_core
   clustering.cc
   mean_shift.cc
   spectral_clustering.cc
+  spectral_graph.cc
+  spectral_eigen.cc
+  spectral_split.cc
+  spectral_merge.cc
+  kmeans.cc
   isometry.cc
   detect.cc
   sample_net.cc
@@ -16,6 +21,10 @@ add_library(isodex_core
   face_hypotheses.cc
   detection.cc
   validation.cc
+  patch_pair.cc
+  growth.cc
+  surface_icp.cc
+  rigid_fit.cc
   part_symmetry.cc
   symmetry_groups.cc
   descriptors.cc
