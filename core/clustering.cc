@@ -1,5 +1,7 @@
 #include "core/clustering.h"
 
+#include <algorithm>
+
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
@@ -37,6 +39,18 @@ double AdjustedRandIndex(const std::vector<int>& a, const std::vector<int>& b) {
                                                                        : 0.0;
   }
   return (index - expected) / (maximum - expected);
+}
+
+void SetOrderedClusters(std::vector<Cluster> clusters, Clustering* result) {
+  std::sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
+    if (a.weight != b.weight) return a.weight > b.weight;
+    if (a.density != b.density) return a.density > b.density;
+    return a.members[0] < b.members[0];
+  });
+  for (size_t c = 0; c < clusters.size(); ++c)
+    for (int i : clusters[c].members) result->labels[i] = static_cast<int>(c);
+  result->k = static_cast<int>(clusters.size());
+  result->clusters = std::move(clusters);
 }
 
 }  // namespace isodex

@@ -55,6 +55,12 @@ struct Clustering {
 // Sizes must match (asserted); empty inputs give 1.
 double AdjustedRandIndex(const std::vector<int>& a, const std::vector<int>& b);
 
+// Puts `clusters` into `result` in the reported order (largest weight
+// first; ties: denser first, then smallest member index) and sets k and
+// the labels of their members (result->labels must already be sized to
+// the item count, -1 for noise).
+void SetOrderedClusters(std::vector<Cluster> clusters, Clustering* result);
+
 }  // namespace isodex
 
 #endif  // ISODEX_CORE_CLUSTERING_H_

@@ -286,17 +286,7 @@ absl::StatusOr<Clustering> MeanShiftClusters(
     c.spread = sum / c.members.size();
     clusters.push_back(std::move(c));
   }
-  std::sort(clusters.begin(), clusters.end(),
-            [](const Cluster& a, const Cluster& b) {
-              if (a.weight != b.weight) return a.weight > b.weight;
-              if (a.density != b.density) return a.density > b.density;
-              return a.members[0] < b.members[0];
-            });
-  for (size_t c = 0; c < clusters.size(); ++c) {
-    for (int i : clusters[c].members) result.labels[i] = static_cast<int>(c);
-  }
-  result.k = static_cast<int>(clusters.size());
-  result.clusters = std::move(clusters);
+  SetOrderedClusters(std::move(clusters), &result);
   return result;
 }
 

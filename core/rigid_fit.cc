@@ -34,7 +34,7 @@ RigidTransform FitMirror(const std::vector<Vec3>& src,
   const Eigen::SelfAdjointEigenSolver<Mat3> eigen(cost);
   const Vec3 m = eigen.eigenvectors().col(0).normalized();
   RigidTransform out;
-  out.rotation = Mat3::Identity() - 2.0 * m * m.transpose();
+  out.rotation = MirrorMatrix(m);
   out.translation = 2.0 * mean_w.dot(m) * m;
   return out;
 }
@@ -59,7 +59,7 @@ RigidTransform FitGlideReflection(const std::vector<Vec3>& src,
       Mat3(0.5 * (cross + cross.transpose())));
   const Vec3 m = eigen.eigenvectors().col(0).normalized();
   RigidTransform out;
-  out.rotation = Mat3::Identity() - 2.0 * m * m.transpose();
+  out.rotation = MirrorMatrix(m);
   out.translation = mean_y - out.rotation * mean_x;
   return out;
 }

@@ -271,19 +271,8 @@ void FinishClusters(const ClusterProblem& problem, const Context& ctx,
     for (int i : c.members) c.weight += ctx.weights[i];
     MedoidAndSpread(problem, degree, &c);
   }
-  std::sort(clusters.begin(), clusters.end(),
-            [](const Cluster& a, const Cluster& b) {
-              if (a.weight != b.weight) return a.weight > b.weight;
-              if (a.density != b.density) return a.density > b.density;
-              return a.members[0] < b.members[0];
-            });
-  for (size_t c = 0; c < clusters.size(); ++c) {
-    for (int i : clusters[c].members) result->labels[i] = static_cast<int>(c);
-  }
-  result->k = static_cast<int>(clusters.size());
-  result->block_ratio =
-      spectral::BlockRatio(ctx.affinity, result->labels, result->k);
-  result->clusters = std::move(clusters);
+  SetOrderedClusters(std::move(clusters), result);
+  result->block_ratio = spectral::BlockRatio(ctx.affinity, result->labels, result->k);
 }
 
 }  // namespace
