@@ -10,11 +10,16 @@ add_library(isodex_eval_models
   models/truth_scenes.cc
   models/mechanical_parts.cc
   models/part_families.cc
+  models/copies_truth.cc
+  models/model_writer.cc
+  models/model_copies.cc
 )
 target_include_directories(isodex_eval_models PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_eval_models
   PUBLIC isodex_occt nlohmann_json::nlohmann_json absl::status absl::statusor
-         TKPrim TKBO TKFillet)
+         TKPrim TKBO TKFillet
+  # model_copies: the sha256 of the copies (indexer/sha256.h).
+  PRIVATE isodex_indexer absl::str_format)
 
 # isodex_eval: the scorers and the `generate` / `evaluate*` subcommands.
 add_library(isodex_eval

@@ -44,6 +44,7 @@ isodex_test(mechanical_parts_test SOURCES mechanical_parts_test.cc LIBS isodex_e
 isodex_test(mechanical_detect_test SOURCES mechanical_detect_test.cc LIBS isodex_eval_models)
 isodex_test(boundary_test SOURCES boundary_test.cc LIBS isodex_eval_models)
 isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc LIBS isodex_eval_models)
+isodex_test(model_copies_test SOURCES model_copies_test.cc LIBS isodex_eval_models)
 
 # --- storage ---
 isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage)
