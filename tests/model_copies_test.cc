@@ -322,6 +322,36 @@ TEST_F(GeneratedCopiesTest, BSplineSolidThroughStepAndIges) {
   EXPECT_EQ(truth->copies[2].file, "bspline.reexport.iges");
 }
 
+TEST_F(GeneratedCopiesTest, AnalyticSolidAsStepMirroredOutward) {
+  // Planes and a cylinder: STEP placements are right-handed, so the
+  // mirrored copy's surfaces are re-parameterised by the writer; its faces
+  // must still point out of the material.
+  const std::string model = Path("plate.step");
+  ASSERT_TRUE(WriteModelFile(shapes::PlateWithHole(40, 30, 8, 6), ModelFormat::kStep, model).ok());
+  absl::StatusOr<CopiesTruth> truth = WriteCopiesOfModel(model, dir_.string());
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  ExpectTrueCopies(model, *truth, Path("plate.copies.json"));
+  absl::StatusOr<BrepModel> mirrored = BrepModel::Read(Path("plate.mirrored.step"));
+  ASSERT_TRUE(mirrored.ok());
+  EXPECT_NEAR(ClosedVolume(mirrored->shape()), 40 * 30 * 8 - M_PI * 36 * 8, 1e-6 * 40 * 30 * 8);
+}
+
+TEST_F(GeneratedCopiesTest, IgesAsTrimmedSurfacesIsSewnBack) {
+  const std::string model = Path("plate.step");
+  ASSERT_TRUE(WriteModelFile(shapes::PlateWithHole(40, 30, 8, 6), ModelFormat::kStep, model).ok());
+  CopyOptions options;
+  options.iges_brep = false;
+  absl::StatusOr<CopiesTruth> truth = WriteCopiesOfModel(model, dir_.string(), options);
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  ExpectTrueCopies(model, *truth, Path("plate.copies.json"));
+  // Trimmed surfaces (IGES 144), no BRep entity (186).
+  std::ifstream in(Path("plate.reexport.iges"));
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("     144"), std::string::npos);
+  EXPECT_EQ(text.str().find("     186"), std::string::npos);
+}
+
 TEST_F(GeneratedCopiesTest, FreeFormPatchAsIges) {
   const std::string model = Path("patch.iges");
   ASSERT_TRUE(WriteModelFile(shapes::FreeFormPatch(30, 20, 4, 3), ModelFormat::kIges, model).ok());

@@ -15,6 +15,8 @@ namespace isodex {
 namespace {
 
 using nlohmann::json;
+// Written in the documented field order (nlohmann::json would sort them).
+using ordered = nlohmann::ordered_json;
 
 constexpr std::string_view kSchema = "isodex.copies-truth/1";
 
@@ -24,8 +26,8 @@ std::optional<ModelFormat> FormatFromName(std::string_view name) {
   return std::nullopt;
 }
 
-json MatrixJson(const RigidTransform& t) {
-  json m = json::array();
+ordered MatrixJson(const RigidTransform& t) {
+  ordered m = ordered::array();
   for (int r = 0; r < 3; ++r)
     m.push_back({t.rotation(r, 0), t.rotation(r, 1), t.rotation(r, 2), t.translation(r)});
   return m;
@@ -127,7 +129,7 @@ std::optional<CopyKind> CopyKindFromName(std::string_view name) {
 }
 
 std::string CopiesTruthJson(const CopiesTruth& truth) {
-  json copies = json::array();
+  ordered copies = ordered::array();
   for (const ModelCopy& c : truth.copies) {
     copies.push_back({{"file", c.file},
                       {"kind", std::string(CopyKindName(c.kind))},
@@ -138,13 +140,13 @@ std::string CopiesTruthJson(const CopiesTruth& truth) {
                       {"face_count", c.face_count},
                       {"area", c.area},
                       {"check",
-                       {{"area_error", c.check.area_error},
+                       ordered{{"area_error", c.check.area_error},
                         {"volume_error", c.check.volume_error},
                         {"bbox_error", c.check.bbox_error},
                         {"vertex_error", c.check.vertex_error},
                         {"vertices", c.check.vertices}}}});
   }
-  const json j = {{"schema", std::string(kSchema)},
+  const ordered j = {{"schema", std::string(kSchema)},
                   {"source", truth.source},
                   {"source_sha256", truth.source_sha256},
                   {"source_format", std::string(ModelFormatName(truth.source_format))},

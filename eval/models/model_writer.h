@@ -24,7 +24,10 @@ struct ModelWriteOptions {
 // Writes `shape` (lengths in mm) to `path` in `format`, the file's unit set
 // to millimetres; the extension of `path` is not looked at. Errors name the
 // path: InvalidArgument when OpenCASCADE cannot translate the shape (or
-// throws while doing so), Unavailable when the file cannot be written.
+// throws while doing so), Unavailable when the file cannot be written; no
+// partial file is left behind. Sets OpenCASCADE's process-wide
+// xstep.cascade.unit and write.step.unit to MM (as BrepModel::Read sets
+// the first): not for concurrent use with other exchange code.
 absl::Status WriteModelFile(const TopoDS_Shape& shape, ModelFormat format,
                             const std::string& path, const ModelWriteOptions& options = {});
 
