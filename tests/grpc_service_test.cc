@@ -255,9 +255,14 @@ TEST_F(GrpcTest, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   ASSERT_TRUE(hurried);
   expect(hurried->IndexFile("slow", Model("freeform-mirror-pair.brep"), true).status(),
          absl::StatusCode::kDeadlineExceeded, "");
+  // gRPC rounds deadlines up to whole milliseconds, so a cached
+  // GetSymmetries can beat a 1 us deadline on an idle machine: the expired
+  // call is a similarity query, whose verification takes far longer.
   fast.deadline_s = 1e-6;
   auto expired = Client(server_.address(), fast);
-  expect(expired->GetSymmetries("torus").status(), absl::StatusCode::kDeadlineExceeded, "");
+  RemoteSimilarQuery torus;
+  torus.part_id = "torus";
+  expect(expired->FindSimilarParts(torus).status(), absl::StatusCode::kDeadlineExceeded, "");
 
   // Still serving, and nothing was stored by the failed calls.
   EXPECT_EQ(client->Health().value_or("?"), "SERVING");
