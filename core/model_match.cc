@@ -8,6 +8,7 @@
 #include <numeric>
 #include <set>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "core/pairing.h"
@@ -289,15 +290,21 @@ std::vector<int32_t> ChosenHypotheses(const Consensus& con,
   }
   std::sort(scored.begin(), scored.end());
   std::vector<int32_t> chosen;
+  int32_t taken[2] = {0, 0};  // slots used by direct / indirect transforms
   for (const auto& [neg, vi] : scored) {
     if (-neg < options.min_votes) break;
-    if (static_cast<int32_t>(chosen.size()) >= options.max_transforms) break;
-    // Only transforms of an admitted handedness take a slot.
+    // Only transforms of an admitted handedness take a slot, and each
+    // handedness has its own: the mirror images of a symmetric part must
+    // not crowd out the direct motion that decides it is no chiral pair.
     if (!(con.indirect[vi] ? options.indirect : options.direct)) continue;
+    if (taken[con.indirect[vi] ? 1 : 0] >= options.max_transforms) continue;
     bool dup = false;
     for (int32_t cv : chosen)
       if (con.indirect[cv] == con.indirect[vi] && con.Gap(cv, vi) <= 2 * con.tau) dup = true;
-    if (!dup) chosen.push_back(vi);
+    if (!dup) {
+      chosen.push_back(vi);
+      ++taken[con.indirect[vi] ? 1 : 0];
+    }
   }
   return chosen;
 }
@@ -449,7 +456,10 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
     const int hand = con.indirect[vi] ? 1 : 0;
     if (done[hand]) continue;
     if (!(con.indirect[vi] ? options.indirect : options.direct)) continue;
-    if (options.stop_at_full && (done[0] || done[1])) break;
+    // A direct match covering Q ends the search; an indirect one does not:
+    // a direct one may match as well (the part has a mirror plane, so its
+    // mirror image is a moved copy and the pair is not chiral).
+    if (options.stop_at_full && done[0]) break;
     std::vector<Vote> members;
     for (int32_t j = 0; j < nv; ++j)
       if (con.Agree(vi, j)) members.push_back(votes[j]);
@@ -487,6 +497,100 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
     AddOrMerge(std::move(f), c_box, options.validation.merge_tolerance * nets.diag, &found);
   }
   return found;
+}
+
+// Area-weighted centroid and principal axes (columns, by increasing
+// moment) of a net's points.
+struct InertiaFrame {
+  Vec3 centroid = Vec3::Zero();
+  Mat3 axes = Mat3::Identity();
+};
+
+InertiaFrame InertiaOf(const SampleNet& net) {
+  InertiaFrame f;
+  double area = 0.0;
+  for (const SamplePoint& p : net.points) {
+    f.centroid += p.area * p.position;
+    area += p.area;
+  }
+  if (!(area > 0)) return f;
+  f.centroid /= area;
+  Mat3 m = Mat3::Zero();
+  for (const SamplePoint& p : net.points) {
+    const Vec3 d = p.position - f.centroid;
+    m += p.area * d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat3> eigen(m);
+  f.axes = eigen.eigenvectors();
+  return f;
+}
+
+// Whole-part alignment hypotheses (ours, issue 14): the rigid maps of Q's
+// inertia frame onto C's, one per sign choice of the three axes (four
+// direct, four indirect). A moved or mirrored copy of a part, or the part
+// re-exported, is one of them up to the part's own symmetries, whatever
+// its faces: a block of planes and holes gives the votes little to pin its
+// rotation about a hole, and the frames do not need them.
+std::vector<RigidTransform> AlignmentHypotheses(const SampleNet& qs, const SampleNet& c) {
+  const InertiaFrame fq = InertiaOf(qs), fc = InertiaOf(c);
+  std::vector<RigidTransform> out;
+  for (int s = 0; s < 8; ++s) {
+    const Vec3 signs((s & 1) ? -1.0 : 1.0, (s & 2) ? -1.0 : 1.0, (s & 4) ? -1.0 : 1.0);
+    RigidTransform t;
+    t.rotation = fc.axes * signs.asDiagonal() * fq.axes.transpose();
+    t.translation = fc.centroid - t.rotation * fq.centroid;
+    out.push_back(t);
+  }
+  return out;
+}
+
+// Validates the alignment hypotheses of the admitted handedness that no
+// validated transform already covers: seeds are points of Q spread over
+// its net paired with their images' nearest points of C; a partial growth
+// is refined over all of Q as for votes.
+void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
+  const ModelMatchOptions& options = nets.options;
+  const SampleNet& qs = nets.qs;
+  const double h = std::max(qs.spacing, nets.c.spacing);
+  const PointGrid& c_grid = nets.CGrid(h);
+  const Box3 c_box = BoxOf(nets.c);
+  bool done[2] = {false, false};
+  for (const Found& f : *found)
+    if (nets.q_total > 0 && AreaOf(nets.q, Distinct(f.fwd.a)) >= options.full_coverage * nets.q_total)
+      done[f.t.rotation.determinant() < 0 ? 1 : 0] = true;
+  for (const RigidTransform& t : AlignmentHypotheses(qs, nets.c)) {
+    const int hand = t.rotation.determinant() < 0 ? 1 : 0;
+    if (done[hand] || !(hand ? options.indirect : options.direct)) continue;
+    std::vector<Vote> seeds;
+    const int32_t step = std::max<int32_t>(1, qs.size() / options.alignment_seeds);
+    for (int32_t i = 0; i < qs.size(); i += step) {
+      const int32_t j = c_grid.Nearest(t.Apply(qs.points[i].position),
+                                       options.validation.seed_radius * h);
+      if (j < 0) continue;
+      Vote v;
+      v.a = i;
+      v.b = j;
+      v.transform = t;
+      seeds.push_back(v);
+    }
+    if (static_cast<int32_t>(seeds.size()) < options.min_votes) continue;
+    const IsometryClass cls = hand ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
+    ValidationOptions vo = options.validation;
+    vo.max_seeds = std::max<int32_t>(vo.max_seeds, static_cast<int32_t>(seeds.size()));
+    std::optional<GrownPatchPair> fwd =
+        GrowPatchPair(qs, nets.c, t, cls, seeds, nets.c_info.centroid, nets.diag, vo);
+    if (!fwd) continue;
+    if (nets.q_total > 0 && nets.MatchedArea(*fwd) < options.full_coverage * nets.q_total) {
+      std::optional<GrownPatchPair> again = RegrownOverAll(nets, *fwd, seeds, cls);
+      if (again) fwd = std::move(again);
+    }
+    if (nets.q_total > 0 && nets.MatchedArea(*fwd) >= options.full_coverage * nets.q_total)
+      done[hand] = true;
+    std::vector<int32_t> c_points = CandidatePoints(nets, *fwd, cls);
+    Found f{fwd->transform, fwd->matches, std::move(c_points), fwd->rms,
+            static_cast<int32_t>(seeds.size())};
+    AddOrMerge(std::move(f), c_box, options.validation.merge_tolerance * nets.diag, found);
+  }
 }
 
 // The reported match of a merged transform: composed back with the query
@@ -563,7 +667,8 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   MatchNets nets{q, qs, c, q_info, c_info, options, diag, NetArea(q), BoxOf(q), {}, nullptr};
   nets.c_pos.resize(c.size());
   for (int32_t i = 0; i < c.size(); ++i) nets.c_pos[i] = c.points[i].position;
-  const std::vector<Found> found = ValidatedTransforms(nets, votes, con, chosen);
+  std::vector<Found> found = ValidatedTransforms(nets, votes, con, chosen);
+  if (options.alignment) ValidateAlignments(nets, &found);
 
   const double q_area = AreaOf(q, [&] {
     std::vector<int32_t> all(q.size());

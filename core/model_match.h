@@ -42,8 +42,8 @@ struct ModelMatchOptions {
   // where the hypothesis moves them (votes are a few degrees off).
   int32_t hypotheses = 1000;
   double agree_fraction = 0.06;
-  // Transforms validated at most, most supported first, and the fewest
-  // agreeing votes a transform needs.
+  // Transforms validated at most per handedness, most supported first,
+  // and the fewest agreeing votes a transform needs.
   int32_t max_transforms = 6;
   int32_t min_votes = 6;
   // Once a transform of one handedness maps this much of Q's area, the
@@ -52,10 +52,17 @@ struct ModelMatchOptions {
   double full_coverage = 0.95;
   // Which transforms to validate (a query that excludes mirror images
   // need not validate indirect ones), and whether to stop at the first
-  // match of either handedness that maps full_coverage of Q.
+  // direct match that maps full_coverage of Q (an indirect one never
+  // stops the search: a direct match may cover as much).
   bool direct = true;
   bool indirect = true;
   bool stop_at_full = false;
+  // Whole-part queries (ours): also try the maps of Q's inertia frame onto
+  // C's (core/model_match.cc, AlignmentHypotheses) for a handedness that no
+  // voted transform covers, seeded from alignment_seeds points of Q. Off
+  // for feature queries: a patch's frame is not the part's.
+  bool alignment = false;
+  int32_t alignment_seeds = 24;
   VoteOptions votes;
   ValidationOptions validation;
   uint64_t seed = 1;

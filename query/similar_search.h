@@ -58,7 +58,11 @@ struct SimilarResult {
   // IsometryClass of `transform`; kIdentity when the candidate is the
   // query's shape in the same pose.
   IsometryClass cls = IsometryClass::kIdentity;
-  bool mirrored = false;     // exactly when det(R) < 0
+  // A chiral (left/right-hand) pair: det(R) < 0 and no direct isometry
+  // matches as well (coverage within 0.01). The mirror image of a part
+  // with a mirror plane is a moved copy of it: not mirrored, and the
+  // transform is then that motion.
+  bool mirrored = false;
   RigidTransform transform;  // maps the query's matched patch onto the candidate's, mm
   double coverage_query = 0.0;
   double coverage_candidate = 0.0;

@@ -15,9 +15,17 @@ namespace {
 // copies, then partial matches in proportion to their coverage; a loose
 // fit costs up to 5% (half of it at an RMS deviation of 1% of the net
 // spacing: exact copies fit to ~1e-6 h, a cap deformed by 3% to ~1e-2 h).
+// The coverage a match is ranked by: of the query for a feature query,
+// of both parts otherwise.
+double Coverage(const ModelMatch& m, bool feature_query) {
+  return feature_query ? m.coverage_query : std::sqrt(m.coverage_query * m.coverage_candidate);
+}
+
+// Coverages that count as the same match (issue 14: within 1%).
+bool SameCoverage(double direct, double indirect) { return direct >= indirect - 0.01; }
+
 double Score(const ModelMatch& m, bool feature_query, double spacing) {
-  const double cov = feature_query ? m.coverage_query
-                                   : std::sqrt(m.coverage_query * m.coverage_candidate);
+  const double cov = Coverage(m, feature_query);
   const double r = m.rms_deviation / std::max(0.01 * spacing, 1e-12);
   const double fit = 1.0 / (1.0 + r * r);
   double s = cov * (0.95 + 0.05 * fit);
@@ -26,13 +34,28 @@ double Score(const ModelMatch& m, bool feature_query, double spacing) {
   return std::clamp(s, 0.0, 1.0);
 }
 
-bool Admitted(const ModelMatch& m, MirroredMode mode) {
+// `chiral`: an indirect match that no direct match equals.
+bool Admitted(bool chiral, MirroredMode mode) {
   switch (mode) {
     case MirroredMode::kInclude: return true;
-    case MirroredMode::kExclude: return !m.mirrored;
-    case MirroredMode::kOnly: return m.mirrored;
+    case MirroredMode::kExclude: return !chiral;
+    case MirroredMode::kOnly: return chiral;
   }
   return true;
+}
+
+SimilarResult ResultOf(const ModelMatch& m, const std::string& cand_id, double score) {
+  SimilarResult r;
+  r.part_id = cand_id;
+  r.score = score;
+  r.cls = m.identity ? IsometryClass::kIdentity : m.params.cls;
+  r.mirrored = m.mirrored;
+  r.transform = m.transform;
+  r.coverage_query = m.coverage_query;
+  r.coverage_candidate = m.coverage_candidate;
+  r.rms_deviation = m.rms_deviation;
+  for (const FacePatchMatch& f : m.matches) r.matches.push_back({f.query_faces, f.candidate_faces});
+  return r;
 }
 
 }  // namespace
@@ -95,28 +118,27 @@ std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& q
                                        const SampleNet& cnet, const ModelInfo& cinfo,
                                        MirroredMode mode) {
   ModelMatchOptions mo;
-  mo.direct = mode != MirroredMode::kOnly;
+  // Direct matches are validated in every mode: they decide whether an
+  // indirect match is a chiral pair.
+  mo.direct = true;
   mo.indirect = mode != MirroredMode::kExclude;
   // A direct copy outscores any mirror image of no more coverage.
-  mo.stop_at_full = mode == MirroredMode::kInclude;
+  mo.stop_at_full = mode != MirroredMode::kOnly;
+  mo.alignment = !feature_query;
   const ModelMatchResult mr = MatchModels(qnet, qinfo, cnet, cinfo, mo);
   const double h = std::max(qnet.spacing, cnet.spacing);
+  double direct_coverage = -1.0;
+  for (const ModelMatch& m : mr.matches)
+    if (!m.mirrored) direct_coverage = std::max(direct_coverage, Coverage(m, feature_query));
   std::optional<SimilarResult> best;
   for (const ModelMatch& m : mr.matches) {
-    if (!Admitted(m, mode)) continue;
+    const bool chiral = m.mirrored && !SameCoverage(direct_coverage, Coverage(m, feature_query));
+    // A mirror image that a motion matches as well is that motion's match.
+    if (m.mirrored && !chiral) continue;
+    if (!Admitted(chiral, mode)) continue;
     const double score = Score(m, feature_query, h);
     if (best && best->score >= score) continue;
-    SimilarResult r;
-    r.part_id = cand_id;
-    r.score = score;
-    r.cls = m.identity ? IsometryClass::kIdentity : m.params.cls;
-    r.mirrored = m.mirrored;
-    r.transform = m.transform;
-    r.coverage_query = m.coverage_query;
-    r.coverage_candidate = m.coverage_candidate;
-    r.rms_deviation = m.rms_deviation;
-    for (const FacePatchMatch& f : m.matches) r.matches.push_back({f.query_faces, f.candidate_faces});
-    best = std::move(r);
+    best = ResultOf(m, cand_id, score);
   }
   return best;
 }

@@ -196,7 +196,7 @@ TEST_F(SimilarTest, SamePoseIsIdentityAndScoresHighest) {
 TEST_F(SimilarTest, MirrorCopyIsIndirectWithItsPlane) {
   const Vec3 n = Vec3(0.2, 0.9, -0.4).normalized();
   const double offset = 35.0;
-  const RigidTransform mirror{Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
+  const RigidTransform mirror = RigidTransform::Mirror(n, offset);
   const PartRecord mirrored =
       MakeRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), mirror), "mirror");
   absl::StatusOr<std::optional<SimilarResult>> r =
@@ -223,6 +223,30 @@ TEST_F(SimilarTest, MirrorCopyIsIndirectWithItsPlane) {
     EXPECT_LT((*ex)->coverage_query, 0.9);
     EXPECT_LT((*ex)->score, m.score);
   }
+}
+
+// A part with a mirror plane is congruent to its mirror image by a motion:
+// not a left/right-hand pair, so the match is direct (issue 14 item 4).
+TEST(SimilarChiralityTest, MirrorImageOfASymmetricPartIsADirectMatch) {
+  const TopoDS_Shape plate = shapes::PlateWithHole(60, 40, 5, 8);
+  const PartRecord base = MakeRecord(plate, "plate");
+  const RigidTransform mirror =
+      RigidTransform::Mirror(Vec3(0.3, -0.8, 0.5), Vec3(12.0, -4.0, 30.0));
+  const PartRecord image = MakeRecord(shapes::Transformed(plate, mirror), "plate-mirror");
+  for (MirroredMode mode : {MirroredMode::kInclude, MirroredMode::kExclude}) {
+    absl::StatusOr<std::optional<SimilarResult>> r = VerifyCandidate(base, {}, image, mode);
+    ASSERT_TRUE(r.ok()) << r.status();
+    ASSERT_TRUE(r->has_value()) << static_cast<int>(mode);
+    EXPECT_FALSE((*r)->mirrored) << static_cast<int>(mode);
+    EXPECT_GT((*r)->transform.rotation.determinant(), 0.0);
+    EXPECT_GT((*r)->coverage_query, 0.95);
+    EXPECT_GT((*r)->coverage_candidate, 0.95);
+  }
+  // Nothing chiral to report.
+  absl::StatusOr<std::optional<SimilarResult>> only =
+      VerifyCandidate(base, {}, image, MirroredMode::kOnly);
+  ASSERT_TRUE(only.ok()) << only.status();
+  EXPECT_FALSE(only->has_value());
 }
 
 std::vector<int32_t> NonPlanarFaces(const PartRecord& r) {
