@@ -3,13 +3,15 @@
 #ifndef ISODEX_EVAL_COMMANDS_H_
 #define ISODEX_EVAL_COMMANDS_H_
 
+#include "absl/status/status.h"
+
 namespace isodex::cli {
 
 // argv[0] is the subcommand name.
-int RunGenerate(int argc, char** argv);
-int RunEvaluate(int argc, char** argv);
-int RunEvaluateSimilar(int argc, char** argv);
-int RunEvaluateMechanical(int argc, char** argv);
+absl::Status RunGenerate(int argc, char** argv);
+absl::Status RunEvaluate(int argc, char** argv);
+absl::Status RunEvaluateSimilar(int argc, char** argv);
+absl::Status RunEvaluateMechanical(int argc, char** argv);
 
 }  // namespace isodex::cli
 

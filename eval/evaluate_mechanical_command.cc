@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/detect.h"
+#include "core/status_macros.h"
 #include "eval/models/mechanical_parts.h"
 #include "indexer/detect_file.h"
 #include "tools/args.h"
@@ -60,9 +61,7 @@ nlohmann::json TotalsJson(const FamilyTotals& t) {
           {"max_ms", t.MaxMs()}};
 }
 
-}  // namespace
-
-int RunEvaluateMechanical(int argc, char** argv) {
+Args EvaluateMechanicalArgs() {
   Args args("isodex evaluate-mechanical",
             "isodex evaluate-mechanical [DIR] [--occt-truth FILE [--occt-dir D]] [--json FILE|-] "
             "[--verbose]",
@@ -93,161 +92,138 @@ int RunEvaluateMechanical(int argc, char** argv) {
   args.Option("json", "FILE|-", "write per-part and per-family scores as JSON");
   args.Flag("verbose", "list missed and false symmetries of each part on stderr");
   AddSamplingOptions(args);
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("evaluate-mechanical", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (args.positional().size() > 1 || (args.positional().empty() && !args.Has("occt-truth"))) {
-    PrintError("evaluate-mechanical", absl::InvalidArgumentError(
-                                          "expects one DIR argument and/or --occt-truth FILE"));
-    return kExitUsage;
-  }
+  return args;
+}
+
+struct MechanicalSettings {
+  SamplingOptions sampling;
+  DetectOptions detect;
+  MechanicalScoreOptions score;
+  bool verbose = false;
+  std::string only;
+};
+
+// A usage error for a bad value.
+absl::StatusOr<MechanicalSettings> GetMechanicalSettings(const Args& args) {
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   absl::StatusOr<double> tolerance = args.GetDouble("tolerance", 0.01, 1e-6, 1.0);
   absl::StatusOr<double> min_coverage = args.GetDouble("min-coverage", 0.985, 0.0, 1.0);
   absl::StatusOr<ClusteringMethod> clustering =
       ParseClustering(args.GetOr("clustering", "spectral"));
-  for (const absl::Status& s :
-       {sampling.status(), tolerance.status(), min_coverage.status(), clustering.status()})
-    if (!s.ok()) {
-      PrintError("evaluate-mechanical", s);
-      return kExitUsage;
-    }
-  DetectOptions options;
-  options.seed = sampling->seed;
-  options.clustering = *clustering;
-  MechanicalScoreOptions score_options;
-  score_options.tolerance = *tolerance;
-  score_options.min_coverage = *min_coverage;
-  const bool verbose = args.Has("verbose");
-  const std::string only = args.GetOr("only", "");
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
+      {sampling.status(), tolerance.status(), min_coverage.status(), clustering.status()})));
+  MechanicalSettings settings;
+  settings.sampling = *sampling;
+  settings.detect.seed = sampling->seed;
+  settings.detect.clustering = *clustering;
+  settings.score.tolerance = *tolerance;
+  settings.score.min_coverage = *min_coverage;
+  settings.verbose = args.Has("verbose");
+  settings.only = args.GetOr("only", "");
+  return settings;
+}
 
+// The generated parts of `dir` (NAME.brep + NAME.truth.json), sorted.
+absl::StatusOr<std::vector<Job>> GeneratedJobs(const fs::path& dir) {
+  std::vector<fs::path> models;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".brep") models.push_back(e.path());
+  if (ec || models.empty())
+    return absl::InvalidArgumentError(absl::StrCat(dir.string(),
+                                                   ": no .brep models (run isodex generate ",
+                                                   dir.string(), " --family mechanical)"));
+  std::sort(models.begin(), models.end());
   std::vector<Job> jobs;
-  if (!args.positional().empty()) {
-    const fs::path dir = args.positional()[0];
-    std::vector<fs::path> models;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.path().extension() == ".brep") models.push_back(e.path());
-    if (ec || models.empty()) {
-      PrintError("evaluate-mechanical",
-                 absl::InvalidArgumentError(absl::StrCat(
-                     dir.string(), ": no .brep models (run isodex generate ", dir.string(),
-                     " --family mechanical)")));
-      return kExitFailure;
-    }
-    std::sort(models.begin(), models.end());
-    for (const fs::path& m : models) {
-      fs::path truth_path = m;
-      truth_path.replace_extension(".truth.json");
-      absl::StatusOr<std::string> text = ReadAll(truth_path.string());
-      if (!text.ok()) {
-        PrintError("evaluate-mechanical", text.status());
-        return kExitFailure;
-      }
-      absl::StatusOr<ParsedMechanicalTruth> truth = ParseMechanicalTruthJson(*text);
-      if (!truth.ok()) {
-        PrintError("evaluate-mechanical",
-                   absl::InvalidArgumentError(absl::StrCat(truth_path.string(), ": ",
-                                                           truth.status().message())));
-        return kExitFailure;
-      }
-      Job job;
-      job.name = m.stem().string();
-      job.family = truth->family;
-      job.model_path = m.string();
-      job.truth = *truth;
-      jobs.push_back(job);
-    }
+  for (const fs::path& m : models) {
+    fs::path truth_path = m;
+    truth_path.replace_extension(".truth.json");
+    ISODEX_ASSIGN_OR_RETURN(const std::string text, ReadAll(truth_path.string()));
+    absl::StatusOr<ParsedMechanicalTruth> truth = ParseMechanicalTruthJson(text);
+    if (!truth.ok())
+      return absl::InvalidArgumentError(
+          absl::StrCat(truth_path.string(), ": ", truth.status().message()));
+    Job job;
+    job.name = m.stem().string();
+    job.family = truth->family;
+    job.model_path = m.string();
+    job.truth = *truth;
+    jobs.push_back(job);
   }
-  if (auto truth_file = args.Get("occt-truth")) {
-    absl::StatusOr<std::string> text = ReadAll(*truth_file);
-    if (!text.ok()) {
-      PrintError("evaluate-mechanical", text.status());
-      return kExitFailure;
-    }
-    absl::StatusOr<std::vector<OcctTruthLine>> lines = ParseOcctTruth(*text);
-    if (!lines.ok()) {
-      PrintError("evaluate-mechanical", absl::InvalidArgumentError(absl::StrCat(
-                                            *truth_file, ": ", lines.status().message())));
-      return kExitFailure;
-    }
-    const fs::path dir = args.GetOr("occt-dir", "/usr/share/opencascade/data");
-    for (const OcctTruthLine& line : *lines) {
-      Job job;
-      job.name = line.model;
-      job.family = "occt";
-      job.model_path = (dir / line.model).string();
-      job.occt = true;
-      job.line = line;
-      jobs.push_back(job);
-    }
-  }
+  return jobs;
+}
 
-  std::vector<PartScore> scores;
-  nlohmann::json parts = nlohmann::json::array();
-  for (const Job& job : jobs) {
-    if (!only.empty() && job.name.find(only) == std::string::npos) continue;
-    const auto t0 = std::chrono::steady_clock::now();
-    absl::StatusOr<PartRecord> record = DetectFile(job.model_path, *sampling, options);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!record.ok()) {
-      PrintError("evaluate-mechanical", record.status());
-      return kExitFailure;
-    }
-    const ModelInfo& info = record->model;
-    const Detection* d = &record->detection;
-    MechanicalTruth truth;
-    Vec3 center;
-    double diagonal;
-    if (job.occt) {
-      center = info.bbox.Center();
-      diagonal = info.diagonal;
-      absl::StatusOr<MechanicalTruth> t = OcctTruth(job.line, center, diagonal);
-      if (!t.ok()) {
-        PrintError("evaluate-mechanical", t.status());
-        return kExitFailure;
-      }
-      truth = *t;
-    } else {
-      truth = job.truth.truth;
-      center = job.truth.center;
-      diagonal = job.truth.diagonal;
-    }
-    PartScore s = ScoreMechanical(job.name, job.family, truth, *d, center, diagonal, score_options);
-    s.detect_ms = ms;
-    std::cerr << absl::StrFormat(
-        "  %-28s %-8s true %-7s found %-7s mirrors %d/%d axes %d/%d false %d  %.0f ms%s\n",
-        s.name, s.family, s.true_schoenflies, s.found_schoenflies, s.found_mirrors,
-        s.true_mirrors, s.found_axes, s.true_axes, s.false_symmetries, ms,
-        s.truncated ? " (validation truncated)" : "");
-    if (verbose)
-      for (const std::string& n : s.notes) std::cerr << "      " << n << "\n";
-    parts.push_back({{"name", s.name},
-                     {"family", s.family},
-                     {"faces", info.faces.size()},
-                     {"true_schoenflies", s.true_schoenflies},
-                     {"found_schoenflies", s.found_schoenflies},
-                     {"true_mirrors", s.true_mirrors},
-                     {"found_mirrors", s.found_mirrors},
-                     {"true_axes", s.true_axes},
-                     {"found_axes", s.found_axes},
-                     {"whole_part", s.whole_part},
-                     {"false_symmetries", s.false_symmetries},
-                     {"validation_truncated", s.truncated},
-                     {"notes", s.notes},
-                     {"ms", ms}});
-    scores.push_back(std::move(s));
+// The models of an OCCT truth file, found in `dir`.
+absl::StatusOr<std::vector<Job>> OcctJobs(const std::string& truth_file, const fs::path& dir) {
+  ISODEX_ASSIGN_OR_RETURN(const std::string text, ReadAll(truth_file));
+  absl::StatusOr<std::vector<OcctTruthLine>> lines = ParseOcctTruth(text);
+  if (!lines.ok())
+    return absl::InvalidArgumentError(absl::StrCat(truth_file, ": ", lines.status().message()));
+  std::vector<Job> jobs;
+  for (const OcctTruthLine& line : *lines) {
+    Job job;
+    job.name = line.model;
+    job.family = "occt";
+    job.model_path = (dir / line.model).string();
+    job.occt = true;
+    job.line = line;
+    jobs.push_back(job);
   }
-  if (scores.empty()) {
-    PrintError("evaluate-mechanical", absl::InvalidArgumentError("no model to score"));
-    return kExitFailure;
+  return jobs;
+}
+
+nlohmann::json PartScoreJson(const PartScore& s, size_t faces) {
+  return {{"name", s.name},
+          {"family", s.family},
+          {"faces", faces},
+          {"true_schoenflies", s.true_schoenflies},
+          {"found_schoenflies", s.found_schoenflies},
+          {"true_mirrors", s.true_mirrors},
+          {"found_mirrors", s.found_mirrors},
+          {"true_axes", s.true_axes},
+          {"found_axes", s.found_axes},
+          {"whole_part", s.whole_part},
+          {"false_symmetries", s.false_symmetries},
+          {"validation_truncated", s.truncated},
+          {"notes", s.notes},
+          {"ms", s.detect_ms}};
+}
+
+// Detects one part and scores it; prints a line (and with --verbose its
+// notes) on stderr and adds its JSON to `parts`.
+absl::StatusOr<PartScore> ScoreJob(const Job& job, const MechanicalSettings& settings,
+                                   nlohmann::json& parts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<PartRecord> record = DetectFile(job.model_path, settings.sampling, settings.detect);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!record.ok()) return record.status();
+  const ModelInfo& info = record->model;
+  MechanicalTruth truth = job.truth.truth;
+  Vec3 center = job.truth.center;
+  double diagonal = job.truth.diagonal;
+  if (job.occt) {
+    // An OCCT model's truth is placed by its bounding box.
+    center = info.bbox.Center();
+    diagonal = info.diagonal;
+    ISODEX_ASSIGN_OR_RETURN(truth, OcctTruth(job.line, center, diagonal));
   }
+  PartScore s = ScoreMechanical(job.name, job.family, truth, record->detection, center, diagonal,
+                                settings.score);
+  s.detect_ms = ms;
+  std::cerr << absl::StrFormat(
+      "  %-28s %-8s true %-7s found %-7s mirrors %d/%d axes %d/%d false %d  %.0f ms%s\n",
+      s.name, s.family, s.true_schoenflies, s.found_schoenflies, s.found_mirrors,
+      s.true_mirrors, s.found_axes, s.true_axes, s.false_symmetries, ms,
+      s.truncated ? " (validation truncated)" : "");
+  if (settings.verbose)
+    for (const std::string& n : s.notes) std::cerr << "      " << n << "\n";
+  parts.push_back(PartScoreJson(s, info.faces.size()));
+  return s;
+}
+
+// The table, one row per family and one for all parts; the families' JSON.
+std::pair<std::string, nlohmann::json> FamilyTable(const std::vector<PartScore>& scores) {
   const std::map<std::string, FamilyTotals> totals = Totals(scores);
   std::ostringstream out;
   out << "| family | parts | mirrors found/true | axes found/true | recall | false (parts) | "
@@ -264,20 +240,53 @@ int RunEvaluateMechanical(int argc, char** argv) {
   for (const auto& [name, t] : totals)
     if (name != "all") row(name, t);
   row("all", totals.at("all"));
+  return {out.str(), families};
+}
+
+// The parts to score: those of DIR, then those of --occt-truth.
+absl::StatusOr<std::vector<Job>> MechanicalJobs(const Args& args) {
+  std::vector<Job> jobs;
+  if (!args.positional().empty()) {
+    ISODEX_ASSIGN_OR_RETURN(jobs, GeneratedJobs(args.positional()[0]));
+  }
+  if (auto truth_file = args.Get("occt-truth")) {
+    ISODEX_ASSIGN_OR_RETURN(
+        std::vector<Job> occt,
+        OcctJobs(*truth_file, args.GetOr("occt-dir", "/usr/share/opencascade/data")));
+    jobs.insert(jobs.end(), occt.begin(), occt.end());
+  }
+  return jobs;
+}
+
+}  // namespace
+
+absl::Status RunEvaluateMechanical(int argc, char** argv) {
+  Args args = EvaluateMechanicalArgs();
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (args.positional().size() > 1 || (args.positional().empty() && !args.Has("occt-truth")))
+    return UsageError("expects one DIR argument and/or --occt-truth FILE");
+  ISODEX_ASSIGN_OR_RETURN(const MechanicalSettings settings, GetMechanicalSettings(args));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<Job> jobs, MechanicalJobs(args));
+  std::vector<PartScore> scores;
+  nlohmann::json parts = nlohmann::json::array();
+  for (const Job& job : jobs) {
+    if (!settings.only.empty() && job.name.find(settings.only) == std::string::npos) continue;
+    ISODEX_ASSIGN_OR_RETURN(PartScore s, ScoreJob(job, settings, parts));
+    scores.push_back(std::move(s));
+  }
+  if (scores.empty()) return absl::InvalidArgumentError("no model to score");
+  const auto [table, families] = FamilyTable(scores);
   if (auto target = args.Get("json")) {
     const nlohmann::json j = {{"schema", "isodex.evaluate-mechanical/1"},
-                              {"tolerance", *tolerance},
-                              {"min_coverage", *min_coverage},
+                              {"tolerance", settings.score.tolerance},
+                              {"min_coverage", settings.score.min_coverage},
                               {"families", families},
                               {"parts", parts}};
-    if (absl::Status s = WriteText(*target, j.dump(2) + "\n"); !s.ok()) {
-      PrintError("evaluate-mechanical", s);
-      return kExitFailure;
-    }
-    if (*target == "-") return kExitOk;
+    ISODEX_RETURN_IF_ERROR(WriteText(*target, j.dump(2) + "\n"));
+    if (*target == "-") return absl::OkStatus();
   }
-  std::cout << out.str();
-  return kExitOk;
+  std::cout << table;
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "eval/models/mechanical_parts.h"
 #include "eval/models/part_families.h"
 #include "eval/models/shapes.h"
@@ -43,9 +44,7 @@ std::vector<NamedShape> DemoModels() {
   return out;
 }
 
-}  // namespace
-
-int RunGenerate(int argc, char** argv) {
+Args GenerateArgs() {
   Args args("isodex generate", "isodex generate OUT_DIR [--family demo]",
             "Writes models with known geometry as .brep files into OUT_DIR\n"
             "(created if missing), one line per model on stdout.");
@@ -62,112 +61,117 @@ int RunGenerate(int argc, char** argv) {
               "demo");
   args.Flag("with-large", "--family mechanical: also the ~500-face pocket plate");
   args.Option("seed", "S", "seed of the truth scenes and of the mechanical parts' poses", "1");
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("generate", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (args.positional().size() != 1) {
-    PrintError("generate", absl::InvalidArgumentError("expects exactly one OUT_DIR argument"));
-    return kExitUsage;
-  }
-  const std::string family = args.GetOr("family", "demo");
-  if (family != "demo" && family != "truth" && family != "similar" && family != "mechanical") {
-    PrintError("generate", absl::InvalidArgumentError(
-                               absl::StrCat("unknown --family '", family,
-                                            "' (known: demo, truth, similar, mechanical)")));
-    return kExitUsage;
-  }
-  absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
-  if (!seed.ok()) {
-    PrintError("generate", seed.status());
-    return kExitUsage;
-  }
-  const std::filesystem::path dir = args.positional()[0];
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    PrintError("generate", absl::InvalidArgumentError(
-                               absl::StrCat(dir.string(), ": cannot create directory")));
-    return kExitFailure;
-  }
+  return args;
+}
+
+// The models of a family, the truth file of each (when it has one), and
+// the relations of the whole family set (--family similar).
+struct Family {
   std::vector<NamedShape> models;
   std::vector<std::string> truths;
   std::string similar_truth;
-  if (family == "demo") {
-    models = DemoModels();
-  } else if (family == "mechanical") {
-    MechanicalOptions options;
-    options.seed = static_cast<uint64_t>(*seed);
-    options.include_large = args.Has("with-large");
-    for (const MechanicalPart& p : MakeMechanicalParts(options)) {
-      if (p.shape.IsNull()) {
-        PrintError("generate", absl::InternalError(absl::StrCat(
-                                   p.name, ": OpenCASCADE could not build the part")));
-        return kExitFailure;
-      }
-      models.push_back({p.name, absl::StrCat(p.family, ", ", p.truth.schoenflies, ": ",
-                                             p.description),
-                        p.shape});
-      truths.push_back(MechanicalTruthJson(p));
-    }
-  } else if (family == "similar") {
-    FamilyOptions options;
-    options.seed = static_cast<uint64_t>(*seed);
-    nlohmann::json parts = nlohmann::json::array();
-    for (FamilyPart& p : MakePartFamilies(options)) {
-      const std::string relation = FamilyRelationName(p.relation);
-      models.push_back({p.name, p.base.empty() ? relation : absl::StrCat(relation, " of ", p.base),
-                        p.shape});
-      nlohmann::json m = nlohmann::json::array();
-      for (int r = 0; r < 3; ++r)
-        m.push_back({p.transform.rotation(r, 0), p.transform.rotation(r, 1),
-                     p.transform.rotation(r, 2), p.transform.translation(r)});
-      parts.push_back({{"part_id", p.name}, {"base", p.base}, {"relation", relation},
-                       {"matrix", m}});
-    }
-    similar_truth = nlohmann::json{{"schema", "isodex.similar-truth/1"},
-                                   {"seed", *seed},
+};
+
+absl::StatusOr<Family> MechanicalFamily(uint64_t seed, bool include_large) {
+  MechanicalOptions options;
+  options.seed = seed;
+  options.include_large = include_large;
+  Family f;
+  for (const MechanicalPart& p : MakeMechanicalParts(options)) {
+    if (p.shape.IsNull())
+      return absl::InternalError(
+          absl::StrCat(p.name, ": OpenCASCADE could not build the part"));
+    f.models.push_back(
+        {p.name, absl::StrCat(p.family, ", ", p.truth.schoenflies, ": ", p.description), p.shape});
+    f.truths.push_back(MechanicalTruthJson(p));
+  }
+  return f;
+}
+
+Family SimilarFamily(int64_t seed) {
+  FamilyOptions options;
+  options.seed = static_cast<uint64_t>(seed);
+  Family f;
+  nlohmann::json parts = nlohmann::json::array();
+  for (FamilyPart& p : MakePartFamilies(options)) {
+    const std::string relation = FamilyRelationName(p.relation);
+    f.models.push_back(
+        {p.name, p.base.empty() ? relation : absl::StrCat(relation, " of ", p.base), p.shape});
+    nlohmann::json m = nlohmann::json::array();
+    for (int r = 0; r < 3; ++r)
+      m.push_back({p.transform.rotation(r, 0), p.transform.rotation(r, 1),
+                   p.transform.rotation(r, 2), p.transform.translation(r)});
+    parts.push_back({{"part_id", p.name}, {"base", p.base}, {"relation", relation},
+                     {"matrix", m}});
+  }
+  f.similar_truth = nlohmann::json{{"schema", "isodex.similar-truth/1"},
+                                   {"seed", seed},
                                    {"parts", parts}}.dump(1) + "\n";
-  } else {
-    SceneOptions options;
-    options.seed = static_cast<uint64_t>(*seed);
-    for (const TruthScene& scene : MakeTruthScenes(options)) {
-      models.push_back({scene.name,
+  return f;
+}
+
+Family TruthFamily(uint64_t seed) {
+  SceneOptions options;
+  options.seed = seed;
+  Family f;
+  for (const TruthScene& scene : MakeTruthScenes(options)) {
+    f.models.push_back({scene.name,
                         absl::StrCat(scene.family, scene.approximate ? " (approximate)" : "",
                                      ", ", scene.symmetries.size(), " true symmetries"),
                         scene.shape});
-      truths.push_back(TruthJson(scene));
-    }
+    f.truths.push_back(TruthJson(scene));
   }
-  for (size_t i = 0; i < models.size(); ++i) {
-    const NamedShape& m = models[i];
+  return f;
+}
+
+// Writes the models and truth files into `dir`, a line per file on stdout.
+absl::Status WriteFamily(const Family& f, const std::filesystem::path& dir) {
+  for (size_t i = 0; i < f.models.size(); ++i) {
+    const NamedShape& m = f.models[i];
     const std::string path = (dir / (m.name + ".brep")).string();
-    if (!BRepTools::Write(m.shape, path.c_str())) {
-      PrintError("generate", absl::InvalidArgumentError(absl::StrCat(path, ": cannot write")));
-      return kExitFailure;
-    }
-    if (i < truths.size()) {
-      const std::string truth = (dir / (m.name + ".truth.json")).string();
-      if (absl::Status s = WriteText(truth, truths[i]); !s.ok()) {
-        PrintError("generate", s);
-        return kExitFailure;
-      }
-    }
+    if (!BRepTools::Write(m.shape, path.c_str()))
+      return absl::InvalidArgumentError(absl::StrCat(path, ": cannot write"));
+    if (i < f.truths.size())
+      ISODEX_RETURN_IF_ERROR(WriteText((dir / (m.name + ".truth.json")).string(), f.truths[i]));
     std::cout << path << "  " << m.what << "\n";
   }
-  if (!similar_truth.empty()) {
+  if (!f.similar_truth.empty()) {
     const std::string truth = (dir / "similar.truth.json").string();
-    if (absl::Status s = WriteText(truth, similar_truth); !s.ok()) {
-      PrintError("generate", s);
-      return kExitFailure;
-    }
+    ISODEX_RETURN_IF_ERROR(WriteText(truth, f.similar_truth));
     std::cout << truth << "  relations of the parts to their base parts\n";
   }
-  return kExitOk;
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status RunGenerate(int argc, char** argv) {
+  Args args = GenerateArgs();
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (args.positional().size() != 1) return UsageError("expects exactly one OUT_DIR argument");
+  const std::string family = args.GetOr("family", "demo");
+  if (family != "demo" && family != "truth" && family != "similar" && family != "mechanical")
+    return UsageError(absl::StrCat("unknown --family '", family,
+                                   "' (known: demo, truth, similar, mechanical)"));
+  absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
+  if (!seed.ok()) return AsUsageError(seed.status());
+  const std::filesystem::path dir = args.positional()[0];
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    return absl::InvalidArgumentError(absl::StrCat(dir.string(), ": cannot create directory"));
+  Family models;
+  if (family == "demo") {
+    models.models = DemoModels();
+  } else if (family == "mechanical") {
+    ISODEX_ASSIGN_OR_RETURN(models,
+                            MechanicalFamily(static_cast<uint64_t>(*seed), args.Has("with-large")));
+  } else if (family == "similar") {
+    models = SimilarFamily(*seed);
+  } else {
+    models = TruthFamily(static_cast<uint64_t>(*seed));
+  }
+  return WriteFamily(models, dir);
 }
 
 }  // namespace isodex::cli

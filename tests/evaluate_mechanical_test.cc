@@ -278,9 +278,9 @@ TEST(EvaluateMechanicalTest, CommandRejectsBadInput) {
     for (std::string& s : a) argv.push_back(s.data());
     return RunEvaluateMechanical(static_cast<int>(argv.size()), argv.data());
   };
-  EXPECT_EQ(run(no_args), kExitUsage);
-  EXPECT_EQ(run(missing), kExitFailure);
-  EXPECT_EQ(run(bad_tol), kExitUsage);
+  EXPECT_TRUE(IsUsageError(run(no_args)));
+  EXPECT_EQ(ExitCode(run(missing)), kExitFailure);
+  EXPECT_TRUE(IsUsageError(run(bad_tol)));
 }
 
 // Every OCCT truth line: the group elements (and rotations about a

@@ -91,7 +91,8 @@ TEST_F(ReportBrowserTest, OpensWithoutErrorsAndShowsThePatchColours) {
                                    "--height", "700", "--no-legend"};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
-  ASSERT_EQ(cli::RunRender(static_cast<int>(argv.size()), argv.data()), cli::kExitOk);
+  const absl::Status rendered = cli::RunRender(static_cast<int>(argv.size()), argv.data());
+  ASSERT_TRUE(rendered.ok()) << rendered;
   absl::StatusOr<testing::Image> image = testing::ReadPng(png);
   ASSERT_TRUE(image.ok()) << image.status();
   EXPECT_EQ(image->width, 900);
@@ -126,7 +127,8 @@ TEST_F(ReportBrowserTest, RenderRejectsAFileThatIsNotAReport) {
   std::vector<std::string> args = {"render", fake, "-o", dir_ + "/x.png"};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
-  EXPECT_EQ(cli::RunRender(static_cast<int>(argv.size()), argv.data()), cli::kExitFailure);
+  EXPECT_EQ(cli::ExitCode(cli::RunRender(static_cast<int>(argv.size()), argv.data())),
+            cli::kExitFailure);
   EXPECT_FALSE(fs::exists(dir_ + "/x.png"));
 }
 

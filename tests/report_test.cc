@@ -334,7 +334,8 @@ TEST_F(ReportTest, SimilarShowsTheCopiesAndFlagsTheMirrorImage) {
   std::vector<std::string> args = {"report", "patch", "--db", db, "--similar", "-o", out};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
-  ASSERT_EQ(cli::RunReport(static_cast<int>(argv.size()), argv.data()), cli::kExitOk);
+  const absl::Status made = cli::RunReport(static_cast<int>(argv.size()), argv.data());
+  ASSERT_TRUE(made.ok()) << made;
   absl::StatusOr<nlohmann::json> j = cli::ReportJsonFromHtml(ReadFile(out));
   ASSERT_TRUE(j.ok()) << j.status();
   const nlohmann::json& matches = (*j)["similar"]["matches"];
@@ -356,7 +357,7 @@ TEST_F(ReportTest, SimilarShowsTheCopiesAndFlagsTheMirrorImage) {
   std::vector<std::string> bad = {"report", *mirror_path_, "--similar", "-o", out};
   std::vector<char*> bad_argv;
   for (std::string& a : bad) bad_argv.push_back(a.data());
-  EXPECT_EQ(cli::RunReport(static_cast<int>(bad_argv.size()), bad_argv.data()), cli::kExitUsage);
+  EXPECT_TRUE(cli::IsUsageError(cli::RunReport(static_cast<int>(bad_argv.size()), bad_argv.data())));
 }
 
 }  // namespace

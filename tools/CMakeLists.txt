@@ -1,6 +1,7 @@
 # isodex_cli: the subcommands, as a library so tests can call them.
 add_library(isodex_cli
   args.cc
+  command_status.cc
   chromium.cc
   detect_command.cc
   detection_json.cc

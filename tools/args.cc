@@ -3,10 +3,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "tools/command_status.h"
 
 namespace isodex::cli {
 
@@ -139,6 +141,13 @@ absl::StatusOr<int64_t> Args::GetInt(const std::string& name, int64_t fallback, 
     return absl::InvalidArgumentError(absl::StrCat("--", name, " must be in [",
                                                    min, ", ", max, "], got ", *v));
   return static_cast<int64_t>(n);
+}
+
+std::optional<absl::Status> ParseOrHelp(Args& args, int argc, char** argv, int first) {
+  if (absl::Status s = args.Parse(argc, argv, first); !s.ok()) return AsUsageError(s);
+  if (!args.help_requested()) return std::nullopt;
+  std::cout << args.Help();
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

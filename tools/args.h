@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
 namespace isodex::cli {
@@ -58,6 +59,11 @@ class Args {
   std::vector<std::string> positional_;
   bool help_ = false;
 };
+
+// For a command: parses argv[first..) into `args`. Returns the status the
+// command ends with: a usage error naming a bad argument, or OK after
+// printing the help on stdout (-h/--help); nullopt when the command goes on.
+std::optional<absl::Status> ParseOrHelp(Args& args, int argc, char** argv, int first = 1);
 
 }  // namespace isodex::cli
 

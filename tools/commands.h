@@ -1,34 +1,36 @@
-// The isodex subcommands. Each returns the process exit code:
-// 0 success, 1 the input could not be processed, 2 bad usage.
+// The isodex subcommands. Each returns OK on success (--help included), a
+// usage error (IsUsageError, tools/command_status.h) on bad usage, and the
+// error itself when the input could not be processed; tools/main.cc prints
+// a failure and maps it to the exit code 0, 1 or 2.
 #ifndef ISODEX_TOOLS_COMMANDS_H_
 #define ISODEX_TOOLS_COMMANDS_H_
 
 #include <string>
 
+#include "absl/status/status.h"
 #include "core/detection.h"
+#include "tools/command_status.h"
 
 namespace isodex::cli {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitUsage = 2;
-
 // argv[0] is the subcommand name.
-int RunInspect(int argc, char** argv);
-int RunVotes(int argc, char** argv);
-int RunDetect(int argc, char** argv);
-int RunIndex(int argc, char** argv);
-int RunParts(int argc, char** argv);
-int RunShow(int argc, char** argv);
-int RunRm(int argc, char** argv);
-int RunServe(int argc, char** argv);
-int RunQuery(int argc, char** argv);
-int RunLoadTest(int argc, char** argv);
-int RunReport(int argc, char** argv);
-int RunExport(int argc, char** argv);
-int RunRender(int argc, char** argv);
-int RunSimilar(int argc, char** argv);
-int RunDuplicates(int argc, char** argv);
+using Command = absl::Status (*)(int argc, char** argv);
+
+absl::Status RunInspect(int argc, char** argv);
+absl::Status RunVotes(int argc, char** argv);
+absl::Status RunDetect(int argc, char** argv);
+absl::Status RunIndex(int argc, char** argv);
+absl::Status RunParts(int argc, char** argv);
+absl::Status RunShow(int argc, char** argv);
+absl::Status RunRm(int argc, char** argv);
+absl::Status RunServe(int argc, char** argv);
+absl::Status RunQuery(int argc, char** argv);
+absl::Status RunLoadTest(int argc, char** argv);
+absl::Status RunReport(int argc, char** argv);
+absl::Status RunExport(int argc, char** argv);
+absl::Status RunRender(int argc, char** argv);
+absl::Status RunSimilar(int argc, char** argv);
+absl::Status RunDuplicates(int argc, char** argv);
 
 // One symmetry in two lines (detect and show print it).
 std::string DescribeSymmetry(const Symmetry& s);

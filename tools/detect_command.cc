@@ -8,6 +8,7 @@
 #include "absl/strings/str_join.h"
 #include "core/detect.h"
 #include "core/part_symmetry.h"
+#include "core/status_macros.h"
 #include "indexer/detect_file.h"
 #include "tools/args.h"
 #include "tools/commands.h"
@@ -54,7 +55,9 @@ std::string DescribeSymmetry(const Symmetry& s) {
                          s.support);
 }
 
-int RunDetect(int argc, char** argv) {
+namespace {
+
+Args DetectArgs() {
   Args args("isodex detect",
             "isodex detect MODEL [--json FILE|-] [--seed S] [--spacing H] [--pairing-samples N] "
             "[--clustering spectral|meanshift6d]",
@@ -70,74 +73,61 @@ int RunDetect(int argc, char** argv) {
   AddOrientationOption(args);
   args.Flag("no-timings", "write every timing as 0 (byte-identical JSON for the same seed)");
   AddSamplingOptions(args);
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("detect", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (args.positional().size() != 1) {
-    PrintError("detect", absl::InvalidArgumentError("expects exactly one MODEL argument"));
-    return kExitUsage;
-  }
-  absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
-  if (!sampling.ok()) {
-    PrintError("detect", sampling.status());
-    return kExitUsage;
-  }
-  DetectOptions options;
-  options.seed = sampling->seed;
-  absl::StatusOr<ClusteringMethod> clustering =
-      ParseClustering(args.GetOr("clustering", "spectral"));
-  absl::StatusOr<OrientationMethod> orientation =
-      ParseOrientation(args.GetOr("orientation", "combined"));
-  for (const absl::Status& s : {clustering.status(), orientation.status()})
-    if (!s.ok()) {
-      PrintError("detect", s);
-      return kExitUsage;
-    }
-  options.clustering = *clustering;
-  options.votes.orientation.method = *orientation;
+  return args;
+}
 
-  absl::StatusOr<PartRecord> record = DetectFile(args.positional()[0], *sampling, options);
-  if (!record.ok()) {
-    PrintError("detect", record.status());
-    return kExitFailure;
-  }
-  const ModelInfo& info = record->model;
-  const Detection* detection = &record->detection;
-  const StageTimings& t = detection->timings;
-
-  if (auto target = args.Get("json")) {
-    const nlohmann::json j = DetectionJson(info, *detection, !args.Has("no-timings"));
-    if (absl::Status s = WriteText(*target, j.dump(2) + "\n"); !s.ok()) {
-      PrintError("detect", s);
-      return kExitFailure;
-    }
-    if (*target == "-") return kExitOk;
-  }
+// The summary `isodex detect` prints without --json -.
+std::string DetectSummary(const ModelInfo& info, const Detection& detection) {
+  const StageTimings& t = detection.timings;
   std::ostringstream out;
   out << absl::StrFormat("%s: %zu faces, %d net points, %zu symmetries, %zu groups (%.0f ms)\n",
-                         info.path, info.faces.size(), detection->net_points,
-                         detection->symmetries.size(), detection->groups.size(), t.total_ms);
-  for (const Symmetry& s : detection->symmetries) out << "  " << DescribeSymmetry(s) << "\n";
-  for (const SymmetryGroup& g : detection->groups)
+                         info.path, info.faces.size(), detection.net_points,
+                         detection.symmetries.size(), detection.groups.size(), t.total_ms);
+  for (const Symmetry& s : detection.symmetries) out << "  " << DescribeSymmetry(s) << "\n";
+  for (const SymmetryGroup& g : detection.groups)
     out << absl::StrFormat("  group %s order %d: symmetries [%s]\n", GroupTypeName(g.type),
                            g.order, absl::StrJoin(g.members, ","));
-  if (detection->validation_truncated)
+  if (detection.validation_truncated)
     out << "  note: validation's work budget ran out; smaller clusters were not validated\n";
   const PartSymmetry whole =
-      WholePartSymmetry(detection->symmetries, detection->groups, info.diagonal);
+      WholePartSymmetry(detection.symmetries, detection.groups, info.diagonal);
   out << absl::StrFormat("  whole part: %s (generators [%s], coverage %.1f%%)\n",
                          whole.schoenflies, absl::StrJoin(whole.generators, ","),
                          100 * whole.coverage);
   out << absl::StrFormat(
       "  time: read %.0f ms, sample %.0f ms, pair %.0f ms, cluster %.0f ms, validate %.0f ms\n",
       t.read_ms, t.sample_ms, t.pair_ms, t.cluster_ms, t.validate_ms);
-  std::cout << out.str();
-  return kExitOk;
+  return out.str();
+}
+
+}  // namespace
+
+absl::Status RunDetect(int argc, char** argv) {
+  Args args = DetectArgs();
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (args.positional().size() != 1) return UsageError("expects exactly one MODEL argument");
+  absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
+  if (!sampling.ok()) return AsUsageError(sampling.status());
+  absl::StatusOr<ClusteringMethod> clustering =
+      ParseClustering(args.GetOr("clustering", "spectral"));
+  absl::StatusOr<OrientationMethod> orientation =
+      ParseOrientation(args.GetOr("orientation", "combined"));
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({clustering.status(), orientation.status()})));
+  DetectOptions options;
+  options.seed = sampling->seed;
+  options.clustering = *clustering;
+  options.votes.orientation.method = *orientation;
+
+  ISODEX_ASSIGN_OR_RETURN(const PartRecord record,
+                          DetectFile(args.positional()[0], *sampling, options));
+  if (auto target = args.Get("json")) {
+    const nlohmann::json j =
+        DetectionJson(record.model, record.detection, !args.Has("no-timings"));
+    ISODEX_RETURN_IF_ERROR(WriteText(*target, j.dump(2) + "\n"));
+    if (*target == "-") return absl::OkStatus();
+  }
+  std::cout << DetectSummary(record.model, record.detection);
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

@@ -7,6 +7,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "indexer/indexer.h"
 #include "indexer/model_files.h"
 #include "indexer/model_work.h"
@@ -26,10 +27,7 @@ int TerminalWidth(int fd) {
   return 80;
 }
 
-}  // namespace
-
-int RunIndex(int argc, char** argv) {
-  const WorkerLimits limits;
+Args IndexArgs(const WorkerLimits& limits) {
   Args args("isodex index",
             "isodex index PATH... --db FILE [-j N] [--part-id relative-path|stem|MANIFEST.csv]\n"
             "       [--reindex] [--retry-failed] [--timeout-per-model S] [--max-memory-mb M]",
@@ -61,79 +59,82 @@ int RunIndex(int argc, char** argv) {
   args.Option("max-memory-mb", "M", "address space limit of a worker in MiB (0: none)",
               absl::StrCat(limits.max_memory_mb));
   AddSamplingOptions(args);
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("index", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  auto usage = [](const std::string& message) {
-    PrintError("index", absl::InvalidArgumentError(message));
-    return kExitUsage;
-  };
-  const std::optional<std::string> db = args.Get("db");
-  if (!db || db->empty()) return usage("--db FILE is required");
+  return args;
+}
+
+// The options after the files: the indexer's, and the sampling of a model.
+struct IndexSettings {
+  IndexOptions index;
+  SamplingOptions sampling;
+};
+
+absl::StatusOr<IndexSettings> GetIndexSettings(const Args& args, const WorkerLimits& limits) {
   absl::StatusOr<int64_t> workers = args.GetInt("j", DefaultWorkerCount(), 1, 1024);
   absl::StatusOr<double> timeout = args.GetDouble("timeout-per-model", limits.timeout_s, 0, 1e9);
   absl::StatusOr<int64_t> memory = args.GetInt("max-memory-mb", limits.max_memory_mb, 0, 1 << 30);
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
-  for (const absl::Status& s : {workers.status(), timeout.status(), memory.status(), sampling.status()})
-    if (!s.ok()) {
-      PrintError("index", s);
-      return kExitUsage;
-    }
-
-  const std::string mode = args.GetOr("part-id", "relative-path");
-  absl::StatusOr<std::vector<ModelJob>> jobs;
-  std::vector<std::string> warnings;
-  if (absl::EndsWithIgnoreCase(mode, ".csv")) {
-    if (!args.positional().empty())
-      return usage("with a manifest (--part-id " + mode + ") the files come from it: give no PATH");
-    jobs = ReadManifest(mode);
-  } else if (mode == "relative-path" || mode == "stem") {
-    if (args.positional().empty()) return usage("expects at least one PATH");
-    jobs = FindModelFiles(args.positional(),
-                          mode == "stem" ? PartIdMode::kStem : PartIdMode::kRelativePath, &warnings);
-  } else {
-    return usage("--part-id must be relative-path, stem or a .csv manifest, got '" + mode + "'");
-  }
-  for (const std::string& w : warnings) std::cerr << "isodex index: warning: " << w << "\n";
-  if (!jobs.ok()) {
-    PrintError("index", jobs.status());
-    return kExitFailure;
-  }
-
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(*db);
-  if (!store.ok()) {
-    PrintError("index", store.status());
-    return kExitFailure;
-  }
-  IndexOptions options;
+  ISODEX_RETURN_IF_ERROR(AsUsageError(
+      FirstError({workers.status(), timeout.status(), memory.status(), sampling.status()})));
+  IndexSettings settings;
+  settings.sampling = *sampling;
+  IndexOptions& options = settings.index;
   options.workers = static_cast<int32_t>(*workers);
   options.limits.timeout_s = *timeout;
   options.limits.max_memory_mb = *memory;
   options.reindex = args.Has("reindex");
   options.retry_failed = args.Has("retry-failed");
   options.detector_version = DetectorConfig(ISODEX_DETECTOR_VERSION, *sampling);
+  return settings;
+}
+
+// The models to index: the manifest's rows, or the files under the PATHs
+// (warnings about skipped files on stderr).
+absl::StatusOr<std::vector<ModelJob>> IndexJobs(const Args& args) {
+  const std::string mode = args.GetOr("part-id", "relative-path");
+  absl::StatusOr<std::vector<ModelJob>> jobs;
+  std::vector<std::string> warnings;
+  if (absl::EndsWithIgnoreCase(mode, ".csv")) {
+    if (!args.positional().empty())
+      return UsageError("with a manifest (--part-id " + mode +
+                        ") the files come from it: give no PATH");
+    jobs = ReadManifest(mode);
+  } else if (mode == "relative-path" || mode == "stem") {
+    if (args.positional().empty()) return UsageError("expects at least one PATH");
+    jobs = FindModelFiles(args.positional(),
+                          mode == "stem" ? PartIdMode::kStem : PartIdMode::kRelativePath, &warnings);
+  } else {
+    return UsageError("--part-id must be relative-path, stem or a .csv manifest, got '" + mode +
+                      "'");
+  }
+  for (const std::string& w : warnings) std::cerr << "isodex index: warning: " << w << "\n";
+  return jobs;
+}
+
+}  // namespace
+
+absl::Status RunIndex(int argc, char** argv) {
+  const WorkerLimits limits;
+  Args args = IndexArgs(limits);
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  const std::optional<std::string> db = args.Get("db");
+  if (!db || db->empty()) return UsageError("--db FILE is required");
+  ISODEX_ASSIGN_OR_RETURN(const IndexSettings settings, GetIndexSettings(args, limits));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<ModelJob> jobs, IndexJobs(args));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(*db));
   // The same detection options as `isodex detect` with these sampling options.
   DetectOptions detect;
-  detect.seed = sampling->seed;
+  detect.seed = settings.sampling.seed;
 
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
-  std::fprintf(stderr, "isodex index: %zu models, %d workers, into %s\n", jobs->size(),
-               options.workers, db->c_str());
+  std::fprintf(stderr, "isodex index: %zu models, %d workers, into %s\n", jobs.size(),
+               settings.index.workers, db->c_str());
   ProgressPrinter progress(stderr, terminal, terminal ? TerminalWidth(STDERR_FILENO) : 80);
-  absl::StatusOr<IndexSummary> summary =
-      IndexModels(*jobs, **store, DetectionWork(*sampling, detect), options, &progress);
+  absl::StatusOr<IndexSummary> summary = IndexModels(
+      jobs, *store, DetectionWork(settings.sampling, detect), settings.index, &progress);
   progress.Finish();
-  if (!summary.ok()) {
-    PrintError("index", summary.status());
-    return kExitFailure;
-  }
+  if (!summary.ok()) return summary.status();
   std::cout << FormatSummary(*summary) << std::flush;
-  return kExitOk;
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

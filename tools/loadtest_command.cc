@@ -10,6 +10,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "core/status_macros.h"
 #include "query/loadtest.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
@@ -19,68 +20,50 @@
 namespace isodex::cli {
 namespace {
 
-// Copies the indexed parts of `db` (not copies themselves) under ids
-// "copy-K/ID" until it holds `parts` parts.
-int FillDb(const std::string& db, int64_t parts) {
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
-  if (!store.ok()) {
-    PrintError("loadtest", store.status());
-    return kExitFailure;
-  }
+// The indexed parts of `store` that are not copies themselves.
+absl::StatusOr<std::vector<std::string>> OriginalParts(SqliteStore& store) {
   std::vector<std::string> originals;
   ListOptions list;
   list.page_size = kMaxPageSize;
   list.status = PartStatus::kIndexed;
   do {
-    absl::StatusOr<ListPage> page = (*store)->List(list);
-    if (!page.ok()) {
-      PrintError("loadtest", page.status());
-      return kExitFailure;
-    }
-    for (const PartSummary& s : page->parts)
+    ISODEX_ASSIGN_OR_RETURN(const ListPage page, store.List(list));
+    for (const PartSummary& s : page.parts)
       if (s.part_id.rfind("copy-", 0) != 0 && s.part_id.rfind("loadtest/", 0) != 0)
         originals.push_back(s.part_id);
-    list.page_token = page->next_page_token;
+    list.page_token = page.next_page_token;
   } while (!list.page_token.empty());
-  if (originals.empty()) {
-    PrintError("loadtest", absl::FailedPreconditionError(
-                               absl::StrCat(db, ": no indexed part to copy (index models first)")));
-    return kExitFailure;
-  }
-  absl::StatusOr<int64_t> count = (*store)->Count();
-  if (!count.ok()) {
-    PrintError("loadtest", count.status());
-    return kExitFailure;
-  }
-  int64_t have = *count, copies = 0;
+  return originals;
+}
+
+// Copies the indexed parts of `db` (not copies themselves) under ids
+// "copy-K/ID" until it holds `parts` parts.
+absl::Status FillDb(const std::string& db, int64_t parts) {
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(db));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<std::string> originals, OriginalParts(*store));
+  if (originals.empty())
+    return absl::FailedPreconditionError(
+        absl::StrCat(db, ": no indexed part to copy (index models first)"));
+  ISODEX_ASSIGN_OR_RETURN(int64_t have, store->Count());
+  int64_t copies = 0;
   for (int64_t k = 0; have < parts; ++k) {
     for (const std::string& id : originals) {
       if (have >= parts) break;
       const std::string copy = absl::StrCat("copy-", k, "/", id);
-      if ((*store)->GetSummary(copy).ok()) continue;  // from an earlier fill
-      absl::StatusOr<PartRecord> r = (*store)->Get(id);
-      if (!r.ok()) {
-        PrintError("loadtest", r.status());
-        return kExitFailure;
-      }
-      r->part_id = copy;
-      if (absl::Status s = (*store)->Put(*r); !s.ok()) {
-        PrintError("loadtest", s);
-        return kExitFailure;
-      }
+      if (store->GetSummary(copy).ok()) continue;  // from an earlier fill
+      ISODEX_ASSIGN_OR_RETURN(PartRecord r, store->Get(id));
+      r.part_id = copy;
+      ISODEX_RETURN_IF_ERROR(store->Put(r));
       ++have;
       ++copies;
     }
   }
   std::cout << "loadtest: " << db << " holds " << have << " parts (" << copies
             << " copies added of " << originals.size() << " indexed parts)\n";
-  return kExitOk;
+  return absl::OkStatus();
 }
 
-}  // namespace
-
-int RunLoadTest(int argc, char** argv) {
-  const LoadOptions d;
+Args LoadTestArgs(const LoadOptions& d) {
   Args args("isodex loadtest",
             "isodex loadtest [--server HOST:PORT] [--clients N] [--duration S]\n"
             "       [--mix symmetries=1,part=0,list=0,similar=0,index=0,unknown=0]\n"
@@ -109,24 +92,32 @@ int RunLoadTest(int argc, char** argv) {
   args.Flag("json", "print the report as JSON");
   args.Option("fill-db", "FILE", "grow this store by copying its parts (no server)");
   args.Option("parts", "N", "with --fill-db: parts the store should hold");
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("loadtest", s);
-    return kExitUsage;
+  return args;
+}
+
+// --mix: NAME=WEIGHT,... into the weights of `o` (symmetries 0 unless named).
+absl::Status ParseMix(const std::string& mix, LoadOptions& o) {
+  o.w_symmetries = 0;
+  for (absl::string_view item : absl::StrSplit(mix, ',')) {
+    std::pair<std::string, std::string> kv = absl::StrSplit(item, absl::MaxSplits('=', 1));
+    double w = 0;
+    if (!absl::SimpleAtod(kv.second, &w) || w < 0)
+      return UsageError(absl::StrCat("--mix: '", item, "' is not NAME=WEIGHT with a weight >= 0"));
+    if (kv.first == "symmetries") o.w_symmetries = w;
+    else if (kv.first == "part") o.w_get_part = w;
+    else if (kv.first == "list") o.w_list = w;
+    else if (kv.first == "similar") o.w_similar = w;
+    else if (kv.first == "index") o.w_index = w;
+    else if (kv.first == "unknown") o.w_unknown = w;
+    else
+      return UsageError(absl::StrCat("--mix: unknown call '", kv.first,
+                                     "' (known: symmetries, part, list, similar, index, unknown)"));
   }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  auto usage = [](const absl::Status& s) {
-    PrintError("loadtest", s);
-    return kExitUsage;
-  };
-  if (std::optional<std::string> db = args.Get("fill-db")) {
-    absl::StatusOr<int64_t> parts = args.GetInt("parts", 0, 1, 100'000'000);
-    if (!parts.ok() || !args.Has("parts"))
-      return usage(absl::InvalidArgumentError("--fill-db needs --parts N (N >= 1)"));
-    return FillDb(*db, *parts);
-  }
+  return absl::OkStatus();
+}
+
+// The load's options; a usage error for a bad value or token file.
+absl::StatusOr<LoadOptions> GetLoadOptions(const Args& args) {
   LoadOptions o;
   o.client.server = args.GetOr("server", o.client.server);
   o.client.tls_ca_file = args.GetOr("tls-ca", "");
@@ -136,7 +127,7 @@ int RunLoadTest(int argc, char** argv) {
     s << in.rdbuf();
     o.client.token = std::string(absl::StripAsciiWhitespace(s.str()));
     if (!in || o.client.token.empty())
-      return usage(absl::InvalidArgumentError(absl::StrCat("--token-file ", *f, ": no token read")));
+      return UsageError(absl::StrCat("--token-file ", *f, ": no token read"));
   }
   absl::StatusOr<double> deadline = args.GetDouble("deadline", o.client.deadline_s, 1e-3, 1e6);
   absl::StatusOr<int64_t> clients = args.GetInt("clients", o.clients, 1, 1024);
@@ -144,60 +135,59 @@ int RunLoadTest(int argc, char** argv) {
   absl::StatusOr<int64_t> top = args.GetInt("top", o.similar_top_k, 1, 1000);
   absl::StatusOr<double> pause = args.GetDouble("pause-ms", 0, 0, 1e6);
   absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
-  for (const absl::Status& s : {deadline.status(), clients.status(), duration.status(),
-                                top.status(), pause.status(), seed.status()})
-    if (!s.ok()) return usage(s);
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({deadline.status(), clients.status(),
+                                                  duration.status(), top.status(),
+                                                  pause.status(), seed.status()})));
   o.client.deadline_s = *deadline;
   o.clients = static_cast<int32_t>(*clients);
   o.duration_s = *duration;
   o.similar_top_k = static_cast<int32_t>(*top);
   o.pause_ms = *pause;
   o.seed = static_cast<uint64_t>(*seed);
-  o.w_symmetries = 0;
-  for (absl::string_view item : absl::StrSplit(args.GetOr("mix", "symmetries=1"), ',')) {
-    std::pair<std::string, std::string> kv = absl::StrSplit(item, absl::MaxSplits('=', 1));
-    double w = 0;
-    if (!absl::SimpleAtod(kv.second, &w) || w < 0)
-      return usage(absl::InvalidArgumentError(
-          absl::StrCat("--mix: '", item, "' is not NAME=WEIGHT with a weight >= 0")));
-    if (kv.first == "symmetries") o.w_symmetries = w;
-    else if (kv.first == "part") o.w_get_part = w;
-    else if (kv.first == "list") o.w_list = w;
-    else if (kv.first == "similar") o.w_similar = w;
-    else if (kv.first == "index") o.w_index = w;
-    else if (kv.first == "unknown") o.w_unknown = w;
-    else
-      return usage(absl::InvalidArgumentError(absl::StrCat(
-          "--mix: unknown call '", kv.first, "' (known: symmetries, part, list, similar, index, unknown)")));
-  }
+  ISODEX_RETURN_IF_ERROR(ParseMix(args.GetOr("mix", "symmetries=1"), o));
   if (std::optional<std::string> u = args.Get("upload"))
     for (absl::string_view f : absl::StrSplit(*u, ',', absl::SkipEmpty()))
       o.upload_files.emplace_back(f);
-  absl::StatusOr<LoadReport> report = RunLoad(o);
-  if (!report.ok()) {
-    PrintError("loadtest", report.status());
-    return absl::IsInvalidArgument(report.status()) ? kExitUsage : kExitFailure;
+  return o;
+}
+
+nlohmann::json LoadReportJson(const LoadReport& report) {
+  nlohmann::json methods = nlohmann::json::array();
+  for (const MethodStats& m : report.methods)
+    methods.push_back({{"method", m.method}, {"calls", m.calls}, {"ok", m.ok},
+                       {"errors", m.errors}, {"first_error", m.first_error}, {"qps", m.qps},
+                       {"mean_ms", m.mean_ms}, {"p50_ms", m.p50_ms}, {"p90_ms", m.p90_ms},
+                       {"p99_ms", m.p99_ms}, {"max_ms", m.max_ms}});
+  return {{"schema", "isodex.loadtest/1"},
+          {"clients", report.clients},
+          {"wall_s", report.wall_s},
+          {"parts", report.parts},
+          {"calls", report.calls},
+          {"failed", report.failed},
+          {"methods", methods}};
+}
+
+}  // namespace
+
+absl::Status RunLoadTest(int argc, char** argv) {
+  Args args = LoadTestArgs(LoadOptions());
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (std::optional<std::string> db = args.Get("fill-db")) {
+    absl::StatusOr<int64_t> parts = args.GetInt("parts", 0, 1, 100'000'000);
+    if (!parts.ok() || !args.Has("parts")) return UsageError("--fill-db needs --parts N (N >= 1)");
+    return FillDb(*db, *parts);
   }
-  if (args.Has("json")) {
-    nlohmann::json methods = nlohmann::json::array();
-    for (const MethodStats& m : report->methods)
-      methods.push_back({{"method", m.method}, {"calls", m.calls}, {"ok", m.ok},
-                         {"errors", m.errors}, {"first_error", m.first_error}, {"qps", m.qps},
-                         {"mean_ms", m.mean_ms}, {"p50_ms", m.p50_ms}, {"p90_ms", m.p90_ms},
-                         {"p99_ms", m.p99_ms}, {"max_ms", m.max_ms}});
-    std::cout << nlohmann::json{{"schema", "isodex.loadtest/1"},
-                                {"clients", report->clients},
-                                {"wall_s", report->wall_s},
-                                {"parts", report->parts},
-                                {"calls", report->calls},
-                                {"failed", report->failed},
-                                {"methods", methods}}
-                     .dump(2)
-              << "\n";
-  } else {
+  ISODEX_ASSIGN_OR_RETURN(const LoadOptions options, GetLoadOptions(args));
+  absl::StatusOr<LoadReport> report = RunLoad(options);
+  // RunLoad checks the options first: its InvalidArgument is bad usage.
+  if (absl::IsInvalidArgument(report.status())) return AsUsageError(report.status());
+  if (!report.ok()) return report.status();
+  if (args.Has("json"))
+    std::cout << LoadReportJson(*report).dump(2) << "\n";
+  else
     std::cout << FormatLoadReport(*report);
-  }
-  return report->failed == 0 ? kExitOk : kExitFailure;
+  // The report shows the failed calls.
+  return report->failed == 0 ? absl::OkStatus() : ShownFailure();
 }
 
 }  // namespace isodex::cli

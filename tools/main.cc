@@ -1,48 +1,88 @@
-// isodex: one command, subcommands.
+// isodex: one command, subcommands. Each subcommand returns an absl::Status
+// (tools/command_status.h); main prints a failure and maps it to the exit
+// code.
 #include <cstring>
 #include <iostream>
 #include <string>
 
+#include "absl/status/status.h"
 #include "eval/commands.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 
 namespace {
 
-constexpr char kHelp[] =
-    "isodex: symmetric and similar geometry in CAD models\n"
-    "\n"
-    "Usage: isodex COMMAND [ARGS...]\n"
-    "\n"
-    "Commands:\n"
-    "  inspect MODEL     read a model, build its sample net and signatures, summarise\n"
-    "  detect MODEL      the symmetries of a model and the groups they form\n"
-    "  votes MODEL       the isometry votes of a model, per class\n"
-    "  generate OUT_DIR  write the project's own models with known geometry\n"
-    "  evaluate DIR      score detection against generated ground truth\n"
-    "  index PATH...     detect and store every model under PATH (--db FILE)\n"
-    "  parts             list the parts of a database (--db FILE)\n"
-    "  show PART_ID      the stored detection of a part (--db FILE)\n"
-    "  rm PART_ID...     remove parts from a database (--db FILE)\n"
-    "  serve             serve a database over gRPC (--db FILE; docs/api.md)\n"
-    "  query SUBCOMMAND  call a running server: symmetries, similar, index, parts...\n"
-    "  loadtest          load generator against a running server\n"
-    "  report MODEL      a self-contained HTML 3-D report of the symmetries (-o FILE)\n"
-    "  export MODEL      binary glTF, faces coloured by patch, symmetries in extras\n"
-    "  render MODEL      a PNG snapshot of the report (headless Chromium)\n"
-    "  similar PART_ID   stored parts that share patches with a part (--db FILE)\n"
-    "  duplicates        groups of near-identical parts of a database (--db FILE)\n"
-    "  evaluate-similar DIR  score similar on the generated family set (--db FILE)\n"
-    "  evaluate-mechanical DIR  score whole-part symmetry on generated mechanical parts\n"
-    "\n"
-    "Run 'isodex COMMAND --help' for the options of a command.\n";
+using isodex::cli::Command;
+
+struct Subcommand {
+  const char* name;
+  const char* arguments;  // shown after the name in the help; may be empty
+  const char* help;       // one line
+  Command run;
+};
+
+// In the order of `isodex --help`.
+constexpr Subcommand kSubcommands[] = {
+    {"inspect", "MODEL", "read a model, build its sample net and signatures, summarise",
+     isodex::cli::RunInspect},
+    {"detect", "MODEL", "the symmetries of a model and the groups they form",
+     isodex::cli::RunDetect},
+    {"votes", "MODEL", "the isometry votes of a model, per class", isodex::cli::RunVotes},
+    {"generate", "OUT_DIR", "write the project's own models with known geometry",
+     isodex::cli::RunGenerate},
+    {"evaluate", "DIR", "score detection against generated ground truth",
+     isodex::cli::RunEvaluate},
+    {"index", "PATH...", "detect and store every model under PATH (--db FILE)",
+     isodex::cli::RunIndex},
+    {"parts", "", "list the parts of a database (--db FILE)", isodex::cli::RunParts},
+    {"show", "PART_ID", "the stored detection of a part (--db FILE)", isodex::cli::RunShow},
+    {"rm", "PART_ID...", "remove parts from a database (--db FILE)", isodex::cli::RunRm},
+    {"serve", "", "serve a database over gRPC (--db FILE; docs/api.md)", isodex::cli::RunServe},
+    {"query", "SUBCOMMAND", "call a running server: symmetries, similar, index, parts...",
+     isodex::cli::RunQuery},
+    {"loadtest", "", "load generator against a running server", isodex::cli::RunLoadTest},
+    {"report", "MODEL", "a self-contained HTML 3-D report of the symmetries (-o FILE)",
+     isodex::cli::RunReport},
+    {"export", "MODEL", "binary glTF, faces coloured by patch, symmetries in extras",
+     isodex::cli::RunExport},
+    {"render", "MODEL", "a PNG snapshot of the report (headless Chromium)",
+     isodex::cli::RunRender},
+    {"similar", "PART_ID", "stored parts that share patches with a part (--db FILE)",
+     isodex::cli::RunSimilar},
+    {"duplicates", "", "groups of near-identical parts of a database (--db FILE)",
+     isodex::cli::RunDuplicates},
+    {"evaluate-similar", "DIR", "score similar on the generated family set (--db FILE)",
+     isodex::cli::RunEvaluateSimilar},
+    {"evaluate-mechanical", "DIR", "score whole-part symmetry on generated mechanical parts",
+     isodex::cli::RunEvaluateMechanical},
+};
+
+std::string Help() {
+  std::string help =
+      "isodex: symmetric and similar geometry in CAD models\n"
+      "\n"
+      "Usage: isodex COMMAND [ARGS...]\n"
+      "\n"
+      "Commands:\n";
+  for (const Subcommand& c : kSubcommands) {
+    std::string left = c.name;
+    if (*c.arguments) left = left + " " + c.arguments;
+    // The help column starts at 20, at least two spaces after the name.
+    help += "  " + left + std::string(left.size() < 16 ? 18 - left.size() : 2, ' ') + c.help +
+            "\n";
+  }
+  help += "\nRun 'isodex COMMAND --help' for the options of a command.\n";
+  return help;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  using namespace isodex::cli;
+  using isodex::cli::kExitOk;
+  using isodex::cli::kExitUsage;
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
       !std::strcmp(argv[1], "help")) {
-    std::cout << kHelp;
+    std::cout << Help();
     return argc < 2 ? kExitUsage : kExitOk;
   }
   const std::string command = argv[1];
@@ -50,25 +90,14 @@ int main(int argc, char** argv) {
     std::cout << "isodex " << ISODEX_VERSION << " (" << ISODEX_DETECTOR_VERSION << ")\n";
     return kExitOk;
   }
-  if (command == "inspect") return RunInspect(argc - 1, argv + 1);
-  if (command == "generate") return RunGenerate(argc - 1, argv + 1);
-  if (command == "votes") return RunVotes(argc - 1, argv + 1);
-  if (command == "detect") return RunDetect(argc - 1, argv + 1);
-  if (command == "evaluate") return RunEvaluate(argc - 1, argv + 1);
-  if (command == "index") return RunIndex(argc - 1, argv + 1);
-  if (command == "parts") return RunParts(argc - 1, argv + 1);
-  if (command == "show") return RunShow(argc - 1, argv + 1);
-  if (command == "rm") return RunRm(argc - 1, argv + 1);
-  if (command == "serve") return RunServe(argc - 1, argv + 1);
-  if (command == "query") return RunQuery(argc - 1, argv + 1);
-  if (command == "loadtest") return RunLoadTest(argc - 1, argv + 1);
-  if (command == "report") return RunReport(argc - 1, argv + 1);
-  if (command == "export") return RunExport(argc - 1, argv + 1);
-  if (command == "render") return RunRender(argc - 1, argv + 1);
-  if (command == "similar") return RunSimilar(argc - 1, argv + 1);
-  if (command == "duplicates") return RunDuplicates(argc - 1, argv + 1);
-  if (command == "evaluate-similar") return RunEvaluateSimilar(argc - 1, argv + 1);
-  if (command == "evaluate-mechanical") return RunEvaluateMechanical(argc - 1, argv + 1);
+  for (const Subcommand& c : kSubcommands) {
+    if (command != c.name) continue;
+    const absl::Status status = c.run(argc - 1, argv + 1);
+    if (!status.ok() && !status.message().empty())
+      std::cerr << "isodex " << isodex::cli::CommandName(status, c.name) << ": "
+                << status.message() << "\n";
+    return isodex::cli::ExitCode(status);
+  }
   std::cerr << "isodex: unknown command '" << command << "' (see isodex --help)\n";
   return kExitUsage;
 }

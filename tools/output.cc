@@ -36,8 +36,4 @@ absl::Status WriteText(const std::string& target, const std::string& text) {
   return absl::OkStatus();
 }
 
-void PrintError(const std::string& command, const absl::Status& status) {
-  std::cerr << "isodex " << command << ": " << status.message() << "\n";
-}
-
 }  // namespace isodex::cli

@@ -1,4 +1,4 @@
-// Writing command output: JSON to a file or stdout, errors to stderr.
+// Writing command output: JSON to a file or stdout.
 #ifndef ISODEX_TOOLS_OUTPUT_H_
 #define ISODEX_TOOLS_OUTPUT_H_
 
@@ -12,9 +12,6 @@ namespace isodex::cli {
 // (written to a temporary file beside it, then renamed, so a reader never
 // sees half a file). Errors name the path.
 absl::Status WriteText(const std::string& target, const std::string& text);
-
-// Prints "isodex <command>: <message>" to stderr.
-void PrintError(const std::string& command, const absl::Status& status);
 
 }  // namespace isodex::cli
 

@@ -6,9 +6,11 @@
 #include "absl/strings/str_format.h"
 #include "query/similar_search.h"
 #include "core/occt/brep_model.h"
+#include "core/status_macros.h"
 #include "indexer/detect_file.h"
 #include "indexer/sha256.h"
 #include "storage/sqlite_store.h"
+#include "tools/command_status.h"
 #include "tools/model_input.h"
 #include "tools/report_html.h"
 
@@ -87,22 +89,13 @@ nlohmann::json PictureReport(const Picture& picture) {
   return ReportJson(absl::StrCat("isodex report: ", picture.name), std::move(parts));
 }
 
-absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture,
-                                           bool* usage_error) {
-  *usage_error = false;
+absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture) {
   if (!args.Has("similar")) return PictureReport(picture);
   const std::optional<std::string> db = args.Get("db");
-  if (!db) {
-    *usage_error = true;
-    return absl::InvalidArgumentError("--similar needs a stored part: PART_ID --db FILE");
-  }
+  if (!db) return UsageError("--similar needs a stored part: PART_ID --db FILE");
   absl::StatusOr<int64_t> top = args.GetInt("top", 3, 1, 10);
   absl::StatusOr<double> deflection = args.GetDouble("deflection", 0.002, 1e-5, 0.2);
-  for (const absl::Status& s : {top.status(), deflection.status()})
-    if (!s.ok()) {
-      *usage_error = true;
-      return s;
-    }
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({top.status(), deflection.status()})));
   SqliteStoreOptions store_options;
   store_options.read_only = true;
   store_options.create = false;

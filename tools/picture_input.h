@@ -50,9 +50,9 @@ nlohmann::json PictureReport(const Picture& picture);
 void AddSimilarOptions(Args& args);
 
 // The isodex.report/1 JSON of `picture` (and, with --similar, of its
-// closest parts in the --db database).
-absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture,
-                                           bool* usage_error);
+// closest parts in the --db database). A usage error (IsUsageError) for
+// --similar without --db or a bad --top or --deflection.
+absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture);
 
 }  // namespace isodex::cli
 

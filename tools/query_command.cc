@@ -12,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/status_macros.h"
 #include "query/client.h"
 #include "tools/args.h"
 #include "tools/commands.h"
@@ -77,11 +78,10 @@ absl::StatusOr<ClientOptions> GetClientOptions(const Args& args) {
   return o;
 }
 
-// The server's error: "isodex query: NOT_FOUND: ..."; exit 1.
-int ServerError(const std::string& sub, const absl::Status& s) {
-  std::cerr << "isodex query " << sub << ": " << absl::StatusCodeToString(s.code()) << ": "
-            << s.message() << "\n";
-  return kExitFailure;
+// The server's error, printed as "isodex query SUB: NOT_FOUND: ..."; exit 1.
+absl::Status ServerError(const absl::Status& s) {
+  return absl::Status(s.code(), absl::StrCat(absl::StatusCodeToString(s.code()), ": ",
+                                             s.message()));
 }
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
@@ -130,251 +130,278 @@ absl::StatusOr<std::vector<int32_t>> ParseFaceList(const std::string& text) {
   return faces;
 }
 
-}  // namespace
-
-int RunQuery(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::cout << kQueryHelp;
-    return argc < 2 ? kExitUsage : kExitOk;
-  }
-  const std::string sub = argv[1];
-  const std::string name = "query " + sub;
-  std::unique_ptr<Args> args;
-  size_t min_pos = 0, max_pos = 0;
-  if (sub == "part") {
-    args = std::make_unique<Args>("isodex query part", "isodex query part PART_ID [options]",
-                                  "A part's stored metadata (GetPart), as `isodex parts --json` lists it.");
-    args->Positional("PART_ID", "the part");
-    min_pos = max_pos = 1;
-  } else if (sub == "parts") {
-    args = std::make_unique<Args>(
-        "isodex query parts", "isodex query parts [--failed] [--page-size N] [--page-token T] [--all]",
-        "The server's parts in part id order (ListParts): one page, or every page with\n"
-        "--all. The JSON has the next page's token (empty on the last page).");
-    args->Flag("failed", "only the parts that failed");
-    args->Flag("indexed", "only the parts that were indexed");
-    args->Option("page-size", "N", "parts per page, 1..1000", "100");
-    args->Option("page-token", "T", "the next_page_token of the previous page");
-    args->Flag("all", "follow the tokens through every page");
-  } else if (sub == "symmetries") {
-    args = std::make_unique<Args>(
-        "isodex query symmetries", "isodex query symmetries PART_ID [--no-timings] [options]",
-        "A part's stored detection (GetSymmetries): the isodex.detect/1 JSON, the same as\n"
-        "`isodex show PART_ID --json` on the server's store.");
-    args->Positional("PART_ID", "the part");
-    args->Flag("no-timings", "write every timing as 0");
-    min_pos = max_pos = 1;
-  } else if (sub == "similar") {
-    args = std::make_unique<Args>(
-        "isodex query similar",
-        "isodex query similar (PART_ID | --model FILE) [--faces 3,4] [--top K] [--min-score X]\n"
-        "       [--mirrored include|exclude|only] [options]",
-        "Parts similar to a stored part or to a local model file (FindSimilarParts): the\n"
-        "isodex.similar/1 JSON of `isodex similar`. A --model is sent to the server,\n"
-        "detected there and not stored.");
-    args->Positional("PART_ID", "a stored part (or --model FILE)");
-    args->Option("model", "FILE", "query with this model file instead of a stored part");
-    args->Option("faces", "LIST", "comma-separated face indices: a feature search");
-    args->Option("top", "K", "results at most", "10");
-    args->Option("min-score", "X", "drop results scoring below X, in [0, 1]", "0");
-    args->Option("mirrored", "MODE", "include, exclude or only mirror-image matches", "include");
-    max_pos = 1;
-  } else if (sub == "index") {
-    args = std::make_unique<Args>(
-        "isodex query index", "isodex query index FILE --part-id ID [--reindex] [options]",
-        "Uploads a model file (IndexPart, streamed in 1 MiB chunks) and prints the stored\n"
-        "part and its detection. A part stored with the same content and detector version\n"
-        "is not detected again (outcome \"unchanged\") unless --reindex.");
-    args->Positional("FILE", "the model (.step/.stp, .iges/.igs, .brep/.brp)");
-    args->Option("part-id", "ID", "the id to store it under");
-    args->Flag("reindex", "detect again even when unchanged");
-    min_pos = max_pos = 1;
-  } else if (sub == "rm") {
-    args = std::make_unique<Args>("isodex query rm", "isodex query rm PART_ID [options]",
-                                  "Removes a part from the server's store (DeletePart).");
-    args->Positional("PART_ID", "the part");
-    min_pos = max_pos = 1;
-  } else if (sub == "health") {
-    args = std::make_unique<Args>("isodex query health", "isodex query health [SERVICE] [options]",
-                                  "The grpc.health.v1 status of the server (or of SERVICE, e.g.\n"
-                                  "isodex.v1.Isodex). Exit 0 when SERVING, 1 otherwise.");
-    args->Positional("SERVICE", "a service name (default: the whole server)");
-    max_pos = 1;
+absl::Status QueryPart(const Args& args, QueryClient& c) {
+  absl::StatusOr<PartSummary> p = c.GetPart(args.positional()[0]);
+  if (!p.ok()) return ServerError(p.status());
+  if (args.Has("table")) {
+    const size_t width = std::max<size_t>(7, p->part_id.size());
+    std::cout << PartHeader(width) << PartRow(*p, width);
   } else {
-    std::cerr << "isodex query: unknown subcommand '" << sub << "' (see isodex query --help)\n";
-    return kExitUsage;
+    PrintJson(PartSummaryJson(*p));
   }
-  AddClientOptions(*args);
-  if (absl::Status s = args->Parse(argc, argv, 2); !s.ok()) {
-    PrintError(name, s);
-    return kExitUsage;
-  }
-  if (args->help_requested()) {
-    std::cout << args->Help();
-    return kExitOk;
-  }
-  const std::vector<std::string>& pos = args->positional();
-  if (pos.size() < min_pos || pos.size() > max_pos) {
-    PrintError(name, absl::InvalidArgumentError(
-                         max_pos == 0 ? "takes no positional argument"
-                                      : absl::StrCat("expects ", min_pos == max_pos ? "exactly " : "at most ",
-                                                     max_pos, " positional argument")));
-    return kExitUsage;
-  }
-  absl::StatusOr<ClientOptions> options = GetClientOptions(*args);
-  if (!options.ok()) {
-    PrintError(name, options.status());
-    return kExitUsage;
-  }
-  absl::StatusOr<std::unique_ptr<QueryClient>> client = QueryClient::Connect(*options);
-  if (!client.ok()) {
-    PrintError(name, client.status());
-    return kExitUsage;
-  }
-  QueryClient& c = **client;
-  const bool table = args->Has("table");
+  return absl::OkStatus();
+}
 
-  if (sub == "part") {
-    absl::StatusOr<PartSummary> p = c.GetPart(pos[0]);
-    if (!p.ok()) return ServerError(sub, p.status());
-    if (table)
-      std::cout << PartHeader(std::max<size_t>(7, p->part_id.size())) << PartRow(*p, std::max<size_t>(7, p->part_id.size()));
-    else
-      PrintJson(PartSummaryJson(*p));
-    return kExitOk;
+void PrintParts(const std::vector<PartSummary>& parts, int64_t total, const std::string& next,
+                bool table) {
+  if (table) {
+    size_t width = 7;
+    for (const PartSummary& s : parts) width = std::max(width, std::min<size_t>(s.part_id.size(), 48));
+    std::cout << PartHeader(width);
+    for (const PartSummary& s : parts) std::cout << PartRow(s, width);
+    std::cout << absl::StrFormat("%d of %d parts%s\n", parts.size(), total,
+                                 next.empty() ? "" : absl::StrCat("; next page: --page-token ", next));
+    return;
   }
-  if (sub == "parts") {
-    ListOptions list;
-    absl::StatusOr<int64_t> size = args->GetInt("page-size", 100, 1, kMaxPageSize);
-    if (!size.ok()) {
-      PrintError(name, size.status());
-      return kExitUsage;
-    }
-    if (args->Has("failed") && args->Has("indexed")) {
-      PrintError(name, absl::InvalidArgumentError("--failed and --indexed exclude each other"));
-      return kExitUsage;
-    }
-    list.page_size = static_cast<int32_t>(*size);
-    list.page_token = args->GetOr("page-token", "");
-    if (args->Has("failed")) list.status = PartStatus::kFailed;
-    if (args->Has("indexed")) list.status = PartStatus::kIndexed;
-    std::vector<PartSummary> parts;
-    int64_t total = 0;
-    std::string next;
-    do {
-      absl::StatusOr<RemoteListPage> page = c.ListParts(list);
-      if (!page.ok()) return ServerError(sub, page.status());
-      for (PartSummary& s : page->page.parts) parts.push_back(std::move(s));
-      total = page->total_count;
-      next = list.page_token = page->page.next_page_token;
-    } while (args->Has("all") && !list.page_token.empty());
-    if (table) {
-      size_t width = 7;
-      for (const PartSummary& s : parts) width = std::max(width, std::min<size_t>(s.part_id.size(), 48));
-      std::cout << PartHeader(width);
-      for (const PartSummary& s : parts) std::cout << PartRow(s, width);
-      std::cout << absl::StrFormat("%d of %d parts%s\n", parts.size(), total,
-                                   next.empty() ? "" : absl::StrCat("; next page: --page-token ", next));
-      return kExitOk;
-    }
-    nlohmann::json j = {{"schema", "isodex.parts/1"}, {"parts", nlohmann::json::array()}};
-    for (const PartSummary& s : parts) j["parts"].push_back(PartSummaryJson(s));
-    j["next_page_token"] = next;
-    j["total_count"] = total;
-    PrintJson(j);
-    return kExitOk;
+  nlohmann::json j = {{"schema", "isodex.parts/1"}, {"parts", nlohmann::json::array()}};
+  for (const PartSummary& s : parts) j["parts"].push_back(PartSummaryJson(s));
+  j["next_page_token"] = next;
+  j["total_count"] = total;
+  PrintJson(j);
+}
+
+absl::Status QueryParts(const Args& args, QueryClient& c) {
+  absl::StatusOr<int64_t> size = args.GetInt("page-size", 100, 1, kMaxPageSize);
+  if (!size.ok()) return AsUsageError(size.status());
+  if (args.Has("failed") && args.Has("indexed"))
+    return UsageError("--failed and --indexed exclude each other");
+  ListOptions list;
+  list.page_size = static_cast<int32_t>(*size);
+  list.page_token = args.GetOr("page-token", "");
+  if (args.Has("failed")) list.status = PartStatus::kFailed;
+  if (args.Has("indexed")) list.status = PartStatus::kIndexed;
+  std::vector<PartSummary> parts;
+  int64_t total = 0;
+  std::string next;
+  do {
+    absl::StatusOr<RemoteListPage> page = c.ListParts(list);
+    if (!page.ok()) return ServerError(page.status());
+    for (PartSummary& s : page->page.parts) parts.push_back(std::move(s));
+    total = page->total_count;
+    next = list.page_token = page->page.next_page_token;
+  } while (args.Has("all") && !list.page_token.empty());
+  PrintParts(parts, total, next, args.Has("table"));
+  return absl::OkStatus();
+}
+
+absl::Status QuerySymmetries(const Args& args, QueryClient& c) {
+  absl::StatusOr<PartDetection> d = c.GetSymmetries(args.positional()[0]);
+  if (!d.ok()) return ServerError(d.status());
+  if (args.Has("table"))
+    std::cout << DetectionTable(*d);
+  else
+    PrintJson(DetectionJson(d->model, d->detection, !args.Has("no-timings")));
+  return absl::OkStatus();
+}
+
+// The query of `isodex query similar`; a usage error for a bad option.
+absl::StatusOr<RemoteSimilarQuery> GetRemoteSimilarQuery(const Args& args) {
+  const std::vector<std::string>& pos = args.positional();
+  RemoteSimilarQuery q;
+  q.model_path = args.GetOr("model", "");
+  if (q.model_path.empty() == pos.empty()) return UsageError("give either PART_ID or --model FILE");
+  if (!pos.empty()) q.part_id = pos[0];
+  absl::StatusOr<int64_t> top = args.GetInt("top", 10, 1, 1000);
+  absl::StatusOr<double> min_score = args.GetDouble("min-score", 0.0, 0.0, 1.0);
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({top.status(), min_score.status()})));
+  q.top_k = static_cast<int32_t>(*top);
+  q.min_score = *min_score;
+  const std::string mirrored = args.GetOr("mirrored", "include");
+  if (mirrored == "include") q.mirrored = MirroredMode::kInclude;
+  else if (mirrored == "exclude") q.mirrored = MirroredMode::kExclude;
+  else if (mirrored == "only") q.mirrored = MirroredMode::kOnly;
+  else
+    return UsageError(absl::StrCat("--mirrored: unknown value '", mirrored,
+                                   "' (known: include, exclude, only)"));
+  if (std::optional<std::string> f = args.Get("faces")) {
+    absl::StatusOr<std::vector<int32_t>> faces = ParseFaceList(*f);
+    if (!faces.ok()) return AsUsageError(faces.status());
+    q.faces = *faces;
   }
-  if (sub == "symmetries") {
-    absl::StatusOr<PartDetection> d = c.GetSymmetries(pos[0]);
-    if (!d.ok()) return ServerError(sub, d.status());
-    if (table)
-      std::cout << DetectionTable(*d);
-    else
-      PrintJson(DetectionJson(d->model, d->detection, !args->Has("no-timings")));
-    return kExitOk;
-  }
-  if (sub == "similar") {
-    RemoteSimilarQuery q;
-    q.model_path = args->GetOr("model", "");
-    if (q.model_path.empty() == pos.empty()) {
-      PrintError(name, absl::InvalidArgumentError("give either PART_ID or --model FILE"));
-      return kExitUsage;
-    }
-    if (!pos.empty()) q.part_id = pos[0];
-    absl::StatusOr<int64_t> top = args->GetInt("top", 10, 1, 1000);
-    absl::StatusOr<double> min_score = args->GetDouble("min-score", 0.0, 0.0, 1.0);
-    for (const absl::Status& s : {top.status(), min_score.status()})
-      if (!s.ok()) {
-        PrintError(name, s);
-        return kExitUsage;
-      }
-    q.top_k = static_cast<int32_t>(*top);
-    q.min_score = *min_score;
-    const std::string mirrored = args->GetOr("mirrored", "include");
-    if (mirrored == "include") q.mirrored = MirroredMode::kInclude;
-    else if (mirrored == "exclude") q.mirrored = MirroredMode::kExclude;
-    else if (mirrored == "only") q.mirrored = MirroredMode::kOnly;
-    else {
-      PrintError(name, absl::InvalidArgumentError(absl::StrCat(
-                           "--mirrored: unknown value '", mirrored, "' (known: include, exclude, only)")));
-      return kExitUsage;
-    }
-    if (std::optional<std::string> f = args->Get("faces")) {
-      absl::StatusOr<std::vector<int32_t>> faces = ParseFaceList(*f);
-      if (!faces.ok()) {
-        PrintError(name, faces.status());
-        return kExitUsage;
-      }
-      q.faces = *faces;
-    }
-    absl::StatusOr<SimilarResponse> r = c.FindSimilarParts(q);
-    if (!r.ok()) return ServerError(sub, r.status());
-    if (!table) {
-      PrintJson(SimilarResponseJson(*r));
-      return kExitOk;
-    }
-    std::cout << absl::StrFormat("%-4s  %-32s  %6s  %-16s  %8s  %8s  %8s\n", "RANK", "PART_ID",
-                                 "SCORE", "CLASS", "COV_Q", "COV_C", "RMS_MM");
-    for (const SimilarResult& s : r->results)
-      std::cout << absl::StrFormat("%-4d  %-32s  %6.3f  %-16s  %8.3f  %8.3f  %8.4f\n", s.rank,
-                                   s.part_id, s.score,
-                                   std::string(IsometryClassName(s.cls)) + (s.mirrored ? "*" : ""),
-                                   s.coverage_query, s.coverage_candidate, s.rms_deviation);
-    std::cout << absl::StrFormat("%d results (ranking %.1f ms, verification %.1f ms)%s\n",
-                                 r->results.size(), r->rank_ms, r->verify_ms,
-                                 r->results.empty() ? "" : "; * = mirrored");
-    return kExitOk;
-  }
-  if (sub == "index") {
-    const std::string id = args->GetOr("part-id", "");
-    if (id.empty()) {
-      PrintError(name, absl::InvalidArgumentError("--part-id ID is required"));
-      return kExitUsage;
-    }
-    absl::StatusOr<IndexPartResult> r = c.IndexFile(id, pos[0], args->Has("reindex"));
-    if (!r.ok()) return ServerError(sub, r.status());
-    if (table)
-      std::cout << (r->unchanged ? "unchanged: " : "indexed: ") << DetectionTable(r->stored);
-    else
-      PrintJson(IndexJson(*r));
-    return kExitOk;
-  }
-  if (sub == "rm") {
-    if (absl::Status s = c.DeletePart(pos[0]); !s.ok()) return ServerError(sub, s);
-    if (table)
-      std::cout << "removed " << pos[0] << "\n";
-    else
-      PrintJson({{"removed", pos[0]}});
-    return kExitOk;
-  }
-  // health
+  return q;
+}
+
+void PrintSimilarTable(const SimilarResponse& r) {
+  std::cout << absl::StrFormat("%-4s  %-32s  %6s  %-16s  %8s  %8s  %8s\n", "RANK", "PART_ID",
+                               "SCORE", "CLASS", "COV_Q", "COV_C", "RMS_MM");
+  for (const SimilarResult& s : r.results)
+    std::cout << absl::StrFormat("%-4d  %-32s  %6.3f  %-16s  %8.3f  %8.3f  %8.4f\n", s.rank,
+                                 s.part_id, s.score,
+                                 std::string(IsometryClassName(s.cls)) + (s.mirrored ? "*" : ""),
+                                 s.coverage_query, s.coverage_candidate, s.rms_deviation);
+  std::cout << absl::StrFormat("%d results (ranking %.1f ms, verification %.1f ms)%s\n",
+                               r.results.size(), r.rank_ms, r.verify_ms,
+                               r.results.empty() ? "" : "; * = mirrored");
+}
+
+absl::Status QuerySimilar(const Args& args, QueryClient& c) {
+  ISODEX_ASSIGN_OR_RETURN(const RemoteSimilarQuery q, GetRemoteSimilarQuery(args));
+  absl::StatusOr<SimilarResponse> r = c.FindSimilarParts(q);
+  if (!r.ok()) return ServerError(r.status());
+  if (args.Has("table"))
+    PrintSimilarTable(*r);
+  else
+    PrintJson(SimilarResponseJson(*r));
+  return absl::OkStatus();
+}
+
+absl::Status QueryIndex(const Args& args, QueryClient& c) {
+  const std::string id = args.GetOr("part-id", "");
+  if (id.empty()) return UsageError("--part-id ID is required");
+  absl::StatusOr<IndexPartResult> r = c.IndexFile(id, args.positional()[0], args.Has("reindex"));
+  if (!r.ok()) return ServerError(r.status());
+  if (args.Has("table"))
+    std::cout << (r->unchanged ? "unchanged: " : "indexed: ") << DetectionTable(r->stored);
+  else
+    PrintJson(IndexJson(*r));
+  return absl::OkStatus();
+}
+
+absl::Status QueryRm(const Args& args, QueryClient& c) {
+  const std::string& id = args.positional()[0];
+  if (absl::Status s = c.DeletePart(id); !s.ok()) return ServerError(s);
+  if (args.Has("table"))
+    std::cout << "removed " << id << "\n";
+  else
+    PrintJson({{"removed", id}});
+  return absl::OkStatus();
+}
+
+absl::Status QueryHealth(const Args& args, QueryClient& c) {
+  const std::vector<std::string>& pos = args.positional();
   absl::StatusOr<std::string> h = c.Health(pos.empty() ? "" : pos[0]);
-  if (!h.ok()) return ServerError(sub, h.status());
-  if (table)
+  if (!h.ok()) return ServerError(h.status());
+  if (args.Has("table"))
     std::cout << *h << "\n";
   else
     PrintJson({{"status", *h}});
-  return *h == "SERVING" ? kExitOk : kExitFailure;
+  // The status printed says why.
+  return *h == "SERVING" ? absl::OkStatus() : ShownFailure();
+}
+
+Args PartArgs() {
+  Args args("isodex query part", "isodex query part PART_ID [options]",
+            "A part's stored metadata (GetPart), as `isodex parts --json` lists it.");
+  args.Positional("PART_ID", "the part");
+  return args;
+}
+
+Args PartsArgs() {
+  Args args("isodex query parts",
+            "isodex query parts [--failed] [--page-size N] [--page-token T] [--all]",
+            "The server's parts in part id order (ListParts): one page, or every page with\n"
+            "--all. The JSON has the next page's token (empty on the last page).");
+  args.Flag("failed", "only the parts that failed");
+  args.Flag("indexed", "only the parts that were indexed");
+  args.Option("page-size", "N", "parts per page, 1..1000", "100");
+  args.Option("page-token", "T", "the next_page_token of the previous page");
+  args.Flag("all", "follow the tokens through every page");
+  return args;
+}
+
+Args SymmetriesArgs() {
+  Args args("isodex query symmetries", "isodex query symmetries PART_ID [--no-timings] [options]",
+            "A part's stored detection (GetSymmetries): the isodex.detect/1 JSON, the same as\n"
+            "`isodex show PART_ID --json` on the server's store.");
+  args.Positional("PART_ID", "the part");
+  args.Flag("no-timings", "write every timing as 0");
+  return args;
+}
+
+Args SimilarArgs() {
+  Args args("isodex query similar",
+            "isodex query similar (PART_ID | --model FILE) [--faces 3,4] [--top K] [--min-score X]\n"
+            "       [--mirrored include|exclude|only] [options]",
+            "Parts similar to a stored part or to a local model file (FindSimilarParts): the\n"
+            "isodex.similar/1 JSON of `isodex similar`. A --model is sent to the server,\n"
+            "detected there and not stored.");
+  args.Positional("PART_ID", "a stored part (or --model FILE)");
+  args.Option("model", "FILE", "query with this model file instead of a stored part");
+  args.Option("faces", "LIST", "comma-separated face indices: a feature search");
+  args.Option("top", "K", "results at most", "10");
+  args.Option("min-score", "X", "drop results scoring below X, in [0, 1]", "0");
+  args.Option("mirrored", "MODE", "include, exclude or only mirror-image matches", "include");
+  return args;
+}
+
+Args IndexArgs() {
+  Args args("isodex query index", "isodex query index FILE --part-id ID [--reindex] [options]",
+            "Uploads a model file (IndexPart, streamed in 1 MiB chunks) and prints the stored\n"
+            "part and its detection. A part stored with the same content and detector version\n"
+            "is not detected again (outcome \"unchanged\") unless --reindex.");
+  args.Positional("FILE", "the model (.step/.stp, .iges/.igs, .brep/.brp)");
+  args.Option("part-id", "ID", "the id to store it under");
+  args.Flag("reindex", "detect again even when unchanged");
+  return args;
+}
+
+Args RmArgs() {
+  Args args("isodex query rm", "isodex query rm PART_ID [options]",
+            "Removes a part from the server's store (DeletePart).");
+  args.Positional("PART_ID", "the part");
+  return args;
+}
+
+Args HealthArgs() {
+  Args args("isodex query health", "isodex query health [SERVICE] [options]",
+            "The grpc.health.v1 status of the server (or of SERVICE, e.g.\n"
+            "isodex.v1.Isodex). Exit 0 when SERVING, 1 otherwise.");
+  args.Positional("SERVICE", "a service name (default: the whole server)");
+  return args;
+}
+
+// One `isodex query` subcommand: its own arguments (the client options are
+// added to them), how many positional arguments it takes, and the call.
+struct QuerySubcommand {
+  const char* name;
+  Args (*args)();
+  size_t min_positional, max_positional;
+  absl::Status (*run)(const Args& args, QueryClient& client);
+};
+
+constexpr QuerySubcommand kQuerySubcommands[] = {
+    {"part", PartArgs, 1, 1, QueryPart},
+    {"parts", PartsArgs, 0, 0, QueryParts},
+    {"symmetries", SymmetriesArgs, 1, 1, QuerySymmetries},
+    {"similar", SimilarArgs, 0, 1, QuerySimilar},
+    {"index", IndexArgs, 1, 1, QueryIndex},
+    {"rm", RmArgs, 1, 1, QueryRm},
+    {"health", HealthArgs, 0, 1, QueryHealth},
+};
+
+// Parses the subcommand's arguments, connects and calls. argv[1] is the
+// subcommand's name.
+absl::Status RunQuerySubcommand(const QuerySubcommand& sub, int argc, char** argv) {
+  Args args = sub.args();
+  AddClientOptions(args);
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv, 2)) return *done;
+  const size_t n = args.positional().size();
+  if (n < sub.min_positional || n > sub.max_positional)
+    return UsageError(sub.max_positional == 0
+                          ? "takes no positional argument"
+                          : absl::StrCat("expects ",
+                                         sub.min_positional == sub.max_positional ? "exactly "
+                                                                                  : "at most ",
+                                         sub.max_positional, " positional argument"));
+  absl::StatusOr<ClientOptions> options = GetClientOptions(args);
+  if (!options.ok()) return AsUsageError(options.status());
+  absl::StatusOr<std::unique_ptr<QueryClient>> client = QueryClient::Connect(*options);
+  if (!client.ok()) return AsUsageError(client.status());
+  return sub.run(args, **client);
+}
+
+}  // namespace
+
+absl::Status RunQuery(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::cout << kQueryHelp;
+    // Without a subcommand the help is the whole answer, and bad usage.
+    return argc < 2 ? UsageError("") : absl::OkStatus();
+  }
+  const std::string name = argv[1];
+  for (const QuerySubcommand& sub : kQuerySubcommands)
+    if (name == sub.name) return InCommand("query " + name, RunQuerySubcommand(sub, argc, argv));
+  return UsageError("unknown subcommand '" + name + "' (see isodex query --help)");
 }
 
 }  // namespace isodex::cli

@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "core/detect.h"
 #include "core/occt/tessellation.h"
+#include "core/status_macros.h"
 #include "indexer/sha256.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
@@ -34,32 +35,18 @@ absl::Status WriteBytes(const std::string& path, const std::string& bytes) {
   return WriteText(path, bytes);
 }
 
-// Parses and checks the common arguments; the exit code on help or error.
-std::optional<int> ParsePictureArgs(Args& args, const std::string& command, int argc, char** argv,
-                                    bool html_allowed) {
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError(command, s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (args.positional().size() != 1) {
-    PrintError(command, absl::InvalidArgumentError(
-                            html_allowed ? "expects exactly one MODEL, PART_ID or REPORT.html"
-                                         : "expects exactly one MODEL or PART_ID"));
-    return kExitUsage;
-  }
-  if (args.Has("similar") && !args.Has("db")) {
-    PrintError(command,
-               absl::InvalidArgumentError("--similar needs a stored part: PART_ID --db FILE"));
-    return kExitUsage;
-  }
-  if (!args.Get("output") || args.Get("output")->empty()) {
-    PrintError(command, absl::InvalidArgumentError("-o/--output FILE is required"));
-    return kExitUsage;
-  }
+// Parses and checks the common arguments; the status to end the command
+// with on help or bad usage.
+std::optional<absl::Status> ParsePictureArgs(Args& args, int argc, char** argv,
+                                             bool html_allowed) {
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return done;
+  if (args.positional().size() != 1)
+    return UsageError(html_allowed ? "expects exactly one MODEL, PART_ID or REPORT.html"
+                                   : "expects exactly one MODEL or PART_ID");
+  if (args.Has("similar") && !args.Has("db"))
+    return UsageError("--similar needs a stored part: PART_ID --db FILE");
+  if (!args.Get("output") || args.Get("output")->empty())
+    return UsageError("-o/--output FILE is required");
   return std::nullopt;
 }
 
@@ -74,8 +61,8 @@ void AddInputOptions(Args& args) {
 }
 
 // Everything after the options: the input, its detection, mesh and scene.
-absl::StatusOr<Picture> LoadFromArgs(const Args& args, bool* usage_error) {
-  *usage_error = false;
+// A usage error for a bad option value.
+absl::StatusOr<Picture> LoadFromArgs(const Args& args) {
   PictureOptions options;
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   absl::StatusOr<double> deflection = args.GetDouble("deflection", 0.002, 1e-5, 0.2);
@@ -83,12 +70,8 @@ absl::StatusOr<Picture> LoadFromArgs(const Args& args, bool* usage_error) {
       ParseClustering(args.GetOr("clustering", "spectral"));
   absl::StatusOr<OrientationMethod> orientation =
       ParseOrientation(args.GetOr("orientation", "combined"));
-  for (const absl::Status& s :
-       {sampling.status(), deflection.status(), clustering.status(), orientation.status()})
-    if (!s.ok()) {
-      *usage_error = true;
-      return s;
-    }
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
+      {sampling.status(), deflection.status(), clustering.status(), orientation.status()})));
   options.sampling = *sampling;
   options.detect.seed = sampling->seed;
   options.detect.clustering = *clustering;
@@ -112,7 +95,7 @@ std::vector<char*> WithOutputAlias(int argc, char** argv, std::vector<std::strin
 
 }  // namespace
 
-int RunReport(int argc, char** argv) {
+absl::Status RunReport(int argc, char** argv) {
   Args args("isodex report",
             "isodex report (MODEL | PART_ID --db FILE) -o REPORT.html [--similar [--top K]] "
             "[options]",
@@ -129,33 +112,22 @@ int RunReport(int argc, char** argv) {
   AddSimilarOptions(args);
   std::vector<std::string> storage;
   std::vector<char*> av = WithOutputAlias(argc, argv, storage);
-  if (auto code = ParsePictureArgs(args, "report", argc, av.data(), false)) return *code;
-  bool usage = false;
-  absl::StatusOr<Picture> picture = LoadFromArgs(args, &usage);
-  if (!picture.ok()) {
-    PrintError("report", picture.status());
-    return usage ? kExitUsage : kExitFailure;
-  }
-  absl::StatusOr<nlohmann::json> report = BuildReport(args, *picture, &usage);
-  if (!report.ok()) {
-    PrintError("report", report.status());
-    return usage ? kExitUsage : kExitFailure;
-  }
-  const std::string html = ReportHtml(*report);
+  if (std::optional<absl::Status> done = ParsePictureArgs(args, argc, av.data(), false))
+    return *done;
+  ISODEX_ASSIGN_OR_RETURN(const Picture picture, LoadFromArgs(args));
+  ISODEX_ASSIGN_OR_RETURN(const nlohmann::json report, BuildReport(args, picture));
+  const std::string html = ReportHtml(report);
   const std::string out = *args.Get("output");
-  if (absl::Status s = WriteText(out, html); !s.ok()) {
-    PrintError("report", s);
-    return kExitFailure;
-  }
+  ISODEX_RETURN_IF_ERROR(WriteText(out, html));
   std::cout << absl::StrFormat("%s: %zu faces, %d triangles, %zu symmetries, %zu groups -> %s "
                                "(%.2f MB)\n",
-                               picture->name, picture->info.faces.size(),
-                               picture->mesh.TriangleCount(), picture->detection.symmetries.size(),
-                               picture->detection.groups.size(), out, html.size() / 1e6);
-  return kExitOk;
+                               picture.name, picture.info.faces.size(),
+                               picture.mesh.TriangleCount(), picture.detection.symmetries.size(),
+                               picture.detection.groups.size(), out, html.size() / 1e6);
+  return absl::OkStatus();
 }
 
-int RunExport(int argc, char** argv) {
+absl::Status RunExport(int argc, char** argv) {
   Args args("isodex export", "isodex export (MODEL | PART_ID --db FILE) -o MODEL.glb [options]",
             "Writes binary glTF 2.0: the tessellated model, one primitive per face (its\n"
             "extras name the face), each face's material the colour of its patch (as in\n"
@@ -166,28 +138,22 @@ int RunExport(int argc, char** argv) {
   AddInputOptions(args);
   std::vector<std::string> storage;
   std::vector<char*> av = WithOutputAlias(argc, argv, storage);
-  if (auto code = ParsePictureArgs(args, "export", argc, av.data(), false)) return *code;
-  bool usage = false;
-  absl::StatusOr<Picture> picture = LoadFromArgs(args, &usage);
-  if (!picture.ok()) {
-    PrintError("export", picture.status());
-    return usage ? kExitUsage : kExitFailure;
-  }
-  const std::string glb =
-      WriteGlb(picture->info, picture->detection, picture->mesh, picture->scene);
+  if (std::optional<absl::Status> done = ParsePictureArgs(args, argc, av.data(), false))
+    return *done;
+  ISODEX_ASSIGN_OR_RETURN(const Picture picture, LoadFromArgs(args));
+  const std::string glb = WriteGlb(picture.info, picture.detection, picture.mesh, picture.scene);
   const std::string out = *args.Get("output");
-  if (absl::Status s = WriteBytes(out, glb); !s.ok()) {
-    PrintError("export", s);
-    return kExitFailure;
-  }
+  ISODEX_RETURN_IF_ERROR(WriteBytes(out, glb));
   std::cout << absl::StrFormat("%s: %zu faces, %d triangles, %zu colours -> %s (%.2f MB)\n",
-                               picture->name, picture->info.faces.size(),
-                               picture->mesh.TriangleCount(), picture->scene.declared_colors.size(),
+                               picture.name, picture.info.faces.size(),
+                               picture.mesh.TriangleCount(), picture.scene.declared_colors.size(),
                                out, glb.size() / 1e6);
-  return kExitOk;
+  return absl::OkStatus();
 }
 
-int RunRender(int argc, char** argv) {
+namespace {
+
+Args RenderArgs() {
   Args args("isodex render",
             "isodex render (MODEL | PART_ID --db FILE | REPORT.html) -o VIEW.png [--width W] "
             "[--height H] [--no-legend] [--select N] [options]",
@@ -203,74 +169,77 @@ int RunRender(int argc, char** argv) {
   args.Option("select", "N", "highlight symmetry N instead of the overview");
   args.Option("chromium", "PATH", "the browser binary", "$ISODEX_CHROMIUM, else chromium on PATH");
   args.Option("timeout", "S", "give up on the browser after S seconds", "120");
-  std::vector<std::string> storage;
-  std::vector<char*> av = WithOutputAlias(argc, argv, storage);
-  if (auto code = ParsePictureArgs(args, "render", argc, av.data(), true)) return *code;
-  ChromiumOptions browser;
+  return args;
+}
+
+// The browser's options, and the symmetry to highlight (-1: none). A usage
+// error for a bad value; the error of FindChromium when there is no browser.
+absl::StatusOr<std::pair<ChromiumOptions, int64_t>> GetRenderOptions(const Args& args) {
   absl::StatusOr<int64_t> width = args.GetInt("width", 1200, 16, 8192);
   absl::StatusOr<int64_t> height = args.GetInt("height", 900, 16, 8192);
   absl::StatusOr<int64_t> select = args.GetInt("select", -1, -1, INT32_MAX);
   absl::StatusOr<double> timeout = args.GetDouble("timeout", 120, 1, 3600);
-  for (const absl::Status& s : {width.status(), height.status(), select.status(), timeout.status()})
-    if (!s.ok()) {
-      PrintError("render", s);
-      return kExitUsage;
-    }
+  ISODEX_RETURN_IF_ERROR(AsUsageError(
+      FirstError({width.status(), height.status(), select.status(), timeout.status()})));
+  ChromiumOptions browser;
   browser.width = static_cast<int>(*width);
   browser.height = static_cast<int>(*height);
   browser.timeout_s = *timeout;
   browser.binary = args.GetOr("chromium", "");
-  if (absl::StatusOr<std::string> found = FindChromium(browser.binary); !found.ok()) {
-    PrintError("render", found.status());
-    return kExitFailure;
-  }
+  ISODEX_RETURN_IF_ERROR(FindChromium(browser.binary).status());
+  return std::make_pair(browser, *select);
+}
+
+// Writes the report of the input (a model or a stored part) beside the
+// picture, for the browser to open; returns its path.
+absl::StatusOr<std::string> WriteRenderPage(const Args& args) {
+  ISODEX_ASSIGN_OR_RETURN(const Picture picture, LoadFromArgs(args));
+  ISODEX_ASSIGN_OR_RETURN(const nlohmann::json report, BuildReport(args, picture));
+  const std::string page = *args.Get("output") + ".report.html";
+  ISODEX_RETURN_IF_ERROR(WriteText(page, ReportHtml(report)));
+  return page;
+}
+
+// An existing REPORT.html must hold a report.
+absl::Status CheckReportPage(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the report"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (absl::StatusOr<nlohmann::json> j = ReportJsonFromHtml(text.str()); !j.ok())
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", j.status().message()));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status RunRender(int argc, char** argv) {
+  Args args = RenderArgs();
+  std::vector<std::string> storage;
+  std::vector<char*> av = WithOutputAlias(argc, argv, storage);
+  if (std::optional<absl::Status> done = ParsePictureArgs(args, argc, av.data(), true))
+    return *done;
+  ISODEX_ASSIGN_OR_RETURN(const auto options, GetRenderOptions(args));
+  const auto& [browser, select] = options;
 
   const std::string& input = args.positional()[0];
   std::string page = input;
   std::string temp_page;
   if (!IsHtml(input) || args.Has("db")) {
-    bool usage = false;
-    absl::StatusOr<Picture> picture = LoadFromArgs(args, &usage);
-    if (!picture.ok()) {
-      PrintError("render", picture.status());
-      return usage ? kExitUsage : kExitFailure;
-    }
-    absl::StatusOr<nlohmann::json> report = BuildReport(args, *picture, &usage);
-    if (!report.ok()) {
-      PrintError("render", report.status());
-      return usage ? kExitUsage : kExitFailure;
-    }
-    temp_page = *args.Get("output") + ".report.html";
-    if (absl::Status s = WriteText(temp_page, ReportHtml(*report)); !s.ok()) {
-      PrintError("render", s);
-      return kExitFailure;
-    }
+    ISODEX_ASSIGN_OR_RETURN(temp_page, WriteRenderPage(args));
     page = temp_page;
   } else {
-    std::ifstream in(input, std::ios::binary);
-    if (!in) {
-      PrintError("render", absl::NotFoundError(absl::StrCat(input, ": cannot open the report")));
-      return kExitFailure;
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (absl::StatusOr<nlohmann::json> j = ReportJsonFromHtml(text.str()); !j.ok()) {
-      PrintError("render", absl::InvalidArgumentError(absl::StrCat(input, ": ", j.status().message())));
-      return kExitFailure;
-    }
+    ISODEX_RETURN_IF_ERROR(CheckReportPage(input));
   }
   std::string url = FileUrl(page) + "#render";
   if (!args.Has("no-legend")) url += "&legend";
-  if (*select >= 0) url += absl::StrCat("&select=", *select);
+  if (select >= 0) url += absl::StrCat("&select=", select);
   const absl::Status shot = ChromiumScreenshot(url, *args.Get("output"), browser);
   if (!temp_page.empty()) std::remove(temp_page.c_str());
-  if (!shot.ok()) {
-    PrintError("render", shot);
-    return kExitFailure;
-  }
+  ISODEX_RETURN_IF_ERROR(shot);
   std::cout << absl::StrFormat("%s -> %s (%dx%d)\n", input, *args.Get("output"), browser.width,
                                browser.height);
-  return kExitOk;
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

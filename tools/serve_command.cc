@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "indexer/model_work.h"
 #include "query/server.h"
 #include "tools/args.h"
@@ -11,8 +12,9 @@
 
 namespace isodex::cli {
 
-int RunServe(int argc, char** argv) {
-  const ServerOptions defaults;
+namespace {
+
+Args ServeArgs(const ServerOptions& defaults) {
   Args args("isodex serve",
             "isodex serve --db FILE [--listen HOST:PORT] [--tls-cert PEM --tls-key PEM\n"
             "       [--tls-client-ca PEM]] [--insecure] [--token-file FILE] [--max-upload-mb M]",
@@ -50,18 +52,11 @@ int RunServe(int argc, char** argv) {
   args.Option("port-file", "FILE", "write the bound port to FILE once serving");
   args.Flag("quiet", "no log line per call");
   AddSamplingOptions(args);
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("serve", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (!args.positional().empty()) {
-    PrintError("serve", absl::InvalidArgumentError("takes no positional argument"));
-    return kExitUsage;
-  }
+  return args;
+}
+
+// A usage error for a bad value.
+absl::StatusOr<ServerOptions> GetServerOptions(const Args& args, const ServerOptions& defaults) {
   absl::StatusOr<int64_t> upload_mb = args.GetInt("max-upload-mb", defaults.max_upload_mb, 1, 1024);
   absl::StatusOr<double> grace = args.GetDouble("grace", defaults.grace_s, 0, 3600);
   absl::StatusOr<int64_t> workers = args.GetInt("upload-workers", defaults.upload_workers, 1, 64);
@@ -71,13 +66,9 @@ int RunServe(int argc, char** argv) {
       args.GetInt("max-memory-mb", defaults.limits.max_memory_mb, 0, 1 << 30);
   absl::StatusOr<int64_t> threads = args.GetInt("max-threads", defaults.max_threads, 4, 4096);
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
-  for (const absl::Status& s : {upload_mb.status(), grace.status(), workers.status(),
-                                timeout.status(), memory.status(), threads.status(),
-                                sampling.status()})
-    if (!s.ok()) {
-      PrintError("serve", s);
-      return kExitUsage;
-    }
+  ISODEX_RETURN_IF_ERROR(AsUsageError(
+      FirstError({upload_mb.status(), grace.status(), workers.status(), timeout.status(),
+                  memory.status(), threads.status(), sampling.status()})));
   ServerOptions o;
   o.db_path = args.GetOr("db", "");
   o.listen = args.GetOr("listen", defaults.listen);
@@ -99,13 +90,20 @@ int RunServe(int argc, char** argv) {
   detect.seed = sampling->seed;
   o.work = DetectionWork(*sampling, detect);
   o.detector_version = DetectorConfig(ISODEX_DETECTOR_VERSION, *sampling);
+  return o;
+}
 
-  absl::Status s = RunServer(o);
-  if (!s.ok()) {
-    PrintError("serve", s);
-    return absl::IsInvalidArgument(s) ? kExitUsage : kExitFailure;
-  }
-  return kExitOk;
+}  // namespace
+
+absl::Status RunServe(int argc, char** argv) {
+  const ServerOptions defaults;
+  Args args = ServeArgs(defaults);
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (!args.positional().empty()) return UsageError("takes no positional argument");
+  ISODEX_ASSIGN_OR_RETURN(const ServerOptions options, GetServerOptions(args, defaults));
+  // RunServer checks the options first: its InvalidArgument is bad usage.
+  const absl::Status s = RunServer(options);
+  return absl::IsInvalidArgument(s) ? AsUsageError(s) : s;
 }
 
 }  // namespace isodex::cli

@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/status_macros.h"
 #include "indexer/detect_file.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
@@ -95,7 +96,9 @@ nlohmann::json SimilarResponseJson(const SimilarResponse& r) {
           {"verify_ms", r.verify_ms}};
 }
 
-int RunSimilar(int argc, char** argv) {
+namespace {
+
+Args SimilarArgs() {
   Args args("isodex similar",
             "isodex similar (PART_ID | --file MODEL) --db FILE [--faces 3,4,7] [--top K]\n"
             "                      [--min-score X] [--mirrored include|exclude|only] [--json]",
@@ -118,105 +121,68 @@ int RunSimilar(int argc, char** argv) {
   args.Option("candidates", "N", "candidates verified after the descriptor ranking", "20");
   args.Flag("json", "print isodex.similar/1 JSON");
   AddSamplingOptions(args);
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("similar", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  const bool by_file = args.Has("file");
-  if (by_file ? !args.positional().empty() : args.positional().size() != 1) {
-    PrintError("similar", absl::InvalidArgumentError(
-                              "expects exactly one of a PART_ID argument and --file MODEL"));
-    return kExitUsage;
-  }
-  if (!args.Get("db") || args.Get("db")->empty()) {
-    PrintError("similar", absl::InvalidArgumentError("--db FILE is required"));
-    return kExitUsage;
-  }
+  return args;
+}
+
+// The query's options (not its part or model) and the candidates to verify.
+absl::StatusOr<std::pair<SimilarQuery, SimilarOptions>> GetSimilarQuery(const Args& args) {
   SimilarQuery query;
   if (args.Has("faces")) {
     absl::StatusOr<std::vector<int32_t>> faces = ParseFaces(*args.Get("faces"));
-    if (!faces.ok()) {
-      PrintError("similar", faces.status());
-      return kExitUsage;
-    }
+    if (!faces.ok()) return AsUsageError(faces.status());
     query.faces = *faces;
   }
   absl::StatusOr<int64_t> top = args.GetInt("top", 10, 1, 1000);
   absl::StatusOr<double> min_score = args.GetDouble("min-score", 0.0, 0.0, 1.0);
   absl::StatusOr<int64_t> candidates = args.GetInt("candidates", 20, 1, 10000);
   absl::StatusOr<MirroredMode> mirrored = ParseMirrored(args.GetOr("mirrored", "include"));
-  for (const absl::Status& s :
-       {top.status(), min_score.status(), candidates.status(), mirrored.status()})
-    if (!s.ok()) {
-      PrintError("similar", s);
-      return kExitUsage;
-    }
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
+      {top.status(), min_score.status(), candidates.status(), mirrored.status()})));
   query.top_k = static_cast<int32_t>(*top);
   query.min_score = *min_score;
   query.mirrored = *mirrored;
+  SimilarOptions options;
+  options.verify_candidates = static_cast<int32_t>(*candidates);
+  return std::make_pair(query, options);
+}
 
+// The store, read-only; errors name the database.
+absl::StatusOr<std::unique_ptr<SqliteStore>> OpenReadOnly(const std::string& db) {
   SqliteStoreOptions so;
   so.read_only = true;
   so.create = false;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(*args.Get("db"), so);
-  if (!store.ok()) {
-    PrintError("similar", absl::Status(store.status().code(),
-                                       absl::StrCat(*args.Get("db"), ": ",
-                                                    store.status().message())));
-    return kExitFailure;
-  }
-  PartRecord uploaded;
-  if (by_file) {
-    SamplingOptions sampling = StoreSampling(**store, args);
-    for (const char* o : {"spacing", "target-points", "pairing-samples", "seed"})
-      if (args.Has(o)) {
-        absl::StatusOr<SamplingOptions> given = GetSamplingOptions(args);
-        if (!given.ok()) {
-          PrintError("similar", given.status());
-          return kExitUsage;
-        }
-        sampling = *given;
-        break;
-      }
-    absl::StatusOr<PartRecord> sampled = SampleFile(*args.Get("file"), sampling);
-    if (!sampled.ok()) {
-      PrintError("similar", sampled.status());
-      return kExitFailure;
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db, so);
+  if (!store.ok())
+    return absl::Status(store.status().code(),
+                        absl::StrCat(db, ": ", store.status().message()));
+  return store;
+}
+
+// The --file model, sampled as the store's parts were unless sampling
+// options are given.
+absl::StatusOr<PartRecord> SampleQueryFile(const Args& args, PartStore& store) {
+  SamplingOptions sampling = StoreSampling(store, args);
+  for (const char* o : {"spacing", "target-points", "pairing-samples", "seed"})
+    if (args.Has(o)) {
+      absl::StatusOr<SamplingOptions> given = GetSamplingOptions(args);
+      if (!given.ok()) return AsUsageError(given.status());
+      sampling = *given;
+      break;
     }
-    uploaded = *std::move(sampled);
-    uploaded.source_path = *args.Get("file");
-    query.uploaded = &uploaded;
-  } else {
-    query.part_id = args.positional()[0];
-  }
-  SimilarOptions options;
-  options.verify_candidates = static_cast<int32_t>(*candidates);
-  absl::StatusOr<std::unique_ptr<SimilarSearch>> search =
-      OpenSimilarSearch(**store, *args.Get("db"), options);
-  if (!search.ok()) {
-    PrintError("similar", search.status());
-    return kExitFailure;
-  }
-  absl::StatusOr<SimilarResponse> response = (*search)->Find(query, **store);
-  if (!response.ok()) {
-    PrintError("similar", response.status());
-    return absl::IsInvalidArgument(response.status()) ? kExitUsage : kExitFailure;
-  }
-  if (args.Has("json")) {
-    std::cout << SimilarResponseJson(*response).dump(2) << "\n";
-    return kExitOk;
-  }
-  std::cout << absl::StrFormat(
-      "query %s%s: %d results (ranking %.1f ms, verification %.0f ms)\n",
-      by_file ? *args.Get("file") : query.part_id,
-      query.faces.empty() ? "" : absl::StrCat(" faces ", absl::StrJoin(response->faces, ",")),
-      response->results.size(), response->rank_ms, response->verify_ms);
-  for (const SimilarResult& r : response->results) {
-    std::cout << absl::StrFormat(
+  ISODEX_ASSIGN_OR_RETURN(PartRecord uploaded, SampleFile(*args.Get("file"), sampling));
+  uploaded.source_path = *args.Get("file");
+  return uploaded;
+}
+
+std::string SimilarTable(const SimilarResponse& response, const std::string& query_name,
+                         bool feature_search) {
+  std::ostringstream out;
+  out << absl::StrFormat(
+      "query %s%s: %d results (ranking %.1f ms, verification %.0f ms)\n", query_name,
+      feature_search ? absl::StrCat(" faces ", absl::StrJoin(response.faces, ",")) : "",
+      response.results.size(), response.rank_ms, response.verify_ms);
+  for (const SimilarResult& r : response.results) {
+    out << absl::StrFormat(
         "%3d  %-32s score %.3f  %-16s%s cover %.3f/%.3f  rms %.2g mm\n", r.rank, r.part_id,
         r.score, std::string(IsometryClassName(r.cls)), r.mirrored ? " (mirrored)" : "",
         r.coverage_query, r.coverage_candidate, r.rms_deviation);
@@ -224,12 +190,61 @@ int RunSimilar(int argc, char** argv) {
     for (const FaceMatch& f : r.matches)
       m.push_back(absl::StrCat("[", absl::StrJoin(f.query_faces, ","), "]->[",
                                absl::StrJoin(f.candidate_faces, ","), "]"));
-    if (!m.empty()) std::cout << "     faces " << absl::StrJoin(m, " ") << "\n";
+    if (!m.empty()) out << "     faces " << absl::StrJoin(m, " ") << "\n";
   }
-  return kExitOk;
+  return out.str();
 }
 
-int RunDuplicates(int argc, char** argv) {
+nlohmann::json DuplicatesJson(const std::vector<DuplicateGroup>& groups) {
+  nlohmann::json gj = nlohmann::json::array();
+  for (const DuplicateGroup& g : groups) {
+    nlohmann::json members = nlohmann::json::array();
+    for (const DuplicateMember& m : g.members)
+      members.push_back({{"part_id", m.part_id},
+                         {"mirrored", m.mirrored},
+                         {"class", std::string(IsometryClassName(m.cls))},
+                         {"coverage", m.coverage}});
+    gj.push_back({{"members", members}});
+  }
+  return {{"schema", "isodex.duplicates/1"}, {"groups", gj}};
+}
+
+}  // namespace
+
+absl::Status RunSimilar(int argc, char** argv) {
+  Args args = SimilarArgs();
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  const bool by_file = args.Has("file");
+  if (by_file ? !args.positional().empty() : args.positional().size() != 1)
+    return UsageError("expects exactly one of a PART_ID argument and --file MODEL");
+  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db FILE is required");
+  ISODEX_ASSIGN_OR_RETURN(auto settings, GetSimilarQuery(args));
+  auto& [query, options] = settings;
+  const std::string db = *args.Get("db");
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, OpenReadOnly(db));
+  PartRecord uploaded;
+  if (by_file) {
+    ISODEX_ASSIGN_OR_RETURN(uploaded, SampleQueryFile(args, *store));
+    query.uploaded = &uploaded;
+  } else {
+    query.part_id = args.positional()[0];
+  }
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search,
+                          OpenSimilarSearch(*store, db, options));
+  absl::StatusOr<SimilarResponse> response = search->Find(query, *store);
+  // A bad face list or an unknown part is the caller's mistake.
+  if (absl::IsInvalidArgument(response.status())) return AsUsageError(response.status());
+  if (!response.ok()) return response.status();
+  if (args.Has("json")) {
+    std::cout << SimilarResponseJson(*response).dump(2) << "\n";
+    return absl::OkStatus();
+  }
+  std::cout << SimilarTable(*response, by_file ? *args.Get("file") : query.part_id,
+                            !query.faces.empty());
+  return absl::OkStatus();
+}
+
+absl::Status RunDuplicates(int argc, char** argv) {
   Args args("isodex duplicates", "isodex duplicates --db FILE [--min-coverage 0.98] [--json]",
             "Groups of near-identical parts of a store (moved copies, and mirror images,\n"
             "flagged), for vault clean-up: parts whose descriptors are near are verified\n"
@@ -238,68 +253,29 @@ int RunDuplicates(int argc, char** argv) {
   args.Option("db", "FILE", "the store (isodex index --db FILE)");
   args.Option("min-coverage", "X", "coverage both ways, in [0, 1]", "0.98");
   args.Flag("json", "print isodex.duplicates/1 JSON");
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("duplicates", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (!args.positional().empty()) {
-    PrintError("duplicates", absl::InvalidArgumentError("takes no positional argument"));
-    return kExitUsage;
-  }
-  if (!args.Get("db") || args.Get("db")->empty()) {
-    PrintError("duplicates", absl::InvalidArgumentError("--db FILE is required"));
-    return kExitUsage;
-  }
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (!args.positional().empty()) return UsageError("takes no positional argument");
+  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db FILE is required");
   absl::StatusOr<double> cov = args.GetDouble("min-coverage", 0.98, 0.0, 1.0);
-  if (!cov.ok()) {
-    PrintError("duplicates", cov.status());
-    return kExitUsage;
-  }
-  SqliteStoreOptions so;
-  so.read_only = true;
-  so.create = false;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(*args.Get("db"), so);
-  if (!store.ok()) {
-    PrintError("duplicates", absl::Status(store.status().code(),
-                                          absl::StrCat(*args.Get("db"), ": ",
-                                                       store.status().message())));
-    return kExitFailure;
-  }
+  if (!cov.ok()) return AsUsageError(cov.status());
+  const std::string db = *args.Get("db");
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, OpenReadOnly(db));
   DuplicateOptions options;
   options.min_coverage = *cov;
-  absl::StatusOr<std::vector<DuplicateGroup>> groups =
-      FindDuplicates(**store, *args.Get("db"), options);
-  if (!groups.ok()) {
-    PrintError("duplicates", groups.status());
-    return kExitFailure;
-  }
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<DuplicateGroup> groups,
+                          FindDuplicates(*store, db, options));
   if (args.Has("json")) {
-    nlohmann::json gj = nlohmann::json::array();
-    for (const DuplicateGroup& g : *groups) {
-      nlohmann::json members = nlohmann::json::array();
-      for (const DuplicateMember& m : g.members)
-        members.push_back({{"part_id", m.part_id},
-                           {"mirrored", m.mirrored},
-                           {"class", std::string(IsometryClassName(m.cls))},
-                           {"coverage", m.coverage}});
-      gj.push_back({{"members", members}});
-    }
-    std::cout << nlohmann::json{{"schema", "isodex.duplicates/1"}, {"groups", gj}}.dump(2)
-              << "\n";
-    return kExitOk;
+    std::cout << DuplicatesJson(groups).dump(2) << "\n";
+    return absl::OkStatus();
   }
-  std::cout << groups->size() << " groups of near-identical parts\n";
-  for (size_t i = 0; i < groups->size(); ++i) {
+  std::cout << groups.size() << " groups of near-identical parts\n";
+  for (size_t i = 0; i < groups.size(); ++i) {
     std::vector<std::string> names;
-    for (const DuplicateMember& m : (*groups)[i].members)
+    for (const DuplicateMember& m : groups[i].members)
       names.push_back(m.mirrored ? absl::StrCat(m.part_id, " (mirrored)") : m.part_id);
     std::cout << "group " << i + 1 << ": " << absl::StrJoin(names, ", ") << "\n";
   }
-  return kExitOk;
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

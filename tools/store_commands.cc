@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/status_macros.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
 #include "tools/commands.h"
@@ -30,29 +31,17 @@ std::string UtcTime(int64_t unix_seconds) {
   return text;
 }
 
-// Parses the common arguments; returns the exit code on failure or help.
-std::optional<int> ParseStoreArgs(Args& args, const std::string& command, int argc, char** argv,
-                                  size_t min_positional, size_t max_positional) {
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError(command, s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
+// Parses the common arguments; returns the status to end the command with
+// on bad usage or help.
+std::optional<absl::Status> ParseStoreArgs(Args& args, int argc, char** argv,
+                                           size_t min_positional, size_t max_positional) {
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return done;
   const size_t n = args.positional().size();
-  if (n < min_positional || n > max_positional) {
-    PrintError(command, absl::InvalidArgumentError(
-                            min_positional == 0 ? "takes no positional argument"
-                            : max_positional == 1 ? "expects exactly one PART_ID"
-                                                  : "expects at least one PART_ID"));
-    return kExitUsage;
-  }
-  if (!args.Get("db") || args.Get("db")->empty()) {
-    PrintError(command, absl::InvalidArgumentError("--db FILE is required"));
-    return kExitUsage;
-  }
+  if (n < min_positional || n > max_positional)
+    return UsageError(min_positional == 0   ? "takes no positional argument"
+                      : max_positional == 1 ? "expects exactly one PART_ID"
+                                            : "expects at least one PART_ID");
+  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db FILE is required");
   return std::nullopt;
 }
 
@@ -63,41 +52,21 @@ absl::StatusOr<std::unique_ptr<SqliteStore>> OpenStore(const Args& args, bool re
   return SqliteStore::Open(*args.Get("db"), options);
 }
 
-}  // namespace
-
-int RunParts(int argc, char** argv) {
-  Args args("isodex parts", "isodex parts --db FILE [--failed] [--json]",
-            "Lists the parts of the database, in part id order: status, faces,\n"
-            "symmetries and groups, or the reason a part failed.");
-  args.Option("db", "FILE", "the database (written by isodex index)");
-  args.Flag("failed", "only the parts that failed, with their reasons");
-  args.Flag("json", "write isodex.parts/1 JSON to stdout");
-  if (auto code = ParseStoreArgs(args, "parts", argc, argv, 0, 0)) return *code;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenStore(args, /*read_only=*/true);
-  if (!store.ok()) {
-    PrintError("parts", store.status());
-    return kExitFailure;
-  }
+// Every part of the store, in part id order (--failed: the failed ones).
+absl::StatusOr<std::vector<PartSummary>> ListAllParts(SqliteStore& store, bool failed_only) {
   ListOptions list;
   list.page_size = kMaxPageSize;
-  if (args.Has("failed")) list.status = PartStatus::kFailed;
+  if (failed_only) list.status = PartStatus::kFailed;
   std::vector<PartSummary> parts;
   do {
-    absl::StatusOr<ListPage> page = (*store)->List(list);
-    if (!page.ok()) {
-      PrintError("parts", page.status());
-      return kExitFailure;
-    }
-    for (PartSummary& s : page->parts) parts.push_back(std::move(s));
-    list.page_token = page->next_page_token;
+    ISODEX_ASSIGN_OR_RETURN(ListPage page, store.List(list));
+    for (PartSummary& s : page.parts) parts.push_back(std::move(s));
+    list.page_token = page.next_page_token;
   } while (!list.page_token.empty());
+  return parts;
+}
 
-  if (args.Has("json")) {
-    nlohmann::json j = {{"schema", "isodex.parts/1"}, {"parts", nlohmann::json::array()}};
-    for (const PartSummary& s : parts) j["parts"].push_back(PartSummaryJson(s));
-    std::cout << j.dump(2) << "\n";
-    return kExitOk;
-  }
+std::string PartsTable(const std::vector<PartSummary>& parts) {
   size_t width = 7;
   for (const PartSummary& s : parts) width = std::max(width, std::min<size_t>(s.part_id.size(), 48));
   std::ostringstream out;
@@ -115,48 +84,18 @@ int RunParts(int argc, char** argv) {
   }
   out << absl::StrFormat("%d parts (%d indexed, %d failed)\n", parts.size(),
                          static_cast<int64_t>(parts.size()) - failed, failed);
-  std::cout << out.str();
-  return kExitOk;
+  return out.str();
 }
 
-int RunShow(int argc, char** argv) {
-  Args args("isodex show", "isodex show PART_ID --db FILE [--json] [--no-timings]",
-            "The stored detection of one part: a summary, or with --json the\n"
-            "isodex.detect/1 JSON that `isodex detect --json` writes for its file.");
-  args.Positional("PART_ID", "the part (see isodex parts)");
-  args.Option("db", "FILE", "the database (written by isodex index)");
-  args.Flag("json", "write isodex.detect/1 JSON to stdout");
-  args.Flag("no-timings", "write every timing as 0 (as isodex detect --no-timings)");
-  if (auto code = ParseStoreArgs(args, "show", argc, argv, 1, 1)) return *code;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenStore(args, /*read_only=*/true);
-  if (!store.ok()) {
-    PrintError("show", store.status());
-    return kExitFailure;
-  }
-  const std::string& id = args.positional()[0];
-  absl::StatusOr<PartRecord> record = (*store)->Get(id);
-  if (!record.ok()) {
-    PrintError("show", record.status());
-    return kExitFailure;
-  }
-  const PartRecord& r = *record;
-  if (args.Has("json")) {
-    if (r.status == PartStatus::kFailed) {
-      PrintError("show", absl::FailedPreconditionError(
-                             absl::StrCat("part '", id, "' failed to index: ", r.error)));
-      return kExitFailure;
-    }
-    std::cout << DetectionJson(r.model, r.detection, !args.Has("no-timings")).dump(2) << "\n";
-    return kExitOk;
-  }
+// The summary `isodex show` prints without --json.
+std::string ShowSummary(const PartRecord& r) {
   std::ostringstream out;
   out << absl::StrFormat("%s: %s %s (%s)\n", r.part_id, PartStatusName(r.status),
                          UtcTime(r.indexed_at_unix), r.detector_version);
   out << absl::StrFormat("  source %s\n  sha256 %s\n", r.source_path, r.sha256);
   if (r.status == PartStatus::kFailed) {
     out << "  error: " << r.error << "\n";
-    std::cout << out.str();
-    return kExitOk;
+    return out.str();
   }
   const Detection& d = r.detection;
   out << absl::StrFormat("  %s, %zu faces, area %.6g mm2, diagonal %.6g mm\n",
@@ -169,31 +108,77 @@ int RunShow(int argc, char** argv) {
   for (const SymmetryGroup& g : d.groups)
     out << absl::StrFormat("  group %s order %d: symmetries [%s]\n", GroupTypeName(g.type),
                            g.order, absl::StrJoin(g.members, ","));
-  std::cout << out.str();
-  return kExitOk;
+  return out.str();
 }
 
-int RunRm(int argc, char** argv) {
+}  // namespace
+
+absl::Status RunParts(int argc, char** argv) {
+  Args args("isodex parts", "isodex parts --db FILE [--failed] [--json]",
+            "Lists the parts of the database, in part id order: status, faces,\n"
+            "symmetries and groups, or the reason a part failed.");
+  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Flag("failed", "only the parts that failed, with their reasons");
+  args.Flag("json", "write isodex.parts/1 JSON to stdout");
+  if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 0, 0)) return *done;
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+                          OpenStore(args, /*read_only=*/true));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<PartSummary> parts,
+                          ListAllParts(*store, args.Has("failed")));
+  if (args.Has("json")) {
+    nlohmann::json j = {{"schema", "isodex.parts/1"}, {"parts", nlohmann::json::array()}};
+    for (const PartSummary& s : parts) j["parts"].push_back(PartSummaryJson(s));
+    std::cout << j.dump(2) << "\n";
+    return absl::OkStatus();
+  }
+  std::cout << PartsTable(parts);
+  return absl::OkStatus();
+}
+
+absl::Status RunShow(int argc, char** argv) {
+  Args args("isodex show", "isodex show PART_ID --db FILE [--json] [--no-timings]",
+            "The stored detection of one part: a summary, or with --json the\n"
+            "isodex.detect/1 JSON that `isodex detect --json` writes for its file.");
+  args.Positional("PART_ID", "the part (see isodex parts)");
+  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Flag("json", "write isodex.detect/1 JSON to stdout");
+  args.Flag("no-timings", "write every timing as 0 (as isodex detect --no-timings)");
+  if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 1, 1)) return *done;
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+                          OpenStore(args, /*read_only=*/true));
+  const std::string& id = args.positional()[0];
+  ISODEX_ASSIGN_OR_RETURN(const PartRecord r, store->Get(id));
+  if (!args.Has("json")) {
+    std::cout << ShowSummary(r);
+    return absl::OkStatus();
+  }
+  if (r.status == PartStatus::kFailed)
+    return absl::FailedPreconditionError(
+        absl::StrCat("part '", id, "' failed to index: ", r.error));
+  std::cout << DetectionJson(r.model, r.detection, !args.Has("no-timings")).dump(2) << "\n";
+  return absl::OkStatus();
+}
+
+absl::Status RunRm(int argc, char** argv) {
   Args args("isodex rm", "isodex rm PART_ID... --db FILE",
             "Removes parts and everything stored with them.");
   args.Positional("PART_ID", "a part to remove (several may be given)");
   args.Option("db", "FILE", "the database (written by isodex index)");
-  if (auto code = ParseStoreArgs(args, "rm", argc, argv, 1, SIZE_MAX)) return *code;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenStore(args, /*read_only=*/false);
-  if (!store.ok()) {
-    PrintError("rm", store.status());
-    return kExitFailure;
-  }
-  int code = kExitOk;
+  if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 1, SIZE_MAX))
+    return *done;
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+                          OpenStore(args, /*read_only=*/false));
+  // A part that cannot be removed is reported and the others still are.
+  bool failed = false;
   for (const std::string& id : args.positional()) {
-    if (absl::Status s = (*store)->Delete(id); !s.ok()) {
-      PrintError("rm", s);
-      code = kExitFailure;
+    if (absl::Status s = store->Delete(id); !s.ok()) {
+      std::cerr << "isodex rm: " << s.message() << "\n";
+      failed = true;
       continue;
     }
     std::cout << "removed " << id << "\n";
   }
-  return code;
+  return failed ? ShownFailure() : absl::OkStatus();
 }
 
 }  // namespace isodex::cli

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/status_macros.h"
 #include "core/votes.h"
 #include "tools/args.h"
 #include "tools/commands.h"
@@ -50,9 +51,7 @@ nlohmann::json VoteJson(const Vote& v) {
   return j;
 }
 
-}  // namespace
-
-int RunVotes(int argc, char** argv) {
+Args VotesArgs() {
   Args args("isodex votes",
             "isodex votes MODEL [--json FILE|-] [--all] [--orientation geometric|ring] ...",
             "Pairs the model's sample points by curvature signature, orients their\n"
@@ -67,69 +66,55 @@ int RunVotes(int argc, char** argv) {
   args.Option("tolerance", "X", "relative curvature tolerance of pairing", "0.05");
   args.Option("max-partners", "N", "partners per pairing point at most", "20");
   AddSamplingOptions(args);
-  if (absl::Status s = args.Parse(argc, argv, 1); !s.ok()) {
-    PrintError("votes", s);
-    return kExitUsage;
-  }
-  if (args.help_requested()) {
-    std::cout << args.Help();
-    return kExitOk;
-  }
-  if (args.positional().size() != 1) {
-    PrintError("votes", absl::InvalidArgumentError("expects exactly one MODEL argument"));
-    return kExitUsage;
-  }
+  return args;
+}
+
+struct VotesSettings {
+  SamplingOptions sampling;
+  VoteOptions votes;
+};
+
+absl::StatusOr<VotesSettings> GetVotesSettings(const Args& args) {
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   VoteOptions options;
   auto tolerance = args.GetDouble("tolerance", options.pairing.relative_tolerance, 1e-6, 1.0);
   auto partners = args.GetInt("max-partners", options.pairing.max_partners_per_point, 1, 10000);
-  for (const absl::Status& s : {sampling.status(), tolerance.status(), partners.status()}) {
-    if (!s.ok()) {
-      PrintError("votes", s);
-      return kExitUsage;
-    }
-  }
+  ISODEX_RETURN_IF_ERROR(
+      AsUsageError(FirstError({sampling.status(), tolerance.status(), partners.status()})));
   options.pairing.relative_tolerance = *tolerance;
   options.pairing.max_partners_per_point = static_cast<int32_t>(*partners);
-  const std::string method = args.GetOr("orientation", "combined");
-  absl::StatusOr<OrientationMethod> orientation = ParseOrientation(method);
-  if (!orientation.ok()) {
-    PrintError("votes", orientation.status());
-    return kExitUsage;
-  }
+  absl::StatusOr<OrientationMethod> orientation =
+      ParseOrientation(args.GetOr("orientation", "combined"));
+  if (!orientation.ok()) return AsUsageError(orientation.status());
   options.orientation.method = *orientation;
-  if (args.Has("all") && !args.Has("json")) {
-    PrintError("votes", absl::InvalidArgumentError("--all needs --json"));
-    return kExitUsage;
-  }
+  if (args.Has("all") && !args.Has("json")) return UsageError("--all needs --json");
+  return VotesSettings{*sampling, options};
+}
 
-  absl::StatusOr<SampledModel> sampled = ReadAndSample(args.positional()[0], *sampling);
-  if (!sampled.ok()) {
-    PrintError("votes", sampled.status());
-    return kExitFailure;
-  }
-  const ModelInfo& info = sampled->model.info();
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Vote> votes =
-      ComputeVotesWithin(sampled->net, info.centroid, info.diagonal, options);
-  const double vote_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+// The isodex.votes/1 JSON (without the votes themselves) and the table.
+struct VotesOutput {
+  nlohmann::json json;
+  std::string text;
+};
 
+VotesOutput DescribeVotes(const SampledModel& sampled, const std::vector<Vote>& votes,
+                          const std::string& orientation, double vote_ms) {
+  const ModelInfo& info = sampled.model.info();
   std::array<std::vector<const Vote*>, kIsometryClassCount> by_class;
   for (const Vote& v : votes) by_class[static_cast<int>(v.params.cls)].push_back(&v);
-
-  nlohmann::json j;
+  VotesOutput o;
+  nlohmann::json& j = o.json;
   j["schema"] = "isodex.votes/1";
   j["model"] = ModelJson(info);
-  j["net"] = {{"points", sampled->net.size()},
-              {"pairing_points", sampled->net.pairing.size()},
-              {"spacing", sampled->net.spacing}};
-  j["orientation"] = method;
+  j["net"] = {{"points", sampled.net.size()},
+              {"pairing_points", sampled.net.pairing.size()},
+              {"spacing", sampled.net.spacing}};
+  j["orientation"] = orientation;
   j["votes"] = votes.size();
   nlohmann::json classes = nlohmann::json::array();
   std::ostringstream text;
   text << absl::StrFormat("%s: %zu votes from %zu pairing points (%.1f ms)\n", info.path,
-                          votes.size(), sampled->net.pairing.size(), vote_ms);
+                          votes.size(), sampled.net.pairing.size(), vote_ms);
   text << absl::StrFormat("  %-17s %8s %7s %14s %16s %14s\n", "class", "votes", "share",
                           "median angle", "median shift/D", "median resid.");
   for (int c = 1; c < kIsometryClassCount; ++c) {
@@ -152,22 +137,41 @@ int RunVotes(int argc, char** argv) {
                             100 * share, Median(angles), Median(shifts), Median(residuals));
   }
   j["classes"] = classes;
-  j["timings_ms"] = {{"read", sampled->read_ms}, {"sample", sampled->sample_ms},
+  j["timings_ms"] = {{"read", sampled.read_ms}, {"sample", sampled.sample_ms},
                      {"pair", vote_ms}};
+  o.text = text.str();
+  return o;
+}
+
+}  // namespace
+
+absl::Status RunVotes(int argc, char** argv) {
+  Args args = VotesArgs();
+  if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
+  if (args.positional().size() != 1) return UsageError("expects exactly one MODEL argument");
+  ISODEX_ASSIGN_OR_RETURN(const VotesSettings settings, GetVotesSettings(args));
+  ISODEX_ASSIGN_OR_RETURN(const SampledModel sampled,
+                          ReadAndSample(args.positional()[0], settings.sampling));
+  const ModelInfo& info = sampled.model.info();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Vote> votes =
+      ComputeVotesWithin(sampled.net, info.centroid, info.diagonal, settings.votes);
+  const double vote_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  VotesOutput output =
+      DescribeVotes(sampled, votes, args.GetOr("orientation", "combined"), vote_ms);
   if (args.Has("all")) {
     nlohmann::json all = nlohmann::json::array();
     for (const Vote& v : votes) all.push_back(VoteJson(v));
-    j["all_votes"] = all;
+    output.json["all_votes"] = all;
   }
   if (auto target = args.Get("json")) {
-    if (absl::Status s = WriteText(*target, j.dump(2) + "\n"); !s.ok()) {
-      PrintError("votes", s);
-      return kExitFailure;
-    }
-    if (*target == "-") return kExitOk;
+    ISODEX_RETURN_IF_ERROR(WriteText(*target, output.json.dump(2) + "\n"));
+    if (*target == "-") return absl::OkStatus();
   }
-  std::cout << text.str();
-  return kExitOk;
+  std::cout << output.text;
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli
