@@ -65,6 +65,109 @@ bool GroupWhole(const SymmetryGroup& g, const std::vector<Symmetry>& syms,
   return false;
 }
 
+// What the detection found that the truth is compared with.
+struct Found {
+  const Detection& d;
+  PartSymmetry summary;                // the whole-part summary
+  std::vector<const Symmetry*> whole;  // the whole-part symmetries
+  // Rotations the detection has: whole-part rotations, and compositions of
+  // two whole-part mirrors (a rotation by twice their angle about their
+  // line; core/part_symmetry.h counts those too).
+  std::vector<IsometryParams> rotations;
+};
+
+Found FindWholePart(const Detection& d, const Vec3& center, double diagonal,
+                    const MechanicalScoreOptions& o) {
+  PartSymmetryOptions po;
+  po.min_coverage = o.min_coverage;
+  Found f{d, WholePartSymmetry(d.symmetries, d.groups, diagonal, po), {}, {}};
+  for (const Symmetry& s : d.symmetries)
+    if (Whole(s, o)) f.whole.push_back(&s);
+  std::vector<RigidTransform> rotations;
+  for (const Symmetry* s : f.whole)
+    if (s->params.cls == IsometryClass::kRotation) rotations.push_back(s->transform);
+  for (size_t i = 0; i < f.whole.size(); ++i)
+    for (size_t j = i + 1; j < f.whole.size(); ++j)
+      if (f.whole[i]->params.cls == IsometryClass::kReflection &&
+          f.whole[j]->params.cls == IsometryClass::kReflection)
+        rotations.push_back(f.whole[i]->transform.Compose(f.whole[j]->transform));
+  ClassifyOptions co;
+  co.zero_angle = 1e-3;
+  co.zero_shift = 1e-3;
+  for (const RigidTransform& t : rotations) {
+    const IsometryParams p = ClassifyIsometry(t, center, diagonal, co);
+    if (p.cls == IsometryClass::kRotation) f.rotations.push_back(p);
+  }
+  return f;
+}
+
+// A whole-part mirror within the tolerance of `m`.
+bool MirrorFound(const TrueMirror& m, const Found& f, const Vec3& center, double diagonal,
+                 double tolerance) {
+  const RigidTransform t = RigidTransform::Mirror(m.normal, m.point);
+  for (const Symmetry* s : f.whole)
+    if (s->params.cls == IsometryClass::kReflection &&
+        IsometryGap(s->transform, t, center, diagonal) < tolerance)
+      return true;
+  return false;
+}
+
+// The true axis `a` is found: an axis of order n by a rotation generating
+// order n about it, by a whole-part cyclic or dihedral group of order n on
+// it, or by the summary's principal axis; a continuous axis by a whole-part
+// revolution group on it or by the summary.
+bool AxisFound(const TrueAxis& a, const Found& f, const Matcher& match,
+               const MechanicalScoreOptions& o) {
+  const Detection& d = f.d;
+  const PartSymmetry& summary = f.summary;
+  auto on_axis = [&](const Vec3& p, const Vec3& dir) {
+    return match.SameLine(p, dir, a.point, a.direction);
+  };
+  if (a.order == 0) {
+    for (const SymmetryGroup& g : d.groups)
+      if (g.type == GroupType::kRevolution && GroupWhole(g, d.symmetries, o) &&
+          on_axis(g.axis_point, g.axis_direction))
+        return true;
+    return summary.order == 0 && on_axis(summary.axis_point, summary.axis_direction);
+  }
+  for (const IsometryParams& p : f.rotations)
+    if (on_axis(p.axis_point, p.axis_direction) && match.GeneratesOrder(p.angle, a.order))
+      return true;
+  for (const SymmetryGroup& g : d.groups)
+    if ((g.type == GroupType::kCyclic || g.type == GroupType::kDihedral) && g.order == a.order &&
+        GroupWhole(g, d.symmetries, o) && on_axis(g.axis_point, g.axis_direction))
+      return true;
+  return summary.order == a.order && on_axis(summary.axis_point, summary.axis_direction);
+}
+
+// False whole-part symmetries and groups: counted and noted in `out`.
+void ScoreFalse(const MechanicalTruth& truth, const Found& f, const Vec3& center,
+                double diagonal, const Matcher& match, const MechanicalScoreOptions& o,
+                PartScore& out) {
+  for (const Symmetry* s : f.whole) {
+    ++out.whole_part;
+    if (InTrueGroup(truth, s->transform, center, diagonal, o.tolerance)) continue;
+    ++out.false_symmetries;
+    out.notes.push_back(absl::StrFormat("false: #%d %s (angle %.2f deg), coverage %.3f", s->id,
+                                        IsometryClassName(s->params.cls),
+                                        s->params.angle * 180 / M_PI, s->coverage));
+  }
+  for (const SymmetryGroup& g : f.d.groups) {
+    if (g.type != GroupType::kRevolution && g.type != GroupType::kExtrusion) continue;
+    // Whole-part as the summary takes it: by its face coverage or by a
+    // member symmetry that covers the part.
+    if (!GroupWhole(g, f.d.symmetries, o)) continue;
+    ++out.whole_part;
+    bool ok = false;
+    if (g.type == GroupType::kRevolution && truth.continuous_axis && !truth.axes.empty())
+      ok = match.SameLine(g.axis_point, g.axis_direction, truth.axes[0].point, truth.axes[0].direction);
+    if (ok) continue;
+    ++out.false_symmetries;
+    out.notes.push_back(absl::StrFormat("false: %s group about %s, coverage %.3f",
+                                        GroupTypeName(g.type), V(g.axis_direction), g.coverage));
+  }
+}
+
 }  // namespace
 
 PartScore ScoreMechanical(const std::string& name, const std::string& family,
@@ -75,102 +178,26 @@ PartScore ScoreMechanical(const std::string& name, const std::string& family,
   out.family = family;
   out.true_schoenflies = truth.schoenflies;
   out.truncated = d.validation_truncated;
-  PartSymmetryOptions po;
-  po.min_coverage = o.min_coverage;
-  const PartSymmetry summary = WholePartSymmetry(d.symmetries, d.groups, diagonal, po);
-  out.found_schoenflies = summary.schoenflies;
-  out.schoenflies_match = summary.schoenflies == truth.schoenflies;
+  const Found found = FindWholePart(d, center, diagonal, o);
+  out.found_schoenflies = found.summary.schoenflies;
+  out.schoenflies_match = found.summary.schoenflies == truth.schoenflies;
   const Matcher match{center, diagonal, o};
 
-  std::vector<const Symmetry*> whole;
-  for (const Symmetry& s : d.symmetries)
-    if (Whole(s, o)) whole.push_back(&s);
-  // Rotations the detection has: whole-part rotations, and compositions of
-  // two whole-part mirrors (a rotation by twice their angle about their
-  // line; core/part_symmetry.h counts those too).
-  std::vector<RigidTransform> rotations;
-  for (const Symmetry* s : whole)
-    if (s->params.cls == IsometryClass::kRotation) rotations.push_back(s->transform);
-  for (size_t i = 0; i < whole.size(); ++i)
-    for (size_t j = i + 1; j < whole.size(); ++j)
-      if (whole[i]->params.cls == IsometryClass::kReflection &&
-          whole[j]->params.cls == IsometryClass::kReflection)
-        rotations.push_back(whole[i]->transform.Compose(whole[j]->transform));
-  ClassifyOptions co;
-  co.zero_angle = 1e-3;
-  co.zero_shift = 1e-3;
-  std::vector<IsometryParams> rotation_params;
-  for (const RigidTransform& t : rotations) {
-    const IsometryParams p = ClassifyIsometry(t, center, diagonal, co);
-    if (p.cls == IsometryClass::kRotation) rotation_params.push_back(p);
-  }
-
-  // Mirrors.
   out.true_mirrors = static_cast<int>(truth.mirrors.size());
   for (const TrueMirror& m : truth.mirrors) {
-    const RigidTransform t = RigidTransform::Mirror(m.normal, m.point);
-    bool found = false;
-    for (const Symmetry* s : whole)
-      if (s->params.cls == IsometryClass::kReflection &&
-          IsometryGap(s->transform, t, center, diagonal) < o.tolerance)
-        found = true;
-    out.found_mirrors += found;
-    if (!found) out.notes.push_back(absl::StrCat("missed mirror: normal ", V(m.normal), " through ", V(m.point)));
+    const bool hit = MirrorFound(m, found, center, diagonal, o.tolerance);
+    out.found_mirrors += hit;
+    if (!hit) out.notes.push_back(absl::StrCat("missed mirror: normal ", V(m.normal), " through ", V(m.point)));
   }
-  // Axes.
   out.true_axes = static_cast<int>(truth.axes.size());
   for (const TrueAxis& a : truth.axes) {
-    bool found = false;
-    if (a.order == 0) {
-      for (const SymmetryGroup& g : d.groups)
-        if (g.type == GroupType::kRevolution && GroupWhole(g, d.symmetries, o) &&
-            match.SameLine(g.axis_point, g.axis_direction, a.point, a.direction))
-          found = true;
-      if (summary.order == 0 &&
-          match.SameLine(summary.axis_point, summary.axis_direction, a.point, a.direction))
-        found = true;
-    } else {
-      for (const IsometryParams& p : rotation_params)
-        if (match.SameLine(p.axis_point, p.axis_direction, a.point, a.direction) &&
-            match.GeneratesOrder(p.angle, a.order))
-          found = true;
-      for (const SymmetryGroup& g : d.groups)
-        if ((g.type == GroupType::kCyclic || g.type == GroupType::kDihedral) && g.order == a.order &&
-            GroupWhole(g, d.symmetries, o) &&
-            match.SameLine(g.axis_point, g.axis_direction, a.point, a.direction))
-          found = true;
-      if (summary.order == a.order &&
-          match.SameLine(summary.axis_point, summary.axis_direction, a.point, a.direction))
-        found = true;
-    }
-    out.found_axes += found;
-    if (!found)
+    const bool hit = AxisFound(a, found, match, o);
+    out.found_axes += hit;
+    if (!hit)
       out.notes.push_back(absl::StrCat("missed axis of order ", a.order == 0 ? "inf" : absl::StrCat(a.order),
                                        ": ", V(a.direction), " through ", V(a.point)));
   }
-  // False whole-part symmetries and groups.
-  for (const Symmetry* s : whole) {
-    ++out.whole_part;
-    if (InTrueGroup(truth, s->transform, center, diagonal, o.tolerance)) continue;
-    ++out.false_symmetries;
-    out.notes.push_back(absl::StrFormat("false: #%d %s (angle %.2f deg), coverage %.3f", s->id,
-                                        IsometryClassName(s->params.cls),
-                                        s->params.angle * 180 / M_PI, s->coverage));
-  }
-  for (const SymmetryGroup& g : d.groups) {
-    if (g.type != GroupType::kRevolution && g.type != GroupType::kExtrusion) continue;
-    // Whole-part as the summary takes it: by its face coverage or by a
-    // member symmetry that covers the part.
-    if (!GroupWhole(g, d.symmetries, o)) continue;
-    ++out.whole_part;
-    bool ok = false;
-    if (g.type == GroupType::kRevolution && truth.continuous_axis && !truth.axes.empty())
-      ok = match.SameLine(g.axis_point, g.axis_direction, truth.axes[0].point, truth.axes[0].direction);
-    if (ok) continue;
-    ++out.false_symmetries;
-    out.notes.push_back(absl::StrFormat("false: %s group about %s, coverage %.3f",
-                                        GroupTypeName(g.type), V(g.axis_direction), g.coverage));
-  }
+  ScoreFalse(truth, found, center, diagonal, match, o, out);
   if (!out.schoenflies_match)
     out.notes.push_back(absl::StrCat("Schoenflies ", out.found_schoenflies, ", true ", truth.schoenflies));
   return out;

@@ -232,70 +232,65 @@ std::string Base64(const void* data, size_t size) {
   return out;
 }
 
-ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMesh& mesh) {
-  ReportScene scene;
-  const size_t nfaces = info.faces.size();
-  scene.face_colors.assign(nfaces, kNeutralColor);
-  scene.face_symmetry.assign(nfaces, -1);
+namespace {
+
+// The sides, colours, label and elements of one symmetry.
+SymmetryVisual SymmetryVisualOf(const Symmetry& s, const ModelInfo& info, const ModelMesh& mesh) {
   const Box3& box = info.bbox;
-
-  for (const Symmetry& s : d.symmetries) {
-    SymmetryVisual v;
-    v.id = s.id;
-    SymmetryColors(s.id, &v.color_a, &v.color_b, &v.color_both);
-    v.centroid_a = Centroid(mesh, s.patch_a.faces, info.centroid);
-    v.centroid_b = Centroid(mesh, s.patch_b.faces, info.centroid);
-    AssignSides(s, mesh, info.diagonal > 0 ? info.diagonal : 1.0, &v);
-    const IsometryParams& p = s.params;
-    const std::string cls(IsometryClassName(p.cls));
-    switch (p.cls) {
-      case IsometryClass::kReflection:
-        v.label = cls;
-        v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
-        break;
-      case IsometryClass::kGlideReflection:
-        v.label = absl::StrFormat("%s, glide %.4g mm", cls, p.translation.norm());
-        v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
-        v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
-        break;
-      case IsometryClass::kRotation:
-        v.label = cls + " " + RotationLabel(p.angle);
-        v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction, RotationLabel(p.angle)));
-        break;
-      case IsometryClass::kScrew:
-        v.label = absl::StrFormat("%s %s, shift %.4g mm", cls, RotationLabel(p.angle),
-                                  p.translation.norm());
-        v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction, RotationLabel(p.angle)));
-        v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
-        break;
-      case IsometryClass::kRotoreflection:
-        v.label = absl::StrFormat("%s %.4g\u00b0", cls, p.angle * 180.0 / M_PI);
-        v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction,
-                                      absl::StrFormat("S %.4g\u00b0", p.angle * 180.0 / M_PI)));
-        v.elements.push_back(PlaneQuad(box, p.axis_point, p.axis_direction));
-        break;
-      case IsometryClass::kTranslation:
-        v.label = absl::StrFormat("%s %.4g mm", cls, p.translation.norm());
-        v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
-        break;
-      default:
-        v.label = cls;
-        break;
-    }
-    scene.symmetries.push_back(std::move(v));
+  SymmetryVisual v;
+  v.id = s.id;
+  SymmetryColors(s.id, &v.color_a, &v.color_b, &v.color_both);
+  v.centroid_a = Centroid(mesh, s.patch_a.faces, info.centroid);
+  v.centroid_b = Centroid(mesh, s.patch_b.faces, info.centroid);
+  AssignSides(s, mesh, info.diagonal > 0 ? info.diagonal : 1.0, &v);
+  const IsometryParams& p = s.params;
+  const std::string cls(IsometryClassName(p.cls));
+  switch (p.cls) {
+    case IsometryClass::kReflection:
+      v.label = cls;
+      v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
+      break;
+    case IsometryClass::kGlideReflection:
+      v.label = absl::StrFormat("%s, glide %.4g mm", cls, p.translation.norm());
+      v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
+      v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
+      break;
+    case IsometryClass::kRotation:
+      v.label = cls + " " + RotationLabel(p.angle);
+      v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction, RotationLabel(p.angle)));
+      break;
+    case IsometryClass::kScrew:
+      v.label = absl::StrFormat("%s %s, shift %.4g mm", cls, RotationLabel(p.angle),
+                                p.translation.norm());
+      v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction, RotationLabel(p.angle)));
+      v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
+      break;
+    case IsometryClass::kRotoreflection:
+      v.label = absl::StrFormat("%s %.4g\u00b0", cls, p.angle * 180.0 / M_PI);
+      v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction,
+                                    absl::StrFormat("S %.4g\u00b0", p.angle * 180.0 / M_PI)));
+      v.elements.push_back(PlaneQuad(box, p.axis_point, p.axis_direction));
+      break;
+    case IsometryClass::kTranslation:
+      v.label = absl::StrFormat("%s %.4g mm", cls, p.translation.norm());
+      v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
+      break;
+    default:
+      v.label = cls;
+      break;
   }
+  return v;
+}
 
-  // Overview colouring, by decreasing coverage.
-  std::vector<int> order(d.symmetries.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return d.symmetries[a].coverage > d.symmetries[b].coverage;
-  });
+// The overview colouring: symmetries in `order` paint the faces not yet
+// painted; then the distinct colours in first-face order.
+void PaintOverview(const std::vector<int>& order, ReportScene& scene) {
+  const int32_t nfaces = static_cast<int32_t>(scene.face_colors.size());
   for (int k : order) {
     const SymmetryVisual& v = scene.symmetries[k];
     auto paint = [&](const std::vector<int32_t>& faces, const Rgb& color) {
       for (int32_t f : faces) {
-        if (f < 0 || f >= static_cast<int32_t>(nfaces) || scene.face_symmetry[f] >= 0) continue;
+        if (f < 0 || f >= nfaces || scene.face_symmetry[f] >= 0) continue;
         scene.face_symmetry[f] = v.id;
         scene.face_colors[f] = color;
       }
@@ -308,56 +303,80 @@ ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMes
     if (std::find(scene.declared_colors.begin(), scene.declared_colors.end(), c) ==
         scene.declared_colors.end())
       scene.declared_colors.push_back(c);
+}
+
+// The label and elements of group `index`; `symmetries` are the visuals of
+// its members.
+GroupVisual GroupVisualOf(const SymmetryGroup& g, int32_t index, const ModelInfo& info,
+                          const std::vector<SymmetryVisual>& symmetries) {
+  const Box3& box = info.bbox;
+  GroupVisual v;
+  v.index = index;
+  auto member = [&](int32_t m) { return m >= 0 && m < static_cast<int32_t>(symmetries.size()); };
+  switch (g.type) {
+    case GroupType::kCyclic:
+      v.label = absl::StrFormat("cyclic C%d", g.order);
+      v.elements.push_back(
+          AxisLine(box, g.axis_point, g.axis_direction, absl::StrFormat("C%d", g.order)));
+      break;
+    case GroupType::kDihedral:
+      v.label = absl::StrFormat("dihedral D%d", g.order);
+      v.elements.push_back(
+          AxisLine(box, g.axis_point, g.axis_direction, absl::StrFormat("D%d", g.order)));
+      break;
+    case GroupType::kRevolution:
+      v.label = "revolution";
+      v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction, "C\u221e"));
+      break;
+    case GroupType::kExtrusion: {
+      v.label = "extrusion";
+      const Vec3 dir = g.axis_direction.normalized();
+      v.elements.push_back(Arrow(info.centroid, info.centroid + 0.3 * info.diagonal * dir));
+      break;
+    }
+    case GroupType::kLinearPattern: {
+      v.label = absl::StrFormat("linear pattern x%d", g.order);
+      Vec3 start = info.centroid;
+      if (!g.members.empty() && member(g.members[0])) start = symmetries[g.members[0]].centroid_a;
+      for (int i = 0; i + 1 < std::max(g.order, 2); ++i)
+        v.elements.push_back(Arrow(start + i * g.step, start + (i + 1) * g.step));
+      break;
+    }
+    case GroupType::kMirror:
+      v.label = "mirror";
+      for (int32_t m : g.members)
+        if (member(m))
+          for (const SceneElement& e : symmetries[m].elements)
+            if (e.kind == SceneElement::Kind::kPlane) v.elements.push_back(e);
+      break;
+  }
+  if (v.label.empty()) v.label = std::string(GroupTypeName(g.type));
+  return v;
+}
+
+}  // namespace
+
+ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMesh& mesh) {
+  ReportScene scene;
+  scene.face_colors.assign(info.faces.size(), kNeutralColor);
+  scene.face_symmetry.assign(info.faces.size(), -1);
+  for (const Symmetry& s : d.symmetries) scene.symmetries.push_back(SymmetryVisualOf(s, info, mesh));
+
+  // Overview colouring, by decreasing coverage.
+  std::vector<int> order(d.symmetries.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return d.symmetries[a].coverage > d.symmetries[b].coverage;
+  });
+  PaintOverview(order, scene);
 
   std::vector<bool> grouped(d.symmetries.size(), false);
   for (size_t gi = 0; gi < d.groups.size(); ++gi) {
     const SymmetryGroup& g = d.groups[gi];
-    GroupVisual v;
-    v.index = static_cast<int32_t>(gi);
     for (int32_t m : g.members)
       if (m >= 0 && m < static_cast<int32_t>(grouped.size())) grouped[m] = true;
-    const std::string type(GroupTypeName(g.type));
-    switch (g.type) {
-      case GroupType::kCyclic:
-        v.label = absl::StrFormat("cyclic C%d", g.order);
-        v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction,
-                                      absl::StrFormat("C%d", g.order)));
-        break;
-      case GroupType::kDihedral:
-        v.label = absl::StrFormat("dihedral D%d", g.order);
-        v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction,
-                                      absl::StrFormat("D%d", g.order)));
-        break;
-      case GroupType::kRevolution:
-        v.label = "revolution";
-        v.elements.push_back(AxisLine(box, g.axis_point, g.axis_direction, "C\u221e"));
-        break;
-      case GroupType::kExtrusion: {
-        v.label = "extrusion";
-        const Vec3 dir = g.axis_direction.normalized();
-        v.elements.push_back(Arrow(info.centroid, info.centroid + 0.3 * info.diagonal * dir));
-        break;
-      }
-      case GroupType::kLinearPattern: {
-        v.label = absl::StrFormat("linear pattern x%d", g.order);
-        Vec3 start = info.centroid;
-        if (!g.members.empty() && g.members[0] >= 0 &&
-            g.members[0] < static_cast<int32_t>(scene.symmetries.size()))
-          start = scene.symmetries[g.members[0]].centroid_a;
-        for (int i = 0; i + 1 < std::max(g.order, 2); ++i)
-          v.elements.push_back(Arrow(start + i * g.step, start + (i + 1) * g.step));
-        break;
-      }
-      case GroupType::kMirror:
-        v.label = "mirror";
-        for (int32_t m : g.members)
-          if (m >= 0 && m < static_cast<int32_t>(scene.symmetries.size()))
-            for (const SceneElement& e : scene.symmetries[m].elements)
-              if (e.kind == SceneElement::Kind::kPlane) v.elements.push_back(e);
-        break;
-    }
-    if (v.label.empty()) v.label = type;
-    scene.groups.push_back(std::move(v));
+    scene.groups.push_back(
+        GroupVisualOf(g, static_cast<int32_t>(gi), info, scene.symmetries));
   }
   for (int k : order)
     if (!grouped[k] && d.symmetries[k].coverage >= kOverviewCoverage &&
