@@ -20,6 +20,7 @@
 #include "indexer/detect_file.h"
 #include "tools/args.h"
 #include "eval/commands.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/model_input.h"
 #include "tools/output.h"

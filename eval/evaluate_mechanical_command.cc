@@ -17,6 +17,7 @@
 #include "indexer/detect_file.h"
 #include "tools/args.h"
 #include "eval/commands.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "eval/mechanical_score.h"
 #include "tools/model_input.h"
@@ -194,7 +195,8 @@ nlohmann::json PartScoreJson(const PartScore& s, size_t faces) {
 absl::StatusOr<PartScore> ScoreJob(const Job& job, const MechanicalSettings& settings,
                                    nlohmann::json& parts) {
   const auto t0 = std::chrono::steady_clock::now();
-  absl::StatusOr<PartRecord> record = DetectFile(job.model_path, settings.sampling, settings.detect);
+  absl::StatusOr<PartRecord> record =
+      DetectFile(job.model_path, settings.sampling, settings.detect);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!record.ok()) return record.status();

@@ -19,6 +19,7 @@
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
 #include "eval/commands.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/output.h"
 

@@ -15,6 +15,7 @@
 #include "eval/models/truth_scenes.h"
 #include "tools/args.h"
 #include "eval/commands.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/output.h"
 

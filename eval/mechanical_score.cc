@@ -187,7 +187,9 @@ PartScore ScoreMechanical(const std::string& name, const std::string& family,
   for (const TrueMirror& m : truth.mirrors) {
     const bool hit = MirrorFound(m, found, center, diagonal, o.tolerance);
     out.found_mirrors += hit;
-    if (!hit) out.notes.push_back(absl::StrCat("missed mirror: normal ", V(m.normal), " through ", V(m.point)));
+    if (!hit)
+      out.notes.push_back(
+          absl::StrCat("missed mirror: normal ", V(m.normal), " through ", V(m.point)));
   }
   out.true_axes = static_cast<int>(truth.axes.size());
   for (const TrueAxis& a : truth.axes) {

@@ -54,6 +54,7 @@ isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer isodex_eval
 isodex_test(index_cli_test SOURCES index_cli_test.cc cli_process.cc LIBS isodex_indexer isodex_eval_models)
 add_dependencies(index_cli_test isodex)
 isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc LIBS isodex_eval)
+isodex_test(command_status_test SOURCES command_status_test.cc LIBS isodex_cli)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 

@@ -357,7 +357,8 @@ TEST_F(ReportTest, SimilarShowsTheCopiesAndFlagsTheMirrorImage) {
   std::vector<std::string> bad = {"report", *mirror_path_, "--similar", "-o", out};
   std::vector<char*> bad_argv;
   for (std::string& a : bad) bad_argv.push_back(a.data());
-  EXPECT_TRUE(cli::IsUsageError(cli::RunReport(static_cast<int>(bad_argv.size()), bad_argv.data())));
+  EXPECT_TRUE(
+      cli::IsUsageError(cli::RunReport(static_cast<int>(bad_argv.size()), bad_argv.data())));
 }
 
 }  // namespace

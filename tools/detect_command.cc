@@ -11,6 +11,7 @@
 #include "core/status_macros.h"
 #include "indexer/detect_file.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/detection_json.h"
 #include "tools/model_input.h"

@@ -14,9 +14,9 @@
 #include "indexer/progress.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/model_input.h"
-#include "tools/output.h"
 
 namespace isodex::cli {
 namespace {

@@ -14,6 +14,7 @@
 #include "core/status_macros.h"
 #include "tools/args.h"
 #include "tools/model_input.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/output.h"
 

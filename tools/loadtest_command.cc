@@ -14,8 +14,8 @@
 #include "query/loadtest.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
-#include "tools/output.h"
 
 namespace isodex::cli {
 namespace {

@@ -89,6 +89,74 @@ nlohmann::json PictureReport(const Picture& picture) {
   return ReportJson(absl::StrCat("isodex report: ", picture.name), std::move(parts));
 }
 
+namespace {
+
+// The parts of the store `db` similar to its part `part_id`.
+absl::StatusOr<SimilarResponse> FindSimilarParts(const std::string& db, const std::string& part_id,
+                                                 int32_t top) {
+  SqliteStoreOptions store_options;
+  store_options.read_only = true;
+  store_options.create = false;
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+                          SqliteStore::Open(db, store_options));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search, OpenSimilarSearch(*store, db));
+  SimilarQuery query;
+  query.part_id = part_id;
+  query.top_k = top;
+  return search->Find(query, *store);
+}
+
+// Adds match `r` of `query` to the report: its entry in `matches`, and its
+// part (each matched patch pair in one colour, on both parts) to `parts`.
+// A match whose part cannot be loaded gets its error and no part.
+void AddMatch(const SimilarResult& r, const Picture& query, const std::string& db,
+              const PictureOptions& options, nlohmann::json& parts, nlohmann::json& matches) {
+  nlohmann::json m = {{"part_id", r.part_id},
+                      {"rank", r.rank},
+                      {"score", r.score},
+                      {"mirrored", r.mirrored},
+                      {"class", std::string(IsometryClassName(r.cls))},
+                      {"coverage_query", r.coverage_query},
+                      {"coverage_candidate", r.coverage_candidate},
+                      {"rms_deviation", r.rms_deviation},
+                      {"part", nullptr}};
+  std::vector<Rgb> query_colors(query.info.faces.size(), kNeutralColor);
+  absl::StatusOr<Picture> candidate = LoadStoredPicture(db, r.part_id, options);
+  if (!candidate.ok()) {
+    m["error"] = std::string(candidate.status().message());
+    m["matched_faces"] = 0;
+    matches.push_back(m);
+    return;
+  }
+  ReportScene scene = candidate->scene;
+  scene.face_colors.assign(candidate->info.faces.size(), kNeutralColor);
+  int matched = 0;
+  for (size_t j = 0; j < r.matches.size(); ++j) {
+    Rgb a, b, both;
+    SymmetryColors(static_cast<int32_t>(j), &a, &b, &both);
+    for (int32_t f : r.matches[j].query_faces)
+      if (f >= 0 && f < static_cast<int32_t>(query_colors.size())) query_colors[f] = a;
+    for (int32_t f : r.matches[j].candidate_faces)
+      if (f >= 0 && f < static_cast<int32_t>(scene.face_colors.size())) {
+        if (scene.face_colors[f] == kNeutralColor) ++matched;
+        scene.face_colors[f] = a;
+      }
+  }
+  nlohmann::json qc = nlohmann::json::array();
+  for (const Rgb& c : query_colors) qc.push_back(c.Hex());
+  m["query_face_colors"] = qc;
+  m["matched_faces"] = matched;
+  m["part"] = parts.size();
+  nlohmann::json part = ReportPartJson(r.part_id, candidate->info, candidate->detection,
+                                       candidate->mesh, scene);
+  part["caption"] = absl::StrFormat("#%d %s  score %.2f%s", r.rank, r.part_id, r.score,
+                                    r.mirrored ? "  MIRROR" : "");
+  parts.push_back(std::move(part));
+  matches.push_back(std::move(m));
+}
+
+}  // namespace
+
 absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture) {
   if (!args.Has("similar")) return PictureReport(picture);
   const std::optional<std::string> db = args.Get("db");
@@ -96,18 +164,8 @@ absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& pict
   absl::StatusOr<int64_t> top = args.GetInt("top", 3, 1, 10);
   absl::StatusOr<double> deflection = args.GetDouble("deflection", 0.002, 1e-5, 0.2);
   ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({top.status(), deflection.status()})));
-  SqliteStoreOptions store_options;
-  store_options.read_only = true;
-  store_options.create = false;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(*db, store_options);
-  if (!store.ok()) return store.status();
-  absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(**store, *db);
-  if (!search.ok()) return search.status();
-  SimilarQuery query;
-  query.part_id = picture.name;
-  query.top_k = static_cast<int32_t>(*top);
-  absl::StatusOr<SimilarResponse> response = (*search)->Find(query, **store);
-  if (!response.ok()) return response.status();
+  ISODEX_ASSIGN_OR_RETURN(const SimilarResponse response,
+                          FindSimilarParts(*db, picture.name, static_cast<int32_t>(*top)));
 
   PictureOptions options;
   options.tessellation.relative_deflection = *deflection;
@@ -116,55 +174,12 @@ absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& pict
                                  picture.scene));
   parts[0]["caption"] = absl::StrCat("query ", picture.name);
   nlohmann::json matches = nlohmann::json::array();
-  for (const SimilarResult& r : response->results) {
-    nlohmann::json m = {{"part_id", r.part_id},
-                        {"rank", r.rank},
-                        {"score", r.score},
-                        {"mirrored", r.mirrored},
-                        {"class", std::string(IsometryClassName(r.cls))},
-                        {"coverage_query", r.coverage_query},
-                        {"coverage_candidate", r.coverage_candidate},
-                        {"rms_deviation", r.rms_deviation},
-                        {"part", nullptr}};
-    // Each matched patch pair in one colour, on both parts.
-    std::vector<Rgb> query_colors(picture.info.faces.size(), kNeutralColor);
-    absl::StatusOr<Picture> candidate = LoadStoredPicture(*db, r.part_id, options);
-    if (!candidate.ok()) {
-      m["error"] = std::string(candidate.status().message());
-      m["matched_faces"] = 0;
-      matches.push_back(m);
-      continue;
-    }
-    ReportScene scene = candidate->scene;
-    scene.face_colors.assign(candidate->info.faces.size(), kNeutralColor);
-    int matched = 0;
-    for (size_t j = 0; j < r.matches.size(); ++j) {
-      Rgb a, b, both;
-      SymmetryColors(static_cast<int32_t>(j), &a, &b, &both);
-      for (int32_t f : r.matches[j].query_faces)
-        if (f >= 0 && f < static_cast<int32_t>(query_colors.size())) query_colors[f] = a;
-      for (int32_t f : r.matches[j].candidate_faces)
-        if (f >= 0 && f < static_cast<int32_t>(scene.face_colors.size())) {
-          if (scene.face_colors[f] == kNeutralColor) ++matched;
-          scene.face_colors[f] = a;
-        }
-    }
-    nlohmann::json qc = nlohmann::json::array();
-    for (const Rgb& c : query_colors) qc.push_back(c.Hex());
-    m["query_face_colors"] = qc;
-    m["matched_faces"] = matched;
-    m["part"] = parts.size();
-    nlohmann::json part = ReportPartJson(r.part_id, candidate->info, candidate->detection,
-                                         candidate->mesh, scene);
-    part["caption"] = absl::StrFormat("#%d %s  score %.2f%s", r.rank, r.part_id, r.score,
-                                      r.mirrored ? "  MIRROR" : "");
-    parts.push_back(std::move(part));
-    matches.push_back(std::move(m));
-  }
+  for (const SimilarResult& r : response.results)
+    AddMatch(r, picture, *db, options, parts, matches);
   nlohmann::json report = ReportJson(
       absl::StrCat("isodex report: ", picture.name, " and its similar parts"), std::move(parts));
   report["similar"] = {{"query", picture.name}, {"matches", matches},
-                       {"rank_ms", response->rank_ms}, {"verify_ms", response->verify_ms}};
+                       {"rank_ms", response.rank_ms}, {"verify_ms", response.verify_ms}};
   return report;
 }
 

@@ -15,9 +15,9 @@
 #include "core/status_macros.h"
 #include "query/client.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/detection_json.h"
-#include "tools/output.h"
 #include "tools/part_json.h"
 #include "tools/similar_json.h"
 

@@ -16,6 +16,7 @@
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
 #include "tools/chromium.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/gltf_export.h"
 #include "tools/model_input.h"

@@ -360,7 +360,8 @@ ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMes
   ReportScene scene;
   scene.face_colors.assign(info.faces.size(), kNeutralColor);
   scene.face_symmetry.assign(info.faces.size(), -1);
-  for (const Symmetry& s : d.symmetries) scene.symmetries.push_back(SymmetryVisualOf(s, info, mesh));
+  for (const Symmetry& s : d.symmetries)
+    scene.symmetries.push_back(SymmetryVisualOf(s, info, mesh));
 
   // Overview colouring, by decreasing coverage.
   std::vector<int> order(d.symmetries.size());

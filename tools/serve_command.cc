@@ -6,9 +6,9 @@
 #include "indexer/model_work.h"
 #include "query/server.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/model_input.h"
-#include "tools/output.h"
 
 namespace isodex::cli {
 

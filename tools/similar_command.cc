@@ -16,10 +16,10 @@
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/detection_json.h"
 #include "tools/model_input.h"
-#include "tools/output.h"
 #include "tools/similar_json.h"
 
 namespace isodex::cli {

@@ -13,10 +13,10 @@
 #include "core/status_macros.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/detection_json.h"
 #include "tools/model_input.h"
-#include "tools/output.h"
 #include "tools/part_json.h"
 
 namespace isodex::cli {

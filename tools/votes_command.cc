@@ -12,6 +12,7 @@
 #include "core/status_macros.h"
 #include "core/votes.h"
 #include "tools/args.h"
+#include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
