@@ -19,6 +19,7 @@ target_link_libraries(isodex_eval_models
 # isodex_eval: the scorers and the `generate` / `evaluate*` subcommands.
 add_library(isodex_eval
   mechanical_score.cc
+  brep_files.cc
   generate_command.cc
   evaluate_command.cc
   evaluate_mechanical_command.cc

@@ -19,6 +19,7 @@
 #include "core/status_macros.h"
 #include "indexer/detect_file.h"
 #include "tools/args.h"
+#include "eval/brep_files.h"
 #include "eval/commands.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
@@ -125,20 +126,6 @@ absl::StatusOr<EvaluateSettings> GetEvaluateSettings(const Args& args) {
   settings.tolerance = *tolerance;
   settings.verbose = args.Has("verbose");
   return settings;
-}
-
-// The NAME.brep scenes of `dir`, sorted; an error when there is none.
-absl::StatusOr<std::vector<fs::path>> FindScenes(const fs::path& dir) {
-  std::vector<fs::path> scenes;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".brep") scenes.push_back(e.path());
-  if (ec || scenes.empty())
-    return absl::InvalidArgumentError(absl::StrCat(dir.string(),
-                                                   ": no .brep scenes (run isodex generate ",
-                                                   dir.string(), " --family truth)"));
-  std::sort(scenes.begin(), scenes.end());
-  return scenes;
 }
 
 // The scores summed over the scenes.
@@ -328,7 +315,7 @@ absl::Status RunEvaluate(int argc, char** argv) {
   if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
   if (args.positional().size() != 1) return UsageError("expects exactly one DIR argument");
   ISODEX_ASSIGN_OR_RETURN(const EvaluateSettings settings, GetEvaluateSettings(args));
-  ISODEX_ASSIGN_OR_RETURN(const std::vector<fs::path> scenes, FindScenes(args.positional()[0]));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<fs::path> scenes, BrepFiles(args.positional()[0], "scenes", "truth"));
   Tally tally;
   for (const fs::path& brep : scenes) ISODEX_RETURN_IF_ERROR(ScoreScene(brep, settings, tally));
   EvaluateOutput output = ScoreTable(tally, settings.clustering);

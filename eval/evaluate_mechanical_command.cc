@@ -16,6 +16,7 @@
 #include "eval/models/mechanical_parts.h"
 #include "indexer/detect_file.h"
 #include "tools/args.h"
+#include "eval/brep_files.h"
 #include "eval/commands.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
@@ -126,15 +127,8 @@ absl::StatusOr<MechanicalSettings> GetMechanicalSettings(const Args& args) {
 
 // The generated parts of `dir` (NAME.brep + NAME.truth.json), sorted.
 absl::StatusOr<std::vector<Job>> GeneratedJobs(const fs::path& dir) {
-  std::vector<fs::path> models;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".brep") models.push_back(e.path());
-  if (ec || models.empty())
-    return absl::InvalidArgumentError(absl::StrCat(dir.string(),
-                                                   ": no .brep models (run isodex generate ",
-                                                   dir.string(), " --family mechanical)"));
-  std::sort(models.begin(), models.end());
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<fs::path> models,
+                          BrepFiles(dir, "models", "mechanical"));
   std::vector<Job> jobs;
   for (const fs::path& m : models) {
     fs::path truth_path = m;
