@@ -287,6 +287,37 @@ TEST_F(IndexCliTest, MixedDirectoryIndexesGoodModelsAndRecordsEachBadOne) {
   EXPECT_EQ(Isodex({"show", "fifo", "--db", db, "--json"}).code, 1);
 }
 
+// The same part as .brep and as .step (issue 14 item 6): one part id, two
+// files. The batch stores the id as failed naming both and goes on; with
+// the extension in the id both are indexed.
+TEST_F(IndexCliTest, TwoFilesOfOnePartIdAreACollisionAndTheBatchGoesOn) {
+  const std::string in = dir_ + "/vault";
+  fs::create_directories(in);
+  fs::copy_file(models() + "/solids/box.brep", in + "/bracket.brep");
+  fs::copy_file("/usr/share/opencascade/data/step/screw.step", in + "/bracket.step");
+  fs::copy_file(models() + "/torus.brep", in + "/ring.brep");
+
+  const std::string db = dir_ + "/collide.db";
+  const std::vector<std::string> index = Concat({"index", in, "--db", db}, kFast);
+  const RunResult r = Isodex(index);
+  ASSERT_EQ(r.code, 0) << Describe(index, r);
+  EXPECT_TRUE(absl::StrContains(r.out, "indexed 1, skipped 0, failed 1")) << r.out;
+  const RunResult show = Isodex({"show", "bracket", "--db", db});
+  ASSERT_EQ(show.code, 0) << show.err;
+  EXPECT_TRUE(absl::StrContains(show.out, in + "/bracket.brep")) << show.out;
+  EXPECT_TRUE(absl::StrContains(show.out, in + "/bracket.step")) << show.out;
+  EXPECT_TRUE(absl::StrContains(show.out, "relative-path-with-extension")) << show.out;
+
+  const std::string db2 = dir_ + "/apart.db";
+  const std::vector<std::string> apart =
+      Concat({"index", in, "--db", db2, "--part-id", "relative-path-with-extension"}, kFast);
+  const RunResult r2 = Isodex(apart);
+  ASSERT_EQ(r2.code, 0) << Describe(apart, r2);
+  EXPECT_TRUE(absl::StrContains(r2.out, "indexed 3, skipped 0, failed 0")) << r2.out;
+  for (const char* id : {"bracket.brep", "bracket.step", "ring.brep"})
+    EXPECT_EQ(Isodex({"show", id, "--db", db2}).code, 0) << id;
+}
+
 TEST_F(IndexCliTest, AModelPastItsTimeOrMemoryLimitFailsAndTheBatchGoesOn) {
   // At a 1 mm spacing the big cube has a net of 2 million points (seconds
   // of sampling, hundreds of MB); the small one has 54.

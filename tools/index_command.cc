@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -29,7 +30,8 @@ int TerminalWidth(int fd) {
 
 Args IndexArgs(const WorkerLimits& limits) {
   Args args("isodex index",
-            "isodex index PATH... --db FILE [-j N] [--part-id relative-path|stem|MANIFEST.csv]\n"
+            "isodex index PATH... --db FILE [-j N]\n"
+            "       [--part-id relative-path|relative-path-with-extension|stem|MANIFEST.csv]\n"
             "       [--reindex] [--retry-failed] [--timeout-per-model S] [--max-memory-mb M]",
             "Detects the symmetries of every model file (.step/.stp, .iges/.igs, .brep/.brp)\n"
             "under the PATHs (walked recursively) and stores them in the database FILE\n"
@@ -40,7 +42,9 @@ Args IndexArgs(const WorkerLimits& limits) {
             "part is stored atomically: the database never holds half a part.\n"
             "With --part-id MANIFEST.csv the files are the manifest's rows (part_id,\n"
             "file_path; header optional; relative paths from the manifest's folder) and no\n"
-            "PATH is given.\n"
+            "PATH is given. Files that give the same part id (a.stp and a.igs) are a\n"
+            "collision: the id is stored as failed naming every file, and the batch goes on\n"
+            "(--part-id relative-path-with-extension keeps them apart).\n"
             "Shows a progress bar on a terminal, one line per model otherwise, then a\n"
             "summary. Exit 0 when the batch ran (failed models included), 1 when it could\n"
             "not (database errors), 2 on bad usage.");
@@ -49,8 +53,9 @@ Args IndexArgs(const WorkerLimits& limits) {
   args.Option("j", "N", "models indexed at once, each in its own process",
               absl::StrCat("the number of cores, ", DefaultWorkerCount()));
   args.Option("part-id", "MODE",
-              "relative-path (the path under PATH without extension), stem (the file\n"
-              "                          name without extension) or a .csv manifest",
+              "relative-path (the path under PATH without extension),\n"
+              "                          relative-path-with-extension, stem (the file name\n"
+              "                          without extension) or a .csv manifest",
               "relative-path");
   args.Flag("reindex", "index every model again, even unchanged ones");
   args.Flag("retry-failed", "index again the unchanged models stored as failed");
@@ -87,6 +92,13 @@ absl::StatusOr<IndexSettings> GetIndexSettings(const Args& args, const WorkerLim
   return settings;
 }
 
+std::optional<PartIdMode> PartIdModeNamed(const std::string& name) {
+  if (name == "relative-path") return PartIdMode::kRelativePath;
+  if (name == "relative-path-with-extension") return PartIdMode::kRelativePathWithExtension;
+  if (name == "stem") return PartIdMode::kStem;
+  return std::nullopt;
+}
+
 // The models to index: the manifest's rows, or the files under the PATHs
 // (warnings about skipped files on stderr).
 absl::StatusOr<std::vector<ModelJob>> IndexJobs(const Args& args) {
@@ -98,13 +110,13 @@ absl::StatusOr<std::vector<ModelJob>> IndexJobs(const Args& args) {
       return UsageError("with a manifest (--part-id " + mode +
                         ") the files come from it: give no PATH");
     jobs = ReadManifest(mode);
-  } else if (mode == "relative-path" || mode == "stem") {
+  } else if (std::optional<PartIdMode> m = PartIdModeNamed(mode)) {
     if (args.positional().empty()) return UsageError("expects at least one PATH");
-    jobs = FindModelFiles(args.positional(),
-                          mode == "stem" ? PartIdMode::kStem : PartIdMode::kRelativePath, &warnings);
+    jobs = FindModelFiles(args.positional(), *m, &warnings);
   } else {
-    return UsageError("--part-id must be relative-path, stem or a .csv manifest, got '" + mode +
-                      "'");
+    return UsageError(
+        "--part-id must be relative-path, relative-path-with-extension, stem or a .csv "
+        "manifest, got '" + mode + "'");
   }
   for (const std::string& w : warnings) std::cerr << "isodex index: warning: " << w << "\n";
   return jobs;
