@@ -8,11 +8,14 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/status_macros.h"
 #include "eval/models/mechanical_parts.h"
+#include "eval/models/model_copies.h"
 #include "eval/models/part_families.h"
 #include "eval/models/shapes.h"
 #include "eval/models/truth_scenes.h"
+#include "indexer/model_files.h"
 #include "tools/args.h"
 #include "eval/commands.h"
 #include "tools/command_status.h"
@@ -46,7 +49,9 @@ std::vector<NamedShape> DemoModels() {
 }
 
 Args GenerateArgs() {
-  Args args("isodex generate", "isodex generate OUT_DIR [--family demo]",
+  Args args("isodex generate",
+            "isodex generate OUT_DIR [--family demo|truth|similar|mechanical]\n"
+            "       isodex generate OUT_DIR --family copies --from PATH",
             "Writes models with known geometry as .brep files into OUT_DIR\n"
             "(created if missing), one line per model on stdout.");
   args.Positional("OUT_DIR", "directory to write the models into");
@@ -58,8 +63,13 @@ Args GenerateArgs() {
               "                          relations in similar.truth.json), mechanical (plates,\n"
               "                          flanges, gears, L-brackets, filleted boxes, hex nuts,\n"
               "                          extrusions, revolution parts, negatives, each with\n"
-              "                          NAME.truth.json giving its true point group)",
+              "                          NAME.truth.json giving its true point group), copies\n"
+              "                          (of the real models under --from: each moved, mirrored\n"
+              "                          and re-exported through the other format, with\n"
+              "                          NAME.copies.json giving the true transforms)",
               "demo");
+  args.Option("from", "PATH",
+              "--family copies: a model file, or a directory walked for model files");
   args.Flag("with-large", "--family mechanical: also the ~500-face pocket plate");
   args.Option("seed", "S", "seed of the truth scenes and of the mechanical parts' poses", "1");
   return args;
@@ -144,6 +154,35 @@ absl::Status WriteFamily(const Family& f, const std::filesystem::path& dir) {
   return absl::OkStatus();
 }
 
+// --family copies: three copies of every model under `from`, one line each.
+absl::Status WriteCopies(const std::string& from, const std::string& dir, uint64_t seed) {
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<ModelJob> jobs,
+                          FindModelFiles({from}, PartIdMode::kRelativePathWithExtension));
+  std::vector<std::string> models;
+  for (const ModelJob& j : jobs) {
+    models.push_back(j.path);
+    for (const std::string& p : j.also_given_by) models.push_back(p);
+  }
+  CopyOptions options;
+  options.seed = seed;
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<CopyOutcome> outcomes,
+                          WriteModelCopies(models, dir, options));
+  int failed = 0;
+  for (const CopyOutcome& o : outcomes) {
+    if (o.status.ok()) {
+      std::cout << absl::StrFormat("%s: %zu copies (%.1f s)\n", o.truth_path,
+                                   o.truth.copies.size(), o.seconds);
+    } else {
+      ++failed;
+      std::cerr << "isodex generate: " << o.status.message() << "\n";
+    }
+  }
+  std::cout << absl::StrFormat("%zu models, %d failed\n", outcomes.size(), failed);
+  if (!outcomes.empty() && failed == static_cast<int>(outcomes.size()))
+    return ShownFailure();
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status RunGenerate(int argc, char** argv) {
@@ -151,9 +190,12 @@ absl::Status RunGenerate(int argc, char** argv) {
   if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
   if (args.positional().size() != 1) return UsageError("expects exactly one OUT_DIR argument");
   const std::string family = args.GetOr("family", "demo");
-  if (family != "demo" && family != "truth" && family != "similar" && family != "mechanical")
+  if (family != "demo" && family != "truth" && family != "similar" && family != "mechanical" &&
+      family != "copies")
     return UsageError(absl::StrCat("unknown --family '", family,
-                                   "' (known: demo, truth, similar, mechanical)"));
+                                   "' (known: demo, truth, similar, mechanical, copies)"));
+  if ((family == "copies") != args.Has("from"))
+    return UsageError("--from PATH goes with --family copies, and --family copies needs it");
   absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
   if (!seed.ok()) return AsUsageError(seed.status());
   const std::filesystem::path dir = args.positional()[0];
@@ -161,6 +203,8 @@ absl::Status RunGenerate(int argc, char** argv) {
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
     return absl::InvalidArgumentError(absl::StrCat(dir.string(), ": cannot create directory"));
+  if (family == "copies")
+    return WriteCopies(*args.Get("from"), dir.string(), static_cast<uint64_t>(*seed));
   Family models;
   if (family == "demo") {
     models.models = DemoModels();
