@@ -22,12 +22,11 @@ function(isodex_benchmark name)
     ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
+# The shared helpers (tests/util/CMakeLists.txt says which target is what).
+add_subdirectory(util)
+
 # --- core (pure) ---
-isodex_test(clustering_test SOURCES clustering_test.cc planted_clusters.cc
-  LIBS isodex_core)
-# Ground-truth nets (analytic patches and exact copies) for tests/benchmarks.
-add_library(isodex_synthetic STATIC synthetic_net.cc synthetic_scenes.cc)
-target_link_libraries(isodex_synthetic PUBLIC isodex_core)
+isodex_test(clustering_test SOURCES clustering_test.cc LIBS isodex_planted_clusters)
 isodex_test(pairing_test SOURCES pairing_test.cc LIBS isodex_synthetic)
 isodex_test(isometry_test SOURCES isometry_test.cc LIBS isodex_core)
 isodex_test(validation_test SOURCES validation_test.cc LIBS isodex_synthetic)
@@ -35,51 +34,59 @@ isodex_test(groups_test SOURCES groups_test.cc LIBS isodex_core)
 isodex_test(part_symmetry_test SOURCES part_symmetry_test.cc LIBS isodex_core)
 
 # --- core/occt ---
-isodex_test(signature_test SOURCES signature_test.cc LIBS isodex_eval_models)
-isodex_test(sampler_test SOURCES sampler_test.cc LIBS isodex_eval_models)
-isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_eval_models)
+isodex_test(signature_test SOURCES signature_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
+isodex_test(sampler_test SOURCES sampler_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
+isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_eval_models isodex_test_util)
 add_dependencies(model_read_test isodex)
-isodex_test(votes_truth_test SOURCES votes_truth_test.cc LIBS isodex_eval_models)
+isodex_test(votes_truth_test SOURCES votes_truth_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
 isodex_test(mechanical_parts_test SOURCES mechanical_parts_test.cc LIBS isodex_eval_models)
-isodex_test(mechanical_detect_test SOURCES mechanical_detect_test.cc LIBS isodex_eval_models)
-isodex_test(boundary_test SOURCES boundary_test.cc LIBS isodex_eval_models)
-isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc LIBS isodex_eval_models)
+isodex_test(mechanical_detect_test SOURCES mechanical_detect_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
+isodex_test(boundary_test SOURCES boundary_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
+isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
 
 # --- storage ---
-isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage)
-isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage)
+isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util)
+isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
 
 # --- tools ---
-isodex_test(indexer_test SOURCES indexer_test.cc LIBS isodex_indexer isodex_eval_models)
-isodex_test(index_cli_test SOURCES index_cli_test.cc cli_process.cc LIBS isodex_indexer isodex_eval_models)
+isodex_test(indexer_test SOURCES indexer_test.cc
+  LIBS isodex_indexer isodex_eval_models isodex_test_util)
+isodex_test(index_cli_test SOURCES index_cli_test.cc
+  LIBS isodex_indexer isodex_eval_models isodex_test_util)
 add_dependencies(index_cli_test isodex)
-isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc LIBS isodex_eval)
+isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc
+  LIBS isodex_eval isodex_test_util)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 
 # --- query ---
-isodex_test(similar_test SOURCES similar_test.cc LIBS isodex_search isodex_eval_models)
+isodex_test(similar_test SOURCES similar_test.cc
+  LIBS isodex_search isodex_eval_models isodex_test_sampling isodex_test_util)
 add_dependencies(similar_test isodex)
 
 # --- tools: report, export, render ---
-find_package(ZLIB REQUIRED)
-add_library(isodex_png_reader STATIC png_reader.cc)
-target_include_directories(isodex_png_reader PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(isodex_png_reader PUBLIC absl::status absl::statusor ZLIB::ZLIB)
-isodex_test(report_test SOURCES report_test.cc LIBS isodex_cli isodex_eval_models)
+isodex_test(report_test SOURCES report_test.cc LIBS isodex_cli isodex_eval_models isodex_test_util)
 add_dependencies(report_test isodex)
-isodex_test(report_browser_test SOURCES report_browser_test.cc LIBS isodex_cli isodex_eval_models isodex_png_reader)
+isodex_test(report_browser_test SOURCES report_browser_test.cc
+  LIBS isodex_cli isodex_eval_models isodex_png_reader isodex_test_util)
 
 # --- benchmarks ---
-isodex_benchmark(bench_clustering
-  SOURCES clustering_benchmark.cc planted_clusters.cc LIBS isodex_core)
-isodex_benchmark(bench_storage SOURCES storage_benchmark.cc LIBS isodex_storage)
-isodex_benchmark(bench_detect SOURCES bench_detect.cc LIBS isodex_eval_models)
-isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc LIBS isodex_eval_models)
+isodex_benchmark(bench_clustering SOURCES clustering_benchmark.cc LIBS isodex_planted_clusters)
+isodex_benchmark(bench_storage SOURCES storage_benchmark.cc LIBS isodex_storage isodex_test_util)
+isodex_benchmark(bench_detect SOURCES bench_detect.cc LIBS isodex_eval_models isodex_test_sampling)
+isodex_benchmark(bench_sampling SOURCES sampling_benchmark.cc
+  LIBS isodex_eval_models isodex_test_sampling)
 isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)
 isodex_benchmark(bench_validation SOURCES validation_benchmark.cc LIBS isodex_synthetic)
-isodex_benchmark(bench_similar SOURCES similar_benchmark.cc LIBS isodex_search isodex_eval_models)
+isodex_benchmark(bench_similar SOURCES similar_benchmark.cc
+  LIBS isodex_search isodex_eval_models isodex_test_sampling)
 
 # --- gRPC service (query/) ---
 # The store the gRPC tests serve, built once per ctest run (fixture).
@@ -87,8 +94,8 @@ add_test(NAME grpc_store_setup
   COMMAND ${PROJECT_SOURCE_DIR}/tests/grpc_store.sh $<TARGET_FILE:isodex>
           ${PROJECT_BINARY_DIR}/grpc-fixture)
 set_tests_properties(grpc_store_setup PROPERTIES FIXTURES_SETUP grpc_store)
-add_executable(grpc_service_test grpc_service_test.cc grpc_test_util.cc cli_process.cc)
-target_link_libraries(grpc_service_test PRIVATE isodex_service isodex_storage
+add_executable(grpc_service_test grpc_service_test.cc)
+target_link_libraries(grpc_service_test PRIVATE isodex_service isodex_test_grpc
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(grpc_service_test PRIVATE
   ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")

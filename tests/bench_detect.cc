@@ -39,9 +39,9 @@ TopoDS_Shape RotatedPatchPattern(int nu, int nv, int copies) {
   const TopoDS_Shape patch = shapes::Sew(parts);
   std::vector<TopoDS_Shape> pieces;
   for (int k = 0; k < copies; ++k) {
-    RigidTransform t;
-    t.rotation = Eigen::AngleAxisd(2 * M_PI * k / copies, Vec3::UnitZ()).toRotationMatrix();
-    t.translation = t.rotation * Vec3(35, -15, 0);
+    // Shifted off the axis, then turned about it.
+    const RigidTransform t = RigidTransform::Rotation(Vec3::UnitZ(), 2 * M_PI * k / copies)
+                                 .Compose(RigidTransform::Translation(Vec3(35, -15, 0)));
     pieces.push_back(shapes::Transformed(patch, t));
   }
   return shapes::Compound(pieces);

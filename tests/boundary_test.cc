@@ -18,24 +18,16 @@
 #include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "eval/models/shapes.h"
+#include "tests/util/sampled_shape.h"
+#include "tests/util/status_matchers.h"
 
 namespace isodex {
 namespace {
 
-struct Sampled {
-  BrepModel model;
-  SampleNet net;
-};
-
-Sampled Sample(const TopoDS_Shape& shape, double spacing) {
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, "test");
-  EXPECT_TRUE(model.ok()) << model.status();
-  SamplingOptions options;
-  options.spacing = spacing;
-  absl::StatusOr<SampleNet> net = SampleModel(*model, options);
-  EXPECT_TRUE(net.ok()) << net.status();
-  return {*std::move(model), *std::move(net)};
-}
+using testing::SampledShape;
+using testing::SampleShape;
+using testing::WithSpacing;
+using testing::WithTargetPoints;
 
 // An L-shaped prism: the profile in the xz plane, extruded along y.
 TopoDS_Shape LBracket(double a, double b, double t, double depth) {
@@ -53,7 +45,7 @@ TopoDS_Shape LBracket(double a, double b, double t, double depth) {
 
 TEST(BoundaryTest, BoxEdgesHaveExactFramesAndRightAngles) {
   const double dx = 40, dy = 30, dz = 20, h = 1.0;
-  const Sampled s = Sample(shapes::Box(dx, dy, dz), h);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s, SampleShape(shapes::Box(dx, dy, dz), WithSpacing(h)));
   ASSERT_FALSE(s.net.boundary.empty());
   // 12 edges, each seen from its 2 faces; ~L/h samples per edge side.
   const double perimeter_sum = 2 * 4 * (dx + dy + dz);
@@ -100,7 +92,8 @@ TEST(BoundaryTest, BoxEdgesHaveExactFramesAndRightAngles) {
 }
 
 TEST(BoundaryTest, LBracketInnerEdgeIsConcave) {
-  const Sampled s = Sample(LBracket(40, 30, 5, 20), 1.0);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s,
+                       SampleShape(LBracket(40, 30, 5, 20), WithSpacing(1.0)));
   int concave = 0, convex = 0;
   for (const BoundarySample& b : s.net.boundary) {
     EXPECT_NEAR(std::abs(b.dihedral), M_PI / 2, 1e-9);
@@ -120,7 +113,8 @@ TEST(BoundaryTest, LBracketInnerEdgeIsConcave) {
 
 TEST(BoundaryTest, HoleRimBendsAwayFromThePlateFace) {
   const double r = 5.0;
-  const Sampled s = Sample(shapes::PlateWithHole(40, 40, 10, r), 1.0);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s,
+                       SampleShape(shapes::PlateWithHole(40, 40, 10, r), WithSpacing(1.0)));
   int rim = 0;
   for (const BoundarySample& b : s.net.boundary) {
     const Vec3 radial(b.position.x() - 20, b.position.y() - 20, 0);
@@ -172,23 +166,19 @@ TEST(BoundaryTest, PlanarBracketMirrorsFoundFromBoundaryVotes) {
     if (part.name != "bracket-equal" && part.name != "bracket-unequal") continue;
     SCOPED_TRACE(part.name);
     ++tested;
-    absl::StatusOr<BrepModel> model = BrepModel::FromShape(part.shape, part.name);
-    ASSERT_TRUE(model.ok()) << model.status();
-    SamplingOptions sampling;
-    sampling.target_points = 8000;
-    absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
-    ASSERT_TRUE(net.ok()) << net.status();
-    EXPECT_TRUE(net->pairing.empty());  // planes only: every point umbilic
-    const std::vector<Vote> votes =
-        ComputeBoundaryVotes(*net, model->info().centroid, model->info().diagonal);
+    ASSERT_OK_AND_ASSIGN(const SampledShape sampled,
+                         SampleShape(part.shape, WithTargetPoints(8000), part.name));
+    const ModelInfo& info = sampled.model.info();
+    EXPECT_TRUE(sampled.net.pairing.empty());  // planes only: every point umbilic
+    const std::vector<Vote> votes = ComputeBoundaryVotes(sampled.net, info.centroid, info.diagonal);
     EXPECT_GT(votes.size(), 100u);
     DetectOptions options;
     options.hypotheses.enabled = false;
-    absl::StatusOr<Detection> d = DetectSymmetries(*net, model->info(), options);
+    absl::StatusOr<Detection> d = DetectSymmetries(sampled.net, info, options);
     ASSERT_TRUE(d.ok()) << d.status();
     int true_mirrors = 0;
     for (const Symmetry& s : d->symmetries) {
-      if (!WholePart(s, model->info().area, part.diagonal)) continue;
+      if (!WholePart(s, info.area, part.diagonal)) continue;
       const bool in_group = InTrueGroup(part.truth, s.transform, part.center, part.diagonal);
       EXPECT_TRUE(in_group) << IsometryClassName(s.params.cls) << " coverage " << s.coverage;
       true_mirrors += in_group && s.params.cls == IsometryClass::kReflection;

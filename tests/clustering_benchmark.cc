@@ -15,7 +15,7 @@
 #include "core/clustering.h"
 #include "core/mean_shift.h"
 #include "core/spectral_clustering.h"
-#include "tests/planted_clusters.h"
+#include "tests/util/planted_clusters.h"
 
 namespace isodex {
 namespace {

@@ -16,7 +16,7 @@
 
 #include "core/mean_shift.h"
 #include "core/spectral_clustering.h"
-#include "tests/planted_clusters.h"
+#include "tests/util/planted_clusters.h"
 
 namespace isodex {
 namespace {

@@ -9,7 +9,8 @@
 #include <sstream>
 
 #include "core/occt/brep_model.h"
-#include "tests/surface_probe.h"
+#include "tests/util/files.h"
+#include "tests/util/surface_probe.h"
 
 #include "eval/models/mechanical_parts.h"
 #include "eval/commands.h"
@@ -35,15 +36,10 @@ Symmetry Sym(const MechanicalPart& p, const RigidTransform& t, double coverage) 
   return s;
 }
 
-RigidTransform Rotation(const Vec3& point, const Vec3& dir, double deg) {
-  const Mat3 r = Eigen::AngleAxisd(deg * M_PI / 180, dir.normalized()).toRotationMatrix();
-  return {r, point - r * point};
-}
+double Radians(double degrees) { return degrees * M_PI / 180; }
 
-RigidTransform Mirror(const TrueMirror& m) {
-  const Mat3 r = Mat3::Identity() - 2 * m.normal * m.normal.transpose();
-  return {r, m.point - r * m.point};
-}
+// The mirror in a true mirror plane.
+RigidTransform MirrorIn(const TrueMirror& m) { return RigidTransform::Mirror(m.normal, m.point); }
 
 void Renumber(Detection& d) {
   for (size_t i = 0; i < d.symmetries.size(); ++i) d.symmetries[i].id = static_cast<int32_t>(i);
@@ -81,15 +77,16 @@ TEST(EvaluateMechanicalTest, CountsFoundMissedAndFalseOnAFlange) {
   const TrueAxis& z = Principal(p.truth);
   ASSERT_EQ(z.order, 6);
   Detection d;
-  d.symmetries.push_back(Sym(p, Rotation(z.point, z.direction, 60), 1.0));     // axis z, order 6
-  d.symmetries.push_back(Sym(p, Mirror(MirrorWith(p.truth, z.direction, true)), 0.98));
-  d.symmetries.push_back(Sym(p, Mirror(MirrorWith(p.truth, z.direction, false)), 0.95));
+  d.symmetries.push_back(
+      Sym(p, RigidTransform::Rotation(z.direction, Radians(60), z.point), 1.0));  // axis z, order 6
+  d.symmetries.push_back(Sym(p, MirrorIn(MirrorWith(p.truth, z.direction, true)), 0.98));
+  d.symmetries.push_back(Sym(p, MirrorIn(MirrorWith(p.truth, z.direction, false)), 0.95));
   // A false whole-part mirror (tilted 20 degrees), and a false partial one
   // (ignored: coverage below 0.9).
-  const Vec3 tilted = Rotation(Vec3::Zero(), z.direction.unitOrthogonal(), 20)
+  const Vec3 tilted = RigidTransform::Rotation(z.direction.unitOrthogonal(), Radians(20))
                           .ApplyLinear(MirrorWith(p.truth, z.direction, false).normal);
-  d.symmetries.push_back(Sym(p, Mirror({p.center, tilted}), 0.93));
-  d.symmetries.push_back(Sym(p, Mirror({p.center + 5 * tilted, tilted}), 0.5));
+  d.symmetries.push_back(Sym(p, RigidTransform::Mirror(tilted, p.center), 0.93));
+  d.symmetries.push_back(Sym(p, RigidTransform::Mirror(tilted, p.center + 5 * tilted), 0.5));
   const PartScore s = Score(p, d);
   EXPECT_EQ(s.true_mirrors, 7);
   EXPECT_EQ(s.found_mirrors, 2);
@@ -107,23 +104,26 @@ TEST(EvaluateMechanicalTest, AnAxisNeedsARotationOfItsOrder) {
   const TrueAxis& z = Principal(p.truth);
   Detection d;
   // 120 degrees: in the group (no false symmetry) but only order 3.
-  d.symmetries.push_back(Sym(p, Rotation(z.point, z.direction, 120), 1.0));
+  d.symmetries.push_back(Sym(p, RigidTransform::Rotation(z.direction, Radians(120), z.point), 1.0));
   PartScore s = Score(p, d);
   EXPECT_EQ(s.found_axes, 0);
   EXPECT_EQ(s.false_symmetries, 0);
   // 300 degrees (= -60) generates C_6.
-  d.symmetries[0] = Sym(p, Rotation(z.point, z.direction, 300), 1.0);
+  d.symmetries[0] = Sym(p, RigidTransform::Rotation(z.direction, Radians(300), z.point), 1.0);
   s = Score(p, d);
   EXPECT_EQ(s.found_axes, 1);
   // A 60 degree rotation about a parallel axis 5 % of the diagonal away:
   // false and not found.
-  d.symmetries[0] = Sym(p, Rotation(z.point + 0.05 * p.diagonal * z.direction.unitOrthogonal(),
-                                    z.direction, 60), 1.0);
+  d.symmetries[0] =
+      Sym(p,
+          RigidTransform::Rotation(z.direction, Radians(60),
+                                   z.point + 0.05 * p.diagonal * z.direction.unitOrthogonal()),
+          1.0);
   s = Score(p, d);
   EXPECT_EQ(s.found_axes, 0);
   EXPECT_EQ(s.false_symmetries, 1);
   // A cyclic group of order 6 on the axis whose member covers the part.
-  d.symmetries[0] = Sym(p, Rotation(z.point, z.direction, 120), 1.0);
+  d.symmetries[0] = Sym(p, RigidTransform::Rotation(z.direction, Radians(120), z.point), 1.0);
   SymmetryGroup g;
   g.type = GroupType::kCyclic;
   g.order = 6;
@@ -157,8 +157,9 @@ TEST(EvaluateMechanicalTest, ContinuousAxisAndExtrusionGroups) {
   d.groups.push_back(ext);
   // A rotation by 37 degrees about the axis and a mirror containing it are
   // in the group.
-  d.symmetries.push_back(Sym(p, Rotation(a.point, a.direction, 37), 1.0));
-  d.symmetries.push_back(Sym(p, Mirror({a.point, a.direction.unitOrthogonal()}), 1.0));
+  d.symmetries.push_back(Sym(p, RigidTransform::Rotation(a.direction, Radians(37), a.point), 1.0));
+  d.symmetries.push_back(
+      Sym(p, RigidTransform::Mirror(a.direction.unitOrthogonal(), a.point), 1.0));
   const PartScore s = Score(p, d);
   EXPECT_EQ(s.found_axes, 1);
   EXPECT_EQ(s.found_mirrors, 0);
@@ -175,7 +176,7 @@ TEST(EvaluateMechanicalTest, AHalfMappedOntoTheOtherIsNoWholePartSymmetry) {
   ASSERT_EQ(p.truth.schoenflies, "C_2v");
   const Vec3 axis = p.truth.axes.at(0).direction.unitOrthogonal();
   Detection d;
-  d.symmetries.push_back(Sym(p, Rotation(p.center, axis, 90), 1.0));
+  d.symmetries.push_back(Sym(p, RigidTransform::Rotation(axis, Radians(90), p.center), 1.0));
   d.symmetries[0].patch_a.faces = {0, 1, 2, 3};
   d.symmetries[0].patch_b.faces = {4, 5, 6, 7};
   PartScore s = Score(p, d);
@@ -194,7 +195,8 @@ TEST(EvaluateMechanicalTest, NegativeAndSchoenfliesMatch) {
   EXPECT_TRUE(s.schoenflies_match);  // C_1 == C_1
   EXPECT_EQ(s.false_symmetries, 0);
   Detection one;
-  one.symmetries.push_back(Sym(neg, Mirror({neg.center, neg.pose.ApplyLinear(Vec3::UnitZ())}), 0.97));
+  one.symmetries.push_back(
+      Sym(neg, RigidTransform::Mirror(neg.pose.ApplyLinear(Vec3::UnitZ()), neg.center), 0.97));
   s = Score(neg, one);
   EXPECT_EQ(s.false_symmetries, 1);
   EXPECT_EQ(s.found_schoenflies, "C_s");
@@ -202,7 +204,7 @@ TEST(EvaluateMechanicalTest, NegativeAndSchoenfliesMatch) {
   const MechanicalPart& box = Part("box-fillet-all");
   ASSERT_EQ(box.truth.schoenflies, "D_2h");
   Detection d;
-  for (const TrueMirror& m : box.truth.mirrors) d.symmetries.push_back(Sym(box, Mirror(m), 0.99));
+  for (const TrueMirror& m : box.truth.mirrors) d.symmetries.push_back(Sym(box, MirrorIn(m), 0.99));
   s = Score(box, d);
   EXPECT_EQ(s.found_mirrors, 3);
   EXPECT_EQ(s.found_axes, 3);  // the three half-turns, each from two mirrors
@@ -261,7 +263,8 @@ TEST(EvaluateMechanicalTest, OcctTruthFile) {
   EXPECT_EQ(shaft->mirrors.size(), 0u);  // the mirror contains the axis: implied
   ASSERT_EQ(shaft->axes.size(), 1u);
   EXPECT_EQ(shaft->axes[0].order, 0);
-  EXPECT_TRUE(InTrueGroup(*shaft, Rotation(Vec3::Zero(), Vec3::UnitZ(), 77), Vec3(0, 0, 10), 30));
+  EXPECT_TRUE(InTrueGroup(*shaft, RigidTransform::Rotation(Vec3::UnitZ(), Radians(77)),
+                          Vec3(0, 0, 10), 30));
   EXPECT_EQ(OcctTruth((*lines)[2], Vec3::Zero(), 30)->elements.size(), 0u);
 
   for (const char* bad : {"m\tC_s\n", "m\tC_s\t1,2/0,0,1\t-\n", "m\tC_s\t0,0,0/0,0,0\t-\n",
@@ -288,11 +291,9 @@ TEST(EvaluateMechanicalTest, CommandRejectsBadInput) {
 // line's tolerance; a generic rotation and a tilted mirror do not.
 TEST(EvaluateMechanicalTest, OcctTruthIsGeometricallyTrue) {
   const std::string path = std::string(ISODEX_SOURCE_DIR) + "/tests/data/occt_symmetry_truth.tsv";
-  std::ifstream in(path);
-  ASSERT_TRUE(in) << path;
-  std::stringstream text;
-  text << in.rdbuf();
-  absl::StatusOr<std::vector<OcctTruthLine>> lines = ParseOcctTruth(text.str());
+  absl::StatusOr<std::string> text = testing::ReadFile(path);
+  ASSERT_TRUE(text.ok()) << text.status();
+  absl::StatusOr<std::vector<OcctTruthLine>> lines = ParseOcctTruth(*text);
   ASSERT_TRUE(lines.ok()) << lines.status();
   ASSERT_GE(lines->size(), 8u);
   for (const OcctTruthLine& line : *lines) {
@@ -308,7 +309,7 @@ TEST(EvaluateMechanicalTest, OcctTruthIsGeometricallyTrue) {
     if (truth->continuous_axis) {
       const TrueAxis& a = truth->axes[0];
       for (double deg : {13.0, 101.0}) {
-        const RigidTransform r = Rotation(a.point, a.direction, deg);
+        const RigidTransform r = RigidTransform::Rotation(a.direction, Radians(deg), a.point);
         elements.push_back(r);
         for (const RigidTransform& g : truth->elements) elements.push_back(r.Compose(g));
       }
@@ -323,8 +324,8 @@ TEST(EvaluateMechanicalTest, OcctTruthIsGeometricallyTrue) {
     }
     const Vec3 n = Vec3(0.6, 0.2, -0.77).normalized();
     const std::vector<RigidTransform> wrong = {
-        Rotation(center, Vec3(0.3, -0.5, 0.8), 37),
-        {Mat3::Identity() - 2 * n * n.transpose(), 2 * n.dot(center) * n}};
+        RigidTransform::Rotation(Vec3(0.3, -0.5, 0.8), Radians(37), center),
+        RigidTransform::Mirror(n, n.dot(center))};
     for (size_t w = 0; w < wrong.size(); ++w) {
       int off = 0;
       for (const Vec3& x : points) off += !probe.OnSurface(wrong[w].Apply(x));

@@ -13,9 +13,15 @@
 #include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "core/validation.h"
+#include "tests/util/sampled_shape.h"
+#include "tests/util/status_matchers.h"
 
 namespace isodex {
 namespace {
+
+using testing::SampledShape;
+using testing::SampleShape;
+using testing::WithTargetPoints;
 
 const std::vector<MechanicalPart>& Parts() {
   static const std::vector<MechanicalPart> parts = MakeMechanicalParts({});
@@ -40,21 +46,16 @@ struct Result {
 // alone (no clustered votes).
 Result ValidateHypotheses(const MechanicalPart& part) {
   Result r;
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(part.shape, part.name);
-  EXPECT_TRUE(model.ok()) << model.status();
-  if (!model.ok()) return r;
-  SamplingOptions sampling;
-  sampling.target_points = 8000;
-  absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
-  EXPECT_TRUE(net.ok()) << net.status();
-  if (!net.ok()) return r;
-  r.info = model->info();
-  r.hypotheses = FaceHypotheses(*net, r.info);
+  absl::StatusOr<SampledShape> s = SampleShape(part.shape, WithTargetPoints(8000), part.name);
+  EXPECT_TRUE(s.ok()) << s.status();
+  if (!s.ok()) return r;
+  r.info = s->model.info();
+  r.hypotheses = FaceHypotheses(s->net, r.info);
   std::vector<Vote> votes;
   std::vector<ClusterCandidate> candidates;
-  AppendFaceHypotheses(*net, r.info, {}, &votes, &candidates);
+  AppendFaceHypotheses(s->net, r.info, {}, &votes, &candidates);
   EXPECT_EQ(candidates.size(), r.hypotheses.size());
-  r.validated = ValidateClustersWithin(*net, votes, candidates, r.info.centroid, r.info.bbox);
+  r.validated = ValidateClustersWithin(s->net, votes, candidates, r.info.centroid, r.info.bbox);
   return r;
 }
 
@@ -138,17 +139,14 @@ TEST(FaceHypothesesTest, FacePermutationTestSeparatesNearGlobalPartialSymmetries
   for (const std::string name : {"box-fillet-one", "negative-box-holes", "flange-n6"}) {
     SCOPED_TRACE(name);
     const MechanicalPart& part = Part(name);
-    absl::StatusOr<BrepModel> model = BrepModel::FromShape(part.shape, part.name);
-    ASSERT_TRUE(model.ok()) << model.status();
-    SamplingOptions sampling;
-    sampling.target_points = 8000;
-    absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
-    ASSERT_TRUE(net.ok()) << net.status();
-    absl::StatusOr<Detection> d = DetectSymmetries(*net, model->info(), DetectOptions{});
+    ASSERT_OK_AND_ASSIGN(const SampledShape sampled,
+                         SampleShape(part.shape, WithTargetPoints(8000), part.name));
+    absl::StatusOr<Detection> d =
+        DetectSymmetries(sampled.net, sampled.model.info(), DetectOptions{});
     ASSERT_TRUE(d.ok()) << d.status();
     for (const Symmetry& s : d->symmetries) {
       if (s.coverage < 0.9) continue;
-      const double fraction = FaceMappedFraction(*net, model->info(), s.transform);
+      const double fraction = FaceMappedFraction(sampled.net, sampled.model.info(), s.transform);
       if (InTrueGroup(part.truth, s.transform, part.center, part.diagonal)) {
         ++true_whole;
         EXPECT_GE(fraction, 0.99) << IsometryClassName(s.params.cls);

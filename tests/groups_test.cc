@@ -23,27 +23,6 @@ const Vec3 kCentroid(0.4, -0.3, 0.2);
 const Vec3 kAxisPoint(1.0, 2.0, -0.5);
 const Vec3 kAxis = Vec3(0.3, -0.2, 1.0).normalized();
 
-RigidTransform Rotation(const Vec3& point, const Vec3& axis, double angle) {
-  RigidTransform t;
-  t.rotation = Eigen::AngleAxisd(angle, axis.normalized()).matrix();
-  t.translation = point - t.rotation * point;
-  return t;
-}
-
-RigidTransform Mirror(const Vec3& point, const Vec3& normal) {
-  const Vec3 n = normal.normalized();
-  RigidTransform t;
-  t.rotation = Mat3::Identity() - 2.0 * n * n.transpose();
-  t.translation = 2.0 * point.dot(n) * n;
-  return t;
-}
-
-RigidTransform Translation(const Vec3& v) {
-  RigidTransform t;
-  t.translation = v;
-  return t;
-}
-
 // Appends the symmetry of `t` with the next id.
 void Add(const RigidTransform& t, std::vector<Symmetry>* out,
          double coverage = 1.0) {
@@ -71,7 +50,7 @@ std::vector<int32_t> Ids(int32_t n) {
 // The rotations k 360/n, k = 1..floor(n/2) (the others are their inverses).
 void AddCyclic(int n, std::vector<Symmetry>* out) {
   for (int k = 1; k <= n / 2; ++k)
-    Add(Rotation(kAxisPoint, kAxis, 2.0 * kPi * k / n), out);
+    Add(RigidTransform::Rotation(kAxis, 2.0 * kPi * k / n, kAxisPoint), out);
 }
 
 void ExpectAxis(const SymmetryGroup& g) {
@@ -113,7 +92,7 @@ TEST(SymmetryGroupsTest, OrderFromPartialMembers) {
   for (const auto& [degrees, order] : cases) {
     SCOPED_TRACE(degrees);
     std::vector<Symmetry> symmetries;
-    Add(Rotation(kAxisPoint, kAxis, degrees * kPi / 180.0), &symmetries);
+    Add(RigidTransform::Rotation(kAxis, degrees * kPi / 180.0, kAxisPoint), &symmetries);
     const std::vector<SymmetryGroup> groups =
         FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
     ASSERT_EQ(groups.size(), 1u);
@@ -130,7 +109,7 @@ TEST(SymmetryGroupsTest, ToleratesSmallAngleAndAxisErrors) {
     const Vec3 axis =
         (kAxis + 0.0017 * Perpendicular(k)).normalized();
     const Vec3 point = kAxisPoint + 0.001 * kDiagonal * Perpendicular(2.0 * k);
-    Add(Rotation(point, axis, 2.0 * kPi * k / n + 0.0035 * (k % 2 ? 1 : -1)),
+    Add(RigidTransform::Rotation(axis, 2.0 * kPi * k / n + 0.0035 * (k % 2 ? 1 : -1), point),
         &symmetries);
   }
   const std::vector<SymmetryGroup> groups =
@@ -148,7 +127,7 @@ TEST(SymmetryGroupsTest, DihedralFromMirrorsThroughTheAxis) {
     AddCyclic(n, &symmetries);
     // n mirror planes containing the axis, pi/n apart.
     for (int k = 0; k < n; ++k)
-      Add(Mirror(kAxisPoint, Perpendicular(kPi * k / n)), &symmetries);
+      Add(RigidTransform::Mirror(Perpendicular(kPi * k / n), kAxisPoint), &symmetries);
     const std::vector<SymmetryGroup> groups =
         FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
     ASSERT_EQ(groups.size(), 1u);
@@ -166,7 +145,7 @@ TEST(SymmetryGroupsTest, DihedralFromPerpendicularHalfTurns) {
     AddCyclic(n, &symmetries);
     // n half-turn axes perpendicular to the axis, through a point of it.
     for (int k = 0; k < n; ++k)
-      Add(Rotation(kAxisPoint + 0.7 * kAxis, Perpendicular(kPi * k / n), kPi),
+      Add(RigidTransform::Rotation(Perpendicular(kPi * k / n), kPi, kAxisPoint + 0.7 * kAxis),
           &symmetries);
     const std::vector<SymmetryGroup> groups =
         FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
@@ -180,8 +159,8 @@ TEST(SymmetryGroupsTest, DihedralFromPerpendicularHalfTurns) {
 
 TEST(SymmetryGroupsTest, LoneHalfTurnWithMirrorIsDihedral) {
   std::vector<Symmetry> symmetries;
-  Add(Rotation(kAxisPoint, kAxis, kPi), &symmetries);
-  Add(Mirror(kAxisPoint, Perpendicular(0.3)), &symmetries);
+  Add(RigidTransform::Rotation(kAxis, kPi, kAxisPoint), &symmetries);
+  Add(RigidTransform::Mirror(Perpendicular(0.3), kAxisPoint), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 1u);
@@ -197,7 +176,7 @@ TEST(SymmetryGroupsTest, LinearPatternsOfTwoToSix) {
     std::vector<Symmetry> symmetries;
     // The translations between copies, in either direction.
     for (int k = 1; k < count; ++k)
-      Add(Translation((k % 2 ? 1.0 : -1.0) * k * step), &symmetries);
+      Add(RigidTransform::Translation((k % 2 ? 1.0 : -1.0) * k * step), &symmetries);
     const std::vector<SymmetryGroup> groups =
         FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
     ASSERT_EQ(groups.size(), 1u);
@@ -213,10 +192,10 @@ TEST(SymmetryGroupsTest, LinearPatternWithMissingMultiple) {
   // Steps 1 and 3 found, 2 missed: still one pattern of 4 copies.
   std::vector<Symmetry> symmetries;
   const Vec3 step(0.0, 0.8, 0.0);
-  Add(Translation(step), &symmetries);
-  Add(Translation(3.0 * step), &symmetries);
+  Add(RigidTransform::Translation(step), &symmetries);
+  Add(RigidTransform::Translation(3.0 * step), &symmetries);
   // A different step along another direction: its own pattern.
-  Add(Translation(Vec3(0.0, 0.0, 1.3)), &symmetries);
+  Add(RigidTransform::Translation(Vec3(0.0, 0.0, 1.3)), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 2u);
@@ -230,7 +209,7 @@ TEST(SymmetryGroupsTest, LinearPatternWithMissingMultiple) {
 
 TEST(SymmetryGroupsTest, LoneMirror) {
   std::vector<Symmetry> symmetries;
-  Add(Mirror(Vec3(0.5, 0.0, 0.0), Vec3(1.0, 0.2, -0.1)), &symmetries);
+  Add(RigidTransform::Mirror(Vec3(1.0, 0.2, -0.1), Vec3(0.5, 0.0, 0.0)), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 1u);
@@ -243,7 +222,7 @@ TEST(SymmetryGroupsTest, MirrorNotContainingTheAxisStaysApart) {
   // C_4 plus a mirror normal to the axis (C_4h): cyclic + mirror.
   std::vector<Symmetry> symmetries;
   AddCyclic(4, &symmetries);
-  Add(Mirror(kAxisPoint, kAxis), &symmetries);
+  Add(RigidTransform::Mirror(kAxis, kAxisPoint), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 2u);
@@ -257,19 +236,17 @@ TEST(SymmetryGroupsTest, MirrorNotContainingTheAxisStaysApart) {
 TEST(SymmetryGroupsTest, NoGroupFromUnrelatedSymmetries) {
   std::vector<Symmetry> symmetries;
   // Rotations by angles that are no multiple of 360/n for a small n.
-  Add(Rotation(kAxisPoint, kAxis, 37.0 * kPi / 180.0), &symmetries);
-  Add(Rotation(Vec3(-2, 1, 0), Vec3(1, 1, 0), 53.0 * kPi / 180.0),
-      &symmetries);
+  Add(RigidTransform::Rotation(kAxis, 37.0 * kPi / 180.0, kAxisPoint), &symmetries);
+  Add(RigidTransform::Rotation(Vec3(1, 1, 0), 53.0 * kPi / 180.0, Vec3(-2, 1, 0)), &symmetries);
   // A screw, a glide reflection, a rotoreflection.
-  RigidTransform screw = Rotation(kAxisPoint, kAxis, kPi / 2);
+  RigidTransform screw = RigidTransform::Rotation(kAxis, kPi / 2, kAxisPoint);
   screw.translation += 1.5 * kAxis;
   Add(screw, &symmetries);
-  RigidTransform glide = Mirror(Vec3::Zero(), Vec3::UnitX());
+  RigidTransform glide = RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero());
   glide.translation += Vec3(0, 2, 0);
   Add(glide, &symmetries);
-  const RigidTransform roto =
-      Rotation(kAxisPoint, kAxis, kPi / 3)
-          .Compose(Mirror(kAxisPoint, kAxis));
+  const RigidTransform roto = RigidTransform::Rotation(kAxis, kPi / 3, kAxisPoint)
+                                  .Compose(RigidTransform::Mirror(kAxis, kAxisPoint));
   Add(roto, &symmetries);
   ASSERT_EQ(symmetries[2].params.cls, IsometryClass::kScrew);
   ASSERT_EQ(symmetries[3].params.cls, IsometryClass::kGlideReflection);
@@ -280,7 +257,7 @@ TEST(SymmetryGroupsTest, NoGroupFromUnrelatedSymmetries) {
 TEST(SymmetryGroupsTest, UnrelatedRotationOnTheSameAxisIsLeftOut) {
   std::vector<Symmetry> symmetries;
   AddCyclic(4, &symmetries);
-  Add(Rotation(kAxisPoint, kAxis, 37.0 * kPi / 180.0), &symmetries);
+  Add(RigidTransform::Rotation(kAxis, 37.0 * kPi / 180.0, kAxisPoint), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 1u);
@@ -295,7 +272,7 @@ TEST(SymmetryGroupsTest, TwoAxesGiveTwoGroups) {
   // C_5 about a parallel axis 2 units away.
   const Vec3 other = kAxisPoint + 2.0 * Perpendicular(0.0);
   for (int k = 1; k <= 2; ++k)
-    Add(Rotation(other, kAxis, 2.0 * kPi * k / 5), &symmetries);
+    Add(RigidTransform::Rotation(kAxis, 2.0 * kPi * k / 5, other), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 2u);
@@ -314,17 +291,17 @@ TEST(SymmetryGroupsTest, RevolutionFromRotationsOfArbitraryAngles) {
   // it; all covering the whole model.
   std::vector<Symmetry> symmetries;
   for (double a : kArbitraryAngles)
-    Add(Rotation(kAxisPoint, kAxis, a * kPi / 180.0), &symmetries);
-  Add(Rotation(kAxisPoint, kAxis, kPi / 2), &symmetries);  // fits C_4 alone
+    Add(RigidTransform::Rotation(kAxis, a * kPi / 180.0, kAxisPoint), &symmetries);
+  Add(RigidTransform::Rotation(kAxis, kPi / 2, kAxisPoint), &symmetries);  // fits C_4 alone
   for (double a : {0.3, 1.1, 2.0})
-    Add(Mirror(kAxisPoint, Perpendicular(a)), &symmetries);
+    Add(RigidTransform::Mirror(Perpendicular(a), kAxisPoint), &symmetries);
   for (double a : {0.5, 2.4})
-    Add(Rotation(kAxisPoint + 0.3 * kAxis, Perpendicular(a), kPi), &symmetries);
-  RigidTransform screw = Rotation(kAxisPoint, kAxis, 0.7);
+    Add(RigidTransform::Rotation(Perpendicular(a), kPi, kAxisPoint + 0.3 * kAxis), &symmetries);
+  RigidTransform screw = RigidTransform::Rotation(kAxis, 0.7, kAxisPoint);
   screw.translation += 0.4 * kAxis;
   Add(screw, &symmetries);
   // The mirror normal to the axis is no member.
-  Add(Mirror(kAxisPoint, kAxis), &symmetries);
+  Add(RigidTransform::Mirror(kAxis, kAxisPoint), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 2u);
@@ -341,11 +318,11 @@ TEST(SymmetryGroupsTest, CyclicPartWithRoundHub) {
   // rotations about the same axis over a fifth of it (a round hub).
   std::vector<Symmetry> symmetries;
   AddCyclic(6, &symmetries);  // ids 0-2
-  Add(Mirror(kAxisPoint, Perpendicular(0.2)), &symmetries);  // 3
+  Add(RigidTransform::Mirror(Perpendicular(0.2), kAxisPoint), &symmetries);  // 3
   for (double a : kArbitraryAngles)
-    Add(Rotation(kAxisPoint, kAxis, a * kPi / 180.0), &symmetries, 0.2);
+    Add(RigidTransform::Rotation(kAxis, a * kPi / 180.0, kAxisPoint), &symmetries, 0.2);
   // Half-turn on the hub, perpendicular: joins the revolution.
-  Add(Rotation(kAxisPoint, Perpendicular(1.0), kPi), &symmetries, 0.2);  // 9
+  Add(RigidTransform::Rotation(Perpendicular(1.0), kPi, kAxisPoint), &symmetries, 0.2);  // 9
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 2u);
@@ -358,8 +335,8 @@ TEST(SymmetryGroupsTest, CyclicPartWithRoundHub) {
 
 TEST(SymmetryGroupsTest, TwoArbitraryRotationsAreNoRevolution) {
   std::vector<Symmetry> symmetries;
-  Add(Rotation(kAxisPoint, kAxis, 37.0 * kPi / 180.0), &symmetries);
-  Add(Rotation(kAxisPoint, kAxis, 101.0 * kPi / 180.0), &symmetries);
+  Add(RigidTransform::Rotation(kAxis, 37.0 * kPi / 180.0, kAxisPoint), &symmetries);
+  Add(RigidTransform::Rotation(kAxis, 101.0 * kPi / 180.0, kAxisPoint), &symmetries);
   EXPECT_TRUE(FindSymmetryGroups(symmetries, kCentroid, kDiagonal).empty());
 }
 
@@ -367,10 +344,10 @@ TEST(SymmetryGroupsTest, ExtrusionFromTranslationsOfNoCommonStep) {
   const Vec3 direction = Vec3(0.2, 1.0, -0.3).normalized();
   std::vector<Symmetry> symmetries;
   for (double length : {0.37, 0.61, 1.13, 1.9})
-    Add(Translation(length * direction), &symmetries);
+    Add(RigidTransform::Translation(length * direction), &symmetries);
   // A pattern of 3 along another direction stays a pattern.
   for (int k = 1; k <= 2; ++k)
-    Add(Translation(k * Vec3(1.5, 0.0, 0.0)), &symmetries);
+    Add(RigidTransform::Translation(k * Vec3(1.5, 0.0, 0.0)), &symmetries);
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, kCentroid, kDiagonal);
   ASSERT_EQ(groups.size(), 2u);
@@ -427,7 +404,7 @@ TEST(SymmetryGroupsFacesTest, RevolutionOfCoaxialFaces) {
   });
   std::vector<Symmetry> symmetries;
   AddCyclic(6, &symmetries);                                  // 0-2
-  Add(Mirror(kAxisPoint, Perpendicular(0.2)), &symmetries);   // 3
+  Add(RigidTransform::Mirror(Perpendicular(0.2), kAxisPoint), &symmetries);  // 3
   const std::vector<SymmetryGroup> groups = FindSymmetryGroups(symmetries, info);
   ASSERT_EQ(groups.size(), 3u);
   EXPECT_EQ(groups[0].type, GroupType::kDihedral);
@@ -454,8 +431,8 @@ TEST(SymmetryGroupsFacesTest, WholeRevolutionTakesItsCyclicGroups) {
   });
   std::vector<Symmetry> symmetries;
   AddCyclic(4, &symmetries);                                 // 0-1
-  Add(Mirror(kAxisPoint, Perpendicular(0.7)), &symmetries);  // 2
-  Add(Mirror(kAxisPoint, kAxis), &symmetries);               // 3
+  Add(RigidTransform::Mirror(Perpendicular(0.7), kAxisPoint), &symmetries);  // 2
+  Add(RigidTransform::Mirror(kAxis, kAxisPoint), &symmetries);               // 3
   const std::vector<SymmetryGroup> groups = FindSymmetryGroups(symmetries, info);
   ASSERT_EQ(groups.size(), 2u);
   EXPECT_EQ(groups[0].type, GroupType::kRevolution);
@@ -477,7 +454,7 @@ TEST(SymmetryGroupsFacesTest, ExtrusionOfPrismFacesNeedsACurvedFace) {
   // A translation along x stays a pattern; the faces make an extrusion
   // along z (along x there are planes only: no group).
   std::vector<Symmetry> symmetries;
-  Add(Translation(1.5 * x), &symmetries);  // 0
+  Add(RigidTransform::Translation(1.5 * x), &symmetries);  // 0
   const std::vector<SymmetryGroup> groups =
       FindSymmetryGroups(symmetries, ModelOf({side, hole, top}));
   ASSERT_EQ(groups.size(), 2u);

@@ -23,7 +23,10 @@
 #include "query/loadtest.h"
 #include "query/server.h"
 #include "storage/sqlite_store.h"
-#include "tests/grpc_test_util.h"
+#include "tests/util/cli_process.h"
+#include "tests/util/files.h"
+#include "tests/util/grpc_server.h"
+#include "tests/util/wait.h"
 
 namespace isodex {
 namespace {
@@ -35,6 +38,7 @@ using testing::kFixtureDir;
 using testing::RunCli;
 using testing::ServerProcess;
 using testing::TestDir;
+using testing::WaitUntil;
 
 std::string Model(const std::string& name) {
   return std::string(kFixtureDir) + "/models/" + name;
@@ -51,6 +55,14 @@ std::unique_ptr<QueryClient> Client(const std::string& address, ClientOptions o 
   auto c = QueryClient::Connect(o);
   EXPECT_TRUE(c.ok()) << c.status();
   return c.ok() ? *std::move(c) : nullptr;
+}
+
+// The server's log lines of calls to `method` (one per finished call).
+int LogLines(const std::string& log, const std::string& method) {
+  const std::string line = "isodex serve: " + method + " ";
+  int n = 0;
+  for (size_t at = log.find(line); at != std::string::npos; at = log.find(line, at + 1)) ++n;
+  return n;
 }
 
 // The fixture holds the store; every test starts its own server on a copy.
@@ -249,6 +261,7 @@ TEST_F(GrpcTest, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   EXPECT_TRUE(absl::StrContains(cli.err, "INVALID_ARGUMENT")) << cli.err;
 
   // Expired deadlines: an upload that cannot be detected in 50 ms.
+  const int index_calls = LogLines(server_.log(), "IndexPart");
   ClientOptions fast;
   fast.deadline_s = 0.05;
   auto hurried = Client(server_.address(), fast);
@@ -263,7 +276,12 @@ TEST_F(GrpcTest, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   EXPECT_EQ(client->Health().value_or("?"), "SERVING");
   auto ok = client->GetSymmetries("torus");
   EXPECT_TRUE(ok.ok()) << ok.status();
-  std::this_thread::sleep_for(std::chrono::seconds(2));  // the slow upload's worker ends
+  // The slow upload's handler may go on after the client's deadline; once
+  // it has logged its end it can no longer store the part. (A call that
+  // expired before reaching a handler logs nothing: the wait then just
+  // ends at its deadline.)
+  WaitUntil([&] { return LogLines(server_.log(), "IndexPart") > index_calls; },
+            std::chrono::seconds(30));
   EXPECT_TRUE(absl::IsNotFound(client->GetPart("slow").status()));
   EXPECT_EQ(server_.Stop(), 0) << server_.log();
 }
@@ -379,6 +397,7 @@ TEST_F(GrpcTest, ThirtyTwoClientsForThirtySeconds) {
       const long rss = server_.RssKb();
       if (t > 5 && t < 6 && rss_early == 0) rss_early = rss;
       if (t > 15) rss_max_late = std::max(rss_max_late, rss);
+      // The sampling period of the memory watch (not a wait for an event).
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
   });
@@ -438,6 +457,9 @@ TEST_F(GrpcTest, ShutdownUnderLoadDrainsAndExitsCleanly) {
   o.upload_files = {Model("torus.brep")};
   absl::StatusOr<LoadReport> report;
   std::thread load([&] { report = RunLoad(o); });
+  // The load runs 1.5 s before the signal: the scenario under test is a
+  // shutdown in the middle of a load (RunLoad reports nothing before it
+  // ends, so there is no event to wait for).
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const auto t0 = std::chrono::steady_clock::now();
   const int code = server_.Stop(30);

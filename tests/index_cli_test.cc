@@ -20,14 +20,15 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "eval/models/shapes.h"
 #include "indexer/record_wire.h"
 #include "storage/sqlite_store.h"
-#include "tests/cli_process.h"
+#include "tests/util/cli_process.h"
+#include "tests/util/files.h"
+#include "tests/util/wait.h"
 
 namespace isodex {
 namespace {
@@ -35,26 +36,14 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// Coarse sampling: each model detects in well under a second.
-const std::vector<std::string> kFast = {"--target-points", "400", "--pairing-samples", "150",
-                                        "--seed", "7"};
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void WriteFile(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-}
-
-std::vector<std::string> Concat(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
+using ::isodex::testing::CliResult;
+using ::isodex::testing::Concat;
+using ::isodex::testing::Describe;
+using ::isodex::testing::FastSampling;
+using ::isodex::testing::ReadAll;
+using ::isodex::testing::WaitForExit;
+using ::isodex::testing::WaitUntil;
+using ::isodex::testing::WriteFile;
 
 // A running `isodex` with stdout and stderr in files.
 struct Process {
@@ -68,35 +57,6 @@ Process Spawn(const std::vector<std::string>& args, const std::string& out_base)
   p.err_path = out_base + ".err";
   p.pid = isodex::testing::SpawnCli(args, p.out_path, p.err_path);
   return p;
-}
-
-// Exit code, or -signal.
-int WaitFor(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-}
-
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-RunResult RunIsodex(const std::vector<std::string>& args, const std::string& scratch) {
-  static int counter = 0;
-  const Process p = Spawn(args, absl::StrCat(scratch, "/run", counter++));
-  RunResult r;
-  r.code = WaitFor(p.pid);
-  r.out = ReadAll(p.out_path);
-  r.err = ReadAll(p.err_path);
-  return r;
-}
-
-std::string Describe(const std::vector<std::string>& args, const RunResult& r) {
-  std::string cmd = "isodex";
-  for (const std::string& a : args) absl::StrAppend(&cmd, " ", a);
-  return absl::StrCat(cmd, "\nexit ", r.code, "\nstdout:\n", r.out, "\nstderr:\n", r.err);
 }
 
 // What two runs must agree on: everything but the time of indexing and
@@ -146,11 +106,11 @@ int ProcessesMentioning(const std::string& text) {
 class IndexCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string pattern = (fs::temp_directory_path() / "isodex-index-cli-XXXXXX").string();
-    root_ = ::mkdtemp(pattern.data());
+    root_ = isodex::testing::MakeTempDir("index-cli");
     // The demo family: 4 small models with known symmetries.
-    const RunResult gen = RunIsodex({"generate", root_ + "/models", "--family", "demo"}, root_);
-    ASSERT_EQ(gen.code, 0) << gen.err;
+    const CliResult gen =
+        isodex::testing::RunCli({"generate", root_ + "/models", "--family", "demo"}, root_);
+    ASSERT_EQ(gen.exit_code, 0) << gen.err;
     // And a few more written here, in a subfolder.
     fs::create_directories(root_ + "/models/solids");
     ASSERT_TRUE(BRepTools::Write(shapes::Box(10, 20, 30), (root_ + "/models/solids/box.brep").c_str()));
@@ -170,7 +130,9 @@ class IndexCliTest : public ::testing::Test {
   }
 
   static std::string models() { return root_ + "/models"; }
-  RunResult Isodex(const std::vector<std::string>& args) { return RunIsodex(args, dir_); }
+  CliResult Isodex(const std::vector<std::string>& args) {
+    return isodex::testing::RunCli(args, dir_);
+  }
 
   static std::string root_;
   std::string dir_;
@@ -179,16 +141,17 @@ std::string IndexCliTest::root_;
 
 TEST_F(IndexCliTest, ShowOfAStoredPartEqualsDetectOfItsFile) {
   const std::string db = dir_ + "/parts.db";
-  const std::vector<std::string> index = Concat({"index", models(), "--db", db, "-j", "2"}, kFast);
-  const RunResult r = Isodex(index);
-  ASSERT_EQ(r.code, 0) << Describe(index, r);
+  const std::vector<std::string> index =
+      Concat({"index", models(), "--db", db, "-j", "2"}, FastSampling());
+  const CliResult r = Isodex(index);
+  ASSERT_EQ(r.exit_code, 0) << Describe(index, r);
   EXPECT_TRUE(absl::StrContains(r.out, "indexed 8, skipped 0, failed 0")) << r.out;
   // Not a terminal: one log line per model.
   EXPECT_TRUE(absl::StrContains(r.err, "[8/8] ")) << r.err;
   EXPECT_TRUE(absl::StrContains(r.err, "indexed solids/box (6 faces")) << r.err;
 
-  const RunResult parts = Isodex({"parts", "--db", db, "--json"});
-  ASSERT_EQ(parts.code, 0) << parts.err;
+  const CliResult parts = Isodex({"parts", "--db", db, "--json"});
+  ASSERT_EQ(parts.exit_code, 0) << parts.err;
   const nlohmann::json listed = nlohmann::json::parse(parts.out);
   ASSERT_EQ(listed["parts"].size(), 8u) << parts.out;
   for (const nlohmann::json& p : listed["parts"]) {
@@ -197,27 +160,27 @@ TEST_F(IndexCliTest, ShowOfAStoredPartEqualsDetectOfItsFile) {
     EXPECT_EQ(p["detector_version"],
               ISODEX_DETECTOR_VERSION " target-points=400 pairing-samples=150 seed=7");
     const std::vector<std::string> show = {"show", id, "--db", db, "--json", "--no-timings"};
-    const RunResult shown = Isodex(show);
-    ASSERT_EQ(shown.code, 0) << Describe(show, shown);
+    const CliResult shown = Isodex(show);
+    ASSERT_EQ(shown.exit_code, 0) << Describe(show, shown);
     const std::vector<std::string> detect =
-        Concat({"detect", p["source_path"], "--json", "-", "--no-timings"}, kFast);
-    const RunResult detected = Isodex(detect);
-    ASSERT_EQ(detected.code, 0) << Describe(detect, detected);
+        Concat({"detect", p["source_path"], "--json", "-", "--no-timings"}, FastSampling());
+    const CliResult detected = Isodex(detect);
+    ASSERT_EQ(detected.exit_code, 0) << Describe(detect, detected);
     const nlohmann::json a = nlohmann::json::parse(shown.out), b = nlohmann::json::parse(detected.out);
     EXPECT_EQ(a["schema"], "isodex.detect/1");
     EXPECT_EQ(a, b) << id << "\nshow:\n" << shown.out << "\ndetect:\n" << detected.out;
   }
   // The demo models have symmetries, and show says so in text too.
-  const RunResult plate = Isodex({"show", "plate-with-hole", "--db", db});
-  ASSERT_EQ(plate.code, 0) << plate.err;
+  const CliResult plate = Isodex({"show", "plate-with-hole", "--db", db});
+  ASSERT_EQ(plate.exit_code, 0) << plate.err;
   EXPECT_TRUE(absl::StrContains(plate.out, "plate-with-hole: indexed")) << plate.out;
   EXPECT_TRUE(absl::StrContains(plate.out, "7 faces")) << plate.out;
   for (const nlohmann::json& p : listed["parts"])
     if (p["part_id"] == "plate-with-hole") EXPECT_GT(p["symmetries"].get<int>(), 0) << p;
 
   // Same command again: nothing to do.
-  const RunResult again = Isodex(index);
-  ASSERT_EQ(again.code, 0) << again.err;
+  const CliResult again = Isodex(index);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_TRUE(absl::StrContains(again.out, "indexed 0, skipped 8, failed 0")) << again.out;
   EXPECT_TRUE(absl::StrContains(again.err, "skipped torus (unchanged)")) << again.err;
 }
@@ -241,16 +204,16 @@ TEST_F(IndexCliTest, MixedDirectoryIndexesGoodModelsAndRecordsEachBadOne) {
   const bool root = ::geteuid() == 0;  // root reads it anyway: then it is a good model
 
   const std::string db = dir_ + "/parts.db";
-  const std::vector<std::string> index = Concat({"index", in, "--db", db}, kFast);
-  const RunResult r = Isodex(index);
-  ASSERT_EQ(r.code, 0) << Describe(index, r);
+  const std::vector<std::string> index = Concat({"index", in, "--db", db}, FastSampling());
+  const CliResult r = Isodex(index);
+  ASSERT_EQ(r.exit_code, 0) << Describe(index, r);
   const int good = root ? 3 : 2;
   EXPECT_TRUE(absl::StrContains(r.out, absl::StrCat("indexed ", good, ", skipped 0, failed ", 8 - good)))
       << r.out;
   EXPECT_TRUE(absl::StrContains(r.out, "failed:\n")) << r.out;
 
-  const RunResult parts = Isodex({"parts", "--db", db, "--json"});
-  ASSERT_EQ(parts.code, 0) << parts.err;
+  const CliResult parts = Isodex({"parts", "--db", db, "--json"});
+  ASSERT_EQ(parts.exit_code, 0) << parts.err;
   std::map<std::string, nlohmann::json> by_id;
   const nlohmann::json listed = nlohmann::json::parse(parts.out);
   for (const nlohmann::json& p : listed["parts"]) by_id[p["part_id"].get<std::string>()] = p;
@@ -274,17 +237,17 @@ TEST_F(IndexCliTest, MixedDirectoryIndexesGoodModelsAndRecordsEachBadOne) {
   }
 
   // --failed lists exactly the failures, each with its reason.
-  const RunResult failed = Isodex({"parts", "--db", db, "--failed"});
-  ASSERT_EQ(failed.code, 0) << failed.err;
+  const CliResult failed = Isodex({"parts", "--db", db, "--failed"});
+  ASSERT_EQ(failed.exit_code, 0) << failed.err;
   EXPECT_TRUE(absl::StrContains(failed.out, absl::StrCat(8 - good, " parts (0 indexed, ", 8 - good, " failed)")))
       << failed.out;
   EXPECT_FALSE(absl::StrContains(failed.out, "good1")) << failed.out;
   EXPECT_TRUE(absl::StrContains(failed.out, "not a regular file")) << failed.out;
   // A failed part shows its reason; its JSON does not exist.
-  const RunResult show = Isodex({"show", "fifo", "--db", db});
-  EXPECT_EQ(show.code, 0) << show.err;
+  const CliResult show = Isodex({"show", "fifo", "--db", db});
+  EXPECT_EQ(show.exit_code, 0) << show.err;
   EXPECT_TRUE(absl::StrContains(show.out, "error: ")) << show.out;
-  EXPECT_EQ(Isodex({"show", "fifo", "--db", db, "--json"}).code, 1);
+  EXPECT_EQ(Isodex({"show", "fifo", "--db", db, "--json"}).exit_code, 1);
 }
 
 TEST_F(IndexCliTest, AModelPastItsTimeOrMemoryLimitFailsAndTheBatchGoesOn) {
@@ -297,14 +260,14 @@ TEST_F(IndexCliTest, AModelPastItsTimeOrMemoryLimitFailsAndTheBatchGoesOn) {
   const std::vector<std::string> common = {"index", in, "--spacing", "1", "--pairing-samples", "100"};
   const std::vector<std::string> slow =
       Concat(common, {"--db", dir_ + "/time.db", "--timeout-per-model", "1.5"});
-  const RunResult r = Isodex(slow);
-  ASSERT_EQ(r.code, 0) << Describe(slow, r);
+  const CliResult r = Isodex(slow);
+  ASSERT_EQ(r.exit_code, 0) << Describe(slow, r);
   EXPECT_TRUE(absl::StrContains(r.out, "huge: timed out after 1.5 s")) << r.out;
   EXPECT_TRUE(absl::StrContains(r.out, "indexed 1, skipped 0, failed 1")) << r.out;
 
   const std::vector<std::string> big = Concat(common, {"--db", dir_ + "/memory.db", "--max-memory-mb", "400"});
-  const RunResult m = Isodex(big);
-  ASSERT_EQ(m.code, 0) << Describe(big, m);
+  const CliResult m = Isodex(big);
+  ASSERT_EQ(m.exit_code, 0) << Describe(big, m);
   EXPECT_TRUE(absl::StrContains(m.out, "huge: out of memory (limit 400 MB)")) << m.out;
   EXPECT_TRUE(absl::StrContains(m.out, "indexed 1, skipped 0, failed 1")) << m.out;
 }
@@ -319,11 +282,12 @@ TEST_F(IndexCliTest, ManifestGivesPartIdsAndAMissingFileFails) {
             "P-200,a cone,\"" + models() + "/solids/cone.brep\"\n"
             "P-300,lost,gone/missing.step\n");
   const std::string db = dir_ + "/parts.db";
-  const std::vector<std::string> index = Concat({"index", "--db", db, "--part-id", plm + "/export.csv"}, kFast);
-  const RunResult r = Isodex(index);
-  ASSERT_EQ(r.code, 0) << Describe(index, r);
-  const RunResult parts = Isodex({"parts", "--db", db, "--json"});
-  ASSERT_EQ(parts.code, 0) << parts.err;
+  const std::vector<std::string> index =
+      Concat({"index", "--db", db, "--part-id", plm + "/export.csv"}, FastSampling());
+  const CliResult r = Isodex(index);
+  ASSERT_EQ(r.exit_code, 0) << Describe(index, r);
+  const CliResult parts = Isodex({"parts", "--db", db, "--json"});
+  ASSERT_EQ(parts.exit_code, 0) << parts.err;
   const nlohmann::json j = nlohmann::json::parse(parts.out)["parts"];
   ASSERT_EQ(j.size(), 3u) << parts.out;
   EXPECT_EQ(j[0]["part_id"], "P-100");
@@ -335,28 +299,30 @@ TEST_F(IndexCliTest, ManifestGivesPartIdsAndAMissingFileFails) {
   EXPECT_TRUE(absl::StrContains(j[2]["error"].get<std::string>(), "gone/missing.step: No such file"))
       << j[2];
   // A manifest and PATHs together is a usage error; so is an unknown mode.
-  EXPECT_EQ(Isodex({"index", models(), "--db", db, "--part-id", plm + "/export.csv"}).code, 2);
-  EXPECT_EQ(Isodex({"index", models(), "--db", db, "--part-id", "uuid"}).code, 2);
-  EXPECT_EQ(Isodex({"index", models()}).code, 2);  // no --db
+  EXPECT_EQ(Isodex({"index", models(), "--db", db, "--part-id", plm + "/export.csv"}).exit_code, 2);
+  EXPECT_EQ(Isodex({"index", models(), "--db", db, "--part-id", "uuid"}).exit_code, 2);
+  EXPECT_EQ(Isodex({"index", models()}).exit_code, 2);  // no --db
 }
 
 TEST_F(IndexCliTest, RmRemovesPartsAndUnknownIdsFail) {
   const std::string db = dir_ + "/parts.db";
-  const RunResult r = Isodex(Concat({"index", models() + "/solids", "--db", db, "--part-id", "stem"}, kFast));
-  ASSERT_EQ(r.code, 0) << r.err;
-  const RunResult rm = Isodex({"rm", "box", "cone", "--db", db});
-  EXPECT_EQ(rm.code, 0) << rm.err;
+  const CliResult r = Isodex(
+      Concat({"index", models() + "/solids", "--db", db, "--part-id", "stem"}, FastSampling()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const CliResult rm = Isodex({"rm", "box", "cone", "--db", db});
+  EXPECT_EQ(rm.exit_code, 0) << rm.err;
   EXPECT_EQ(rm.out, "removed box\nremoved cone\n");
-  const RunResult parts = Isodex({"parts", "--db", db});
+  const CliResult parts = Isodex({"parts", "--db", db});
   EXPECT_TRUE(absl::StrContains(parts.out, "2 parts (2 indexed, 0 failed)")) << parts.out;
   EXPECT_FALSE(absl::StrContains(parts.out, "box")) << parts.out;
-  const RunResult again = Isodex({"rm", "box", "--db", db});
-  EXPECT_EQ(again.code, 1);
+  const CliResult again = Isodex({"rm", "box", "--db", db});
+  EXPECT_EQ(again.exit_code, 1);
   EXPECT_TRUE(absl::StrContains(again.err, "box")) << again.err;
-  EXPECT_EQ(Isodex({"show", "box", "--db", db}).code, 1);
-  EXPECT_EQ(Isodex({"parts", "--db", dir_ + "/none.db"}).code, 1);
+  EXPECT_EQ(Isodex({"show", "box", "--db", db}).exit_code, 1);
+  EXPECT_EQ(Isodex({"parts", "--db", dir_ + "/none.db"}).exit_code, 1);
   // The removed part comes back on the next run; the others are skipped.
-  const RunResult rerun = Isodex(Concat({"index", models() + "/solids", "--db", db, "--part-id", "stem"}, kFast));
+  const CliResult rerun = Isodex(
+      Concat({"index", models() + "/solids", "--db", db, "--part-id", "stem"}, FastSampling()));
   EXPECT_TRUE(absl::StrContains(rerun.out, "indexed 2, skipped 2, failed 0")) << rerun.out;
 }
 
@@ -373,13 +339,13 @@ TEST_F(IndexCliTest, KilledAtRandomMomentsTheStoreStaysSoundAndARerunFinishes) {
   // The uninterrupted run, how long it takes, and how long starting takes.
   fs::create_directories(dir_ + "/none");
   auto t0 = Clock::now();
-  ASSERT_EQ(Isodex({"index", dir_ + "/none", "--db", dir_ + "/empty.db"}).code, 0);
+  ASSERT_EQ(Isodex({"index", dir_ + "/none", "--db", dir_ + "/empty.db"}).exit_code, 0);
   const double start_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   const std::string reference_db = dir_ + "/reference.db";
   t0 = Clock::now();
-  const RunResult ref = Isodex(Concat({"index", in, "--db", reference_db}, options));
+  const CliResult ref = Isodex(Concat({"index", in, "--db", reference_db}, options));
   const double run_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  ASSERT_EQ(ref.code, 0) << ref.err;
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
   const std::map<std::string, std::string> reference = StoredParts(reference_db);
   ASSERT_EQ(reference.size(), static_cast<size_t>(kModels));
 
@@ -411,31 +377,25 @@ TEST_F(IndexCliTest, KilledAtRandomMomentsTheStoreStaysSoundAndARerunFinishes) {
     const double expected_ms = start_ms + (run_ms - start_ms) * (kModels - stored) / kModels;
     const double moment_ms = std::uniform_real_distribution<double>(0.0, 1.05 * expected_ms)(rng);
     const Process p = Spawn(index, absl::StrCat(dir_, "/crash", attempts));
-    const auto deadline = Clock::now() + std::chrono::microseconds(static_cast<int64_t>(1000 * moment_ms));
-    int status = 0;
-    pid_t ended = 0;
-    while (Clock::now() < deadline && (ended = ::waitpid(p.pid, &status, WNOHANG)) == 0)
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (ended == 0) {
+    // Waiting until the kill moment is the test's subject; the run may end
+    // first.
+    int code = WaitForExit(p.pid, std::chrono::duration<double, std::milli>(moment_ms));
+    bool killed = false;
+    if (code == isodex::testing::kStillRunning) {
       ::kill(p.pid, SIGKILL);
-      const int code = WaitFor(p.pid);
-      if (code != -SIGKILL) {
-        // It ended on its own just before the kill.
-        status = code == 0 ? 0 : 1 << 8;
-        ended = p.pid;
-      }
+      code = WaitForExit(p.pid, std::chrono::seconds(60));
+      // Otherwise it ended on its own just before the kill.
+      killed = code == 128 + SIGKILL;
     }
-    if (ended == 0) {
+    if (killed) {
       ++kills;
       // Its workers die with it.
-      int left = 0;
-      for (int i = 0; i < 200 && (left = ProcessesMentioning(db)) > 0; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      ASSERT_EQ(left, 0) << "workers outlived the killed indexer";
+      ASSERT_TRUE(WaitUntil([&] { return ProcessesMentioning(db) == 0; }, std::chrono::seconds(10)))
+          << "workers outlived the killed indexer";
       check_sound(absl::StrCat("after kill ", kills, " at ", moment_ms, " ms"));
     } else {
       // It finished before the kill: the job is complete. Start over.
-      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadAll(p.err_path);
+      ASSERT_EQ(code, 0) << ReadAll(p.err_path);
       ASSERT_EQ(StoredParts(db), reference) << "a completed run differs from the reference";
       ++completed_rounds;
       for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db + suffix);
@@ -448,8 +408,8 @@ TEST_F(IndexCliTest, KilledAtRandomMomentsTheStoreStaysSoundAndARerunFinishes) {
             << start_ms << " ms\n";
 
   // The final rerun does only what is missing and ends equal to the reference.
-  const RunResult last = Isodex(index);
-  ASSERT_EQ(last.code, 0) << last.err;
+  const CliResult last = Isodex(index);
+  ASSERT_EQ(last.exit_code, 0) << last.err;
   EXPECT_TRUE(absl::StrContains(last.out, absl::StrCat("indexed ", kModels - stored, ", skipped ",
                                                        stored, ", failed 0")))
       << last.out;
@@ -462,21 +422,30 @@ TEST_F(IndexCliTest, ReadersWorkWhileAnIndexerWrites) {
   const std::vector<std::string> index = {"index", models(), "--db", db, "-j", "1",
                                           "--target-points", "1500", "--pairing-samples", "300"};
   const Process writer = Spawn(index, dir_ + "/writer");
-  // Wait for the first stored part.
-  while (!absl::StrContains(ReadAll(writer.err_path), "[1/8]")) {
-    ASSERT_EQ(::waitpid(writer.pid, nullptr, WNOHANG), 0) << ReadAll(writer.err_path);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // Wait for the first stored part; the writer ending first is a failure.
+  bool writer_ended = false;
+  const bool stored_one = WaitUntil(
+      [&] {
+        if (absl::StrContains(ReadAll(writer.err_path), "[1/8]")) return true;
+        writer_ended = ::waitpid(writer.pid, nullptr, WNOHANG) != 0;
+        return writer_ended;
+      },
+      std::chrono::minutes(5), std::chrono::milliseconds(20));
+  if (!stored_one) {
+    ::kill(writer.pid, SIGKILL);
+    WaitForExit(writer.pid, std::chrono::seconds(10));
   }
+  ASSERT_TRUE(stored_one && !writer_ended) << "no part stored: " << ReadAll(writer.err_path);
   int reads_during_writes = 0;
   int status = 0;
   while (::waitpid(writer.pid, &status, WNOHANG) == 0) {
-    const RunResult parts = Isodex({"parts", "--db", db, "--json"});
-    ASSERT_EQ(parts.code, 0) << parts.err;
+    const CliResult parts = Isodex({"parts", "--db", db, "--json"});
+    ASSERT_EQ(parts.exit_code, 0) << parts.err;
     const nlohmann::json listed = nlohmann::json::parse(parts.out)["parts"];
     ASSERT_FALSE(listed.empty());
     const std::string id = listed.back()["part_id"];
-    const RunResult show = Isodex({"show", id, "--db", db, "--json"});
-    ASSERT_EQ(show.code, 0) << show.err;
+    const CliResult show = Isodex({"show", id, "--db", db, "--json"});
+    ASSERT_EQ(show.exit_code, 0) << show.err;
     EXPECT_EQ(nlohmann::json::parse(show.out)["schema"], "isodex.detect/1");
     ++reads_during_writes;
   }

@@ -26,7 +26,8 @@
 #include "indexer/sha256.h"
 #include "indexer/worker_process.h"
 #include "storage/sqlite_store.h"
-#include "tests/storage_fixtures.h"
+#include "tests/util/files.h"
+#include "tests/util/storage_fixtures.h"
 
 namespace isodex {
 namespace {
@@ -34,31 +35,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::isodex::testing::MakeRecord;
 using ::isodex::testing::Shape;
+using ::isodex::testing::TempDir;
+using ::isodex::testing::WriteFile;
 
 constexpr char kVersion[] = "test-detector-1";
-
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "isodex-indexer-XXXXXX").string();
-    path_ = ::mkdtemp(pattern.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return (fs::path(path_) / name).string(); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-void WriteFile(const std::string& path, const std::string& bytes) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-}
 
 // ---------------------------------------------------------------- SHA-256
 
@@ -472,6 +452,49 @@ class BatchTest : public ::testing::Test {
   std::unique_ptr<SqliteStore> store_;
   IndexOptions options_;
 };
+
+// The skip rule of the indexer and of the server's uploads, over every
+// combination of its inputs: a stored result is current only for the same
+// content and detector version, and a failed one only when failures are
+// not retried.
+TEST(StoredResultIsCurrentTest, EveryCombination) {
+  struct Case {
+    const char* name;
+    bool same_sha, same_version;
+    PartStatus status;
+    bool retry_failed;
+    bool current;
+  };
+  constexpr PartStatus kIndexed = PartStatus::kIndexed, kFailed = PartStatus::kFailed;
+  const Case cases[] = {
+      {"unchanged indexed", true, true, kIndexed, false, true},
+      {"unchanged indexed, retrying failures", true, true, kIndexed, true, true},
+      {"unchanged failed", true, true, kFailed, false, true},
+      {"unchanged failed, retrying failures", true, true, kFailed, true, false},
+      {"new detector, indexed", true, false, kIndexed, false, false},
+      {"new detector, indexed, retrying failures", true, false, kIndexed, true, false},
+      {"new detector, failed", true, false, kFailed, false, false},
+      {"new detector, failed, retrying failures", true, false, kFailed, true, false},
+      {"new content, indexed", false, true, kIndexed, false, false},
+      {"new content, indexed, retrying failures", false, true, kIndexed, true, false},
+      {"new content, failed", false, true, kFailed, false, false},
+      {"new content, failed, retrying failures", false, true, kFailed, true, false},
+      {"new content and detector, indexed", false, false, kIndexed, false, false},
+      {"new content and detector, indexed, retrying failures", false, false, kIndexed, true, false},
+      {"new content and detector, failed", false, false, kFailed, false, false},
+      {"new content and detector, failed, retrying failures", false, false, kFailed, true, false},
+  };
+  const std::string sha = Sha256Hex("faces 3");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    PartSummary stored;
+    stored.part_id = "a";
+    stored.sha256 = c.same_sha ? sha : Sha256Hex("faces 4");
+    stored.detector_version = c.same_version ? kVersion : "test-detector-0";
+    stored.status = c.status;
+    EXPECT_EQ(StoredResultIsCurrent(stored, sha, kVersion, c.retry_failed), c.current);
+  }
+}
 
 TEST_F(BatchTest, StoresResultsAndFailuresWithReasons) {
   Recorder recorder;

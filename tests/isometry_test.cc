@@ -35,11 +35,6 @@ ClassifyOptions TightOptions() {
 
 // --- exact elementary transforms -------------------------------------------
 
-RigidTransform Translate(const Vec3& v) {
-  RigidTransform t;
-  t.translation = v;
-  return t;
-}
 RigidTransform Linear(const Mat3& m) {
   RigidTransform t;
   t.rotation = m;
@@ -47,14 +42,10 @@ RigidTransform Linear(const Mat3& m) {
 }
 // x -> m (x - c) + c.
 RigidTransform AboutPoint(const Mat3& m, const Vec3& c) {
-  return Translate(c).Compose(Linear(m)).Compose(Translate(-c));
+  return RigidTransform::Translation(c).Compose(Linear(m)).Compose(RigidTransform::Translation(-c));
 }
-Mat3 Rot(const Vec3& axis, double angle) {
-  return Eigen::AngleAxisd(angle, axis).matrix();
-}
-Mat3 MirrorMatrix(const Vec3& m) {
-  return Mat3::Identity() - 2.0 * m * m.transpose();
-}
+// The linear part of the rotation by `angle` about `axis`.
+Mat3 Rot(const Vec3& axis, double angle) { return RigidTransform::Rotation(axis, angle).rotation; }
 Vec3 AnyPerpendicular(const Vec3& d) {
   const Vec3 other = std::abs(d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
   return d.cross(other).normalized();
@@ -167,9 +158,10 @@ class CaseGenerator {
       case IsometryClass::kTranslation: {
         const Vec3 v = std::abs(Length()) * Unit();
         const Vec3 c = InBox();
-        k.forms = {Translate(v), AboutPoint(Mat3::Identity(), c)
-                                     .Compose(Translate(0.5 * v))
-                                     .Compose(Translate(0.5 * v))};
+        k.forms = {RigidTransform::Translation(v),
+                   AboutPoint(Mat3::Identity(), c)
+                       .Compose(RigidTransform::Translation(0.5 * v))
+                       .Compose(RigidTransform::Translation(0.5 * v))};
         e.translation = v;
         break;
       }
@@ -182,10 +174,11 @@ class CaseGenerator {
         const double s = cls == IsometryClass::kScrew ? Length() : 0.0;
         const Vec3 shift = s * a;
         k.forms = {
-            Translate(shift).Compose(AboutPoint(Rot(a, angle), c)),
-            AboutPoint(Rot(-a, -angle), c + l1 * a).Compose(Translate(shift)),
-            Translate(shift).Compose(
-                AboutPoint(Rot(-a, 2.0 * kPi - angle), c - l2 * a)),
+            RigidTransform::Translation(shift).Compose(RigidTransform::Rotation(a, angle, c)),
+            RigidTransform::Rotation(-a, -angle, c + l1 * a)
+                .Compose(RigidTransform::Translation(shift)),
+            RigidTransform::Translation(shift).Compose(
+                RigidTransform::Rotation(-a, 2.0 * kPi - angle, c - l2 * a)),
         };
         e.angle = angle;
         e.axis_direction = angle == kPi ? CanonicalDirection(a) : a;
@@ -203,10 +196,10 @@ class CaseGenerator {
                 ? Vec3(Length() * Rot(m, Uniform(0, 2 * kPi)) * in_plane)
                 : Vec3::Zero();
         k.forms = {
-            Translate(glide).Compose(AboutPoint(MirrorMatrix(m), p)),
-            AboutPoint(MirrorMatrix(-m), p + Length() * in_plane)
-                .Compose(Translate(glide)),
-            Translate(2.0 * p.dot(m) * m + glide)
+            RigidTransform::Translation(glide).Compose(RigidTransform::Mirror(m, p)),
+            RigidTransform::Mirror(-m, p + Length() * in_plane)
+                .Compose(RigidTransform::Translation(glide)),
+            RigidTransform::Translation(2.0 * p.dot(m) * m + glide)
                 .Compose(Linear(MirrorMatrix(m))),
         };
         e.plane_normal = CanonicalDirection(m);
@@ -221,8 +214,7 @@ class CaseGenerator {
         k.forms = {
             AboutPoint(Rot(d, angle) * MirrorMatrix(d), c),
             AboutPoint(MirrorMatrix(-d) * Rot(-d, -angle), c),
-            AboutPoint(Rot(d, angle - 2.0 * kPi), c)
-                .Compose(AboutPoint(MirrorMatrix(d), c)),
+            RigidTransform::Rotation(d, angle - 2.0 * kPi, c).Compose(RigidTransform::Mirror(d, c)),
         };
         e.angle = angle;
         e.axis_direction = angle == kPi ? Vec3::UnitZ() : d;
@@ -256,28 +248,79 @@ const IsometryClass kNonIdentityClasses[] = {
 // --- names and small helpers ------------------------------------------------
 
 TEST(IsometryClassTest, NamesAndKinds) {
-  EXPECT_EQ(IsometryClassName(IsometryClass::kIdentity), "identity");
-  EXPECT_EQ(IsometryClassName(IsometryClass::kTranslation), "translation");
-  EXPECT_EQ(IsometryClassName(IsometryClass::kRotation), "rotation");
-  EXPECT_EQ(IsometryClassName(IsometryClass::kScrew), "screw");
-  EXPECT_EQ(IsometryClassName(IsometryClass::kReflection), "reflection");
-  EXPECT_EQ(IsometryClassName(IsometryClass::kGlideReflection),
-            "glide_reflection");
-  EXPECT_EQ(IsometryClassName(IsometryClass::kRotoreflection),
-            "rotoreflection");
-  EXPECT_FALSE(IsIndirect(IsometryClass::kIdentity));
-  EXPECT_FALSE(IsIndirect(IsometryClass::kTranslation));
-  EXPECT_FALSE(IsIndirect(IsometryClass::kRotation));
-  EXPECT_FALSE(IsIndirect(IsometryClass::kScrew));
-  EXPECT_TRUE(IsIndirect(IsometryClass::kReflection));
-  EXPECT_TRUE(IsIndirect(IsometryClass::kGlideReflection));
-  EXPECT_TRUE(IsIndirect(IsometryClass::kRotoreflection));
-  EXPECT_EQ(IsometryClassDimension(IsometryClass::kTranslation), 3);
-  EXPECT_EQ(IsometryClassDimension(IsometryClass::kRotation), 4);
-  EXPECT_EQ(IsometryClassDimension(IsometryClass::kScrew), 5);
-  EXPECT_EQ(IsometryClassDimension(IsometryClass::kReflection), 3);
-  EXPECT_EQ(IsometryClassDimension(IsometryClass::kGlideReflection), 5);
-  EXPECT_EQ(IsometryClassDimension(IsometryClass::kRotoreflection), 4);
+  struct ClassCase {
+    IsometryClass cls;
+    const char* name;
+    bool indirect;
+    int dimension;  // IsometryClassDimension
+  };
+  const ClassCase cases[] = {
+      {IsometryClass::kIdentity, "identity", false, 0},
+      {IsometryClass::kTranslation, "translation", false, 3},
+      {IsometryClass::kRotation, "rotation", false, 4},
+      {IsometryClass::kScrew, "screw", false, 5},
+      {IsometryClass::kReflection, "reflection", true, 3},
+      {IsometryClass::kGlideReflection, "glide_reflection", true, 5},
+      {IsometryClass::kRotoreflection, "rotoreflection", true, 4},
+  };
+  for (const ClassCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(IsometryClassName(c.cls), c.name);
+    EXPECT_EQ(IsIndirect(c.cls), c.indirect);
+    EXPECT_EQ(IsometryClassDimension(c.cls), c.dimension);
+  }
+}
+
+// The factories equal the transforms composed about their point from the
+// matrices of their definitions (Eigen's rotation, I - 2 n n^T with n
+// normalised).
+TEST(RigidTransformTest, FactoriesEqualTheirDefinitions) {
+  const Vec3 n(0.3, -1.2, 0.4);  // not unit: the factories normalise
+  const Vec3 u = n.normalized();
+  const Vec3 p(1.5, -0.5, 2.0);
+  const Mat3 mirror = Mat3::Identity() - 2.0 * u * u.transpose();
+  struct FactoryCase {
+    const char* name;
+    RigidTransform made, defined;
+  };
+  const FactoryCase cases[] = {
+      {"translation", RigidTransform::Translation(Vec3(1, -2, 3)),
+       RigidTransform{Mat3::Identity(), Vec3(1, -2, 3)}},
+      {"mirror matrix", Linear(MirrorMatrix(u)), Linear(mirror)},
+      {"mirror through a point", RigidTransform::Mirror(n, p), AboutPoint(mirror, p)},
+      {"mirror at an offset", RigidTransform::Mirror(n, 0.7), AboutPoint(mirror, 0.7 * u)},
+      {"rotation about the origin", RigidTransform::Rotation(n, 0.9),
+       Linear(Eigen::AngleAxisd(0.9, u).matrix())},
+      {"rotation about a point", RigidTransform::Rotation(n, 2.5, p),
+       AboutPoint(Eigen::AngleAxisd(2.5, u).matrix(), p)},
+  };
+  for (const FactoryCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    EXPECT_TRUE(TransformNear(c.made, c.defined, 1e-15, 1e-14));
+  }
+}
+
+// What each factory fixes and moves: a mirror fixes its plane and swaps
+// its two sides, a rotation fixes its axis and turns the plane across it
+// right-handed by the angle.
+TEST(RigidTransformTest, FactoriesFixTheirPlaneOrAxis) {
+  const Vec3 n(0.3, -1.2, 0.4);
+  const Vec3 u = n.normalized();
+  const Vec3 v = AnyPerpendicular(u), w = u.cross(v);
+  const Vec3 p(1.5, -0.5, 2.0);
+  for (const RigidTransform& m :
+       {RigidTransform::Mirror(n, p), RigidTransform::Mirror(n, p.dot(u))}) {
+    EXPECT_TRUE(
+        VecNear("in the plane", m.Apply(p + 2.0 * v - 3.0 * w), p + 2.0 * v - 3.0 * w, 1e-14));
+    EXPECT_TRUE(VecNear("across the plane", m.Apply(p + 0.8 * u), p - 0.8 * u, 1e-14));
+    EXPECT_NEAR(m.rotation.determinant(), -1.0, 1e-15);
+  }
+  const RigidTransform r = RigidTransform::Rotation(n, 0.6, p);
+  EXPECT_TRUE(VecNear("on the axis", r.Apply(p + 4.0 * u), p + 4.0 * u, 1e-14));
+  EXPECT_TRUE(
+      VecNear("across the axis", r.Apply(p + v), p + std::cos(0.6) * v + std::sin(0.6) * w, 1e-14));
+  EXPECT_NEAR(r.rotation.determinant(), 1.0, 1e-15);
+  EXPECT_TRUE(VecNear("shift", RigidTransform::Translation(v).Apply(p), p + v, 0.0));
 }
 
 TEST(RigidTransformTest, InverseAndCompose) {
@@ -391,13 +434,13 @@ TEST(ClassifyThresholdTest, TinyRotationIsTranslation) {
   const ClassifyOptions options;  // zero_angle 1e-6
   const Vec3 t(0.3, -0.2, 0.1);
   const RigidTransform tr =
-      Translate(t).Compose(Linear(Rot(Vec3(1, 2, 3).normalized(), 1e-8)));
+      RigidTransform::Translation(t).Compose(Linear(Rot(Vec3(1, 2, 3).normalized(), 1e-8)));
   const IsometryParams p = ClassifyIsometry(tr, kCenter, kDiag, options);
   EXPECT_EQ(p.cls, IsometryClass::kTranslation);
   EXPECT_TRUE(VecNear("translation", p.translation, t, 1e-15));
   // Above the threshold it is a screw (t has a component along the axis).
   const RigidTransform sc =
-      Translate(t).Compose(Linear(Rot(Vec3(1, 2, 3).normalized(), 1e-5)));
+      RigidTransform::Translation(t).Compose(Linear(Rot(Vec3(1, 2, 3).normalized(), 1e-5)));
   EXPECT_EQ(ClassifyIsometry(sc, kCenter, kDiag, options).cls,
             IsometryClass::kScrew);
 }
@@ -407,14 +450,14 @@ TEST(ClassifyThresholdTest, TinyShiftIsRotation) {
   const Vec3 a = Vec3(-1, 2, 0.5).normalized();
   const Vec3 c = kCenter + Vec3(0.2, 0.1, -0.3);
   const RigidTransform small =
-      Translate(1e-8 * kDiag * a).Compose(AboutPoint(Rot(a, 0.7), c));
+      RigidTransform::Translation(1e-8 * kDiag * a).Compose(RigidTransform::Rotation(a, 0.7, c));
   const IsometryParams p = ClassifyIsometry(small, kCenter, kDiag, options);
   EXPECT_EQ(p.cls, IsometryClass::kRotation);
   EXPECT_NEAR(p.angle, 0.7, 1e-12);
   EXPECT_TRUE(VecNear("axis", p.axis_direction, a, 1e-12));
   EXPECT_TRUE(p.translation.isZero());
   const RigidTransform big =
-      Translate(1e-4 * kDiag * a).Compose(AboutPoint(Rot(a, 0.7), c));
+      RigidTransform::Translation(1e-4 * kDiag * a).Compose(RigidTransform::Rotation(a, 0.7, c));
   const IsometryParams q = ClassifyIsometry(big, kCenter, kDiag, options);
   EXPECT_EQ(q.cls, IsometryClass::kScrew);
   EXPECT_TRUE(VecNear("shift", q.translation, 1e-4 * kDiag * a, 1e-15));
@@ -425,11 +468,10 @@ TEST(ClassifyThresholdTest, Identity) {
   EXPECT_EQ(ClassifyIsometry(RigidTransform(), kCenter, kDiag, options).cls,
             IsometryClass::kIdentity);
   EXPECT_EQ(
-      ClassifyIsometry(Translate(Vec3(1e-8, 0, 0)), kCenter, kDiag, options)
-          .cls,
+      ClassifyIsometry(RigidTransform::Translation(Vec3(1e-8, 0, 0)), kCenter, kDiag, options).cls,
       IsometryClass::kIdentity);
-  EXPECT_EQ(ClassifyIsometry(AboutPoint(Rot(Vec3::UnitY(), 1e-9), kCenter),
-                             kCenter, kDiag, options)
+  EXPECT_EQ(ClassifyIsometry(RigidTransform::Rotation(Vec3::UnitY(), 1e-9, kCenter), kCenter, kDiag,
+                             options)
                 .cls,
             IsometryClass::kIdentity);
   // Zero tolerances still classify the exact identity.
@@ -439,7 +481,7 @@ TEST(ClassifyThresholdTest, Identity) {
   EXPECT_EQ(ClassifyIsometry(RigidTransform(), kCenter, kDiag, zero).cls,
             IsometryClass::kIdentity);
   EXPECT_EQ(
-      ClassifyIsometry(Translate(Vec3(1e-8, 0, 0)), kCenter, kDiag, zero).cls,
+      ClassifyIsometry(RigidTransform::Translation(Vec3(1e-8, 0, 0)), kCenter, kDiag, zero).cls,
       IsometryClass::kTranslation);
 }
 
@@ -448,8 +490,8 @@ TEST(ClassifyThresholdTest, NearHalfTurnSnapsToPi) {
   const Vec3 a = Vec3(0.3, -0.9, 0.1).normalized();  // canonical is -a
   for (double angle : {kPi - 1e-8, kPi, kPi + 1e-8}) {
     for (double sign : {1.0, -1.0}) {
-      const IsometryParams p = ClassifyIsometry(
-          AboutPoint(Rot(sign * a, angle), kCenter), kCenter, kDiag, options);
+      const IsometryParams p = ClassifyIsometry(RigidTransform::Rotation(sign * a, angle, kCenter),
+                                                kCenter, kDiag, options);
       EXPECT_EQ(p.cls, IsometryClass::kRotation);
       EXPECT_EQ(p.angle, kPi);
       EXPECT_TRUE(VecNear("axis", p.axis_direction, -a, 1e-7));
@@ -465,16 +507,15 @@ TEST(ClassifyThresholdTest, IndirectThresholds) {
   const Vec3 p0 = kCenter + Vec3(0.1, 0.2, 0.3);
   const Vec3 g = 1e-8 * kDiag * AnyPerpendicular(m);
   // A glide below zero_shift is a reflection.
+  EXPECT_EQ(ClassifyIsometry(RigidTransform::Translation(g).Compose(RigidTransform::Mirror(m, p0)),
+                             kCenter, kDiag, options)
+                .cls,
+            IsometryClass::kReflection);
   EXPECT_EQ(
-      ClassifyIsometry(Translate(g).Compose(AboutPoint(MirrorMatrix(m), p0)),
+      ClassifyIsometry(RigidTransform::Translation(1e4 * g).Compose(RigidTransform::Mirror(m, p0)),
                        kCenter, kDiag, options)
           .cls,
-      IsometryClass::kReflection);
-  EXPECT_EQ(ClassifyIsometry(
-                Translate(1e4 * g).Compose(AboutPoint(MirrorMatrix(m), p0)),
-                kCenter, kDiag, options)
-                .cls,
-            IsometryClass::kGlideReflection);
+      IsometryClass::kGlideReflection);
   // A rotoreflection below zero_angle is a reflection in the same plane.
   const IsometryParams r = ClassifyIsometry(
       AboutPoint(Rot(m, 1e-8) * MirrorMatrix(m), p0), kCenter, kDiag, options);
@@ -490,10 +531,8 @@ TEST(ClassifyThresholdTest, IndirectThresholds) {
 TEST(ClassifyThresholdTest, PointInversion) {
   const Vec3 c = kCenter + Vec3(0.4, -0.3, 0.2);
   for (double eps : {0.0, 1e-8}) {
-    const RigidTransform inv =
-        AboutPoint(Rot(Vec3(1, 1, 0).normalized(), kPi - eps) *
-                       MirrorMatrix(Vec3(1, 1, 0).normalized()),
-                   c);
+    const RigidTransform inv = AboutPoint(
+        Rot(Vec3(1, 1, 0).normalized(), kPi - eps) * MirrorMatrix(Vec3(1, 1, 0).normalized()), c);
     const IsometryParams p =
         ClassifyIsometry(inv, kCenter, kDiag, ClassifyOptions());
     EXPECT_EQ(p.cls, IsometryClass::kRotoreflection);
@@ -565,8 +604,8 @@ TEST(IsometryDistanceTest, RotationWrittenWithNegatedAxisAndAngle) {
     const double a = gen.Uniform(0.01, 2 * kPi - 0.01);
     const Vec3 c = gen.InBox();
     const Vec3 p = gen.InBox();
-    const Vote v1 = MakeVote(AboutPoint(Rot(d, a), c), p, kCenter);
-    const Vote v2 = MakeVote(AboutPoint(Rot(-d, -a), c), p, kCenter);
+    const Vote v1 = MakeVote(RigidTransform::Rotation(d, a, c), p, kCenter);
+    const Vote v2 = MakeVote(RigidTransform::Rotation(-d, -a, c), p, kCenter);
     EXPECT_NEAR(Dist(v1, v2), 0.0, 1e-10);
     EXPECT_TRUE(ParamsNear(v1.params, v2.params, 1e-10, 1e-10));
   }
@@ -614,23 +653,19 @@ TEST(IsometryDistanceTest, GrowsAlongSimpleFamilies) {
   std::vector<Vote> plane_offset, plane_tilt, glide, roto_angle, roto_centre;
   for (int k = 0; k < n; ++k) {
     const double s = k / static_cast<double>(n);
-    angle.push_back(MakeVote(AboutPoint(Rot(a, 0.5 + s), c), p, kCenter));
-    offset.push_back(
-        MakeVote(AboutPoint(Rot(a, 0.5), c + 0.3 * s * u), p, kCenter));
-    tilt.push_back(
-        MakeVote(AboutPoint(Rot(Rot(u, 0.5 * s) * a, 0.5), c), p, kCenter));
-    shift.push_back(
-        MakeVote(Translate((0.1 + s) * a).Compose(AboutPoint(Rot(a, 0.5), c)),
-                 p, kCenter));
-    tr_length.push_back(MakeVote(Translate((0.1 + s) * a), p, kCenter));
-    tr_dir.push_back(MakeVote(Translate(Rot(u, s) * a), p, kCenter));
-    plane_offset.push_back(
-        MakeVote(AboutPoint(MirrorMatrix(a), c + 0.3 * s * a), p, kCenter));
-    plane_tilt.push_back(
-        MakeVote(AboutPoint(MirrorMatrix(Rot(u, 0.5 * s) * a), c), p, kCenter));
-    glide.push_back(MakeVote(
-        Translate((0.1 + s) * u).Compose(AboutPoint(MirrorMatrix(a), c)), p,
+    angle.push_back(MakeVote(RigidTransform::Rotation(a, 0.5 + s, c), p, kCenter));
+    offset.push_back(MakeVote(RigidTransform::Rotation(a, 0.5, c + 0.3 * s * u), p, kCenter));
+    tilt.push_back(MakeVote(RigidTransform::Rotation(Rot(u, 0.5 * s) * a, 0.5, c), p, kCenter));
+    shift.push_back(MakeVote(
+        RigidTransform::Translation((0.1 + s) * a).Compose(RigidTransform::Rotation(a, 0.5, c)), p,
         kCenter));
+    tr_length.push_back(MakeVote(RigidTransform::Translation((0.1 + s) * a), p, kCenter));
+    tr_dir.push_back(MakeVote(RigidTransform::Translation(Rot(u, s) * a), p, kCenter));
+    plane_offset.push_back(MakeVote(RigidTransform::Mirror(a, c + 0.3 * s * a), p, kCenter));
+    plane_tilt.push_back(MakeVote(RigidTransform::Mirror(Rot(u, 0.5 * s) * a, c), p, kCenter));
+    glide.push_back(
+        MakeVote(RigidTransform::Translation((0.1 + s) * u).Compose(RigidTransform::Mirror(a, c)),
+                 p, kCenter));
     roto_angle.push_back(
         MakeVote(AboutPoint(Rot(a, 0.5 + s) * MirrorMatrix(a), c), p, kCenter));
     roto_centre.push_back(
@@ -664,23 +699,21 @@ TEST(IsometryDistanceTest, TermsAreClamped) {
   const Vec3 u = AnyPerpendicular(a);
   const Vec3 p = kCenter;
   // Axes, planes and shifts a thousand diagonals apart: each term is 1.
-  const Vote r1 = MakeVote(AboutPoint(Rot(a, 1.0), kCenter), p, kCenter);
-  const Vote r2 =
-      MakeVote(AboutPoint(Rot(a, 1.0), kCenter + 1e3 * kDiag * u), p, kCenter);
+  const Vote r1 = MakeVote(RigidTransform::Rotation(a, 1.0, kCenter), p, kCenter);
+  const Vote r2 = MakeVote(RigidTransform::Rotation(a, 1.0, kCenter + 1e3 * kDiag * u), p, kCenter);
   EXPECT_DOUBLE_EQ(Dist(r1, r2), 1.0);
-  const Vote t1 = MakeVote(Translate(0.1 * a), p, kCenter);
-  const Vote t2 = MakeVote(Translate(1e3 * kDiag * a), p, kCenter);
+  const Vote t1 = MakeVote(RigidTransform::Translation(0.1 * a), p, kCenter);
+  const Vote t2 = MakeVote(RigidTransform::Translation(1e3 * kDiag * a), p, kCenter);
   EXPECT_DOUBLE_EQ(Dist(t1, t2), 1.0);
-  const Vote m1 = MakeVote(AboutPoint(MirrorMatrix(a), kCenter), p, kCenter);
-  const Vote m2 = MakeVote(
-      AboutPoint(MirrorMatrix(a), kCenter + 1e3 * kDiag * a), p, kCenter);
+  const Vote m1 = MakeVote(RigidTransform::Mirror(a, kCenter), p, kCenter);
+  const Vote m2 = MakeVote(RigidTransform::Mirror(a, kCenter + 1e3 * kDiag * a), p, kCenter);
   EXPECT_DOUBLE_EQ(Dist(m1, m2), 1.0);
   // Orthogonal axes, opposite angles, far axes, far shifts: 1 + 0.5 + 1 + 1.
-  const Vote s1 = MakeVote(
-      Translate(1e3 * kDiag * a).Compose(AboutPoint(Rot(a, 0.0 + 1e-3), p)), p,
-      kCenter);
-  const Vote s2 = MakeVote(Translate(1e-3 * u).Compose(AboutPoint(
-                               Rot(u, kPi - 1e-3), p + 1e3 * kDiag * a)),
+  const Vote s1 = MakeVote(RigidTransform::Translation(1e3 * kDiag * a)
+                               .Compose(RigidTransform::Rotation(a, 0.0 + 1e-3, p)),
+                           p, kCenter);
+  const Vote s2 = MakeVote(RigidTransform::Translation(1e-3 * u).Compose(
+                               RigidTransform::Rotation(u, kPi - 1e-3, p + 1e3 * kDiag * a)),
                            p, kCenter);
   ASSERT_EQ(s1.params.cls, IsometryClass::kScrew);
   ASSERT_EQ(s2.params.cls, IsometryClass::kScrew);
@@ -721,10 +754,10 @@ TEST(IsometryFeaturesTest, SignAmbiguitiesAreFolded) {
   // isometries whose canonical axes are opposite.
   const Vec3 a = Vec3(0.6, -0.2, 0.7).normalized();
   const Vec3 c = kCenter + Vec3(0.3, 0.2, 0.1);
-  const IsometryParams p1 = ClassifyIsometry(AboutPoint(Rot(a, kPi - 1e-7), c),
-                                             kCenter, kDiag, TightOptions());
-  const IsometryParams p2 = ClassifyIsometry(AboutPoint(Rot(-a, kPi - 1e-7), c),
-                                             kCenter, kDiag, TightOptions());
+  const IsometryParams p1 =
+      ClassifyIsometry(RigidTransform::Rotation(a, kPi - 1e-7, c), kCenter, kDiag, TightOptions());
+  const IsometryParams p2 =
+      ClassifyIsometry(RigidTransform::Rotation(-a, kPi - 1e-7, c), kCenter, kDiag, TightOptions());
   ASSERT_TRUE(
       VecNear("opposite axes", p1.axis_direction, -p2.axis_direction, 1e-9));
   EXPECT_LE(
@@ -733,8 +766,8 @@ TEST(IsometryFeaturesTest, SignAmbiguitiesAreFolded) {
   // Plane normals on either side of a tie of the sign rule.
   const Vec3 n1 = Vec3(1.0, -1.0 - 1e-9, 0.2).normalized();
   const Vec3 n2 = Vec3(1.0 + 1e-9, -1.0, 0.2).normalized();
-  const RigidTransform m1 = AboutPoint(MirrorMatrix(n1), c);
-  const RigidTransform m2 = AboutPoint(MirrorMatrix(n2), c);
+  const RigidTransform m1 = RigidTransform::Mirror(n1, c);
+  const RigidTransform m2 = RigidTransform::Mirror(n2, c);
   ASSERT_LT(
       ClassifyIsometry(m1, kCenter, kDiag, TightOptions())
           .plane_normal.dot(ClassifyIsometry(m2, kCenter, kDiag, TightOptions())
@@ -768,16 +801,16 @@ TEST(IsometryFeaturesTest, NearIsometriesGetNearFeatures) {
     const Vec3 c = gen.InBox();
     const Vec3 g = 0.3 * u;
     const std::vector<std::pair<RigidTransform, RigidTransform>> pairs = {
-        {AboutPoint(Rot(a, angle), c),
-         AboutPoint(Rot(Rot(u, eps) * a, angle + eps), c + eps * u)},
-        {Translate(0.2 * a).Compose(AboutPoint(Rot(a, angle), c)),
-         Translate((0.2 + eps) * a).Compose(AboutPoint(Rot(a, angle), c))},
-        {Translate(0.5 * a), Translate(Rot(u, eps) * (0.5 + eps) * a)},
-        {AboutPoint(MirrorMatrix(a), c),
-         AboutPoint(MirrorMatrix(Rot(u, eps) * a), c + eps * a)},
-        {Translate(g).Compose(AboutPoint(MirrorMatrix(a), c)),
-         Translate(g + eps * a.cross(u))
-             .Compose(AboutPoint(MirrorMatrix(a), c))},
+        {RigidTransform::Rotation(a, angle, c),
+         RigidTransform::Rotation(Rot(u, eps) * a, angle + eps, c + eps * u)},
+        {RigidTransform::Translation(0.2 * a).Compose(RigidTransform::Rotation(a, angle, c)),
+         RigidTransform::Translation((0.2 + eps) * a)
+             .Compose(RigidTransform::Rotation(a, angle, c))},
+        {RigidTransform::Translation(0.5 * a),
+         RigidTransform::Translation(Rot(u, eps) * (0.5 + eps) * a)},
+        {RigidTransform::Mirror(a, c), RigidTransform::Mirror(Rot(u, eps) * a, c + eps * a)},
+        {RigidTransform::Translation(g).Compose(RigidTransform::Mirror(a, c)),
+         RigidTransform::Translation(g + eps * a.cross(u)).Compose(RigidTransform::Mirror(a, c))},
         {AboutPoint(Rot(a, angle) * MirrorMatrix(a), c),
          AboutPoint(Rot(a, angle + eps) * MirrorMatrix(a), c + eps * u)},
     };
@@ -834,8 +867,8 @@ TEST(IsometryFeaturesTest, NearestNeighboursStayInCluster) {
       for (int j = 0; j < 20; ++j) {
         // Perturb by a small rigid motion about the model centre.
         const RigidTransform noise =
-            AboutPoint(Rot(gen.Unit(), gen.Uniform(0, 1e-4)), kCenter)
-                .Compose(Translate(1e-4 * gen.Unit()));
+            RigidTransform::Rotation(gen.Unit(), gen.Uniform(0, 1e-4), kCenter)
+                .Compose(RigidTransform::Translation(1e-4 * gen.Unit()));
         const RigidTransform tn = noise.Compose(t);
         const Vote v = MakeVote(tn, gen.InBox(), kCenter, options);
         if (v.params.cls != cls) continue;
@@ -922,9 +955,8 @@ TEST(FitRigidTest, RequestedSignIsHonoured) {
       TransformNear(FitRigid(flat, flat_dst, false), direct, kTol, kTol));
   const RigidTransform mirrored = FitRigid(flat, flat_dst, true);
   EXPECT_NEAR(Residual(mirrored, flat, flat_dst), 0.0, 1e-18);
-  EXPECT_TRUE(TransformNear(
-      mirrored, direct.Compose(AboutPoint(MirrorMatrix(n), kCenter)), kTol,
-      kTol));
+  EXPECT_TRUE(
+      TransformNear(mirrored, direct.Compose(RigidTransform::Mirror(n, kCenter)), kTol, kTol));
   // Empty input: identity.
   const RigidTransform empty = FitRigid({}, {}, false);
   EXPECT_EQ(empty.rotation, Mat3::Identity());
@@ -954,8 +986,8 @@ TEST(FitRigidTest, LeastSquaresWithNoise) {
       // No nearby rigid motion of the same handedness does better.
       for (int j = 0; j < 100; ++j) {
         const RigidTransform nudge =
-            Translate(1e-3 * gen.Unit())
-                .Compose(AboutPoint(Rot(gen.Unit(), 1e-3), gen.InBox()));
+            RigidTransform::Translation(1e-3 * gen.Unit())
+                .Compose(RigidTransform::Rotation(gen.Unit(), 1e-3, gen.InBox()));
         EXPECT_GE(Residual(nudge.Compose(fit), src, dst), best);
       }
       // The centroid maps to the centroid.

@@ -16,6 +16,7 @@
 #include "eval/models/mechanical_parts.h"
 #include "core/occt/sampler.h"
 #include "core/part_symmetry.h"
+#include "tests/util/sampled_shape.h"
 
 namespace isodex {
 namespace {
@@ -43,14 +44,11 @@ struct Detected {
 // part.
 Detected DetectOnce(const MechanicalPart& part) {
   Detected out;
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(part.shape, part.name);
-  EXPECT_TRUE(model.ok()) << model.status();
-  if (!model.ok()) return out;
-  out.info = model->info();
-  absl::StatusOr<SampleNet> net = SampleModel(*model, SamplingOptions{});
-  EXPECT_TRUE(net.ok()) << net.status();
-  if (!net.ok()) return out;
-  absl::StatusOr<Detection> d = DetectSymmetries(*net, out.info, DetectOptions{});
+  absl::StatusOr<testing::SampledShape> s = testing::SampleShape(part.shape, {}, part.name);
+  EXPECT_TRUE(s.ok()) << s.status();
+  if (!s.ok()) return out;
+  out.info = s->model.info();
+  absl::StatusOr<Detection> d = DetectSymmetries(s->net, out.info, DetectOptions{});
   EXPECT_TRUE(d.ok()) << d.status();
   if (!d.ok()) return out;
   out.detection = *std::move(d);
@@ -178,8 +176,6 @@ void ExpectTrueGroup(const std::string& name) {
             1e-3 * part.diagonal);
 }
 
-TEST(MechanicalDetectTest, PlateWithHoleGrid) { ExpectTrueGroup("plate-grid-3x2"); }
-
 TEST(MechanicalDetectTest, FlangeWithSixBoltHolesIsD6hBesideItsRevolution) {
   ExpectTrueGroup("flange-n6");
   // The round faces about the axis are a revolution group of their own,
@@ -204,14 +200,32 @@ TEST(MechanicalDetectTest, FlangeWithSixBoltHolesIsD6hBesideItsRevolution) {
   EXPECT_TRUE(order6);
 }
 
-TEST(MechanicalDetectTest, GearWithEightTeeth) { ExpectTrueGroup("gear-z8"); }
-TEST(MechanicalDetectTest, UnequalLBracketHasOneMirror) { ExpectTrueGroup("bracket-unequal"); }
-TEST(MechanicalDetectTest, BoxWithOneFilletHasOneMirror) { ExpectTrueGroup("box-fillet-one"); }
-TEST(MechanicalDetectTest, HexNutChamferedOnTopIsC6v) { ExpectTrueGroup("hexnut-chamfer-top"); }
-TEST(MechanicalDetectTest, AsymmetricExtrusionHasItsMidPlane) { ExpectTrueGroup("extrusion-asym"); }
-TEST(MechanicalDetectTest, WasherIsDinfh) { ExpectTrueGroup("washer"); }
-TEST(MechanicalDetectTest, SteppedShaftIsCinfv) { ExpectTrueGroup("shaft-stepped"); }
-TEST(MechanicalDetectTest, BlockWithOffCentreHolesIsC1) { ExpectTrueGroup("negative-box-holes"); }
+// One generated part per family and its true group.
+struct FamilyCase {
+  const char* test_name;
+  const char* part;
+};
+
+void PrintTo(const FamilyCase& c, std::ostream* os) { *os << c.part; }
+
+class MechanicalTrueGroupTest : public ::testing::TestWithParam<FamilyCase> {};
+
+TEST_P(MechanicalTrueGroupTest, WholePartGroupIsTheTrueGroup) { ExpectTrueGroup(GetParam().part); }
+
+INSTANTIATE_TEST_SUITE_P(
+    MechanicalDetectTest, MechanicalTrueGroupTest,
+    ::testing::Values(FamilyCase{"PlateWithHoleGrid", "plate-grid-3x2"},
+                      FamilyCase{"GearWithEightTeeth", "gear-z8"},
+                      FamilyCase{"UnequalLBracketHasOneMirror", "bracket-unequal"},
+                      FamilyCase{"BoxWithOneFilletHasOneMirror", "box-fillet-one"},
+                      FamilyCase{"HexNutChamferedOnTopIsC6v", "hexnut-chamfer-top"},
+                      FamilyCase{"AsymmetricExtrusionHasItsMidPlane", "extrusion-asym"},
+                      FamilyCase{"WasherIsDinfh", "washer"},
+                      FamilyCase{"SteppedShaftIsCinfv", "shaft-stepped"},
+                      FamilyCase{"BlockWithOffCentreHolesIsC1", "negative-box-holes"}),
+    [](const ::testing::TestParamInfo<FamilyCase>& info) {
+      return std::string(info.param.test_name);
+    });
 
 }  // namespace
 }  // namespace isodex

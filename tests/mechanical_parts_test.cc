@@ -2,7 +2,7 @@
 // true group element maps points of the surface onto the surface, and
 // isometries outside the group do not. A wrong truth fails here.
 #include "eval/models/mechanical_parts.h"
-#include "tests/surface_probe.h"
+#include "tests/util/surface_probe.h"
 
 #include <BRepBndLib.hxx>
 #include <BRepCheck_Analyzer.hxx>
@@ -129,8 +129,7 @@ TEST(MechanicalPartsTest, TrueSymmetriesMapTheSurfaceOntoItself) {
       // the finite part.
       const TrueAxis& a = p.truth.axes[0];
       for (double deg : {13.0, 101.0}) {
-        const Mat3 r = Eigen::AngleAxisd(deg * M_PI / 180, a.direction).toRotationMatrix();
-        const RigidTransform rot{r, a.point - r * a.point};
+        const RigidTransform rot = RigidTransform::Rotation(a.direction, deg * M_PI / 180, a.point);
         elements.push_back(rot);
         for (const RigidTransform& g : p.truth.elements) elements.push_back(rot.Compose(g));
       }
@@ -148,12 +147,11 @@ TEST(MechanicalPartsTest, TrueSymmetriesMapTheSurfaceOntoItself) {
     std::vector<RigidTransform> wrong;
     const Vec3 c = p.center;
     auto rot = [&](const Vec3& axis, const Vec3& through, double deg) {
-      const Mat3 r = Eigen::AngleAxisd(deg * M_PI / 180, axis.normalized()).toRotationMatrix();
-      return RigidTransform{r, through - r * through};
+      return RigidTransform::Rotation(axis, deg * M_PI / 180, through);
     };
     wrong.push_back(rot(Vec3(0.3, -0.5, 0.8), c, 37));
     const Vec3 n = Vec3(0.6, 0.2, -0.77).normalized();
-    wrong.push_back({Mat3::Identity() - 2 * n * n.transpose(), 2 * n.dot(c) * n});
+    wrong.push_back(RigidTransform::Mirror(n, n.dot(c)));
     // The principal axis (largest finite order) turned by half its angle
     // plus 5 degrees: only the faces that break the continuous symmetry
     // (holes, teeth, flats) move off, so fewer points.

@@ -18,6 +18,7 @@
 
 #include "core/occt/brep_model.h"
 #include "eval/models/shapes.h"
+#include "tests/util/files.h"
 
 namespace isodex {
 namespace {
@@ -97,14 +98,9 @@ TEST(RealModelListTest, FindsTheOcctSampleModels) {
 
 class BadInputTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("isodex-bad-" + std::to_string(getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& content) {
     const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << content;
+    testing::WriteFile(path, content);
     return path;
   }
   // Both the library and the CLI reject `path` with a message naming it and
@@ -118,50 +114,64 @@ class BadInputTest : public ::testing::Test {
     EXPECT_EQ(r.exit_code, 1) << r.output;
     EXPECT_NE(r.output.find(reason), std::string::npos) << r.output;
   }
-  fs::path dir_;
+  const testing::TempDir tmp_{"bad-input"};  // removed after the test
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(BadInputTest, MissingFile) { ExpectRejected((dir_ / "nope.step").string(), "no such file"); }
 
 TEST_F(BadInputTest, Directory) { ExpectRejected(dir_.string(), "is a directory"); }
 
-TEST_F(BadInputTest, EmptyFile) { ExpectRejected(Write("empty.step", ""), "the file is empty"); }
+// A file written with `content` under `file` is rejected for `reason`.
+struct BadContent {
+  const char* test_name;
+  const char* file;
+  std::string content;
+  const char* reason;
+};
 
-TEST_F(BadInputTest, UnknownFormat) {
-  ExpectRejected(Write("notes.txt", "hello, world\n"), "unknown format");
+void PrintTo(const BadContent& c, std::ostream* os) { *os << c.file; }
+
+class BadContentTest : public BadInputTest, public ::testing::WithParamInterface<BadContent> {};
+
+TEST_P(BadContentTest, IsRejectedNamingTheFile) {
+  ExpectRejected(Write(GetParam().file, GetParam().content), GetParam().reason);
 }
 
-TEST_F(BadInputTest, GarbageWithModelExtension) {
-  ExpectRejected(Write("garbage.step", std::string(2000, '\x07')), "the content is not step");
-  ExpectRejected(Write("garbage.iges", "random words\n"), "the content is not iges");
-  ExpectRejected(Write("garbage.brep", "\x01\x02\x03 not a brep"), "the content is not brep");
-}
-
-TEST_F(BadInputTest, ExtensionAndContentDisagree) {
-  ExpectRejected(Write("brep-inside.step", "CASCADE Topology V1, (c) Matra-Datavision\n"),
-                 "the extension says step but the content is brep");
-}
+INSTANTIATE_TEST_SUITE_P(
+    BadInputTest, BadContentTest,
+    ::testing::Values(BadContent{"EmptyFile", "empty.step", "", "the file is empty"},
+                      BadContent{"UnknownFormat", "notes.txt", "hello, world\n", "unknown format"},
+                      BadContent{"GarbageStep", "garbage.step", std::string(2000, '\x07'),
+                                 "the content is not step"},
+                      BadContent{"GarbageIges", "garbage.iges", "random words\n",
+                                 "the content is not iges"},
+                      BadContent{"GarbageBrep", "garbage.brep", "\x01\x02\x03 not a brep",
+                                 "the content is not brep"},
+                      BadContent{"ExtensionAndContentDisagree", "brep-inside.step",
+                                 "CASCADE Topology V1, (c) Matra-Datavision\n",
+                                 "the extension says step but the content is brep"},
+                      BadContent{"BadStepBody", "body.step",
+                                 "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=FOO(;\nENDSEC;\n"
+                                 "END-ISO-10303-21;\n",
+                                 "STEP"}),
+    [](const ::testing::TestParamInfo<BadContent>& info) {
+      return std::string(info.param.test_name);
+    });
 
 TEST_F(BadInputTest, TruncatedStep) {
-  std::ifstream in("/usr/share/opencascade/data/step/screw.step", std::ios::binary);
-  ASSERT_TRUE(in);
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  ExpectRejected(Write("cut.step", content.substr(0, content.size() / 2)), "truncated STEP");
+  absl::StatusOr<std::string> content =
+      testing::ReadFile("/usr/share/opencascade/data/step/screw.step");
+  ASSERT_TRUE(content.ok()) << content.status();
+  ExpectRejected(Write("cut.step", content->substr(0, content->size() / 2)), "truncated STEP");
 }
 
 TEST_F(BadInputTest, TruncatedBrep) {
-  std::ifstream in("/usr/share/opencascade/data/occ/bottle.brep", std::ios::binary);
-  ASSERT_TRUE(in);
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  ExpectRejected(Write("cut.brep", content.substr(0, content.size() / 3)),
+  absl::StatusOr<std::string> content =
+      testing::ReadFile("/usr/share/opencascade/data/occ/bottle.brep");
+  ASSERT_TRUE(content.ok()) << content.status();
+  ExpectRejected(Write("cut.brep", content->substr(0, content->size() / 3)),
                  "not a readable OpenCASCADE BREP file");
-}
-
-TEST_F(BadInputTest, BadStepBody) {
-  ExpectRejected(Write("body.step",
-                       "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=FOO(;\nENDSEC;\n"
-                       "END-ISO-10303-21;\n"),
-                 "STEP");
 }
 
 TEST_F(BadInputTest, NoFaces) {

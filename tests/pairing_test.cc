@@ -12,7 +12,7 @@
 #include "core/orientation.h"
 #include "core/pairing.h"
 #include "core/votes.h"
-#include "tests/synthetic_net.h"
+#include "tests/util/synthetic_net.h"
 
 namespace isodex {
 namespace {

@@ -19,23 +19,9 @@ constexpr double kDiagonal = 10.0;
 const Vec3 kCentre(1.0, 2.0, -0.5);
 const Vec3 kAxis = Vec3(0.3, -0.2, 1.0).normalized();
 
-RigidTransform Rotation(const Vec3& axis, double angle) {
-  RigidTransform t;
-  t.rotation = Eigen::AngleAxisd(angle, axis.normalized()).matrix();
-  t.translation = kCentre - t.rotation * kCentre;
-  return t;
-}
-
-RigidTransform Mirror(const Vec3& normal) {
-  const Vec3 n = normal.normalized();
-  RigidTransform t;
-  t.rotation = Mat3::Identity() - 2.0 * n * n.transpose();
-  t.translation = 2.0 * kCentre.dot(n) * n;
-  return t;
-}
-
 RigidTransform Rotoreflection(const Vec3& axis, double angle) {
-  return Mirror(axis).Compose(Rotation(axis, angle));
+  return RigidTransform::Mirror(axis, kCentre)
+      .Compose(RigidTransform::Rotation(axis, angle, kCentre));
 }
 
 Vec3 Perpendicular(double angle) {
@@ -53,8 +39,16 @@ void Add(const RigidTransform& t, std::vector<Symmetry>* out, double coverage = 
   out->push_back(s);
 }
 
+// The rotations k 360/n, k = 1..floor(n/2) (the others are their inverses).
+std::vector<RigidTransform> Cyclic(int n) {
+  std::vector<RigidTransform> out;
+  for (int k = 1; k <= n / 2; ++k)
+    out.push_back(RigidTransform::Rotation(kAxis, 2.0 * kPi * k / n, kCentre));
+  return out;
+}
+
 void AddCyclic(int n, std::vector<Symmetry>* out) {
-  for (int k = 1; k <= n / 2; ++k) Add(Rotation(kAxis, 2.0 * kPi * k / n), out);
+  for (const RigidTransform& t : Cyclic(n)) Add(t, out);
 }
 
 PartSymmetry Summarise(const std::vector<Symmetry>& s) {
@@ -71,7 +65,7 @@ TEST(PartSymmetryTest, NothingIsC1) {
 
 TEST(PartSymmetryTest, OneMirrorIsCs) {
   std::vector<Symmetry> s;
-  Add(Mirror(Perpendicular(0.3)), &s, 0.99);
+  Add(RigidTransform::Mirror(Perpendicular(0.3), kCentre), &s, 0.99);
   const PartSymmetry p = Summarise(s);
   EXPECT_EQ(p.schoenflies, "C_s");
   EXPECT_EQ(p.generators, std::vector<int32_t>{0});
@@ -83,10 +77,10 @@ TEST(PartSymmetryTest, AMirrorMissingOneFeatureIsNotThePartsGroup) {
   // but the fillet (coverage 0.95-0.98 measured), the mirror through the
   // fillet everything.
   std::vector<Symmetry> s;
-  Add(Mirror(Perpendicular(0.3)), &s, 0.983);
-  Add(Mirror(Perpendicular(0.3 + kPi / 2)), &s, 0.953);
+  Add(RigidTransform::Mirror(Perpendicular(0.3), kCentre), &s, 0.983);
+  Add(RigidTransform::Mirror(Perpendicular(0.3 + kPi / 2), kCentre), &s, 0.953);
   EXPECT_EQ(Summarise(s).schoenflies, "C_1");
-  Add(Mirror(kAxis), &s, 0.9995);
+  Add(RigidTransform::Mirror(kAxis, kCentre), &s, 0.9995);
   const PartSymmetry p = Summarise(s);
   EXPECT_EQ(p.schoenflies, "C_s");
   EXPECT_EQ(p.generators, std::vector<int32_t>{2});
@@ -94,16 +88,10 @@ TEST(PartSymmetryTest, AMirrorMissingOneFeatureIsNotThePartsGroup) {
 
 TEST(PartSymmetryTest, PartialSymmetriesAreNotThePartsGroup) {
   std::vector<Symmetry> s;
-  Add(Mirror(Perpendicular(0.3)), &s, 0.4);
+  Add(RigidTransform::Mirror(Perpendicular(0.3), kCentre), &s, 0.4);
   AddCyclic(6, &s);
   for (Symmetry& x : s) x.coverage = 0.5;
   EXPECT_EQ(Summarise(s).schoenflies, "C_1");
-}
-
-TEST(PartSymmetryTest, InversionIsCi) {
-  std::vector<Symmetry> s;
-  Add(Rotoreflection(kAxis, kPi), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "C_i");
 }
 
 TEST(PartSymmetryTest, CyclicOrders) {
@@ -119,84 +107,98 @@ TEST(PartSymmetryTest, CyclicOrders) {
   }
 }
 
-TEST(PartSymmetryTest, MirrorsThroughTheAxisAreCnv) {
-  std::vector<Symmetry> s;
-  AddCyclic(6, &s);
-  for (int k = 0; k < 6; ++k) Add(Mirror(Perpendicular(kPi * k / 6)), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "C_6v");
-}
-
 TEST(PartSymmetryTest, TwoPerpendicularMirrorsImplyC2v) {
   // No rotation validated: the half-turn is the mirrors' composition.
   std::vector<Symmetry> s;
-  Add(Mirror(Perpendicular(0.0)), &s);
-  Add(Mirror(Perpendicular(kPi / 2)), &s);
+  Add(RigidTransform::Mirror(Perpendicular(0.0), kCentre), &s);
+  Add(RigidTransform::Mirror(Perpendicular(kPi / 2), kCentre), &s);
   const PartSymmetry p = Summarise(s);
   EXPECT_EQ(p.schoenflies, "C_2v");
   EXPECT_EQ(p.order, 2);
   EXPECT_NEAR(std::abs(p.axis_direction.dot(kAxis)), 1.0, 1e-9);
 }
 
-TEST(PartSymmetryTest, ThreeMirrorsAt60DegreesImplyC3v) {
-  std::vector<Symmetry> s;
-  for (int k = 0; k < 3; ++k) Add(Mirror(Perpendicular(kPi * k / 3)), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "C_3v");
+// Mirrors through the axis, pi/n apart.
+std::vector<RigidTransform> MirrorsThroughTheAxis(int n) {
+  std::vector<RigidTransform> out;
+  for (int k = 0; k < n; ++k)
+    out.push_back(RigidTransform::Mirror(Perpendicular(kPi * k / n), kCentre));
+  return out;
 }
 
-TEST(PartSymmetryTest, PerpendicularMirrorIsCnh) {
-  std::vector<Symmetry> s;
-  AddCyclic(4, &s);
-  Add(Mirror(kAxis), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "C_4h");
+// Half-turns about axes perpendicular to the axis, pi/n apart.
+std::vector<RigidTransform> PerpendicularHalfTurns(int n) {
+  std::vector<RigidTransform> out;
+  for (int k = 0; k < n; ++k)
+    out.push_back(RigidTransform::Rotation(Perpendicular(kPi * k / n), kPi, kCentre));
+  return out;
 }
 
-TEST(PartSymmetryTest, PerpendicularHalfTurnsAreDn) {
-  std::vector<Symmetry> s;
-  AddCyclic(3, &s);
-  for (int k = 0; k < 3; ++k) Add(Rotation(Perpendicular(kPi * k / 3), kPi), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "D_3");
+std::vector<RigidTransform> Join(std::vector<std::vector<RigidTransform>> parts) {
+  std::vector<RigidTransform> out;
+  for (const std::vector<RigidTransform>& p : parts) out.insert(out.end(), p.begin(), p.end());
+  return out;
 }
 
-TEST(PartSymmetryTest, HexPrismIsD6h) {
+// Whole-part symmetries (coverage 1) and the point group they generate.
+struct GroupCase {
+  std::string name;
+  std::vector<RigidTransform> symmetries;
+  std::string schoenflies;
+};
+
+void PrintTo(const GroupCase& c, std::ostream* os) { *os << c.schoenflies; }
+
+class PointGroupTest : public ::testing::TestWithParam<GroupCase> {};
+
+TEST_P(PointGroupTest, NamesTheGroup) {
   std::vector<Symmetry> s;
-  AddCyclic(6, &s);
-  Add(Mirror(kAxis), &s);
-  for (int k = 0; k < 6; ++k) Add(Mirror(Perpendicular(kPi * k / 6)), &s);
-  for (int k = 0; k < 6; ++k) Add(Rotation(Perpendicular(kPi * k / 6), kPi), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "D_6h");
+  for (const RigidTransform& t : GetParam().symmetries) Add(t, &s);
+  EXPECT_EQ(Summarise(s).schoenflies, GetParam().schoenflies);
 }
 
-TEST(PartSymmetryTest, MirrorContainingTheHalfTurnsImpliesDnh) {
-  // A box: two half-turns found, one mirror containing both axes (the
-  // other mirrors missed): the mirror and a half-turn in it compose to the
-  // perpendicular mirror, so D_2h, not D_2d.
-  std::vector<Symmetry> s;
-  Add(Rotation(kAxis, kPi), &s);
-  Add(Rotation(Perpendicular(0.0), kPi), &s);
-  Add(Mirror(Perpendicular(kPi / 2)), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "D_2h");
-}
+const RigidTransform kHalfTurnAboutTheAxis = RigidTransform::Rotation(kAxis, kPi, kCentre);
+const RigidTransform kMirrorNormalToTheAxis = RigidTransform::Mirror(kAxis, kCentre);
 
-TEST(PartSymmetryTest, MirrorsBisectingTheHalfTurnsAreDnd) {
-  std::vector<Symmetry> s;
-  Add(Rotation(kAxis, kPi), &s);
-  Add(Rotation(Perpendicular(0.0), kPi), &s);
-  Add(Rotation(Perpendicular(kPi / 2), kPi), &s);
-  Add(Mirror(Perpendicular(kPi / 4)), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "D_2d");
-}
-
-TEST(PartSymmetryTest, RotoreflectionAloneIsS2n) {
-  std::vector<Symmetry> s;
-  Add(Rotation(kAxis, kPi), &s);
-  Add(Rotoreflection(kAxis, kPi / 2), &s);
-  EXPECT_EQ(Summarise(s).schoenflies, "S_4");
-}
+INSTANTIATE_TEST_SUITE_P(
+    PartSymmetryTest, PointGroupTest,
+    ::testing::Values(
+        GroupCase{"InversionIsCi", {Rotoreflection(kAxis, kPi)}, "C_i"},
+        GroupCase{"MirrorsThroughTheAxisAreCnv", Join({Cyclic(6), MirrorsThroughTheAxis(6)}),
+                  "C_6v"},
+        GroupCase{"ThreeMirrorsAt60DegreesImplyC3v", MirrorsThroughTheAxis(3), "C_3v"},
+        GroupCase{"PerpendicularMirrorIsCnh", Join({Cyclic(4), {kMirrorNormalToTheAxis}}), "C_4h"},
+        GroupCase{"PerpendicularHalfTurnsAreDn", Join({Cyclic(3), PerpendicularHalfTurns(3)}),
+                  "D_3"},
+        GroupCase{"HexPrismIsD6h",
+                  Join({Cyclic(6),
+                        {kMirrorNormalToTheAxis},
+                        MirrorsThroughTheAxis(6),
+                        PerpendicularHalfTurns(6)}),
+                  "D_6h"},
+        // A box: two half-turns found, one mirror containing both axes
+        // (the other mirrors missed): the mirror and a half-turn in it
+        // compose to the perpendicular mirror, so D_2h, not D_2d.
+        GroupCase{
+            "MirrorContainingTheHalfTurnsImpliesDnh",
+            {kHalfTurnAboutTheAxis, RigidTransform::Rotation(Perpendicular(0.0), kPi, kCentre),
+             RigidTransform::Mirror(Perpendicular(kPi / 2), kCentre)},
+            "D_2h"},
+        GroupCase{
+            "MirrorsBisectingTheHalfTurnsAreDnd",
+            {kHalfTurnAboutTheAxis, RigidTransform::Rotation(Perpendicular(0.0), kPi, kCentre),
+             RigidTransform::Rotation(Perpendicular(kPi / 2), kPi, kCentre),
+             RigidTransform::Mirror(Perpendicular(kPi / 4), kCentre)},
+            "D_2d"},
+        GroupCase{"RotoreflectionAloneIsS2n",
+                  {kHalfTurnAboutTheAxis, Rotoreflection(kAxis, kPi / 2)},
+                  "S_4"}),
+    [](const ::testing::TestParamInfo<GroupCase>& info) { return info.param.name; });
 
 TEST(PartSymmetryTest, RevolutionWithMirrorsIsCinfv) {
   std::vector<Symmetry> s;
-  for (double a : {0.37, 1.1, 2.3, 2.9}) Add(Rotation(kAxis, a), &s);
-  Add(Mirror(Perpendicular(0.2)), &s);
+  for (double a : {0.37, 1.1, 2.3, 2.9}) Add(RigidTransform::Rotation(kAxis, a, kCentre), &s);
+  Add(RigidTransform::Mirror(Perpendicular(0.2), kCentre), &s);
   const PartSymmetry p = Summarise(s);
   EXPECT_EQ(p.order, 0);
   EXPECT_EQ(p.schoenflies, "C_inf_v");
@@ -227,7 +229,7 @@ TEST(PartSymmetryTest, FacesOfRevolutionCoveringThePartAreCinfv) {
 
 TEST(PartSymmetryTest, FacesOfRevolutionWithNormalMirrorAreDinfh) {
   std::vector<Symmetry> s;
-  Add(Mirror(kAxis), &s, 0.995);
+  Add(RigidTransform::Mirror(kAxis, kCentre), &s, 0.995);
   const PartSymmetry p = WholePartSymmetry(s, {FaceRevolution(1.0)}, kDiagonal);
   EXPECT_EQ(p.schoenflies, "D_inf_h");
   EXPECT_EQ(p.generators, std::vector<int32_t>{0});
@@ -239,8 +241,8 @@ TEST(PartSymmetryTest, PartialFacesOfRevolutionLeaveTheDiscreteGroup) {
   // holes: C_6 with mirrors through the axis and the mirror normal to it.
   std::vector<Symmetry> s;
   AddCyclic(6, &s);
-  for (int k = 0; k < 6; ++k) Add(Mirror(Perpendicular(kPi * k / 6)), &s);
-  Add(Mirror(kAxis), &s);
+  for (int k = 0; k < 6; ++k) Add(RigidTransform::Mirror(Perpendicular(kPi * k / 6), kCentre), &s);
+  Add(RigidTransform::Mirror(kAxis, kCentre), &s);
   const std::vector<SymmetryGroup> groups = {FaceRevolution(0.4)};
   const PartSymmetry p = WholePartSymmetry(s, groups, kDiagonal);
   EXPECT_EQ(p.schoenflies, "D_6h");
@@ -255,9 +257,9 @@ TEST(PartSymmetryTest, PartialFacesOfRevolutionLeaveTheDiscreteGroup) {
 // part. The bracket's mirror (both patches the whole part) is.
 TEST(PartSymmetryTest, AMapOfOneHalfOntoTheOtherIsNotTheParts) {
   std::vector<Symmetry> s;
-  Add(Mirror(Perpendicular(0.3)), &s, 1.0);
+  Add(RigidTransform::Mirror(Perpendicular(0.3), kCentre), &s, 1.0);
   s.back().patch_a.faces = s.back().patch_b.faces = {0, 1, 2, 3, 4, 5, 6, 7};
-  Add(Rotation(kAxis, kPi / 2), &s, 1.0);
+  Add(RigidTransform::Rotation(kAxis, kPi / 2, kCentre), &s, 1.0);
   s.back().patch_a.faces = {0, 1, 2, 3, 4};
   s.back().patch_b.faces = {3, 4, 5, 6, 7};
   const PartSymmetry p = Summarise(s);

@@ -12,8 +12,9 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "tests/png_reader.h"
-#include "tests/report_fixtures.h"
+#include "tests/util/png_reader.h"
+#include "tests/util/files.h"
+#include "tests/util/report_fixtures.h"
 #include "tools/chromium.h"
 #include "tools/commands.h"
 #include "tools/report_html.h"
@@ -102,10 +103,7 @@ TEST_F(ReportBrowserTest, OpensWithoutErrorsAndShowsThePatchColours) {
   const int total = image->width * image->height;
   EXPECT_GT(drawn, total / 20) << "the view is (nearly) blank";
 
-  std::ifstream in(html_);
-  std::stringstream text;
-  text << in.rdbuf();
-  absl::StatusOr<nlohmann::json> report = cli::ReportJsonFromHtml(text.str());
+  absl::StatusOr<nlohmann::json> report = cli::ReportJsonFromHtml(testing::ReadAll(html_));
   ASSERT_TRUE(report.ok()) << report.status();
   const nlohmann::json declared = (*report)["parts"][0]["scene"]["declared_colors"];
   ASSERT_EQ(declared.size(), 2u);  // face 0 and face 1 in the pair's two colours

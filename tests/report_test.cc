@@ -14,7 +14,8 @@
 #include "absl/strings/str_split.h"
 #include "indexer/sha256.h"
 #include "storage/sqlite_store.h"
-#include "tests/report_fixtures.h"
+#include "tests/util/files.h"
+#include "tests/util/report_fixtures.h"
 #include "tools/embedded_js.h"
 #include "tools/gltf_export.h"
 #include "tools/commands.h"
@@ -25,6 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using cli::Picture;
+using testing::ReadAll;
 
 class ReportTest : public ::testing::Test {
  protected:
@@ -50,13 +52,6 @@ class ReportTest : public ::testing::Test {
 std::string* ReportTest::dir_ = nullptr;
 std::string* ReportTest::mirror_path_ = nullptr;
 Picture* ReportTest::mirror_ = nullptr;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string HtmlOf(const Picture& p) {
   return cli::ReportHtml(cli::PictureReport(p));
@@ -103,7 +98,7 @@ TEST_F(ReportTest, GlbValidatesAndReadsBackTrianglesAndFaceColours) {
   const std::string glb = cli::WriteGlb(p.info, p.detection, p.mesh, p.scene);
   const std::string path = *dir_ + "/mirror.glb";
   { std::ofstream(path, std::ios::binary) << glb; }
-  const std::string bytes = ReadFile(path);
+  const std::string bytes = ReadAll(path);
   absl::StatusOr<cli::GlbContents> g = cli::ReadGlb(bytes);
   ASSERT_TRUE(g.ok()) << g.status();
   // Header and chunks, independently of ReadGlb.
@@ -320,9 +315,8 @@ TEST_F(ReportTest, SimilarShowsTheCopiesAndFlagsTheMirrorImage) {
   const std::string parts = *dir_ + "/similar";
   fs::create_directories(parts);
   const TopoDS_Shape patch = testing::AsymmetricPatch();
-  RigidTransform moved;
-  moved.rotation = Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix();
-  moved.translation = Vec3(80, 10, 5);
+  const RigidTransform moved = RigidTransform::Translation(Vec3(80, 10, 5))
+                                   .Compose(RigidTransform::Rotation(Vec3::UnitZ(), 0.7));
   testing::WriteShape(patch, parts + "/patch.brep");
   testing::WriteShape(shapes::Transformed(patch, moved), parts + "/patch-moved.brep");
   testing::WriteShape(shapes::Transformed(patch, testing::MirrorX(120)), parts + "/patch-mirror.brep");
@@ -335,7 +329,7 @@ TEST_F(ReportTest, SimilarShowsTheCopiesAndFlagsTheMirrorImage) {
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   ASSERT_EQ(cli::RunReport(static_cast<int>(argv.size()), argv.data()), cli::kExitOk);
-  absl::StatusOr<nlohmann::json> j = cli::ReportJsonFromHtml(ReadFile(out));
+  absl::StatusOr<nlohmann::json> j = cli::ReportJsonFromHtml(ReadAll(out));
   ASSERT_TRUE(j.ok()) << j.status();
   const nlohmann::json& matches = (*j)["similar"]["matches"];
   ASSERT_GE(matches.size(), 2u);

@@ -10,22 +10,14 @@
 #include "core/occt/sampler.h"
 #include "eval/models/shapes.h"
 #include "core/point_grid.h"
+#include "tests/util/sampled_shape.h"
+#include "tests/util/status_matchers.h"
 
 namespace isodex {
 namespace {
 
-struct Sampled {
-  BrepModel model;
-  SampleNet net;
-};
-
-Sampled Sample(const TopoDS_Shape& shape, SamplingOptions options) {
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, "test");
-  EXPECT_TRUE(model.ok()) << model.status();
-  absl::StatusOr<SampleNet> net = SampleModel(*model, options);
-  EXPECT_TRUE(net.ok()) << net.status();
-  return {*std::move(model), *std::move(net)};
-}
+using testing::SampledShape;
+using testing::SampleShape;
 
 std::vector<double> NearestNeighbourDistances(const SampleNet& net) {
   std::vector<Vec3> pos;
@@ -46,7 +38,7 @@ std::vector<double> NearestNeighbourDistances(const SampleNet& net) {
 TEST(SamplerTest, AdaptiveStepsGiveNearlyUniformSpacing) {
   SamplingOptions options;
   options.spacing = 2.0;
-  const Sampled s = Sample(shapes::NonUniformPatch(100.0), options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s, SampleShape(shapes::NonUniformPatch(100.0), options));
   ASSERT_GT(s.net.size(), 1000);
   const std::vector<double> d = NearestNeighbourDistances(s.net);
   const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
@@ -65,7 +57,8 @@ TEST(SamplerTest, NoSamplesInAHole) {
   SamplingOptions options;
   options.spacing = 1.0;
   const double radius = 8.0;
-  const Sampled s = Sample(shapes::PlateWithHole(60, 40, 5, radius), options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s,
+                       SampleShape(shapes::PlateWithHole(60, 40, 5, radius), options));
   int on_top = 0;
   for (const SamplePoint& p : s.net.points) {
     if (std::abs(p.position.z() - 5.0) > 1e-9) continue;
@@ -84,7 +77,7 @@ TEST(SamplerTest, NoSamplesInAHole) {
 TEST(SamplerTest, CrossFaceLinksJoinAdjacentFacesOfASewnShell) {
   SamplingOptions options;
   options.spacing = 1.0;
-  const Sampled s = Sample(shapes::Box(10, 20, 30), options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s, SampleShape(shapes::Box(10, 20, 30), options));
   const ModelInfo& info = s.model.info();
   ASSERT_EQ(info.faces.size(), 6u);
   EXPECT_EQ(info.adjacency.size(), 12u);  // every face touches 4 others
@@ -113,7 +106,7 @@ TEST(SamplerTest, SewnFreeFormFacesAreLinked) {
   const TopoDS_Shape q = shapes::Transformed(p, RigidTransform{Mat3::Identity(), Vec3(0, 20, 0)});
   SamplingOptions options;
   options.spacing = 0.5;
-  const Sampled s = Sample(shapes::Sew({p, q}), options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s, SampleShape(shapes::Sew({p, q}), options));
   ASSERT_EQ(s.model.info().faces.size(), 2u);
   ASSERT_EQ(s.model.info().adjacency.size(), 1u);
   int links = 0;
@@ -127,10 +120,10 @@ TEST(SamplerTest, PairingSubsetIsSeededUniformAndNonUmbilic) {
   options.pairing_samples = 500;
   const TopoDS_Shape shape = shapes::Compound(
       {shapes::FreeFormPatch(20, 20, 3, 1), shapes::Box(10, 10, 10)});
-  const Sampled a = Sample(shape, options);
-  const Sampled b = Sample(shape, options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape a, SampleShape(shape, options));
+  ASSERT_OK_AND_ASSIGN(const SampledShape b, SampleShape(shape, options));
   options.seed = 2;
-  const Sampled c = Sample(shape, options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape c, SampleShape(shape, options));
   ASSERT_EQ(a.net.pairing.size(), 500u);
   EXPECT_EQ(a.net.pairing, b.net.pairing);
   EXPECT_NE(a.net.pairing, c.net.pairing);
@@ -143,7 +136,8 @@ TEST(SamplerTest, PairingSubsetIsSeededUniformAndNonUmbilic) {
 TEST(SamplerTest, DefaultSpacingAimsAtTargetPoints) {
   SamplingOptions options;
   options.target_points = 20000;
-  const Sampled s = Sample(shapes::FreeFormPatch(50, 40, 10, 3), options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape s,
+                       SampleShape(shapes::FreeFormPatch(50, 40, 10, 3), options));
   EXPECT_GT(s.net.size(), 14000);
   EXPECT_LT(s.net.size(), 26000);
   double area = 0;
@@ -169,13 +163,12 @@ namespace {
 // original's: BRepBuilderAPI_Transform reverses the copied faces.
 TEST(SamplerTest, MirroredCopyKeepsMirroredNormals) {
   const TopoDS_Shape patch = shapes::FreeFormPatch(40, 30, 8, 7);
-  RigidTransform mirror;
-  mirror.rotation = Mat3::Identity() - 2.0 * Vec3::UnitX() * Vec3::UnitX().transpose();
-  mirror.translation = Vec3(100, 0, 0);
+  const RigidTransform mirror = RigidTransform::Mirror(Vec3::UnitX(), 50.0);  // x = 50
   SamplingOptions options;
   options.spacing = 1.0;
-  const Sampled a = Sample(patch, options);
-  const Sampled b = Sample(shapes::Transformed(patch, mirror), options);
+  ASSERT_OK_AND_ASSIGN(const SampledShape a, SampleShape(patch, options));
+  ASSERT_OK_AND_ASSIGN(const SampledShape b,
+                       SampleShape(shapes::Transformed(patch, mirror), options));
   std::vector<Vec3> pos;
   for (const SamplePoint& p : b.net.points) pos.push_back(p.position);
   PointGrid grid(pos, 1.0);

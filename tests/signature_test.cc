@@ -11,19 +11,15 @@
 #include "core/occt/sampler.h"
 #include "eval/models/shapes.h"
 #include "core/signature.h"
+#include "tests/util/sampled_shape.h"
+#include "tests/util/status_matchers.h"
 
 namespace isodex {
 namespace {
 
-SampleNet Sample(const TopoDS_Shape& shape, double spacing) {
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, "test");
-  EXPECT_TRUE(model.ok()) << model.status();
-  SamplingOptions options;
-  options.spacing = spacing;
-  absl::StatusOr<SampleNet> net = SampleModel(*model, options);
-  EXPECT_TRUE(net.ok()) << net.status();
-  return *std::move(net);
-}
+using testing::SampledShape;
+using testing::SampleShape;
+using testing::WithSpacing;
 
 // Expected principal curvatures (k1 >= k2) at p for a surface of revolution
 // about z whose normal at p is n: `radii` gives the two normal curvature
@@ -52,7 +48,8 @@ TEST_P(AnalyticCurvatureTest, MatchesKnownFormulas) {
     case Kind::kTorus: face = shapes::TorusFace(major, r); break;
   }
   if (bspline) face = shapes::ToBSpline(face);
-  const SampleNet net = Sample(face, 1.0);
+  ASSERT_OK_AND_ASSIGN(const SampledShape sampled_net, SampleShape(face, WithSpacing(1.0)));
+  const SampleNet& net = sampled_net.net;
   ASSERT_GT(net.size(), 100);
   for (int i = 0; i < net.size(); ++i) {
     const SamplePoint& p = net.points[i];
@@ -135,8 +132,11 @@ TEST(SignatureTest, InvariantUnderRigidMotion) {
   const TopoDS_Shape patch = shapes::FreeFormPatch(40, 30, 8, 5);
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const RigidTransform motion = RandomMotion(seed);
-    const SampleNet a = Sample(patch, 1.0);
-    const SampleNet b = Sample(shapes::Transformed(patch, motion), 1.0);
+    ASSERT_OK_AND_ASSIGN(const SampledShape sampled_a, SampleShape(patch, WithSpacing(1.0)));
+    const SampleNet& a = sampled_a.net;
+    ASSERT_OK_AND_ASSIGN(const SampledShape sampled_b,
+                         SampleShape(shapes::Transformed(patch, motion), WithSpacing(1.0)));
+    const SampleNet& b = sampled_b.net;
     ASSERT_EQ(a.size(), b.size());
     ASSERT_GT(a.size(), 500);
     double kmax = 0;
@@ -154,8 +154,11 @@ TEST(SignatureTest, InvariantUnderRigidMotion) {
 
 TEST(SignatureTest, ReversedFaceFlipsNormalAndCurvatures) {
   const TopoDS_Face patch = shapes::FreeFormPatch(40, 30, 8, 9);
-  const SampleNet a = Sample(patch, 1.0);
-  const SampleNet b = Sample(TopoDS::Face(patch.Reversed()), 1.0);
+  ASSERT_OK_AND_ASSIGN(const SampledShape sampled_a, SampleShape(patch, WithSpacing(1.0)));
+  const SampleNet& a = sampled_a.net;
+  ASSERT_OK_AND_ASSIGN(const SampledShape sampled_b,
+                       SampleShape(TopoDS::Face(patch.Reversed()), WithSpacing(1.0)));
+  const SampleNet& b = sampled_b.net;
   ASSERT_EQ(a.size(), b.size());
   for (int i = 0; i < a.size(); ++i) {
     const SamplePoint &p = a.points[i], &q = b.points[i];

@@ -26,6 +26,7 @@
 #include "eval/models/shapes.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
+#include "tests/util/sampled_shape.h"
 
 namespace isodex {
 namespace {
@@ -142,17 +143,12 @@ struct PairFixture {
   int faces = 0;
 };
 
+// The part sampled at the indexer's default density (aborts on error: a
+// benchmark fixture cannot fail a test).
 PartRecord Sampled(const TopoDS_Shape& shape, const std::string& id) {
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, id);
-  if (!model.ok()) std::abort();
-  absl::StatusOr<SampleNet> net = SampleModel(*model, SamplingOptions{});
-  if (!net.ok()) std::abort();
-  PartRecord r;
-  r.part_id = id;
-  r.model = model->info();
-  r.detection.spacing = net->spacing;
-  r.signatures = SignaturesFromNet(*net);
-  return r;
+  absl::StatusOr<PartRecord> r = testing::RecordOfShape(shape, id, SamplingOptions{});
+  if (!r.ok()) std::abort();
+  return *std::move(r);
 }
 
 PairFixture& Pair() {
@@ -174,9 +170,8 @@ PairFixture& Pair() {
     p.cap_amplitude = 25;
     p.cap_seed = 3;
     const TopoDS_Shape shape = BuildFamilyPart(p);
-    const RigidTransform motion{
-        Eigen::AngleAxisd(0.9, Vec3(1, -2, 0.5).normalized()).toRotationMatrix(),
-        Vec3(400, 100, -50)};
+    const RigidTransform motion = RigidTransform::Translation(Vec3(400, 100, -50))
+                                      .Compose(RigidTransform::Rotation(Vec3(1, -2, 0.5), 0.9));
     auto* out = new PairFixture;
     out->a = Sampled(shape, "a");
     out->b = Sampled(shapes::Transformed(shape, motion), "b");

@@ -6,53 +6,37 @@
 // the store unchanged, bad queries get clear errors. Parts are sampled
 // coarsely to keep the suite fast.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <BRepTools.hxx>
 
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "absl/strings/match.h"
-#include "absl/strings/str_cat.h"
 #include "core/descriptors.h"
-#include "core/occt/brep_model.h"
 #include "eval/models/part_families.h"
-#include "core/occt/sampler.h"
 #include "eval/models/shapes.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
+#include "tests/util/cli_process.h"
+#include "tests/util/files.h"
+#include "tests/util/sampled_shape.h"
 
 namespace isodex {
 namespace {
 
-namespace fs = std::filesystem;
-const char kCli[] = ISODEX_BINARY_DIR "/bin/isodex";
+using testing::CliResult;
+using testing::ReadAll;
+using testing::RunCli;
+using testing::TempDir;
 
-// A record as the indexer makes it, without the (here unneeded) detection.
-PartRecord MakeRecord(const TopoDS_Shape& shape, const std::string& id, int32_t points = 3000) {
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(shape, id);
-  EXPECT_TRUE(model.ok()) << model.status();
-  SamplingOptions so;
-  so.target_points = points;
-  so.pairing_samples = 1000;
-  absl::StatusOr<SampleNet> net = SampleModel(*model, so);
-  EXPECT_TRUE(net.ok()) << net.status();
-  PartRecord r;
-  r.part_id = id;
-  r.source_path = id + ".brep";
-  r.sha256 = std::string(64, '0');
-  r.detector_version = "test";
-  r.model = model->info();
-  r.detection.spacing = net->spacing;
-  r.signatures = SignaturesFromNet(*net);
-  Descriptors d = ComputeDescriptors(*net, r.model);
-  r.descriptors.global = d.global;
-  r.descriptors.per_face = d.per_face;
-  return r;
+// A record as the indexer makes it, without the (here unneeded) detection,
+// sampled coarsely.
+PartRecord SampledRecord(const TopoDS_Shape& shape, const std::string& id, int32_t points = 3000) {
+  absl::StatusOr<PartRecord> r =
+      testing::RecordOfShape(shape, id, testing::WithTargetPoints(points, 1000));
+  EXPECT_TRUE(r.ok()) << r.status();
+  return r.ok() ? *std::move(r) : PartRecord();
 }
 
 FamilyPartParams BaseParams() {
@@ -84,12 +68,11 @@ double Discrepancy(const RigidTransform& a, const RigidTransform& b, const Box3&
 class SimilarTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    base_ = new PartRecord(MakeRecord(BuildFamilyPart(BaseParams()), "base"));
-    motion_ = new RigidTransform{
-        Eigen::AngleAxisd(1.1, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix(),
-        Vec3(120, -35, 60)};
+    base_ = new PartRecord(SampledRecord(BuildFamilyPart(BaseParams()), "base"));
+    motion_ = new RigidTransform(RigidTransform::Translation(Vec3(120, -35, 60))
+                                     .Compose(RigidTransform::Rotation(Vec3(0.3, -0.5, 0.8), 1.1)));
     moved_ = new PartRecord(
-        MakeRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), *motion_), "moved"));
+        SampledRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), *motion_), "moved"));
   }
   static void TearDownTestSuite() {
     delete base_;
@@ -116,7 +99,7 @@ TEST_F(SimilarTest, DescriptorsArePoseInvariant) {
   FamilyPartParams other = BaseParams();
   other.dx = 90;
   other.holes.clear();
-  const PartRecord o = MakeRecord(BuildFamilyPart(other), "other", 1500);
+  const PartRecord o = SampledRecord(BuildFamilyPart(other), "other", 1500);
   double e2 = 0.0;
   for (int k = 0; k < kGlobalDescriptorDims; ++k) {
     const double d = base_->descriptors.global[k] - o.descriptors.global[k];
@@ -180,7 +163,7 @@ TEST_F(SimilarTest, ThinnedNetsKeepAreaFacesAndTheMotion) {
 }
 
 TEST_F(SimilarTest, SamePoseIsIdentityAndScoresHighest) {
-  const PartRecord same = MakeRecord(BuildFamilyPart(BaseParams()), "same");
+  const PartRecord same = SampledRecord(BuildFamilyPart(BaseParams()), "same");
   absl::StatusOr<std::optional<SimilarResult>> id =
       VerifyCandidate(*base_, {}, same, MirroredMode::kInclude);
   ASSERT_TRUE(id.ok() && id->has_value());
@@ -196,9 +179,9 @@ TEST_F(SimilarTest, SamePoseIsIdentityAndScoresHighest) {
 TEST_F(SimilarTest, MirrorCopyIsIndirectWithItsPlane) {
   const Vec3 n = Vec3(0.2, 0.9, -0.4).normalized();
   const double offset = 35.0;
-  const RigidTransform mirror{Mat3::Identity() - 2.0 * n * n.transpose(), 2.0 * offset * n};
+  const RigidTransform mirror = RigidTransform::Mirror(n, offset);
   const PartRecord mirrored =
-      MakeRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), mirror), "mirror");
+      SampledRecord(shapes::Transformed(BuildFamilyPart(BaseParams()), mirror), "mirror");
   absl::StatusOr<std::optional<SimilarResult>> r =
       VerifyCandidate(*base_, {}, mirrored, MirroredMode::kInclude);
   ASSERT_TRUE(r.ok()) << r.status();
@@ -239,37 +222,25 @@ int32_t OnlyFaceOfType(const PartRecord& r, SurfaceType t) {
   return count == 1 ? found : -1;
 }
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/isodex_similar_XXXXXX";
-    path = ::mkdtemp(tmpl);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
 TEST_F(SimilarTest, FaceSubsetFindsTheContainingPartAndNamesItsFaces) {
   TempDir dir;
-  const std::string db = (dir.path / "parts.db").string();
+  const std::string db = dir / "parts.db";
   absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
   ASSERT_TRUE(store.ok()) << store.status();
-  const RigidTransform place{
-      Eigen::AngleAxisd(-0.6, Vec3(1, 1, 0).normalized()).toRotationMatrix(), Vec3(-40, 80, 15)};
+  const RigidTransform place = RigidTransform::Translation(Vec3(-40, 80, 15))
+                                   .Compose(RigidTransform::Rotation(Vec3(1, 1, 0), -0.6));
   const TopoDS_Shape container = shapes::Compound(
       {shapes::Transformed(BuildFamilyPart(BaseParams()), place),
-       shapes::Transformed(shapes::Box(60, 80, 10), RigidTransform{Mat3::Identity(), Vec3(150, 0, 0)}),
+       shapes::Transformed(shapes::Box(60, 80, 10), RigidTransform::Translation(Vec3(150, 0, 0))),
        shapes::CylinderFace(15, 20)});
   FamilyPartParams other = BaseParams();
   other.cap_seed = 99;
   other.holes = {{30, 10, 5}};
   ASSERT_TRUE((*store)->Put(*base_).ok());
-  const PartRecord cont = MakeRecord(container, "container", 4000);
+  const PartRecord cont = SampledRecord(container, "container", 4000);
   ASSERT_TRUE((*store)->Put(cont).ok());
-  ASSERT_TRUE((*store)->Put(MakeRecord(BuildFamilyPart(other), "other", 2000)).ok());
-  ASSERT_TRUE((*store)->Put(MakeRecord(shapes::TorusFace(20, 5), "torus", 1000)).ok());
+  ASSERT_TRUE((*store)->Put(SampledRecord(BuildFamilyPart(other), "other", 2000)).ok());
+  ASSERT_TRUE((*store)->Put(SampledRecord(shapes::TorusFace(20, 5), "torus", 1000)).ok());
   absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(**store, db);
   ASSERT_TRUE(search.ok()) << search.status();
   SimilarQuery q;
@@ -319,98 +290,83 @@ TEST_F(SimilarTest, FaceSubsetFindsTheContainingPartAndNamesItsFaces) {
   EXPECT_TRUE(absl::IsInvalidArgument((*search)->Find(both, **store).status()));
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs the CLI; returns its exit code, stdout in *out, stderr in *err.
-int RunCli(const std::vector<std::string>& args, const fs::path& dir, std::string* out,
-        std::string* err) {
-  const std::string o = (dir / "run.out").string(), e = (dir / "run.err").string();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen(o.c_str(), "w", stdout);
-    std::freopen(e.c_str(), "w", stderr);
-    std::vector<char*> argv{const_cast<char*>(kCli)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(kCli, argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  *out = ReadAll(o);
-  *err = ReadAll(e);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(SimilarCliTest, FileQueryLeavesTheStoreUnchangedAndBadOptionsFail) {
   TempDir dir;
-  const std::string db = (dir.path / "parts.db").string();
+  const std::string db = dir / "parts.db";
   const TopoDS_Shape base = BuildFamilyPart(BaseParams());
   FamilyPartParams other = BaseParams();
   other.cap_seed = 5;
-  const std::string query = (dir.path / "query-moved.brep").string();
+  const std::string query = dir / "query-moved.brep";
   ASSERT_TRUE(BRepTools::Write(
-      shapes::Transformed(base, RigidTransform{Mat3::Identity(), Vec3(10, 200, -30)}),
-      query.c_str()));
-  std::string out, err;
+      shapes::Transformed(base, RigidTransform::Translation(Vec3(10, 200, -30))), query.c_str()));
   {
     // Records as the indexer makes them (without detection, not needed here).
     absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
     ASSERT_TRUE(store.ok()) << store.status();
-    ASSERT_TRUE((*store)->Put(MakeRecord(base, "base", 1500)).ok());
-    ASSERT_TRUE((*store)->Put(MakeRecord(BuildFamilyPart(other), "other", 1500)).ok());
-    const Vec3 n = Vec3(1, 2, 2).normalized();
-    ASSERT_TRUE((*store)
-                    ->Put(MakeRecord(shapes::Transformed(base, RigidTransform{Mat3::Identity() -
-                                                                                  2.0 * n * n.transpose(),
-                                                                              Vec3(0, 0, 0)}),
-                                     "base-mirror", 1500))
-                    .ok());
+    ASSERT_TRUE((*store)->Put(SampledRecord(base, "base", 1500)).ok());
+    ASSERT_TRUE((*store)->Put(SampledRecord(BuildFamilyPart(other), "other", 1500)).ok());
+    const RigidTransform mirror = RigidTransform::Mirror(Vec3(1, 2, 2), 0.0);
+    ASSERT_TRUE(
+        (*store)->Put(SampledRecord(shapes::Transformed(base, mirror), "base-mirror", 1500)).ok());
   }
   // The index files are derived and may be (re)written; the store is not.
-  ASSERT_EQ(RunCli({"similar", "base", "--db", db, "--json"}, dir.path, &out, &err), 0) << err;
+  const CliResult listed = RunCli({"similar", "base", "--db", db, "--json"}, dir.path());
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
   const std::string before = ReadAll(db);
-  ASSERT_EQ(RunCli({"similar", "--file", query, "--db", db, "--json", "--target-points", "1500"},
-                   dir.path, &out, &err),
-            0)
-      << err;
+  const CliResult by_file = RunCli(
+      {"similar", "--file", query, "--db", db, "--json", "--target-points", "1500"}, dir.path());
+  ASSERT_EQ(by_file.exit_code, 0) << by_file.err;
   EXPECT_EQ(ReadAll(db), before);
-  EXPECT_TRUE(absl::StrContains(out, "\"schema\": \"isodex.similar/1\"")) << out;
-  EXPECT_TRUE(absl::StrContains(out, "\"part_id\": \"base\"")) << out;
-  EXPECT_TRUE(absl::StrContains(out, "\"class\": \"translation\"")) << out;
-  ASSERT_EQ(RunCli({"parts", "--db", db}, dir.path, &out, &err), 0);
-  EXPECT_FALSE(absl::StrContains(out, "query-moved"));
+  EXPECT_TRUE(absl::StrContains(by_file.out, "\"schema\": \"isodex.similar/1\"")) << by_file.out;
+  EXPECT_TRUE(absl::StrContains(by_file.out, "\"part_id\": \"base\"")) << by_file.out;
+  EXPECT_TRUE(absl::StrContains(by_file.out, "\"class\": \"translation\"")) << by_file.out;
+  const CliResult parts = RunCli({"parts", "--db", db}, dir.path());
+  ASSERT_EQ(parts.exit_code, 0);
+  EXPECT_FALSE(absl::StrContains(parts.out, "query-moved"));
 
-  EXPECT_EQ(RunCli({"similar", "nope", "--db", db}, dir.path, &out, &err), 1);
-  EXPECT_TRUE(absl::StrContains(err, "unknown part 'nope'")) << err;
-  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--faces", "999"}, dir.path, &out, &err), 2);
-  EXPECT_TRUE(absl::StrContains(err, "face 999 out of range")) << err;
-  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--faces", "1,x"}, dir.path, &out, &err), 2);
-  EXPECT_TRUE(absl::StrContains(err, "--faces")) << err;
-  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--mirrored", "maybe"}, dir.path, &out, &err),
-            2);
-  EXPECT_TRUE(absl::StrContains(err, "--mirrored")) << err;
-  EXPECT_EQ(RunCli({"similar", "base", "--db", db, "--top", "0"}, dir.path, &out, &err), 2);
-  EXPECT_EQ(RunCli({"similar", "base"}, dir.path, &out, &err), 2);
-  EXPECT_TRUE(absl::StrContains(err, "--db")) << err;
-  EXPECT_EQ(RunCli({"similar", "--db", (dir.path / "missing.db").string(), "base"}, dir.path, &out,
-                &err),
-            1);
+  // Bad queries and options: the exit code, and the message naming the
+  // problem (where one is checked).
+  struct BadCase {
+    const char* name;
+    std::vector<std::string> args;
+    int exit_code;
+    const char* err_contains;  // nullptr: not checked
+  };
+  const BadCase bad_cases[] = {
+      {"unknown part", {"similar", "nope", "--db", db}, 1, "unknown part 'nope'"},
+      {"face out of range",
+       {"similar", "base", "--db", db, "--faces", "999"},
+       2,
+       "face 999 out of range"},
+      {"bad face list", {"similar", "base", "--db", db, "--faces", "1,x"}, 2, "--faces"},
+      {"bad mirrored mode",
+       {"similar", "base", "--db", db, "--mirrored", "maybe"},
+       2,
+       "--mirrored"},
+      {"zero top", {"similar", "base", "--db", db, "--top", "0"}, 2, nullptr},
+      {"no db", {"similar", "base"}, 2, "--db"},
+      {"missing db", {"similar", "--db", dir / "missing.db", "base"}, 1, nullptr},
+      {"coverage above 1", {"duplicates", "--db", db, "--min-coverage", "2"}, 2, nullptr},
+  };
+  for (const BadCase& c : bad_cases) {
+    SCOPED_TRACE(c.name);
+    const CliResult r = RunCli(c.args, dir.path());
+    EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
+    if (c.err_contains != nullptr) {
+      EXPECT_TRUE(absl::StrContains(r.err, c.err_contains)) << r.err;
+    }
+  }
+
   // The mirror copy is the base's only near-identical part, flagged.
-  ASSERT_EQ(RunCli({"duplicates", "--db", db, "--json"}, dir.path, &out, &err), 0) << err;
-  const std::string dup = out;
-  EXPECT_TRUE(absl::StrContains(dup, "\"schema\": \"isodex.duplicates/1\"")) << dup;
-  EXPECT_EQ(absl::StrContains(dup, "\"part_id\": \"other\""), false) << dup;
-  EXPECT_TRUE(absl::StrContains(dup, "\"part_id\": \"base-mirror\"")) << dup;
-  EXPECT_TRUE(absl::StrContains(dup, "\"mirrored\": true")) << dup;
-  EXPECT_EQ(RunCli({"duplicates", "--db", db, "--min-coverage", "2"}, dir.path, &out, &err), 2);
-  EXPECT_EQ(RunCli({"similar", "--help"}, dir.path, &out, &err), 0);
-  EXPECT_TRUE(absl::StrContains(out, "--mirrored"));
+  const CliResult dup = RunCli({"duplicates", "--db", db, "--json"}, dir.path());
+  ASSERT_EQ(dup.exit_code, 0) << dup.err;
+  EXPECT_TRUE(absl::StrContains(dup.out, "\"schema\": \"isodex.duplicates/1\"")) << dup.out;
+  EXPECT_EQ(absl::StrContains(dup.out, "\"part_id\": \"other\""), false) << dup.out;
+  EXPECT_TRUE(absl::StrContains(dup.out, "\"part_id\": \"base-mirror\"")) << dup.out;
+  EXPECT_TRUE(absl::StrContains(dup.out, "\"mirrored\": true")) << dup.out;
+  const CliResult help = RunCli({"similar", "--help"}, dir.path());
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_TRUE(absl::StrContains(help.out, "--mirrored"));
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 #include "storage/sqlite_store.h"
 #include "storage/stored_index.h"
 #include "storage/vector_index.h"
-#include "tests/storage_fixtures.h"
+#include "tests/util/storage_fixtures.h"
 
 namespace isodex {
 namespace {

@@ -15,46 +15,23 @@
 #include "storage/migrations.h"
 #include "storage/sqlite_store.h"
 #include "storage/vector_rows.h"
-#include "tests/storage_fixtures.h"
+#include "tests/util/files.h"
+#include "tests/util/status_matchers.h"
+#include "tests/util/storage_fixtures.h"
 
 namespace isodex {
 namespace {
 
 namespace fs = std::filesystem;
 using ::isodex::testing::MakeRecord;
-using ::isodex::testing::ReadFileBytes;
+using ::isodex::testing::ReadAll;
 using ::isodex::testing::RecordShape;
 using ::isodex::testing::Shape;
-using ::isodex::testing::WriteFileBytes;
-
-absl::Status StatusOf(const absl::Status& s) { return s; }
-template <typename T>
-absl::Status StatusOf(const absl::StatusOr<T>& s) {
-  return s.status();
-}
-#define ASSERT_OK(expr)                     \
-  do {                                      \
-    const absl::Status _s = StatusOf(expr); \
-    ASSERT_TRUE(_s.ok()) << _s;             \
-  } while (false)
-#define EXPECT_OK(expr)                     \
-  do {                                      \
-    const absl::Status _s = StatusOf(expr); \
-    EXPECT_TRUE(_s.ok()) << _s;             \
-  } while (false)
+using ::isodex::testing::WriteFile;
 
 class StoreTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("isodex_storage_test_" + std::string(info->name()) + "_" +
-            std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    path_ = (dir_ / "parts.db").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  void SetUp() override { path_ = (dir_ / "parts.db").string(); }
 
   std::unique_ptr<SqliteStore> OpenOrDie(const SqliteStoreOptions& o = {}) {
     absl::StatusOr<std::unique_ptr<SqliteStore>> store =
@@ -63,7 +40,8 @@ class StoreTest : public ::testing::Test {
     return store.ok() ? std::move(*store) : nullptr;
   }
 
-  fs::path dir_;
+  const testing::TempDir tmp_{"storage-test"};  // removed after the test
+  const fs::path dir_ = tmp_.path();
   std::string path_;
 };
 
@@ -202,7 +180,7 @@ TEST_F(StoreTest, OpenCreatesCurrentSchemaInWalMode) {
     EXPECT_EQ(store->schema_version(), kSchemaVersion);
     EXPECT_EQ(*store->Count(), 0);
   }
-  const std::string bytes = ReadFileBytes(path_);
+  const std::string bytes = ReadAll(path_);
   ASSERT_GE(bytes.size(), 100u);
   EXPECT_EQ(bytes.substr(0, 16), std::string("SQLite format 3\0", 16));
   // File format read/write versions 2 = WAL (SQLite file format, offset 18).
@@ -234,7 +212,7 @@ TEST_F(StoreTest, MissingFileWithoutCreateIsNotFound) {
 TEST_F(StoreTest, RefusesFileThatIsNotSqliteAndLeavesItUntouched) {
   std::string junk;
   for (int i = 0; i < 5000; ++i) junk.push_back(static_cast<char>(i * 7 + 3));
-  WriteFileBytes(path_, junk);
+  WriteFile(path_, junk);
   for (bool read_only : {false, true}) {
     SqliteStoreOptions o;
     o.read_only = read_only;
@@ -244,7 +222,7 @@ TEST_F(StoreTest, RefusesFileThatIsNotSqliteAndLeavesItUntouched) {
     EXPECT_NE(store.status().message().find("not a SQLite database"),
               absl::string_view::npos);
   }
-  EXPECT_EQ(ReadFileBytes(path_), junk);
+  EXPECT_EQ(ReadAll(path_), junk);
   EXPECT_FALSE(fs::exists(path_ + "-wal"));
   EXPECT_FALSE(fs::exists(path_ + "-shm"));
 }
@@ -255,7 +233,7 @@ TEST_F(StoreTest, RefusesNewerSchemaAndLeavesItUntouched) {
   future.push_back({kSchemaVersion + 1, "from the future",
                     "CREATE TABLE future_things (x INTEGER);"});
   ASSERT_OK(MigrateFile(path_, future, kSchemaVersion + 1));
-  const std::string before = ReadFileBytes(path_);
+  const std::string before = ReadAll(path_);
   for (bool read_only : {false, true}) {
     SqliteStoreOptions o;
     o.read_only = read_only;
@@ -265,16 +243,16 @@ TEST_F(StoreTest, RefusesNewerSchemaAndLeavesItUntouched) {
     EXPECT_NE(store.status().message().find("newer"), absl::string_view::npos)
         << store.status();
   }
-  EXPECT_EQ(ReadFileBytes(path_), before);
+  EXPECT_EQ(ReadAll(path_), before);
 }
 
 TEST_F(StoreTest, RefusesSqliteDatabaseOfAnotherApplication) {
   const Migration foreign[] = {{1, "someone else's", "CREATE TABLE t (x);"}};
   ASSERT_OK(MigrateFile(path_, foreign, 1));
-  const std::string before = ReadFileBytes(path_);
+  const std::string before = ReadAll(path_);
   absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path_);
   EXPECT_TRUE(absl::IsFailedPrecondition(store.status())) << store.status();
-  EXPECT_EQ(ReadFileBytes(path_), before);
+  EXPECT_EQ(ReadAll(path_), before);
 }
 
 TEST_F(StoreTest, ReadOnlyRefusesWritesAndNeverWrites) {
@@ -283,7 +261,7 @@ TEST_F(StoreTest, ReadOnlyRefusesWritesAndNeverWrites) {
     auto store = OpenOrDie();
     ASSERT_OK(store->Put(record));
   }
-  const std::string before = ReadFileBytes(path_);
+  const std::string before = ReadAll(path_);
   {
     SqliteStoreOptions o;
     o.read_only = true;
@@ -295,7 +273,7 @@ TEST_F(StoreTest, ReadOnlyRefusesWritesAndNeverWrites) {
     EXPECT_TRUE(absl::IsFailedPrecondition(store->Put(record)));
     EXPECT_TRUE(absl::IsFailedPrecondition(store->Delete("p1")));
   }
-  EXPECT_EQ(ReadFileBytes(path_), before);
+  EXPECT_EQ(ReadAll(path_), before);
 }
 
 // --- Migrations ---
@@ -358,7 +336,7 @@ TEST_F(StoreTest, OpensAndMigratesFromEveryEarlierSchemaVersion) {
     const std::string old =
         (dir_ / ("v" + std::to_string(version) + ".db")).string();
     if (version == 0) {
-      WriteFileBytes(old, "");  // an empty file is SQLite's empty database
+      WriteFile(old, "");  // an empty file is SQLite's empty database
     } else {
       ASSERT_OK(MigrateFile(old, SchemaMigrations(), version));
     }
@@ -375,11 +353,11 @@ TEST_F(StoreTest, OpensAndMigratesFromEveryEarlierSchemaVersion) {
 }
 
 TEST_F(StoreTest, ReadOnlyOpenOfAnOlderSchemaAsksForMigration) {
-  WriteFileBytes(path_, "");  // version 0
+  WriteFile(path_, "");  // version 0
   SqliteStoreOptions o;
   o.read_only = true;
   EXPECT_TRUE(absl::IsFailedPrecondition(SqliteStore::Open(path_, o).status()));
-  EXPECT_EQ(ReadFileBytes(path_), "");
+  EXPECT_EQ(ReadAll(path_), "");
 }
 
 // --- Round trips ---
@@ -654,10 +632,10 @@ TEST_F(StoreTest, VectorChunksAreTheRowsOfTheStoredRecord) {
 // Overwrites the second half of a closed store's file (where the signature
 // blobs live) with garbage.
 std::string DamageSecondHalf(const std::string& path) {
-  std::string bytes = ReadFileBytes(path);
+  std::string bytes = ReadAll(path);
   for (size_t i = bytes.size() / 2; i < bytes.size(); ++i)
     bytes[i] = static_cast<char>(0xA5 ^ (i * 31));
-  WriteFileBytes(path, bytes);
+  WriteFile(path, bytes);
   return bytes;
 }
 
@@ -690,14 +668,14 @@ TEST_F(StoreTest, DamagedDatabaseGivesClearErrorsAndIsNeverWritten) {
     EXPECT_TRUE(absl::IsFailedPrecondition(put)) << put;
     EXPECT_TRUE(absl::IsFailedPrecondition(store.Delete("p0")));
   }
-  EXPECT_EQ(ReadFileBytes(path_), damaged);
+  EXPECT_EQ(ReadAll(path_), damaged);
 
   SqliteStoreOptions verify;
   verify.verify_on_open = true;
   absl::StatusOr<std::unique_ptr<SqliteStore>> checked =
       SqliteStore::Open(path_, verify);
   EXPECT_TRUE(absl::IsDataLoss(checked.status())) << checked.status();
-  EXPECT_EQ(ReadFileBytes(path_), damaged);
+  EXPECT_EQ(ReadAll(path_), damaged);
 }
 
 TEST_F(StoreTest, TruncatedDatabaseIsRefusedAtOpen) {
@@ -707,23 +685,23 @@ TEST_F(StoreTest, TruncatedDatabaseIsRefusedAtOpen) {
       ASSERT_OK(store->Put(
           MakeRecord("p" + std::to_string(i), i, Shape(10, 200, 3))));
   }
-  std::string bytes = ReadFileBytes(path_);
+  std::string bytes = ReadAll(path_);
   bytes.resize(bytes.size() / 2);
-  WriteFileBytes(path_, bytes);
+  WriteFile(path_, bytes);
   absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path_);
   EXPECT_TRUE(absl::IsDataLoss(store.status())) << store.status();
   EXPECT_NE(store.status().message().find("truncated"),
             absl::string_view::npos);
-  EXPECT_EQ(ReadFileBytes(path_), bytes);
+  EXPECT_EQ(ReadAll(path_), bytes);
 }
 
 TEST_F(StoreTest, DamagedHeaderIsNotADatabase) {
   { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
-  std::string bytes = ReadFileBytes(path_);
+  std::string bytes = ReadAll(path_);
   bytes[3] = 'X';  // "SQLXte format 3"
-  WriteFileBytes(path_, bytes);
+  WriteFile(path_, bytes);
   EXPECT_TRUE(absl::IsFailedPrecondition(SqliteStore::Open(path_).status()));
-  EXPECT_EQ(ReadFileBytes(path_), bytes);
+  EXPECT_EQ(ReadAll(path_), bytes);
 }
 
 }  // namespace

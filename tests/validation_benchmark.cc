@@ -7,8 +7,8 @@
 #include <memory>
 
 #include "core/validation.h"
-#include "tests/synthetic_net.h"
-#include "tests/synthetic_scenes.h"
+#include "tests/util/synthetic_net.h"
+#include "tests/util/synthetic_scenes.h"
 
 namespace isodex {
 namespace {
@@ -16,8 +16,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 const RigidTransform& TrueMirror() {
-  static const RigidTransform t =
-      synthetic::MirrorTransform(Vec3(1.0, 0.2, -0.1), 3.0);
+  static const RigidTransform t = RigidTransform::Mirror(Vec3(1.0, 0.2, -0.1), 3.0);
   return t;
 }
 
@@ -53,8 +52,7 @@ void BM_GrowPatchPair(benchmark::State& state) {
   seed.a = a;
   seed.b = b;
   const RigidTransform tilted =
-      synthetic::RotationAbout(image, Vec3(0.3, 1.0, 0.2), kPi / 180.0)
-          .Compose(TrueMirror());
+      RigidTransform::Rotation(Vec3(0.3, 1.0, 0.2), kPi / 180.0, image).Compose(TrueMirror());
   size_t accepted = 0;
   double rms = 0.0;
   for (auto _ : state) {

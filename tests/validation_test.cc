@@ -14,8 +14,8 @@
 #include "core/point_grid.h"
 #include "core/validation.h"
 #include "core/votes.h"
-#include "tests/synthetic_net.h"
-#include "tests/synthetic_scenes.h"
+#include "tests/util/synthetic_net.h"
+#include "tests/util/synthetic_scenes.h"
 
 namespace isodex {
 namespace {
@@ -26,9 +26,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSpacing = 0.05;
 
 // The mirror of the bump in a tilted plane about 3 units away.
-RigidTransform TrueMirror() {
-  return synthetic::MirrorTransform(Vec3(1.0, 0.2, -0.1), 3.0);
-}
+RigidTransform TrueMirror() { return RigidTransform::Mirror(Vec3(1.0, 0.2, -0.1), 3.0); }
 
 std::vector<synthetic::FacePiece> ThreeFaces() {
   return synthetic::StripsAlongU(synthetic::FreeFormBump(), {-0.3, 0.35});
@@ -149,8 +147,7 @@ TEST(TransformDiscrepancyTest, TranslationAndRotation) {
   EXPECT_EQ(TransformDiscrepancy(shift, shift, box), 0.0);
   // A half-turn about the box's x edge moves the far corner (y=1, z=1) by
   // 2 sqrt(2).
-  const RigidTransform turn =
-      synthetic::RotationAbout(Vec3::Zero(), Vec3::UnitX(), kPi);
+  const RigidTransform turn = RigidTransform::Rotation(Vec3::UnitX(), kPi);
   EXPECT_NEAR(TransformDiscrepancy(turn, RigidTransform{}, box),
               2.0 * std::sqrt(2.0), 1e-12);
   EXPECT_EQ(TransformDiscrepancy(shift, RigidTransform{}, Box3{}), 0.0);
@@ -190,8 +187,7 @@ TEST(FitRigidInClassTest, KeepsTheClusterClass) {
   const double diagonal = 10.0;
   const std::vector<Vec3> src = CloudPoints();
   // A screw with a tiny shift: fitted as a rotation with the same R.
-  RigidTransform screw =
-      synthetic::RotationAbout(Vec3(1, 0, 0), Vec3(0, 0.3, 1), 1.0);
+  RigidTransform screw = RigidTransform::Rotation(Vec3(0, 0.3, 1), 1.0, Vec3(1, 0, 0));
   screw.translation += 1e-4 * Vec3(0, 0.3, 1).normalized();
   ASSERT_EQ(ClassifyIsometry(screw, reference, diagonal).cls,
             IsometryClass::kScrew);
@@ -226,10 +222,9 @@ TEST(FitRigidInClassTest, KeepsTheClusterClass) {
   // A reflection tilted by a rotation of 0.5 degree about an axis oblique to
   // the plane (a rotoreflection whose fixed point is far away): the fitted
   // mirror stays among the points, within the tilt of the best one.
-  const RigidTransform truth = synthetic::MirrorTransform(Vec3(1, 0.2, -0.1), 0.4);
+  const RigidTransform truth = RigidTransform::Mirror(Vec3(1, 0.2, -0.1), 0.4);
   const RigidTransform tilted =
-      synthetic::RotationAbout(Vec3(0.5, 0.5, 0.0), Vec3(0.3, 1.0, 0.2),
-                               0.5 * kPi / 180)
+      RigidTransform::Rotation(Vec3(0.3, 1.0, 0.2), 0.5 * kPi / 180, Vec3(0.5, 0.5, 0.0))
           .Compose(truth);
   const std::vector<Vec3> dst = Images(tilted, src);
   ASSERT_EQ(ClassifyIsometry(FitRigid(src, dst, true), reference, diagonal).cls,
@@ -249,9 +244,8 @@ TEST(FitRigidInClassTest, KeepsTheClusterClass) {
       reference, diagonal);
   EXPECT_LT(TransformDiscrepancy(glide_fit, exact_glide, BoxOf(src)), 1e-12);
   // A translation cluster: the mean displacement, whatever the fit.
-  RigidTransform nearly;
-  nearly.rotation = Eigen::AngleAxisd(1e-3, Vec3::UnitZ()).matrix();
-  nearly.translation = Vec3(1.0, 2.0, -0.5);
+  const RigidTransform nearly = RigidTransform::Translation(Vec3(1.0, 2.0, -0.5))
+                                    .Compose(RigidTransform::Rotation(Vec3::UnitZ(), 1e-3));
   const RigidTransform shift = FitRigidInClass(
       src, Images(nearly, src), IsometryClass::kTranslation, reference, diagonal);
   EXPECT_TRUE(shift.rotation.isIdentity(0.0));
@@ -377,9 +371,8 @@ TEST(ValidateClustersTest, ClustersMergeAfterRefinement) {
   // The tilted representative, pivoted at the image of its seed point.
   Vote tilted = votes[0];
   const Vec3 pivot = scene.net.points[tilted.b].position;
-  tilted.transform =
-      synthetic::RotationAbout(pivot, Vec3(0.3, 1.0, 0.2), 2.0 * kPi / 180.0)
-          .Compose(votes[0].transform);
+  tilted.transform = RigidTransform::Rotation(Vec3(0.3, 1.0, 0.2), 2.0 * kPi / 180.0, pivot)
+                         .Compose(votes[0].transform);
   // Classified as a reflection within the votes' tolerances.
   tilted.params.cls = IsometryClass::kReflection;
   ASSERT_GT(TransformDiscrepancy(tilted.transform, TrueMirror(), scene.box),
@@ -407,7 +400,7 @@ TEST(ValidateClustersTest, ClustersMergeAfterRefinement) {
 // in two clusters: one symmetry.
 TEST(ValidateClustersTest, RotationAndItsInverseMerge) {
   const Vec3 axis_point(0.2, 3.0, -0.4), axis(0.1, 0.2, 1.0);
-  const RigidTransform r1 = synthetic::RotationAbout(axis_point, axis, 2 * kPi / 3);
+  const RigidTransform r1 = RigidTransform::Rotation(axis, 2 * kPi / 3, axis_point);
   const Scene scene = synthetic::BuildMultiFaceScene(
       synthetic::FreeFormBump(), ThreeFaces(),
       {{RigidTransform{}, 0.0}, {r1, 0.0}, {r1.Compose(r1), 0.0}}, kSpacing,
@@ -473,7 +466,7 @@ TEST(GrowPatchPairTest, ShiftedSamplingValidatesWithSmallDeviation) {
 // no involution, so both patches cover every copy.
 TEST(GrowPatchPairTest, RotationOfThreeCopies) {
   const Vec3 axis_point(0.2, 3.0, -0.4), axis(0.1, 0.2, 1.0);
-  const RigidTransform r1 = synthetic::RotationAbout(axis_point, axis, 2 * kPi / 3);
+  const RigidTransform r1 = RigidTransform::Rotation(axis, 2 * kPi / 3, axis_point);
   const RigidTransform r2 = r1.Compose(r1);
   const Scene scene = synthetic::BuildMultiFaceScene(
       synthetic::FreeFormBump(), ThreeFaces(),
@@ -525,9 +518,7 @@ TEST(GrowPatchPairTest, SimplerClassWins) {
   const int32_t b = ExactImage(scene.net, glide, a);
   ASSERT_GE(b, 0);
   const RigidTransform turned =
-      synthetic::RotationAbout(scene.net.points[b].position, m,
-                               0.5 * kPi / 180.0)
-          .Compose(glide);
+      RigidTransform::Rotation(m, 0.5 * kPi / 180.0, scene.net.points[b].position).Compose(glide);
   ASSERT_EQ(ClassifyIsometry(turned, reference, diagonal).cls,
             IsometryClass::kRotoreflection);
   ValidationOptions options;
@@ -576,9 +567,9 @@ RigidTransform PinnedRandom(const Scene& scene, std::mt19937_64& rng,
   std::uniform_real_distribution<double> angle(-kPi, kPi);
   const SamplePoint& pa = scene.net.points[point(rng)];
   const SamplePoint& pb = scene.net.points[point(rng)];
-  Mat3 r = Eigen::AngleAxisd(angle(rng), pb.normal).matrix() *
+  Mat3 r = RigidTransform::Rotation(pb.normal, angle(rng)).rotation *
            Eigen::Quaterniond::FromTwoVectors(pa.normal, pb.normal).matrix();
-  if (indirect) r = r * (Mat3::Identity() - 2.0 * pa.t1 * pa.t1.transpose());
+  if (indirect) r = r * MirrorMatrix(pa.t1);
   RigidTransform t;
   t.rotation = r;
   t.translation = pb.position - r * pa.position;
@@ -597,9 +588,9 @@ TEST(GrowPatchPairTest, WrongTransformsDoNotValidate) {
   // The mirror copy's centre, where the wrong transforms are pivoted.
   const Vec3 centre = scene.net.points[CentralPoint(scene.net, 4)].position;
   std::vector<std::pair<std::string, RigidTransform>> wrong;
-  wrong.push_back({"rotated 10 deg", synthetic::RotationAbout(
-                                         centre, Vec3(0.3, 1.0, 0.2), 0.1745)
-                                         .Compose(TrueMirror())});
+  wrong.push_back(
+      {"rotated 10 deg",
+       RigidTransform::Rotation(Vec3(0.3, 1.0, 0.2), 0.1745, centre).Compose(TrueMirror())});
   RigidTransform shifted = TrueMirror();
   shifted.translation += 5.0 * kSpacing * Vec3(0.0, 1.0, 0.3).normalized();
   wrong.push_back({"shifted 5 h", shifted});
@@ -640,8 +631,7 @@ TEST(GrowPatchPairTest, IdentityIsNeverReported) {
   const Vec3 reference = Centroid(scene.net);
   const double diagonal = scene.box.Diagonal();
   // A tiny rotation maps every patch onto itself within tolerance.
-  const RigidTransform tiny =
-      synthetic::RotationAbout(reference, Vec3(0.0, 0.0, 1.0), 1e-3);
+  const RigidTransform tiny = RigidTransform::Rotation(Vec3(0.0, 0.0, 1.0), 1e-3, reference);
   const std::vector<Vote> seeds = SeedsFor(scene, tiny, reference);
   ASSERT_FALSE(seeds.empty());
   EXPECT_FALSE(GrowPatchPair(scene.net, scene.net, tiny,

@@ -18,16 +18,17 @@
 #include "storage/sqlite_store.h"
 #include "storage/stored_index.h"
 #include "storage/vector_rows.h"
-#include "tests/storage_fixtures.h"
+#include "tests/util/files.h"
+#include "tests/util/storage_fixtures.h"
 
 namespace isodex {
 namespace {
 
 namespace fs = std::filesystem;
 using ::isodex::testing::MakeRecord;
-using ::isodex::testing::ReadFileBytes;
+using ::isodex::testing::ReadAll;
 using ::isodex::testing::Shape;
-using ::isodex::testing::WriteFileBytes;
+using ::isodex::testing::WriteFile;
 
 constexpr uint64_t kTag = 0x1234;
 
@@ -196,19 +197,11 @@ TEST(VectorIndexTest, DimensionZeroAdoptsTheFirstChunk) {
 
 class IndexFileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("isodex_index_test_" + std::string(info->name()) + "_" +
-            std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Path(const std::string& name) const {
     return (dir_ / name).string();
   }
-  fs::path dir_;
+  const testing::TempDir tmp_{"index-test"};  // removed after the test
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(IndexFileTest, SaveLoadRoundTrip) {
@@ -221,7 +214,7 @@ TEST_F(IndexFileTest, SaveLoadRoundTrip) {
   ASSERT_TRUE(index.Save(path).ok());
   EXPECT_EQ(fs::file_size(path),
             kIndexFileHeaderBytes + 3 * 24 + 101 * (8 + 3 * 4));
-  const std::string bytes = ReadFileBytes(path);
+  const std::string bytes = ReadAll(path);
   EXPECT_EQ(bytes.substr(0, 8), "ISDXIDX1");
   absl::StatusOr<VectorIndex> loaded = VectorIndex::Load(path, 3, kTag);
   ASSERT_TRUE(loaded.ok()) << loaded.status();
@@ -255,15 +248,15 @@ TEST_F(IndexFileTest, EveryTruncationAndEveryBitFlipIsDetected) {
       index.AddChunks({RandomChunk(1, 6, 3, 1), RandomChunk(4, 3, 3, 2)}).ok());
   const std::string path = Path("a.idx");
   ASSERT_TRUE(index.Save(path).ok());
-  const std::string good = ReadFileBytes(path);
+  const std::string good = ReadAll(path);
   ASSERT_TRUE(VectorIndex::Load(path, 3, kTag).ok());
   const std::string damaged = Path("damaged.idx");
   for (size_t size = 0; size < good.size(); ++size) {
-    WriteFileBytes(damaged, good.substr(0, size));
+    WriteFile(damaged, good.substr(0, size));
     absl::Status s = VectorIndex::Load(damaged, 3, kTag).status();
     EXPECT_TRUE(absl::IsDataLoss(s)) << size << ": " << s;
   }
-  WriteFileBytes(damaged, good + "x");  // oversized
+  WriteFile(damaged, good + "x");  // oversized
   EXPECT_TRUE(absl::IsDataLoss(VectorIndex::Load(damaged, 3, kTag).status()));
   // One flip per byte, the bit position cycling (every byte and every bit
   // position is hit; all 8 bits of every byte would take 8x the file writes
@@ -272,7 +265,7 @@ TEST_F(IndexFileTest, EveryTruncationAndEveryBitFlipIsDetected) {
     const int bit = static_cast<int>(byte % 8);
     std::string flipped = good;
     flipped[byte] = static_cast<char>(flipped[byte] ^ (1 << bit));
-    WriteFileBytes(damaged, flipped);
+    WriteFile(damaged, flipped);
     absl::Status s = VectorIndex::Load(damaged, 3, kTag).status();
     EXPECT_TRUE(absl::IsDataLoss(s)) << byte << "." << bit << ": " << s;
   }
@@ -290,14 +283,14 @@ TEST_F(IndexFileTest, ForeignFilesAreRefusedBeforeUse) {
   EXPECT_TRUE(absl::IsFailedPrecondition(
       VectorIndex::Load(path, 3, kTag + 1).status()));
   // A well-formed file of another format version (header checksum redone).
-  std::string bytes = ReadFileBytes(path);
+  std::string bytes = ReadAll(path);
   bytes[8] = 2;
   const uint64_t h = Fnv1a64Of(bytes.data(), 56);
   for (int i = 0; i < 8; ++i) bytes[56 + i] = static_cast<char>(h >> (8 * i));
-  WriteFileBytes(path, bytes);
+  WriteFile(path, bytes);
   absl::Status s = VectorIndex::Load(path, 3, kTag).status();
   EXPECT_TRUE(absl::IsFailedPrecondition(s)) << s;
-  WriteFileBytes(path, "ISDXIDX0" + bytes.substr(8));
+  WriteFile(path, "ISDXIDX0" + bytes.substr(8));
   EXPECT_TRUE(absl::IsDataLoss(VectorIndex::Load(path, 3, kTag).status()));
 }
 
@@ -310,7 +303,6 @@ constexpr int64_t kRowsPerPart = 3 * 45;
 class StoredIndexTest : public IndexFileTest {
  protected:
   void SetUp() override {
-    IndexFileTest::SetUp();
     db_path_ = Path("parts.db");
     store_ = SqliteStore::Open(db_path_).value();
     for (int i = 0; i < 8; ++i) PutPart(i);
@@ -358,19 +350,19 @@ TEST_F(StoredIndexTest, MissingFileIsBuiltThenLoaded) {
   EXPECT_TRUE(first.report.saved) << first.report.save_status;
   EXPECT_EQ(first.report.added_rows, 8 * kRowsPerPart);
   ExpectInStep(first.index, VectorKind::kSignature);
-  const std::string bytes = ReadFileBytes(index_path_);
+  const std::string bytes = ReadAll(index_path_);
 
   OpenedIndex second = OpenIndex();
   EXPECT_EQ(second.report.action, IndexOpenAction::kLoaded);
   EXPECT_TRUE(second.report.reason.empty());
   EXPECT_FALSE(second.report.saved);
-  EXPECT_EQ(ReadFileBytes(index_path_), bytes);
+  EXPECT_EQ(ReadAll(index_path_), bytes);
   ExpectInStep(second.index, VectorKind::kSignature);
 }
 
 TEST_F(StoredIndexTest, TruncatedOrBitFlippedFileIsRebuilt) {
   (void)OpenIndex();
-  const std::string good = ReadFileBytes(index_path_);
+  const std::string good = ReadAll(index_path_);
   const std::vector<std::string> damaged = {
       good.substr(0, good.size() / 2),  // truncated
       good.substr(0, 40),               // inside the header
@@ -392,14 +384,14 @@ TEST_F(StoredIndexTest, TruncatedOrBitFlippedFileIsRebuilt) {
   };
   for (size_t i = 0; i < damaged.size(); ++i) {
     SCOPED_TRACE(i);
-    WriteFileBytes(index_path_, damaged[i]);
+    WriteFile(index_path_, damaged[i]);
     OpenedIndex opened = OpenIndex();
     EXPECT_EQ(opened.report.action, IndexOpenAction::kRebuilt);
     EXPECT_FALSE(opened.report.reason.empty());
     EXPECT_TRUE(opened.report.saved);
     ExpectInStep(opened.index, VectorKind::kSignature);
     // The rewritten file is the good one again.
-    EXPECT_EQ(ReadFileBytes(index_path_), good);
+    EXPECT_EQ(ReadAll(index_path_), good);
   }
 }
 

@@ -10,6 +10,7 @@
 #include "core/occt/sampler.h"
 #include "eval/models/truth_scenes.h"
 #include "core/votes.h"
+#include "tests/util/sampled_shape.h"
 
 namespace isodex {
 namespace {
@@ -24,23 +25,21 @@ struct Tally {
 // spacing of b (or b of a: pairing stores each unordered pair once).
 Tally Score(const TruthScene& scene, OrientationMethod method) {
   Tally tally;
-  absl::StatusOr<BrepModel> model = BrepModel::FromShape(scene.shape, scene.name);
-  EXPECT_TRUE(model.ok());
-  SamplingOptions sampling;
-  sampling.target_points = 20000;
-  sampling.pairing_samples = 3000;
-  absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
-  EXPECT_TRUE(net.ok());
+  absl::StatusOr<testing::SampledShape> s =
+      testing::SampleShape(scene.shape, testing::WithTargetPoints(20000, 3000), scene.name);
+  EXPECT_TRUE(s.ok()) << s.status();
+  if (!s.ok()) return tally;
+  const SampleNet& net = s->net;
   VoteOptions options;
   options.orientation.method = method;
-  const ModelInfo& info = model->info();
-  const std::vector<Vote> votes = ComputeVotesWithin(*net, info.centroid, info.diagonal, options);
+  const ModelInfo& info = s->model.info();
+  const std::vector<Vote> votes = ComputeVotesWithin(net, info.centroid, info.diagonal, options);
   for (const Vote& v : votes) {
-    const Vec3& pa = net->points[v.a].position;
-    const Vec3& pb = net->points[v.b].position;
+    const Vec3& pa = net.points[v.a].position;
+    const Vec3& pb = net.points[v.b].position;
     for (const TrueSymmetry& t : scene.symmetries) {
-      const bool forward = (t.transform.Apply(pa) - pb).norm() <= net->spacing;
-      const bool backward = (t.transform.Apply(pb) - pa).norm() <= net->spacing;
+      const bool forward = (t.transform.Apply(pa) - pb).norm() <= net.spacing;
+      const bool backward = (t.transform.Apply(pb) - pa).norm() <= net.spacing;
       if (!forward && !backward) continue;
       ++tally.true_pairs;
       tally.right_class += v.params.cls == t.cls;

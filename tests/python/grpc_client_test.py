@@ -43,6 +43,19 @@ def generate_stubs(out):
     grpc.__path__.append(os.path.join(gen, "grpc"))
 
 
+def wait_until(condition, timeout_s, poll_s=0.02):
+    """Calls condition() until it is true (True) or timeout_s has passed
+    (False), polling every poll_s seconds (tests/util/wait.h's WaitUntil)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        if condition():
+            return True
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return False
+        time.sleep(min(poll_s, left))
+
+
 class Server:
     """`isodex serve` on 127.0.0.1 with a free port."""
 
@@ -55,17 +68,16 @@ class Server:
             [ARGS.isodex, "serve", "--db", db, "--listen", "127.0.0.1:0",
              "--port-file", port_file] + FAST + list(extra),
             stdout=subprocess.DEVNULL, stderr=open(self.log_path, "w"))
-        deadline = time.time() + 60
-        while time.time() < deadline:
+        def serving_or_exited():
             if self.proc.poll() is not None:
-                raise RuntimeError("server exited: " + open(self.log_path).read())
-            if os.path.exists(port_file):
-                text = open(port_file).read()
-                if text.endswith("\n"):
-                    self.port = int(text)
-                    return
-            time.sleep(0.02)
-        raise RuntimeError("server did not start")
+                return True
+            return os.path.exists(port_file) and open(port_file).read().endswith("\n")
+
+        if not wait_until(serving_or_exited, timeout_s=60):
+            raise RuntimeError("server did not start")
+        if self.proc.poll() is not None:
+            raise RuntimeError("server exited: " + open(self.log_path).read())
+        self.port = int(open(port_file).read())
 
     def stop(self):
         self.proc.send_signal(signal.SIGTERM)

@@ -1,8 +1,8 @@
 // Models with known symmetry for the report, export and render tests,
 // written as .brep files, and the coarse detection options that keep the
 // tests fast.
-#ifndef ISODEX_TESTS_REPORT_FIXTURES_H_
-#define ISODEX_TESTS_REPORT_FIXTURES_H_
+#ifndef ISODEX_TESTS_UTIL_REPORT_FIXTURES_H_
+#define ISODEX_TESTS_UTIL_REPORT_FIXTURES_H_
 
 #include <BRepTools.hxx>
 #include <TopoDS_Shape.hxx>
@@ -15,28 +15,19 @@
 
 #include "absl/strings/str_cat.h"
 #include "eval/models/shapes.h"
+#include "tests/util/files.h"
 #include "tools/picture_input.h"
 
 namespace isodex::testing {
-
-inline std::string MakeTempDir(const std::string& tag) {
-  std::string pattern = absl::StrCat(std::filesystem::temp_directory_path().string(), "/isodex-",
-                                     tag, "-XXXXXX");
-  std::vector<char> buf(pattern.begin(), pattern.end());
-  buf.push_back('\0');
-  return ::mkdtemp(buf.data()) ? std::string(buf.data()) : std::string();
-}
 
 inline std::string WriteShape(const TopoDS_Shape& shape, const std::string& path) {
   BRepTools::Write(shape, path.c_str());
   return path;
 }
 
+// The mirror in the plane x = offset.
 inline RigidTransform MirrorX(double offset) {
-  RigidTransform t;
-  t.rotation = Mat3::Identity() - 2.0 * Vec3::UnitX() * Vec3::UnitX().transpose();
-  t.translation = 2.0 * offset * Vec3::UnitX();
-  return t;
+  return RigidTransform::Mirror(Vec3::UnitX(), offset);
 }
 
 // A free-form patch (asymmetric bumps) and its mirror image in x = 50: one
@@ -53,8 +44,7 @@ inline TopoDS_Shape AsymmetricPatch() { return shapes::FreeFormPatch(40, 30, 8, 
 inline TopoDS_Shape HundredFaces() {
   std::vector<TopoDS_Shape> faces;
   for (int i = 0; i < 100; ++i) {
-    RigidTransform t;
-    t.translation = Vec3(45.0 * (i % 10), 35.0 * (i / 10), 0);
+    const RigidTransform t = RigidTransform::Translation(Vec3(45.0 * (i % 10), 35.0 * (i / 10), 0));
     faces.push_back(shapes::Transformed(shapes::FreeFormPatch(40, 30, 6, 100 + i), t));
   }
   return shapes::Compound(faces);
@@ -72,4 +62,4 @@ inline cli::PictureOptions FastOptions() {
 
 }  // namespace isodex::testing
 
-#endif  // ISODEX_TESTS_REPORT_FIXTURES_H_
+#endif  // ISODEX_TESTS_UTIL_REPORT_FIXTURES_H_

@@ -2,8 +2,8 @@
 // a tolerance), and area-uniform points on the surface. Used to verify
 // true symmetries geometrically (mechanical_parts_test,
 // evaluate_mechanical_test).
-#ifndef ISODEX_TESTS_SURFACE_PROBE_H_
-#define ISODEX_TESTS_SURFACE_PROBE_H_
+#ifndef ISODEX_TESTS_UTIL_SURFACE_PROBE_H_
+#define ISODEX_TESTS_UTIL_SURFACE_PROBE_H_
 
 #include <BRepBndLib.hxx>
 #include <BRepClass_FaceClassifier.hxx>
@@ -138,4 +138,4 @@ inline std::vector<Vec3> SurfacePoints(const TopoDS_Shape& shape, double diagona
 
 }  // namespace isodex
 
-#endif  // ISODEX_TESTS_SURFACE_PROBE_H_
+#endif  // ISODEX_TESTS_UTIL_SURFACE_PROBE_H_

@@ -1,4 +1,6 @@
-#include "tests/png_reader.h"
+#include "tests/util/png_reader.h"
+
+#include "tests/util/files.h"
 
 #include <zlib.h>
 
@@ -104,11 +106,9 @@ absl::StatusOr<Image> DecodePng(const std::string& s) {
 }
 
 absl::StatusOr<Image> ReadPng(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(path + ": cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return DecodePng(s.str());
+  absl::StatusOr<std::string> bytes = ReadFile(path);
+  if (!bytes.ok()) return bytes.status();
+  return DecodePng(*bytes);
 }
 
 }  // namespace isodex::testing

@@ -2,14 +2,14 @@
 // into several faces (rectangles of its parameter domain) that share
 // borders and are cross-linked like the faces of a B-rep, placed in several
 // copies. Extends tests/synthetic_net.h (same Scene type). Pure computation.
-#ifndef ISODEX_TESTS_SYNTHETIC_SCENES_H_
-#define ISODEX_TESTS_SYNTHETIC_SCENES_H_
+#ifndef ISODEX_TESTS_UTIL_SYNTHETIC_SCENES_H_
+#define ISODEX_TESTS_UTIL_SYNTHETIC_SCENES_H_
 
 #include <cstdint>
 #include <vector>
 
 #include "core/isometry.h"
-#include "tests/synthetic_net.h"
+#include "tests/util/synthetic_net.h"
 
 namespace isodex::synthetic {
 
@@ -45,14 +45,6 @@ Scene BuildMultiFaceScene(const Patch& patch,
 std::vector<FacePiece> StripsAlongU(const Patch& patch,
                                     const std::vector<double>& cuts);
 
-// The mirror in the plane n.x = offset (n normalised here).
-RigidTransform MirrorTransform(const Vec3& normal, double offset);
-
-// The rotation by `angle` (radians) about the line through `point` along
-// `direction`.
-RigidTransform RotationAbout(const Vec3& point, const Vec3& direction,
-                             double angle);
-
 }  // namespace isodex::synthetic
 
-#endif  // ISODEX_TESTS_SYNTHETIC_SCENES_H_
+#endif  // ISODEX_TESTS_UTIL_SYNTHETIC_SCENES_H_

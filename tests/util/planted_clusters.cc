@@ -1,4 +1,4 @@
-#include "tests/planted_clusters.h"
+#include "tests/util/planted_clusters.h"
 
 #include <cmath>
 #include <memory>

@@ -1,4 +1,4 @@
-#include "tests/synthetic_scenes.h"
+#include "tests/util/synthetic_scenes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -130,22 +130,6 @@ std::vector<FacePiece> StripsAlongU(const Patch& patch,
     start = end;
   }
   return pieces;
-}
-
-RigidTransform MirrorTransform(const Vec3& normal, double offset) {
-  const Vec3 n = normal.normalized();
-  RigidTransform t;
-  t.rotation = Mat3::Identity() - 2.0 * n * n.transpose();
-  t.translation = 2.0 * offset * n;
-  return t;
-}
-
-RigidTransform RotationAbout(const Vec3& point, const Vec3& direction,
-                             double angle) {
-  RigidTransform t;
-  t.rotation = Eigen::AngleAxisd(angle, direction.normalized()).matrix();
-  t.translation = point - t.rotation * point;
-  return t;
 }
 
 }  // namespace isodex::synthetic

@@ -1,23 +1,19 @@
-// Helpers of the gRPC service tests: a copy of the fixture store, an
-// `isodex serve` subprocess on a free loopback port, `isodex` CLI runs.
-#ifndef ISODEX_TESTS_GRPC_TEST_UTIL_H_
-#define ISODEX_TESTS_GRPC_TEST_UTIL_H_
+// Helpers of the gRPC service tests: a copy of the fixture store and an
+// `isodex serve` subprocess on a free loopback port.
+#ifndef ISODEX_TESTS_UTIL_GRPC_SERVER_H_
+#define ISODEX_TESTS_UTIL_GRPC_SERVER_H_
 
 #include <sys/types.h>
 
 #include <string>
 #include <vector>
 
+#include "tests/util/files.h"
+
 namespace isodex::testing {
 
-inline constexpr char kCli[] = ISODEX_BINARY_DIR "/bin/isodex";
 // Written by tests/grpc_store.sh (ctest fixture grpc_store).
 inline constexpr char kFixtureDir[] = ISODEX_BINARY_DIR "/grpc-fixture";
-// The sampling the fixture was indexed with (uploads must match it).
-const std::vector<std::string>& FastSampling();
-
-std::string ReadAll(const std::string& path);
-void WriteFile(const std::string& path, const std::string& bytes);
 
 // A fresh directory for one test under the build tree.
 std::string TestDir(const std::string& name);
@@ -25,21 +21,14 @@ std::string TestDir(const std::string& name);
 // Copies the fixture store to `path` (record by record); false on error.
 bool CopyFixtureStore(const std::string& path);
 
-struct CliResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-// Runs `isodex ARGS...` to completion.
-CliResult RunCli(const std::vector<std::string>& args, const std::string& work_dir);
-
 // `isodex serve --db DB --listen 127.0.0.1:0 --port-file ... EXTRA...`.
 class ServerProcess {
  public:
   ~ServerProcess();
   // Starts it and waits (up to 60 s) until it serves; false if it exited
   // first (exit_code() then holds its code).
-  bool Start(const std::string& db, const std::vector<std::string>& extra,
-             const std::string& dir, const std::string& listen = "127.0.0.1:0");
+  bool Start(const std::string& db, const std::vector<std::string>& extra, const std::string& dir,
+             const std::string& listen = "127.0.0.1:0");
   std::string address() const;  // 127.0.0.1:PORT
   int port() const { return port_; }
   pid_t pid() const { return pid_; }
@@ -63,4 +52,4 @@ class ServerProcess {
 
 }  // namespace isodex::testing
 
-#endif  // ISODEX_TESTS_GRPC_TEST_UTIL_H_
+#endif  // ISODEX_TESTS_UTIL_GRPC_SERVER_H_

@@ -1,7 +1,7 @@
 // A small PNG decoder for the browser test: 8-bit greyscale, RGB, RGBA,
 // grey+alpha, non-interlaced (what Chromium's screenshots are), via zlib.
-#ifndef ISODEX_TESTS_PNG_READER_H_
-#define ISODEX_TESTS_PNG_READER_H_
+#ifndef ISODEX_TESTS_UTIL_PNG_READER_H_
+#define ISODEX_TESTS_UTIL_PNG_READER_H_
 
 #include <cstdint>
 #include <string>
@@ -22,4 +22,4 @@ absl::StatusOr<Image> ReadPng(const std::string& path);
 
 }  // namespace isodex::testing
 
-#endif  // ISODEX_TESTS_PNG_READER_H_
+#endif  // ISODEX_TESTS_UTIL_PNG_READER_H_

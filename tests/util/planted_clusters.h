@@ -1,7 +1,7 @@
 // Planted clusters for the clustering tests and benchmarks: Gaussian blobs
 // and uniform noise in the unit cube [0, 1]^m, with ground-truth labels.
-#ifndef ISODEX_TESTS_PLANTED_CLUSTERS_H_
-#define ISODEX_TESTS_PLANTED_CLUSTERS_H_
+#ifndef ISODEX_TESTS_UTIL_PLANTED_CLUSTERS_H_
+#define ISODEX_TESTS_UTIL_PLANTED_CLUSTERS_H_
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -39,4 +39,4 @@ ClusterProblem EuclideanProblem(const PlantedPoints& planted, int m);
 
 }  // namespace isodex
 
-#endif  // ISODEX_TESTS_PLANTED_CLUSTERS_H_
+#endif  // ISODEX_TESTS_UTIL_PLANTED_CLUSTERS_H_

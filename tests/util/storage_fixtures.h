@@ -1,11 +1,9 @@
 // Deterministic PartRecords for the storage tests and benchmark: every
 // field set to a non-default value drawn from a seeded generator.
-#ifndef ISODEX_TESTS_STORAGE_FIXTURES_H_
-#define ISODEX_TESTS_STORAGE_FIXTURES_H_
+#ifndef ISODEX_TESTS_UTIL_STORAGE_FIXTURES_H_
+#define ISODEX_TESTS_UTIL_STORAGE_FIXTURES_H_
 
 #include <cstdint>
-#include <fstream>
-#include <iterator>
 #include <random>
 #include <string>
 
@@ -103,8 +101,7 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
     Symmetry y;
     y.id = s;
     y.params = params(s + 1);
-    y.transform.rotation =
-        Eigen::AngleAxisd(0.1 * (s + 1), vec().normalized()).toRotationMatrix();
+    y.transform.rotation = RigidTransform::Rotation(vec(), 0.1 * (s + 1)).rotation;
     y.transform.translation = vec();
     for (int32_t f = 0; f < shape.faces; f += 2) y.patch_a.faces.push_back(f);
     for (int32_t f = 1; f < shape.faces; f += 3) y.patch_b.faces.push_back(f);
@@ -175,17 +172,6 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
   return r;
 }
 
-inline std::string ReadFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)),
-                     std::istreambuf_iterator<char>());
-}
-
-inline void WriteFileBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
 }  // namespace isodex::testing
 
-#endif  // ISODEX_TESTS_STORAGE_FIXTURES_H_
+#endif  // ISODEX_TESTS_UTIL_STORAGE_FIXTURES_H_

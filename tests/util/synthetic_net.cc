@@ -1,4 +1,4 @@
-#include "tests/synthetic_net.h"
+#include "tests/util/synthetic_net.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -308,7 +308,7 @@ RigidTransform RandomRigid(std::mt19937_64& rng, bool indirect,
   if (indirect) {
     // Compose with the mirror in a random plane through the origin.
     const Vec3 m = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
-    t.rotation = (Mat3::Identity() - 2.0 * m * m.transpose()) * t.rotation;
+    t.rotation = MirrorMatrix(m) * t.rotation;
   }
   t.translation = Vec3(uniform(rng), uniform(rng), uniform(rng));
   return t;
@@ -317,37 +317,23 @@ RigidTransform RandomRigid(std::mt19937_64& rng, bool indirect,
 Scene MixedCopiesScene(const Patch& patch, double spacing, double grid_shift,
                        int32_t pairing_count, uint64_t seed) {
   std::mt19937_64 rng(seed);
-  auto mirror = [](const Vec3& m) {
-    return Mat3(Mat3::Identity() - 2.0 * m * m.transpose());
-  };
   std::vector<Placement> placements(7);
   // Rotation by 1.1 rad about an axis through c.
-  {
-    const Vec3 c(0.5, -2.0, 0.3);
-    RigidTransform& t = placements[1].transform;
-    t.rotation = Eigen::AngleAxisd(1.1, Vec3(1, 2, 0.5).normalized())
-                     .toRotationMatrix();
-    t.translation = c - t.rotation * c;
-    placements[1].reverse_u = true;
-  }
+  placements[1].transform =
+      RigidTransform::Rotation(Vec3(1, 2, 0.5), 1.1, Vec3(0.5, -2.0, 0.3));
+  placements[1].reverse_u = true;
   // Reflection in the plane m.x = 3.
-  {
-    const Vec3 m = Vec3(0.3, -0.5, 0.8).normalized();
-    RigidTransform& t = placements[2].transform;
-    t.rotation = mirror(m);
-    t.translation = 2.0 * 3.0 * m;
-    placements[2].swap_uv = true;
-  }
+  placements[2].transform = RigidTransform::Mirror(Vec3(0.3, -0.5, 0.8), 3.0);
+  placements[2].swap_uv = true;
   // Translation.
-  placements[3].transform.translation = Vec3(4.0, 1.0, -2.0);
+  placements[3].transform = RigidTransform::Translation(Vec3(4.0, 1.0, -2.0));
   placements[3].reverse_v = true;
   // Glide: mirror in m.x = -2.5, then a shift g parallel to the plane.
   {
     const Vec3 m = Vec3(1.0, 0.2, -0.1).normalized();
     const Vec3 g = Vec3(0.0, 1.0, 2.0) - Vec3(0.0, 1.0, 2.0).dot(m) * m;
-    RigidTransform& t = placements[4].transform;
-    t.rotation = mirror(m);
-    t.translation = 2.0 * -2.5 * m + g;
+    placements[4].transform =
+        RigidTransform::Translation(g).Compose(RigidTransform::Mirror(m, -2.5));
     placements[4].swap_uv = true;
     placements[4].reverse_u = true;
   }

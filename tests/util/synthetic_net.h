@@ -2,8 +2,8 @@
 // patches and exact copies of them in chosen poses (direct or mirrored),
 // with the copy's parameterisation optionally reversed or swapped, as a
 // B-rep's faces can be. Pure computation; no OpenCASCADE.
-#ifndef ISODEX_TESTS_SYNTHETIC_NET_H_
-#define ISODEX_TESTS_SYNTHETIC_NET_H_
+#ifndef ISODEX_TESTS_UTIL_SYNTHETIC_NET_H_
+#define ISODEX_TESTS_UTIL_SYNTHETIC_NET_H_
 
 #include <array>
 #include <cstdint>
@@ -125,4 +125,4 @@ double OrientationRate(const Scene& scene, const std::vector<PointPair>& pairs,
 
 }  // namespace isodex::synthetic
 
-#endif  // ISODEX_TESTS_SYNTHETIC_NET_H_
+#endif  // ISODEX_TESTS_UTIL_SYNTHETIC_NET_H_
