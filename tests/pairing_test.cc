@@ -129,8 +129,7 @@ TEST(PairingTest, WithinFindsTrueImages) {
 
 TEST(PairingTest, BetweenNetsPairsPointsWithTheirMirrorImages) {
   synthetic::Placement mirrored;
-  mirrored.transform.rotation = Eigen::Vector3d(-1, 1, 1).asDiagonal();
-  mirrored.transform.translation = Vec3(5, 0, 0);
+  mirrored.transform = RigidTransform::Mirror(Vec3::UnitX(), 2.5);  // x = 2.5
   mirrored.swap_uv = true;
   const Scene a =
       synthetic::BuildScene(synthetic::FreeFormBump(), {{}}, kSpacing, -1, 1);
@@ -408,8 +407,7 @@ TEST(VotesTest, NetWithoutNonUmbilicPointsGivesNoVotes) {
 
 TEST(VotesTest, BetweenNetsMirrorIsIndirect) {
   synthetic::Placement mirrored;
-  mirrored.transform.rotation = Eigen::Vector3d(1, -1, 1).asDiagonal();
-  mirrored.transform.translation = Vec3(0, 4, 0);
+  mirrored.transform = RigidTransform::Mirror(Vec3::UnitY(), 2.0);  // y = 2
   mirrored.reverse_u = true;
   const Scene a =
       synthetic::BuildScene(synthetic::FreeFormBump(), {{}}, kSpacing, -1, 1);

@@ -103,7 +103,7 @@ TEST(SamplerTest, CrossFaceLinksJoinAdjacentFacesOfASewnShell) {
 TEST(SamplerTest, SewnFreeFormFacesAreLinked) {
   // Two B-spline patches sharing the edge y = 20.
   const TopoDS_Shape p = shapes::NonUniformPatch(20);
-  const TopoDS_Shape q = shapes::Transformed(p, RigidTransform{Mat3::Identity(), Vec3(0, 20, 0)});
+  const TopoDS_Shape q = shapes::Transformed(p, RigidTransform::Translation(Vec3(0, 20, 0)));
   SamplingOptions options;
   options.spacing = 0.5;
   ASSERT_OK_AND_ASSIGN(const SampledShape s, SampleShape(shapes::Sew({p, q}), options));

@@ -141,8 +141,7 @@ TEST(TransformDiscrepancyTest, TranslationAndRotation) {
   Box3 box;
   box.Add(Vec3(0, 0, 0));
   box.Add(Vec3(2, 1, 1));
-  RigidTransform shift;
-  shift.translation = Vec3(0.3, -0.4, 0.0);
+  const RigidTransform shift = RigidTransform::Translation(Vec3(0.3, -0.4, 0.0));
   EXPECT_NEAR(TransformDiscrepancy(shift, RigidTransform{}, box), 0.5, 1e-12);
   EXPECT_EQ(TransformDiscrepancy(shift, shift, box), 0.0);
   // A half-turn about the box's x edge moves the far corner (y=1, z=1) by
