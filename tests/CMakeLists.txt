@@ -86,7 +86,7 @@ isodex_benchmark(bench_pairing SOURCES pairing_benchmark.cc LIBS isodex_syntheti
 isodex_benchmark(bench_isometry SOURCES isometry_benchmark.cc LIBS isodex_core)
 isodex_benchmark(bench_validation SOURCES validation_benchmark.cc LIBS isodex_synthetic)
 isodex_benchmark(bench_similar SOURCES similar_benchmark.cc
-  LIBS isodex_search isodex_eval_models isodex_test_sampling)
+  LIBS isodex_search isodex_eval_models isodex_test_sampling isodex_test_util)
 
 # --- gRPC service (query/) ---
 # The store the gRPC tests serve, built once per ctest run (fixture).

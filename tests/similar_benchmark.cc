@@ -26,6 +26,7 @@
 #include "eval/models/shapes.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
+#include "tests/util/files.h"
 #include "tests/util/sampled_shape.h"
 
 namespace isodex {
@@ -88,9 +89,7 @@ BenchStore& StoreOf(int n) {
   if (s) return *s;
   s = std::make_unique<BenchStore>();
   s->n = n;
-  s->dir = fs::temp_directory_path() / ("isodex_bench_similar_" + std::to_string(::getpid()) +
-                                        "_" + std::to_string(n));
-  fs::create_directories(s->dir);
+  s->dir = testing::MakeTempDir("bench-similar-" + std::to_string(n));
   s->db = (s->dir / "parts.db").string();
   s->store = *SqliteStore::Open(s->db);
   std::mt19937_64 rng(n);

@@ -3,7 +3,6 @@
 // over 100,000 stored signatures: full rebuild from SQLite, load from its
 // file, in-memory tree build, and the incremental update after one Put.
 #include <benchmark/benchmark.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <memory>
@@ -13,6 +12,7 @@
 #include "storage/sqlite_store.h"
 #include "storage/stored_index.h"
 #include "storage/vector_index.h"
+#include "tests/util/files.h"
 #include "tests/util/storage_fixtures.h"
 
 namespace isodex {
@@ -29,14 +29,6 @@ const testing::RecordShape kTypical = Shape(100, 300, 20);
 const testing::RecordShape kIndexed = Shape(101, 250, 20);
 constexpr int kIndexedParts = 4;
 
-fs::path TempDir(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() /
-                 ("isodex_bench_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 uintmax_t SizeOr0(const fs::path& p) {
   std::error_code ec;
   const uintmax_t n = fs::file_size(p, ec);
@@ -44,7 +36,7 @@ uintmax_t SizeOr0(const fs::path& p) {
 }
 
 void BM_PutTypicalPart(benchmark::State& state) {
-  const fs::path dir = TempDir("put");
+  const fs::path dir = testing::MakeTempDir("bench-put");
   const std::string db = (dir / "parts.db").string();
   int64_t parts = 0;
   {
@@ -70,7 +62,7 @@ void BM_PutTypicalPart(benchmark::State& state) {
 BENCHMARK(BM_PutTypicalPart)->Unit(benchmark::kMillisecond);
 
 void BM_GetTypicalPart(benchmark::State& state) {
-  const fs::path dir = TempDir("get");
+  const fs::path dir = testing::MakeTempDir("bench-get");
   const std::string db = (dir / "parts.db").string();
   {
     auto store = SqliteStore::Open(db).value();
@@ -87,7 +79,7 @@ BENCHMARK(BM_GetTypicalPart)->Unit(benchmark::kMillisecond);
 
 // A store holding 100,000 signatures, shared by the index benchmarks.
 struct IndexedStore {
-  fs::path dir = TempDir("index");
+  fs::path dir = testing::MakeTempDir("bench-index");
   std::string db = (dir / "parts.db").string();
   std::unique_ptr<SqliteStore> store;
   IndexedStore() {
