@@ -261,24 +261,24 @@ TEST_F(IndexCliTest, TwoFilesOfOnePartIdAreACollisionAndTheBatchGoesOn) {
   fs::copy_file(models() + "/torus.brep", in + "/ring.brep");
 
   const std::string db = dir_ + "/collide.db";
-  const std::vector<std::string> index = Concat({"index", in, "--db", db}, kFast);
-  const RunResult r = Isodex(index);
-  ASSERT_EQ(r.code, 0) << Describe(index, r);
+  const std::vector<std::string> index = Concat({"index", in, "--db", db}, FastSampling());
+  const CliResult r = Isodex(index);
+  ASSERT_EQ(r.exit_code, 0) << Describe(index, r);
   EXPECT_TRUE(absl::StrContains(r.out, "indexed 1, skipped 0, failed 1")) << r.out;
-  const RunResult show = Isodex({"show", "bracket", "--db", db});
-  ASSERT_EQ(show.code, 0) << show.err;
+  const CliResult show = Isodex({"show", "bracket", "--db", db});
+  ASSERT_EQ(show.exit_code, 0) << show.err;
   EXPECT_TRUE(absl::StrContains(show.out, in + "/bracket.brep")) << show.out;
   EXPECT_TRUE(absl::StrContains(show.out, in + "/bracket.step")) << show.out;
   EXPECT_TRUE(absl::StrContains(show.out, "relative-path-with-extension")) << show.out;
 
   const std::string db2 = dir_ + "/apart.db";
   const std::vector<std::string> apart =
-      Concat({"index", in, "--db", db2, "--part-id", "relative-path-with-extension"}, kFast);
-  const RunResult r2 = Isodex(apart);
-  ASSERT_EQ(r2.code, 0) << Describe(apart, r2);
+      Concat({"index", in, "--db", db2, "--part-id", "relative-path-with-extension"}, FastSampling());
+  const CliResult r2 = Isodex(apart);
+  ASSERT_EQ(r2.exit_code, 0) << Describe(apart, r2);
   EXPECT_TRUE(absl::StrContains(r2.out, "indexed 3, skipped 0, failed 0")) << r2.out;
   for (const char* id : {"bracket.brep", "bracket.step", "ring.brep"})
-    EXPECT_EQ(Isodex({"show", id, "--db", db2}).code, 0) << id;
+    EXPECT_EQ(Isodex({"show", id, "--db", db2}).exit_code, 0) << id;
 }
 
 TEST_F(IndexCliTest, AModelPastItsTimeOrMemoryLimitFailsAndTheBatchGoesOn) {

@@ -4,7 +4,7 @@
 // are indirect with outward faces, re-exports change the format, and a
 // model that fails is reported while the batch goes on.
 #include "eval/models/model_copies.h"
-#include "tests/surface_probe.h"
+#include "tests/util/surface_probe.h"
 
 #include <BRepGProp.hxx>
 #include <BRepTools.hxx>

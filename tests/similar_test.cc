@@ -212,10 +212,10 @@ TEST_F(SimilarTest, MirrorCopyIsIndirectWithItsPlane) {
 // not a left/right-hand pair, so the match is direct (issue 14 item 4).
 TEST(SimilarChiralityTest, MirrorImageOfASymmetricPartIsADirectMatch) {
   const TopoDS_Shape plate = shapes::PlateWithHole(60, 40, 5, 8);
-  const PartRecord base = MakeRecord(plate, "plate");
+  const PartRecord base = SampledRecord(plate, "plate");
   const RigidTransform mirror =
       RigidTransform::Mirror(Vec3(0.3, -0.8, 0.5), Vec3(12.0, -4.0, 30.0));
-  const PartRecord image = MakeRecord(shapes::Transformed(plate, mirror), "plate-mirror");
+  const PartRecord image = SampledRecord(shapes::Transformed(plate, mirror), "plate-mirror");
   for (MirroredMode mode : {MirroredMode::kInclude, MirroredMode::kExclude}) {
     absl::StatusOr<std::optional<SimilarResult>> r = VerifyCandidate(base, {}, image, mode);
     ASSERT_TRUE(r.ok()) << r.status();
