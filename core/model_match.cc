@@ -342,6 +342,20 @@ struct MatchNets {
   }
 };
 
+// A seed of transform t: Q's point i paired with the nearest point of C to
+// its image, when one lies within the seed radius.
+std::optional<Vote> SeedAt(const MatchNets& nets, const PointGrid& c_grid, const RigidTransform& t,
+                           int32_t i, double h) {
+  const int32_t j = c_grid.Nearest(t.Apply(nets.qs.points[i].position),
+                                   nets.options.validation.seed_radius * h);
+  if (j < 0) return std::nullopt;
+  Vote v;
+  v.a = i;
+  v.b = j;
+  v.transform = t;
+  return v;
+}
+
 // The growth again after refining the transform over all of Q, seeded also
 // on every face of Q left mostly unmatched (up to 3 points each, paired with
 // their images' nearest points of C); nullopt when it grows no larger.
@@ -374,15 +388,10 @@ std::optional<GrownPatchPair> RegrownOverAll(MatchNets& nets,
       const int32_t i = qs.face_first[f] + k;
       if (is_matched[i]) continue;
       ++tried;
-      const int32_t j = c_grid.Nearest(refined.Apply(qs.points[i].position),
-                                       nets.options.validation.seed_radius * h);
-      if (j < 0) continue;
-      Vote v;
-      v.a = i;
-      v.b = j;
-      v.transform = refined;
-      reseeded.push_back(v);
-      ++added;
+      if (std::optional<Vote> v = SeedAt(nets, c_grid, refined, i, h)) {
+        reseeded.push_back(*v);
+        ++added;
+      }
     }
   }
   ValidationOptions vo = nets.options.validation;
@@ -564,14 +573,7 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
     std::vector<Vote> seeds;
     const int32_t step = std::max<int32_t>(1, qs.size() / options.alignment_seeds);
     for (int32_t i = 0; i < qs.size(); i += step) {
-      const int32_t j = c_grid.Nearest(t.Apply(qs.points[i].position),
-                                       options.validation.seed_radius * h);
-      if (j < 0) continue;
-      Vote v;
-      v.a = i;
-      v.b = j;
-      v.transform = t;
-      seeds.push_back(v);
+      if (std::optional<Vote> v = SeedAt(nets, c_grid, t, i, h)) seeds.push_back(*v);
     }
     if (static_cast<int32_t>(seeds.size()) < options.min_votes) continue;
     const IsometryClass cls = hand ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
