@@ -28,3 +28,20 @@ target_include_directories(isodex_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isodex_eval PUBLIC isodex_eval_models isodex_cli)
 target_compile_definitions(isodex_eval PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
+
+# isodex_eval_labels: ground-truth labels of a model's global symmetry
+# from its surface samples, without the detector (issue 14), and their
+# JSON truth files. Pure: isodex_core and nlohmann-json only.
+add_library(isodex_eval_labels
+  symmetry_labels.cc
+  symmetry_labels_json.cc
+)
+target_include_directories(isodex_eval_labels PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(isodex_eval_labels
+  PUBLIC isodex_core absl::status absl::statusor
+  PRIVATE nlohmann_json::nlohmann_json)
+
+# isodex_eval_label_model: reading and sampling a model for the labels.
+add_library(isodex_eval_label_model label_model.cc)
+target_include_directories(isodex_eval_label_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(isodex_eval_label_model PUBLIC isodex_eval_labels isodex_occt)

@@ -104,3 +104,10 @@ add_test(NAME grpc_python_client
           --proto-dir ${ISODEX_PROTO_DIR} --grpc-proto-dir ${ISODEX_GRPC_PROTO_DIR}
           --out ${PROJECT_BINARY_DIR}/grpc-python)
 set_tests_properties(grpc_python_client PROPERTIES FIXTURES_REQUIRED grpc_store)
+
+# --- eval: symmetry labels (issue 14) ---
+isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc
+  LIBS isodex_eval_label_model isodex_eval_models)
+# Labels of model files by hand (not in ctest).
+add_executable(label_symmetry_tool label_tool.cc)
+target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)

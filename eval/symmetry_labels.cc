@@ -1,0 +1,732 @@
+#include "eval/symmetry_labels.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <random>
+
+#include "core/detection.h"
+#include "core/part_symmetry.h"
+
+namespace isodex {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double Radians(double deg) { return deg * kPi / 180.0; }
+
+// One sample's second-order patch, packed for the grid's cells.
+struct Patch2 {
+  Vec3 position, normal, t1, t2;
+  double k1, k2;
+};
+
+// The samples as a surface: "is x on it?" against the second-order patch
+// (tangent plane and principal curvatures) of each sample within `radius`
+// of x. The patch of a sample p is the biconic
+//   z(a, b) = (k1 a^2 + k2 b^2) / (1 + sqrt(1 - k1^2 a^2 - k2^2 b^2))
+// over its principal frame (a along t1, b along t2, z along the outward
+// normal; k = II / I against that normal, so z is exact for spheres and
+// cylinders up to their equator). The patches sit in a dense uniform grid
+// of cells at least `radius` wide over the samples' box (compressed rows;
+// at most kMaxCells cells, coarser cells beyond), visited centre first.
+class SampledSurface {
+ public:
+  SampledSurface(const SampleNet& net, double diagonal, const LabelOptions& options)
+      : net_(net),
+        tolerance_(options.distance_tolerance * diagonal),
+        cos_normal_(std::cos(Radians(options.normal_tolerance_deg))) {
+    std::vector<double> spacing;
+    Box3 box;
+    for (const SamplePoint& p : net.points) {
+      area_ += p.area;
+      spacing.push_back(std::sqrt(std::max(0.0, p.area)));
+      box.Add(p.position);
+    }
+    // The local spacing is sqrt(area) of a point; 1.5 times a high
+    // percentile of it reaches a sample of the right face from any point of
+    // the surface, trimmed borders included.
+    double h = net.spacing;
+    if (!spacing.empty()) {
+      const size_t k = spacing.size() * 9 / 10;
+      std::nth_element(spacing.begin(), spacing.begin() + k, spacing.end());
+      h = std::max(h, spacing[k]);
+    }
+    radius_ = 1.5 * h + tolerance_;
+    if (!(radius_ > 0.0)) radius_ = 1.0;
+    BuildGrid(net, box);
+    order_.resize(net.points.size());
+    std::iota(order_.begin(), order_.end(), 0);
+    std::mt19937_64 rng(options.seed);
+    std::shuffle(order_.begin(), order_.end(), rng);
+  }
+
+  double area() const { return area_; }
+
+  // Whether x (with mapped unit normal m) lies on the surface.
+  bool Contains(const Vec3& x, const Vec3& m) const {
+    const Eigen::Vector3d g = (x - origin_) / cell_;
+    const int64_t cx = static_cast<int64_t>(std::floor(g.x()));
+    const int64_t cy = static_cast<int64_t>(std::floor(g.y()));
+    const int64_t cz = static_cast<int64_t>(std::floor(g.z()));
+    if (cx < -1 || cy < -1 || cz < -1 || cx > dims_[0] || cy > dims_[1] || cz > dims_[2])
+      return false;
+    if (InCell(cx, cy, cz, x, m)) return true;
+    for (int64_t ix = cx - 1; ix <= cx + 1; ++ix)
+      for (int64_t iy = cy - 1; iy <= cy + 1; ++iy)
+        for (int64_t iz = cz - 1; iz <= cz + 1; ++iz)
+          if ((ix != cx || iy != cy || iz != cz) && InCell(ix, iy, iz, x, m)) return true;
+    return false;
+  }
+
+  // Area fraction of the samples that t maps onto the surface. With
+  // `early_stop`, returns as soon as the answer is known to be below
+  // `min_coverage` (the value returned is then an upper bound below it):
+  // screens after 64 and 256 samples in the shuffled order (a true
+  // symmetry fails at most 1 - min_coverage of the area; these reject
+  // failure rates of 50% and 25% there), then the exact area budget.
+  double Coverage(const RigidTransform& t, double min_coverage, bool early_stop) const {
+    if (order_.empty() || !(area_ > 0.0)) return 0.0;
+    const double budget = (1.0 - min_coverage) * area_;
+    double failed = 0.0, visited = 0.0;
+    for (size_t n = 0; n < order_.size(); ++n) {
+      const SamplePoint& p = net_.points[order_[n]];
+      visited += p.area;
+      if (!Contains(t.Apply(p.position), t.ApplyLinear(p.normal))) failed += p.area;
+      if (!early_stop) continue;
+      if (failed > budget) return std::min(1.0 - failed / area_, min_coverage - 1e-9);
+      if ((n + 1 == 64 && failed > 0.5 * visited) || (n + 1 == 256 && failed > 0.25 * visited))
+        return std::min(1.0 - failed / visited, min_coverage - 1e-9);
+    }
+    return 1.0 - failed / area_;
+  }
+
+ private:
+  static constexpr int64_t kMaxCells = int64_t{1} << 22;
+
+  void BuildGrid(const SampleNet& net, const Box3& box) {
+    origin_ = box.IsEmpty() ? Vec3::Zero() : box.min;
+    const Vec3 extent = box.IsEmpty() ? Vec3::Zero() : Vec3(box.max - box.min);
+    cell_ = radius_;
+    auto count = [&](double c) {
+      return (extent / c).array().floor().cast<int64_t>() + 1;
+    };
+    while (count(cell_).prod() > kMaxCells) cell_ *= 1.25;
+    const Eigen::Array<int64_t, 3, 1> n = count(cell_);
+    dims_ = {n[0], n[1], n[2]};
+    std::vector<int64_t> key(net.points.size());
+    cell_start_.assign(n.prod() + 1, 0);
+    for (size_t i = 0; i < net.points.size(); ++i) {
+      const Vec3 g = (net.points[i].position - origin_) / cell_;
+      const int64_t cx = std::clamp<int64_t>(static_cast<int64_t>(g.x()), 0, n[0] - 1);
+      const int64_t cy = std::clamp<int64_t>(static_cast<int64_t>(g.y()), 0, n[1] - 1);
+      const int64_t cz = std::clamp<int64_t>(static_cast<int64_t>(g.z()), 0, n[2] - 1);
+      key[i] = (cx * n[1] + cy) * n[2] + cz;
+      ++cell_start_[key[i] + 1];
+    }
+    for (size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+    patches_.resize(net.points.size());
+    std::vector<int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (size_t i = 0; i < net.points.size(); ++i) {
+      const SamplePoint& p = net.points[i];
+      patches_[fill[key[i]]++] = {p.position, p.normal, p.t1, p.t2, p.k1, p.k2};
+    }
+  }
+
+  bool InCell(int64_t ix, int64_t iy, int64_t iz, const Vec3& x, const Vec3& m) const {
+    if (ix < 0 || iy < 0 || iz < 0 || ix >= dims_[0] || iy >= dims_[1] || iz >= dims_[2])
+      return false;
+    const int64_t c = (ix * dims_[1] + iy) * dims_[2] + iz;
+    const double r2 = radius_ * radius_;
+    for (int32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j)
+      if ((patches_[j].position - x).squaredNorm() <= r2 && OnPatch(patches_[j], x, m))
+        return true;
+    return false;
+  }
+
+  bool OnPatch(const Patch2& p, const Vec3& x, const Vec3& m) const {
+    const Vec3 v = x - p.position;
+    if (v.squaredNorm() <= tolerance_ * tolerance_) return true;
+    const double a = v.dot(p.t1), b = v.dot(p.t2);
+    const double q2 = 1.0 - p.k1 * p.k1 * a * a - p.k2 * p.k2 * b * b;
+    if (q2 < 0.01) return false;  // beyond the patch's equator
+    const double q = std::sqrt(q2);
+    const double s = p.k1 * a * a + p.k2 * b * b;
+    const double z = s / (1.0 + q);
+    if (std::abs(v.dot(p.normal) - z) > tolerance_) return false;
+    // Slopes of z (dz/da, dz/db) give the patch normal at the foot point.
+    const double d = (1.0 + q) * (1.0 + q);
+    const double za = (2.0 * p.k1 * a * (1.0 + q) + s * p.k1 * p.k1 * a / q) / d;
+    const double zb = (2.0 * p.k2 * b * (1.0 + q) + s * p.k2 * p.k2 * b / q) / d;
+    const Vec3 n = (p.normal - za * p.t1 - zb * p.t2).normalized();
+    return std::abs(n.dot(m)) >= cos_normal_;
+  }
+
+  const SampleNet& net_;
+  std::vector<Patch2> patches_;        // in cell order
+  std::vector<int32_t> cell_start_;    // compressed rows over the cells
+  Vec3 origin_ = Vec3::Zero();
+  double cell_ = 1.0;
+  std::array<int64_t, 3> dims_ = {0, 0, 0};
+  std::vector<int32_t> order_;
+  double area_ = 0.0;
+  double tolerance_;
+  double cos_normal_;
+  double radius_ = 0.0;
+};
+
+// Unsigned directions, deduplicated within an angle; each with a weight
+// (the area that proposed it).
+class DirectionSet {
+ public:
+  explicit DirectionSet(double dedup_deg) : cos_(std::cos(Radians(dedup_deg))) {}
+
+  // Index of d's direction (added when new); -1 for a zero vector.
+  int32_t Add(const Vec3& d, double weight = 0.0) {
+    const double norm = d.norm();
+    if (!(norm > 1e-9)) return -1;
+    const Vec3 u = CanonicalDirection(d / norm);
+    for (size_t i = 0; i < dirs_.size(); ++i)
+      if (std::abs(dirs_[i].dot(u)) >= cos_) {
+        weights_[i] += weight;
+        return static_cast<int32_t>(i);
+      }
+    dirs_.push_back(u);
+    weights_.push_back(weight);
+    return static_cast<int32_t>(dirs_.size()) - 1;
+  }
+  int32_t Find(const Vec3& d) const {
+    const Vec3 u = d.normalized();
+    for (size_t i = 0; i < dirs_.size(); ++i)
+      if (std::abs(dirs_[i].dot(u)) >= cos_) return static_cast<int32_t>(i);
+    return -1;
+  }
+  // The directions, heaviest first (ties: first added first).
+  std::vector<Vec3> ByWeight() const {
+    std::vector<int32_t> idx(dirs_.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::stable_sort(idx.begin(), idx.end(),
+                     [&](int32_t a, int32_t b) { return weights_[a] > weights_[b]; });
+    std::vector<Vec3> out;
+    for (int32_t i : idx) out.push_back(dirs_[i]);
+    return out;
+  }
+  const std::vector<Vec3>& dirs() const { return dirs_; }
+
+ private:
+  double cos_;
+  std::vector<Vec3> dirs_;
+  std::vector<double> weights_;
+};
+
+// Principal axes of the area inertia (second moment about the centroid)
+// of the samples, columns of the result.
+Mat3 PrincipalAxes(const SampleNet& net, const Vec3& centroid) {
+  Mat3 m = Mat3::Zero();
+  for (const SamplePoint& p : net.points) {
+    const Vec3 r = p.position - centroid;
+    m += p.area * r * r.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(m);
+  return eig.eigenvectors();
+}
+
+// Directions of the faces, weighted by area: normals of planar faces
+// (their samples' mean normal), axes and extrusion directions of their
+// surfaces, then the directions from the centroid to each revolution
+// surface's axis (the foot of the perpendicular: a bolt hole's axis lies in
+// a mirror plane and on a half-turn axis of a flange) and to each face's
+// centroid (of its samples), when farther than 1% of the diagonal. The
+// exact (B-rep) directions come first so that they represent their
+// cluster.
+DirectionSet FaceDirections(const SampleNet& net, const ModelInfo& info,
+                            const LabelOptions& options) {
+  DirectionSet out(options.dedup_angle_deg);
+  const double near = 0.01 * info.diagonal;
+  const int32_t sampled = static_cast<int32_t>(net.face_first.size());
+  for (const FaceInfo& f : info.faces) {
+    if (f.surface == SurfaceType::kPlane && f.index < sampled) {
+      Vec3 sum = Vec3::Zero();
+      const int32_t first = net.face_first[f.index];
+      for (int32_t i = first; i < first + net.face_count[f.index]; ++i)
+        sum += net.points[i].area * net.points[i].normal;
+      out.Add(sum, f.area);
+    }
+    if (f.revolution_surface) {
+      out.Add(f.axis_direction, f.area);
+      const Vec3 a = f.axis_direction.normalized();
+      const Vec3 foot = f.axis_point + (info.centroid - f.axis_point).dot(a) * a;
+      if ((foot - info.centroid).norm() > near) out.Add(foot - info.centroid, f.area);
+    }
+    if (f.extrusion_surface) out.Add(f.extrusion_direction, f.area);
+  }
+  for (const FaceInfo& f : info.faces) {
+    if (f.index >= sampled || net.face_count[f.index] == 0) continue;
+    Vec3 sum = Vec3::Zero();
+    double area = 0.0;
+    const int32_t first = net.face_first[f.index];
+    for (int32_t i = first; i < first + net.face_count[f.index]; ++i) {
+      sum += net.points[i].area * net.points[i].position;
+      area += net.points[i].area;
+    }
+    if (!(area > 0.0)) continue;
+    const Vec3 u = sum / area - info.centroid;
+    if (u.norm() > near) out.Add(u, f.area);
+  }
+  return out;
+}
+
+// The candidate directions (mirror normals and rotation axes alike): the
+// principal axes; the heaviest face directions; cross products, sums and
+// differences (bisectors) of pairs among the principal axes and the first
+// pair_directions face directions; cross products of the principal axes
+// and the three heaviest face directions with every face direction.
+std::vector<Vec3> CandidateDirections(const SampleNet& net, const ModelInfo& info,
+                                      const LabelOptions& options) {
+  const Mat3 principal = PrincipalAxes(net, info.centroid);
+  std::vector<Vec3> faces = FaceDirections(net, info, options).ByWeight();
+  if (static_cast<int32_t>(faces.size()) > options.max_face_directions)
+    faces.resize(options.max_face_directions);
+  // Face directions first: they are exact, the principal axes only as
+  // good as the sampling, and the first of two close directions is kept.
+  DirectionSet out(options.dedup_angle_deg);
+  std::vector<Vec3> pair_set, cross_set;
+  for (size_t i = 0; i < faces.size(); ++i) {
+    out.Add(faces[i]);
+    if (static_cast<int32_t>(i) < options.pair_directions) pair_set.push_back(faces[i]);
+    if (i < 3) cross_set.push_back(faces[i]);
+  }
+  for (int c = 0; c < 3; ++c) {
+    out.Add(principal.col(c));
+    pair_set.push_back(principal.col(c));
+    cross_set.push_back(principal.col(c));
+  }
+  // Products of (nearly) parallel directions are noise: skipped.
+  const double cos_parallel = std::cos(Radians(options.dedup_angle_deg));
+  for (size_t i = 0; i < pair_set.size(); ++i)
+    for (size_t j = i + 1; j < pair_set.size(); ++j) {
+      const Vec3& a = pair_set[i];
+      const Vec3 b = a.dot(pair_set[j]) < 0 ? Vec3(-pair_set[j]) : pair_set[j];
+      if (a.dot(b) >= cos_parallel) continue;
+      out.Add(a.cross(b));
+      out.Add(a + b);
+      out.Add(a - b);
+    }
+  for (const Vec3& a : cross_set)
+    for (const Vec3& b : faces)
+      if (std::abs(a.dot(b)) < cos_parallel) out.Add(a.cross(b));
+  return out.dirs();
+}
+
+// The smallest n in [2, max_order] with angle a multiple of 360/n degrees
+// within tolerance; 0 when none.
+int32_t OrderOfAngle(double angle, int32_t max_order, double tolerance) {
+  for (int32_t n = 2; n <= max_order; ++n) {
+    const double step = 2.0 * kPi / n;
+    const double k = std::round(angle / step);
+    if (k >= 1 && std::abs(angle - k * step) <= tolerance) return n;
+  }
+  return 0;
+}
+
+// What was found about one candidate direction.
+struct DirectionState {
+  Vec3 direction;
+  bool mirror_tested = false;
+  double mirror_coverage = 0.0;  // when kept
+  bool mirror = false;
+  std::map<int32_t, double> rotation_coverage;  // order -> coverage, tested orders
+  int32_t order = 1;             // largest passing order
+  bool continuous = false;
+  bool plane_through_tested = false;  // continuous: a plane containing it
+  double axis_coverage = 0.0;
+};
+
+// Runs the tests on candidate directions, remembering every result.
+class ElementTester {
+ public:
+  ElementTester(const SampledSurface& surface, const Vec3& centroid,
+                const LabelOptions& options, std::vector<LabelTest>* record)
+      : surface_(surface), c_(centroid), options_(options), record_(record),
+        directions_(options.dedup_angle_deg) {}
+
+  // Tests d (new or known) as a mirror normal and as an axis, with the
+  // extra rotation order `hint` (0: none). Returns its index.
+  // Directions perpendicular to a continuous axis are skipped once one
+  // plane containing that axis has been tested: every such plane is a
+  // mirror when one is, and the half-turns about them follow from the
+  // mirror perpendicular to the axis (a washer would otherwise keep
+  // hundreds of them).
+  int32_t Test(const Vec3& d, int32_t hint = 0) {
+    const double norm = d.norm();
+    if (!(norm > 1e-9)) return -1;
+    for (const Vec3& c : continuous_)
+      if (std::abs(c.dot(d) / norm) <= sin_perpendicular_) return -1;
+    const int32_t i = directions_.Add(d);
+    if (i < 0) return -1;
+    if (i == static_cast<int32_t>(states_.size())) {
+      DirectionState fresh;
+      fresh.direction = directions_.dirs()[i];
+      states_.push_back(fresh);
+    }
+    DirectionState& s = states_[i];
+    if (!s.mirror_tested) {
+      s.mirror_tested = true;
+      s.mirror_coverage = Run("mirror", s.direction, 0.0,
+                              RigidTransform::Mirror(s.direction, c_));
+      s.mirror = s.mirror_coverage >= options_.min_coverage;
+    }
+    TestAxis(s, hint);
+    if (states_[i].continuous && !states_[i].plane_through_tested) {
+      states_[i].plane_through_tested = true;
+      const Vec3 a = states_[i].direction;
+      Test(a.cross(std::abs(a.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()));
+      continuous_.push_back(a);
+    }
+    return i;
+  }
+
+  // The rotoreflection by 360/m degrees about d; coverage.
+  double Rotoreflection(const Vec3& d, int32_t m) {
+    const double angle = 2.0 * kPi / m;
+    return Run("rotoreflection", d, 360.0 / m,
+               RigidTransform::Mirror(d, c_).Compose(RigidTransform::Rotation(d, angle, c_)));
+  }
+  double Inversion() {
+    return Run("inversion", Vec3::UnitZ(), 0.0, {-Mat3::Identity(), 2.0 * c_});
+  }
+
+  std::vector<DirectionState>& states() { return states_; }
+  int32_t candidates() const { return static_cast<int32_t>(states_.size()); }
+
+ private:
+  double Run(const char* kind, const Vec3& d, double angle_deg, const RigidTransform& t) {
+    const bool exact = record_ != nullptr;
+    const double coverage = surface_.Coverage(t, options_.min_coverage, !exact);
+    if (record_) record_->push_back({kind, d, angle_deg, coverage});
+    return coverage;
+  }
+
+  // Whether the rotation by 360/n passes (cached per direction and n).
+  // An order above the tested range counts only when its divisors in that
+  // range passed (they were tested first: C_n contains C_d) and its power
+  // nearest a half-turn (k = floor(n/2)) passes too: on a part that is
+  // round but for features of a few percent of the area, small turns pass
+  // (360/57 on a flange with a hub) where large ones do not.
+  bool Rotation(DirectionState& s, int32_t n) {
+    auto it = s.rotation_coverage.find(n);
+    if (it == s.rotation_coverage.end()) {
+      double c = Run("rotation", s.direction, 360.0 / n,
+                     RigidTransform::Rotation(s.direction, 2.0 * kPi / n, c_));
+      if (n > options_.max_tested_order && c >= options_.min_coverage) {
+        for (int32_t d = 2; d <= options_.max_tested_order; ++d)
+          if (n % d == 0 && !(s.rotation_coverage.count(d) &&
+                              s.rotation_coverage[d] >= options_.min_coverage))
+            c = 0.0;
+        const int32_t k = n / 2;
+        if (c > 0.0)
+          c = std::min(c, Run("rotation", s.direction, 360.0 * k / n,
+                              RigidTransform::Rotation(s.direction, 2.0 * kPi * k / n, c_)));
+      }
+      it = s.rotation_coverage.emplace(n, c).first;
+    }
+    const bool pass = it->second >= options_.min_coverage;
+    if (pass && n > s.order) {
+      s.order = n;
+      s.axis_coverage = it->second;
+    }
+    return pass;
+  }
+
+  // Orders 2..max_tested_order; all passing: the continuous test (15
+  // degrees and three angles of no finite order); otherwise multiples of
+  // the largest passing order and the hint, up to max_order.
+  void TestAxis(DirectionState& s, int32_t hint) {
+    if (s.continuous) return;
+    bool all = true;
+    for (int32_t n = 2; n <= options_.max_tested_order; ++n) all &= Rotation(s, n);
+    if (all && !s.rotation_coverage.count(-1)) {
+      s.rotation_coverage[-1] = 0.0;  // the continuous test ran
+      double worst = 1.0;
+      for (double angle : {2.0 * kPi / 24.0, 1.0, std::sqrt(2.0), kPi * (std::sqrt(5.0) - 1.0)}) {
+        const double c = Run("rotation", s.direction, angle * 180.0 / kPi,
+                             RigidTransform::Rotation(s.direction, angle, c_));
+        worst = std::min(worst, c);
+        if (c < options_.min_coverage) break;
+      }
+      if (worst >= options_.min_coverage) {
+        s.continuous = true;
+        s.order = 0;
+        s.axis_coverage = worst;
+        return;
+      }
+    }
+    if (s.order >= 2)
+      for (int32_t n = 2 * s.order; n <= options_.max_order; n += s.order) Rotation(s, n);
+    if (hint > s.order && hint <= options_.max_order) {
+      // A hint of order n implies its divisors: test n only when its
+      // largest proper divisor part passed (cheap anyway when it fails).
+      Rotation(s, hint);
+      if (s.order == hint)
+        for (int32_t n = 2 * hint; n <= options_.max_order; n += hint) Rotation(s, n);
+    }
+  }
+
+  const SampledSurface& surface_;
+  Vec3 c_;
+  const LabelOptions& options_;
+  std::vector<LabelTest>* record_;
+  DirectionSet directions_;
+  std::vector<DirectionState> states_;
+  std::vector<Vec3> continuous_;  // continuous axes with a plane through them tested
+  double sin_perpendicular_ = std::sin(Radians(1.0));
+};
+
+// Linear parts of the kept finite elements (mirrors, minimal rotations).
+std::vector<Mat3> KeptLinearParts(const std::vector<DirectionState>& states) {
+  std::vector<Mat3> out;
+  for (const DirectionState& s : states) {
+    if (s.mirror) out.push_back(MirrorMatrix(s.direction));
+    if (!s.continuous && s.order >= 2)
+      out.push_back(Eigen::AngleAxisd(2.0 * kPi / s.order, s.direction).toRotationMatrix());
+  }
+  return out;
+}
+
+// Closes the kept elements over composition: the axes of products of two
+// kept elements (with the order their angle implies) and the images of
+// kept directions under kept elements are tested too, until nothing new
+// is kept (at most four rounds). Finds the 3-fold axes of a cube from its
+// 4-fold ones, and orders above max_tested_order from pairs of mirrors.
+void CloseOverComposition(ElementTester& tester, const LabelOptions& options) {
+  const double angle_tol = Radians(options.dedup_angle_deg);
+  size_t kept_before = 0;
+  for (int round = 0; round < 4; ++round) {
+    const std::vector<Mat3> g = KeptLinearParts(tester.states());
+    if (g.size() == kept_before) break;
+    kept_before = g.size();
+    std::vector<std::pair<Vec3, int32_t>> proposals;
+    for (size_t i = 0; i < g.size(); ++i)
+      for (size_t j = 0; j < g.size(); ++j) {
+        const Mat3 p = g[i] * g[j];
+        const bool direct = p.determinant() > 0;
+        const Eigen::AngleAxisd aa(direct ? p : Mat3(-p));
+        if (aa.angle() < angle_tol) continue;
+        proposals.push_back(
+            {aa.axis(), direct ? OrderOfAngle(aa.angle(), options.max_order, angle_tol) : 0});
+      }
+    std::vector<Vec3> kept_dirs;
+    for (const DirectionState& s : tester.states())
+      if (s.mirror || s.order >= 2) kept_dirs.push_back(s.direction);
+    for (const Mat3& m : g)
+      for (const Vec3& d : kept_dirs) proposals.push_back({m * d, 0});
+    for (const auto& [d, hint] : proposals) tester.Test(d, hint);
+  }
+}
+
+// A kept finite element of a direction: its mirror or its axis's
+// smallest rotation.
+struct KeptElement {
+  int32_t state = 0;
+  bool mirror = false;
+  Mat3 linear = Mat3::Identity();
+  double coverage = 0.0;
+};
+
+std::vector<KeptElement> KeptElements(const std::vector<DirectionState>& states) {
+  std::vector<KeptElement> out;
+  for (size_t i = 0; i < states.size(); ++i) {
+    const DirectionState& s = states[i];
+    if (s.mirror)
+      out.push_back({static_cast<int32_t>(i), true, MirrorMatrix(s.direction), s.mirror_coverage});
+    if (!s.continuous && s.order >= 2)
+      out.push_back({static_cast<int32_t>(i), false,
+                     Eigen::AngleAxisd(2.0 * kPi / s.order, s.direction).toRotationMatrix(),
+                     s.axis_coverage});
+  }
+  return out;
+}
+
+// Drops soft elements (coverage below consistent_coverage) whose product
+// with a kept element fails, weakest first, until the rest compose
+// consistently; an axis drops to its largest passing divisor order.
+void KeepConsistentElements(ElementTester& tester, const SampledSurface& surface,
+                            const Vec3& centroid, const LabelOptions& options) {
+  std::vector<std::pair<Mat3, bool>> tested;  // products already tested
+  auto passes = [&](const Mat3& p) {
+    for (const auto& [m, pass] : tested)
+      if ((m - p).cwiseAbs().maxCoeff() < 1e-6) return pass;
+    const bool pass = surface.Coverage({p, centroid - p * centroid}, options.min_coverage,
+                                       /*early_stop=*/true) >= options.min_coverage;
+    tested.push_back({p, pass});
+    return pass;
+  };
+  std::vector<DirectionState>& states = tester.states();
+  for (int round = 0; round < 64; ++round) {
+    std::vector<KeptElement> kept = KeptElements(states);
+    std::stable_sort(kept.begin(), kept.end(), [](const KeptElement& a, const KeptElement& b) {
+      return a.coverage < b.coverage;
+    });
+    bool changed = false;
+    for (const KeptElement& g : kept) {
+      if (g.coverage >= options.consistent_coverage) break;
+      bool consistent = true;
+      for (const KeptElement& k : kept) {
+        const Mat3 p = g.linear * k.linear;
+        if ((p - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6) continue;
+        if (!passes(p)) {
+          consistent = false;
+          break;
+        }
+      }
+      if (consistent) continue;
+      DirectionState& s = states[g.state];
+      if (g.mirror) {
+        s.mirror = false;
+      } else {
+        const int32_t n = s.order;
+        s.order = 1;
+        for (const auto& [d, c] : s.rotation_coverage)
+          if (d >= 2 && d < n && n % d == 0 && c >= options.min_coverage && d > s.order) {
+            s.order = d;
+            s.axis_coverage = c;
+          }
+      }
+      changed = true;
+      break;  // re-rank after every change
+    }
+    if (!changed) break;
+  }
+}
+
+// The point group of the kept elements by core/part_symmetry.h's rule:
+// each element becomes a whole-part Symmetry (coverage from the test,
+// no patches), a continuous axis a revolution group.
+std::string NameGroup(const SymmetryLabels& labels, const std::vector<DirectionState>& states,
+                      const LabelOptions& options) {
+  std::vector<Symmetry> symmetries;
+  std::vector<SymmetryGroup> groups;
+  auto add = [&](IsometryClass cls, const Vec3& d, double angle, double coverage) {
+    Symmetry s;
+    s.id = static_cast<int32_t>(symmetries.size());
+    s.params.cls = cls;
+    s.params.axis_point = s.params.plane_point = labels.centroid;
+    s.params.axis_direction = s.params.plane_normal = d;
+    s.params.angle = angle;
+    s.coverage = coverage;
+    symmetries.push_back(s);
+    return s.id;
+  };
+  for (const DirectionState& s : states) {
+    if (s.mirror) add(IsometryClass::kReflection, s.direction, 0.0, s.mirror_coverage);
+    if (s.continuous) {
+      SymmetryGroup g;
+      g.type = GroupType::kRevolution;
+      g.order = 0;
+      g.axis_point = labels.centroid;
+      g.axis_direction = s.direction;
+      g.coverage = s.axis_coverage;
+      g.members = {add(IsometryClass::kRotation, s.direction, 2.0 * kPi / 24.0, s.axis_coverage)};
+      groups.push_back(g);
+    } else if (s.order >= 2) {
+      add(IsometryClass::kRotation, s.direction, 2.0 * kPi / s.order, s.axis_coverage);
+    }
+  }
+  if (labels.inversion) add(IsometryClass::kRotoreflection, Vec3::UnitZ(), kPi, labels.inversion_coverage);
+  for (const LabelAxis& a : labels.rotoreflections)
+    add(IsometryClass::kRotoreflection, a.direction, 2.0 * kPi / a.order, a.coverage);
+  PartSymmetryOptions part;
+  part.min_coverage = options.min_coverage;
+  part.min_face_overlap = 0.0;
+  part.angle_tolerance_deg = std::max(1.0, options.dedup_angle_deg);
+  part.max_order = options.max_order;
+  return WholePartSymmetry(symmetries, groups, labels.diagonal, part).schoenflies;
+}
+
+// Lists the kept elements; with a continuous axis, leaves out the mirrors
+// containing it and the half-turns perpendicular to it (implied).
+void ListElements(const std::vector<DirectionState>& states, SymmetryLabels& labels) {
+  const double sin_tol = std::sin(Radians(1.0));
+  std::vector<Vec3> continuous;
+  for (const DirectionState& s : states)
+    if (s.continuous) continuous.push_back(s.direction);
+  auto implied_mirror = [&](const Vec3& n) {
+    for (const Vec3& d : continuous)
+      if (std::abs(n.dot(d)) <= sin_tol) return true;
+    return false;
+  };
+  auto implied_half_turn = [&](const Vec3& a) {
+    for (const Vec3& d : continuous)
+      if (std::abs(a.dot(d)) <= sin_tol) return true;
+    return false;
+  };
+  for (const DirectionState& s : states) {
+    if (s.mirror && !implied_mirror(s.direction))
+      labels.mirrors.push_back({s.direction, labels.centroid, s.mirror_coverage});
+    if (s.continuous) {
+      labels.axes.push_back({s.direction, labels.centroid, 0, true, s.axis_coverage});
+    } else if (s.order >= 2 && !(s.order == 2 && implied_half_turn(s.direction))) {
+      labels.axes.push_back({s.direction, labels.centroid, s.order, false, s.axis_coverage});
+    }
+  }
+  std::stable_sort(labels.axes.begin(), labels.axes.end(), [](const LabelAxis& a, const LabelAxis& b) {
+    if (a.continuous != b.continuous) return a.continuous;
+    return a.order > b.order;
+  });
+}
+
+}  // namespace
+
+SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
+                             const LabelOptions& options) {
+  SymmetryLabels labels;
+  labels.centroid = info.centroid;
+  labels.diagonal = info.diagonal;
+  labels.min_coverage = options.min_coverage;
+  labels.distance_tolerance = options.distance_tolerance;
+  labels.samples = net.size();
+  if (net.points.empty() || !(info.diagonal > 0.0)) return labels;
+
+  // Index the samples; test every candidate direction; close over
+  // composition; then the inversion and the rotoreflections of kept axes.
+  const SampledSurface surface(net, info.diagonal, options);
+  ElementTester tester(surface, info.centroid, options,
+                       options.record_tests ? &labels.tests : nullptr);
+  for (const Vec3& d : CandidateDirections(net, info, options)) tester.Test(d);
+  CloseOverComposition(tester, options);
+  KeepConsistentElements(tester, surface, info.centroid, options);
+  labels.candidates = tester.candidates();
+
+  labels.inversion_coverage = tester.Inversion();
+  labels.inversion = labels.inversion_coverage >= options.min_coverage;
+  // S_m about a kept axis of order n: m = 2n (D_nd, S_2n) or n (with a
+  // perpendicular mirror); the larger passing one, m >= 3 (S_2 is the
+  // inversion).
+  for (const DirectionState& s : tester.states()) {
+    if (s.continuous || s.order < 2) continue;
+    for (int32_t m : {2 * s.order, s.order}) {
+      if (m < 3) continue;
+      const double c = tester.Rotoreflection(s.direction, m);
+      if (c >= options.min_coverage) {
+        labels.rotoreflections.push_back({s.direction, labels.centroid, m, false, c});
+        break;
+      }
+    }
+  }
+  labels.schoenflies = NameGroup(labels, tester.states(), options);
+  ListElements(tester.states(), labels);
+  return labels;
+}
+
+double SymmetryCoverage(const SampleNet& net, const ModelInfo& info, const RigidTransform& t,
+                        const LabelOptions& options) {
+  if (net.points.empty() || !(info.diagonal > 0.0)) return 0.0;
+  const SampledSurface surface(net, info.diagonal, options);
+  return surface.Coverage(t, options.min_coverage, /*early_stop=*/false);
+}
+
+}  // namespace isodex
