@@ -5,9 +5,9 @@
 #include <array>
 #include <cmath>
 #include <map>
-#include <memory>
 #include <numeric>
 #include <random>
+#include <tuple>
 
 #include "core/detection.h"
 #include "core/part_symmetry.h"
@@ -98,11 +98,11 @@ class SampledSurface {
       visited += p.area;
       if (!Contains(t.Apply(p.position), t.ApplyLinear(p.normal))) failed += p.area;
       if (!early_stop) continue;
-      if (failed > budget) return std::min(1.0 - failed / area_, min_coverage - 1e-9);
+      if (failed > budget) return std::clamp(1.0 - failed / area_, 0.0, min_coverage - 1e-9);
       if ((n + 1 == 64 && failed > 0.5 * visited) || (n + 1 == 256 && failed > 0.25 * visited))
-        return std::min(1.0 - failed / visited, min_coverage - 1e-9);
+        return std::clamp(1.0 - failed / visited, 0.0, min_coverage - 1e-9);
     }
-    return 1.0 - failed / area_;
+    return std::clamp(1.0 - failed / area_, 0.0, 1.0);
   }
 
  private:
@@ -401,6 +401,8 @@ class ElementTester {
   }
 
   std::vector<DirectionState>& states() { return states_; }
+  // Index of the known direction within the dedup angle of d, or -1.
+  int32_t Find(const Vec3& d) const { return directions_.Find(d); }
   int32_t candidates() const { return static_cast<int32_t>(states_.size()); }
 
  private:
@@ -551,55 +553,144 @@ std::vector<KeptElement> KeptElements(const std::vector<DirectionState>& states)
   return out;
 }
 
-// Drops soft elements (coverage below consistent_coverage) whose product
-// with a kept element fails, weakest first, until the rest compose
-// consistently; an axis drops to its largest passing divisor order.
+// Non-maximum suppression of kept elements closer than merge_angle_deg:
+// the best mirror (coverage) and the best axis (continuous, then order,
+// then coverage) of each neighbourhood stay.
+void MergeNearbyElements(std::vector<DirectionState>& states, const LabelOptions& options) {
+  const double cos_merge = std::cos(Radians(options.merge_angle_deg));
+  std::vector<size_t> idx(states.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  auto near = [&](size_t a, size_t b) {
+    return std::abs(states[a].direction.dot(states[b].direction)) >= cos_merge;
+  };
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+    return states[a].mirror_coverage > states[b].mirror_coverage;
+  });
+  std::vector<size_t> winners;
+  for (size_t i : idx) {
+    if (!states[i].mirror) continue;
+    bool shadowed = false;
+    for (size_t w : winners) shadowed |= near(i, w);
+    if (shadowed) states[i].mirror = false;
+    else winners.push_back(i);
+  }
+  auto rank = [&](const DirectionState& s) {
+    return std::make_tuple(s.continuous, s.order, s.axis_coverage);
+  };
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](size_t a, size_t b) { return rank(states[a]) > rank(states[b]); });
+  winners.clear();
+  for (size_t i : idx) {
+    DirectionState& s = states[i];
+    if (!s.continuous && s.order < 2) continue;
+    bool shadowed = false;
+    for (size_t w : winners) shadowed |= near(i, w);
+    if (!shadowed) {
+      winners.push_back(i);
+      continue;
+    }
+    s.continuous = false;
+    s.order = 1;
+  }
+}
+
+// Whether the linear map p (about the centroid) is in the group of the
+// kept elements: a rotation about a kept axis by a multiple of its angle
+// (any angle about a continuous one), a kept mirror (or one containing a
+// continuous axis), or another rotoreflection that passes the test.
+class KeptGroup {
+ public:
+  KeptGroup(ElementTester& tester, const SampledSurface& surface, const Vec3& centroid,
+            const LabelOptions& options)
+      : tester_(tester), surface_(surface), c_(centroid), options_(options),
+        angle_tol_(Radians(std::max(1.0, options.dedup_angle_deg))) {}
+
+  bool Contains(const Mat3& p) {
+    if ((p - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6) return true;
+    const std::vector<DirectionState>& states = tester_.states();
+    if (p.determinant() > 0) {
+      const Eigen::AngleAxisd aa(p);
+      // A half-turn about a line perpendicular to a continuous axis whose
+      // perpendicular plane is a mirror (D_inf_h): those directions are
+      // not tested (ElementTester::Test).
+      if (std::abs(aa.angle() - kPi) <= angle_tol_)
+        for (const DirectionState& s : states)
+          if (s.continuous && s.mirror && std::abs(s.direction.dot(aa.axis())) <= std::sin(angle_tol_))
+            return true;
+      const int32_t i = tester_.Find(aa.axis());
+      if (i < 0) return false;
+      const DirectionState& s = states[i];
+      if (s.continuous) return true;
+      if (s.order < 2) return false;
+      const double step = 2.0 * kPi / s.order;
+      return std::abs(aa.angle() - std::round(aa.angle() / step) * step) <= angle_tol_;
+    }
+    const Eigen::AngleAxisd aa(Mat3(-p));
+    if (std::abs(aa.angle() - kPi) <= angle_tol_) {  // a mirror, normal aa.axis()
+      for (const DirectionState& s : states)
+        if (s.continuous && std::abs(s.direction.dot(aa.axis())) <= std::sin(angle_tol_))
+          return true;
+      const int32_t i = tester_.Find(aa.axis());
+      return i >= 0 && states[i].mirror;
+    }
+    return Passes(p);
+  }
+
+ private:
+  bool Passes(const Mat3& p) {
+    for (const auto& [m, pass] : tested_)
+      if ((m - p).cwiseAbs().maxCoeff() < 1e-6) return pass;
+    const bool pass = surface_.Coverage({p, c_ - p * c_}, options_.min_coverage,
+                                        /*early_stop=*/true) >= options_.min_coverage;
+    tested_.push_back({p, pass});
+    return pass;
+  }
+
+  ElementTester& tester_;
+  const SampledSurface& surface_;
+  Vec3 c_;
+  const LabelOptions& options_;
+  double angle_tol_;
+  std::vector<std::pair<Mat3, bool>> tested_;  // rotoreflections tested
+};
+
+// Makes the kept elements a group: while the product of two kept
+// elements (or of one with itself) is not in the kept group, the weaker
+// (lower coverage) of the pair is to blame, and the weakest of the blamed
+// is dropped; an axis drops to its next lower passing order. On a
+// nearly round part (a radial capacitor whose leads are 4% of its area)
+// mirrors at many angles pass on their own, and on a small one mirrors
+// half a degree off the true ones are within the distance tolerance;
+// pairs of them compose to rotations the axis does not have.
 void KeepConsistentElements(ElementTester& tester, const SampledSurface& surface,
                             const Vec3& centroid, const LabelOptions& options) {
-  std::vector<std::pair<Mat3, bool>> tested;  // products already tested
-  auto passes = [&](const Mat3& p) {
-    for (const auto& [m, pass] : tested)
-      if ((m - p).cwiseAbs().maxCoeff() < 1e-6) return pass;
-    const bool pass = surface.Coverage({p, centroid - p * centroid}, options.min_coverage,
-                                       /*early_stop=*/true) >= options.min_coverage;
-    tested.push_back({p, pass});
-    return pass;
-  };
+  KeptGroup group(tester, surface, centroid, options);
   std::vector<DirectionState>& states = tester.states();
-  for (int round = 0; round < 64; ++round) {
-    std::vector<KeptElement> kept = KeptElements(states);
-    std::stable_sort(kept.begin(), kept.end(), [](const KeptElement& a, const KeptElement& b) {
-      return a.coverage < b.coverage;
-    });
-    bool changed = false;
-    for (const KeptElement& g : kept) {
-      if (g.coverage >= options.consistent_coverage) break;
-      bool consistent = true;
-      for (const KeptElement& k : kept) {
-        const Mat3 p = g.linear * k.linear;
-        if ((p - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6) continue;
-        if (!passes(p)) {
-          consistent = false;
-          break;
+  for (;;) {
+    const std::vector<KeptElement> kept = KeptElements(states);
+    int32_t blamed = -1;  // index into kept
+    for (size_t i = 0; i < kept.size(); ++i)
+      for (size_t j = i; j < kept.size(); ++j) {
+        const size_t weaker = kept[j].coverage < kept[i].coverage ? j : i;
+        if (blamed >= 0 && kept[weaker].coverage >= kept[blamed].coverage) continue;
+        if (!group.Contains(kept[i].linear * kept[j].linear) ||
+            !group.Contains(kept[j].linear * kept[i].linear))
+          blamed = static_cast<int32_t>(weaker);
+      }
+    if (blamed < 0) return;
+    const KeptElement& g = kept[blamed];
+    DirectionState& s = states[g.state];
+    if (g.mirror) {
+      s.mirror = false;
+    } else {
+      const int32_t n = s.order;
+      s.order = 1;
+      for (const auto& [m, c] : s.rotation_coverage)
+        if (m >= 2 && m < n && c >= options.min_coverage && m > s.order) {
+          s.order = m;
+          s.axis_coverage = c;
         }
-      }
-      if (consistent) continue;
-      DirectionState& s = states[g.state];
-      if (g.mirror) {
-        s.mirror = false;
-      } else {
-        const int32_t n = s.order;
-        s.order = 1;
-        for (const auto& [d, c] : s.rotation_coverage)
-          if (d >= 2 && d < n && n % d == 0 && c >= options.min_coverage && d > s.order) {
-            s.order = d;
-            s.axis_coverage = c;
-          }
-      }
-      changed = true;
-      break;  // re-rank after every change
     }
-    if (!changed) break;
   }
 }
 
@@ -698,6 +789,7 @@ SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
                        options.record_tests ? &labels.tests : nullptr);
   for (const Vec3& d : CandidateDirections(net, info, options)) tester.Test(d);
   CloseOverComposition(tester, options);
+  MergeNearbyElements(tester.states(), options);
   KeepConsistentElements(tester, surface, info.centroid, options);
   labels.candidates = tester.candidates();
 

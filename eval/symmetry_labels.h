@@ -42,24 +42,25 @@ struct LabelOptions {
   int32_t max_order = 64;
   // Candidate directions closer than this (degrees, either sign) are one.
   double dedup_angle_deg = 0.5;
+  // Kept mirrors (axes) closer than this are one element, the best of
+  // them kept (coverage; for axes continuous, then order, first). Default
+  // 2: on a small or nearly round part a plane half a degree off the true
+  // one passes the distance tolerance too; distinct planes of D_nh are
+  // 180/n degrees apart (2.8 at max_order 64).
+  double merge_angle_deg = 2.0;
   // Face directions (planar normals, axes of revolution surfaces) kept as
   // candidates, largest area first; pairwise cross products and bisectors
   // are formed among the first `pair_directions` of them (with the
   // principal axes). Bounds the candidate set to a few hundred directions.
   int32_t max_face_directions = 64;
   int32_t pair_directions = 10;
-  // Kept elements form a group: an element covering less than this (a
-  // "soft" one) is dropped, weakest first, when its product with another
-  // kept element (or itself) fails min_coverage. Default 0.99. On a part
-  // that is round but for features of about 5% of the area, a turn by a
-  // few degrees and mirrors a few degrees off the true ones pass on their
-  // own; their products with the true elements do not.
-  double consistent_coverage = 0.99;
   // Seed of the order in which samples are visited (a test stops as soon
   // as the area that failed exceeds 1 - min_coverage).
   uint64_t seed = 1;
   // Record every test with its exact coverage in SymmetryLabels::tests
-  // (no early stop: slower). For inspecting a label by hand.
+  // (no early stop: much slower). For inspecting a label by hand: the kept
+  // elements are the passing tests less those merged (merge_angle_deg) or
+  // dropped to make the kept elements a group.
   bool record_tests = false;
 };
 

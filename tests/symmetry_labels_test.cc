@@ -137,16 +137,21 @@ TEST(SymmetryLabelsTest, MechanicalPartsInOtherPosesGetTheirTruePointGroup) {
 TEST(SymmetryLabelsTest, AStrictCoverageSeesSmallFeatures) { ExpectTruth(1, 0.995); }
 
 // A mirror image of a chiral (C_1) part is chiral too; the labels must not
-// find a symmetry in the copy that the original lacks.
+// find a symmetry in the copy that the original lacks. (The bracket's
+// asymmetry is a small feature: seen at a strict coverage.)
 TEST(SymmetryLabelsTest, MirroredChiralPartsStayC1) {
-  for (const char* name : {"negative-box-holes", "negative-fillet-hole",
-                           "bracket-unequal-offset-hole"}) {
+  for (const auto& [name, min_coverage] :
+       std::vector<std::pair<std::string, double>>{{"negative-box-holes", 0.95},
+                                                   {"negative-fillet-hole", 0.95},
+                                                   {"bracket-unequal-offset-hole", 0.995}}) {
     SCOPED_TRACE(name);
     const MechanicalPart& p = Part(name);
     ASSERT_EQ(p.truth.schoenflies, "C_1");
     const TopoDS_Shape mirrored =
         shapes::Transformed(p.shape, RigidTransform::Mirror(Vec3(0.3, -0.8, 0.5), p.center));
-    const SymmetryLabels labels = Label(mirrored, name);
+    LabelModelOptions options;
+    options.labels.min_coverage = min_coverage;
+    const SymmetryLabels labels = Label(mirrored, name, options);
     EXPECT_EQ(labels.schoenflies, "C_1");
     EXPECT_TRUE(labels.mirrors.empty());
     EXPECT_TRUE(labels.axes.empty());
@@ -167,10 +172,17 @@ TEST(SymmetryLabelsTest, LabelsDoNotDependOnTheUnit) {
       EXPECT_EQ(scaled.schoenflies, mm.schoenflies);
       EXPECT_NEAR(scaled.diagonal, factor * mm.diagonal, 1e-9 * factor * mm.diagonal);
       EXPECT_LT((scaled.centroid - factor * mm.centroid).norm(), 1e-9 * factor * mm.diagonal);
+      // The same planes (in any order: equal-area faces may rank apart by
+      // rounding), with the same coverage.
       ASSERT_EQ(scaled.mirrors.size(), mm.mirrors.size());
-      for (size_t i = 0; i < mm.mirrors.size(); ++i) {
-        EXPECT_GT(std::abs(scaled.mirrors[i].normal.dot(mm.mirrors[i].normal)), 1 - 1e-9);
-        EXPECT_NEAR(scaled.mirrors[i].coverage, mm.mirrors[i].coverage, 1e-3);
+      for (const LabelMirror& m : mm.mirrors) {
+        int same = 0;
+        for (const LabelMirror& s : scaled.mirrors)
+          if (std::abs(s.normal.dot(m.normal)) > 1 - 1e-9) {
+            ++same;
+            EXPECT_NEAR(s.coverage, m.coverage, 1e-3);
+          }
+        EXPECT_EQ(same, 1) << m.normal.transpose();
       }
       EXPECT_EQ(Orders(scaled.axes), Orders(mm.axes));
       EXPECT_EQ(scaled.inversion, mm.inversion);
@@ -215,12 +227,13 @@ TEST(SymmetryLabelsTest, EmptyNetIsC1) {
   EXPECT_TRUE(labels.mirrors.empty() && labels.axes.empty());
 }
 
-// With record_tests every test is listed with its exact coverage; the
-// kept elements are exactly the tests at or above min_coverage.
+// With record_tests every test is listed with its exact coverage; on a
+// clean part the kept elements are the tests at or above min_coverage.
 TEST(SymmetryLabelsTest, RecordedTestsExplainTheLabels) {
   const MechanicalPart& p = Part("box-fillet-top");  // C_2v
   LabelModelOptions options;
   options.labels.record_tests = true;
+  options.target_points = 8000;  // every test runs to the end: keep it cheap
   const SymmetryLabels labels = Label(p.shape, p.name, options);
   EXPECT_EQ(labels.schoenflies, "C_2v");
   int mirrors = 0, half_turns = 0;
