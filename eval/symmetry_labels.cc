@@ -1,6 +1,7 @@
 #include "eval/symmetry_labels.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -56,8 +57,8 @@ class SampledSurface {
       std::nth_element(spacing.begin(), spacing.begin() + k, spacing.end());
       h = std::max(h, spacing[k]);
     }
-    radius_ = 1.5 * h + tolerance_;
-    if (!(radius_ > 0.0)) radius_ = 1.0;
+    reach_ = 1.5 * h;
+    if (!(reach_ + tolerance_ > 0.0)) reach_ = 1.0;
     BuildGrid(net, box);
     order_.resize(net.points.size());
     std::iota(order_.begin(), order_.end(), 0);
@@ -67,20 +68,72 @@ class SampledSurface {
 
   double area() const { return area_; }
 
-  // Whether x (with mapped unit normal m) lies on the surface.
-  bool Contains(const Vec3& x, const Vec3& m) const {
+  // Whether x (with mapped unit normal m) lies within `tolerance` (at
+  // most 3 times the configured one: the grid's cells) of the surface.
+  bool Contains(const Vec3& x, const Vec3& m, double tolerance) const {
     const Eigen::Vector3d g = (x - origin_) / cell_;
     const int64_t cx = static_cast<int64_t>(std::floor(g.x()));
     const int64_t cy = static_cast<int64_t>(std::floor(g.y()));
     const int64_t cz = static_cast<int64_t>(std::floor(g.z()));
     if (cx < -1 || cy < -1 || cz < -1 || cx > dims_[0] || cy > dims_[1] || cz > dims_[2])
       return false;
-    if (InCell(cx, cy, cz, x, m)) return true;
+    if (InCell(cx, cy, cz, x, m, tolerance)) return true;
     for (int64_t ix = cx - 1; ix <= cx + 1; ++ix)
       for (int64_t iy = cy - 1; iy <= cy + 1; ++iy)
         for (int64_t iz = cz - 1; iz <= cz + 1; ++iz)
-          if ((ix != cx || iy != cy || iz != cz) && InCell(ix, iy, iz, x, m)) return true;
+          if ((ix != cx || iy != cy || iz != cz) && InCell(ix, iy, iz, x, m, tolerance))
+            return true;
     return false;
+  }
+
+  // Moves the fixed point of x -> linear (x - point) + point so that the
+  // samples it maps near the surface land on it: Gauss-Newton on the
+  // point-to-patch residuals r of a 2,048-sample prefix, the point's shift
+  // t entering as r + m . (I - linear) t (m the patch normal), inliers
+  // within 10, 5, 2.5 and 1.5 tolerances in turn. An asymmetric feature
+  // (a flat on an LED's rim, 2% of its area) pulls the whole part's
+  // centroid off the mirror plane of the rest by more than the distance
+  // tolerance. Only for elements that map at least `promising` of a
+  // 128-sample prefix within 10 tolerances; the point moves at most
+  // `max_shift`. False when it is not worth a retest.
+  bool Refine(const Mat3& linear, double promising, double max_shift, Vec3* point) const {
+    const Vec3 start = *point;
+    const Mat3 move = Mat3::Identity() - linear;
+    Vec3 q = start;
+    const std::array<double, 5> scales = {10.0, 10.0, 5.0, 2.5, 1.5};
+    for (size_t round = 0; round < scales.size(); ++round) {
+      const double scale = scales[round];
+      const bool gate = round == 0 && order_.size() > 128;
+      const size_t count = std::min<size_t>(gate ? 128 : 2048, order_.size());
+      const RigidTransform t{linear, q - linear * q};
+      Mat3 a = Mat3::Zero();
+      Vec3 b = Vec3::Zero();
+      double in = 0.0, all = 0.0;
+      for (size_t n = 0; n < count; ++n) {
+        const SamplePoint& p = net_.points[order_[n]];
+        all += p.area;
+        double r = 0.0;
+        Vec3 m = Vec3::Zero();
+        if (!Residual(t.Apply(p.position), t.ApplyLinear(p.normal), scale * tolerance_, &r, &m))
+          continue;
+        in += p.area;
+        const Vec3 g = move.transpose() * m;
+        a += p.area * g * g.transpose();
+        b -= p.area * r * g;
+      }
+      if (gate) {
+        if (!(all > 0.0) || in < promising * all) return false;
+        continue;  // the next round, with 10 tolerances again, moves the point
+      }
+      if (!(all > 0.0) || in < 0.5 * all) return false;
+      Eigen::JacobiSVD<Mat3> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      svd.setThreshold(1e-6);
+      q += svd.solve(b);
+      if ((q - start).norm() > max_shift) return false;
+    }
+    if ((q - start).norm() < 1e-3 * tolerance_) return false;
+    *point = q;
+    return true;
   }
 
   // Area fraction of the samples that t maps onto the surface. With
@@ -96,7 +149,7 @@ class SampledSurface {
     for (size_t n = 0; n < order_.size(); ++n) {
       const SamplePoint& p = net_.points[order_[n]];
       visited += p.area;
-      if (!Contains(t.Apply(p.position), t.ApplyLinear(p.normal))) failed += p.area;
+      if (!Contains(t.Apply(p.position), t.ApplyLinear(p.normal), tolerance_)) failed += p.area;
       if (!early_stop) continue;
       if (failed > budget) return std::clamp(1.0 - failed / area_, 0.0, min_coverage - 1e-9);
       if ((n + 1 == 64 && failed > 0.5 * visited) || (n + 1 == 256 && failed > 0.25 * visited))
@@ -111,7 +164,7 @@ class SampledSurface {
   void BuildGrid(const SampleNet& net, const Box3& box) {
     origin_ = box.IsEmpty() ? Vec3::Zero() : box.min;
     const Vec3 extent = box.IsEmpty() ? Vec3::Zero() : Vec3(box.max - box.min);
-    cell_ = radius_;
+    cell_ = reach_ + 3.0 * tolerance_;
     auto count = [&](double c) {
       return (extent / c).array().floor().cast<int64_t>() + 1;
     };
@@ -137,33 +190,72 @@ class SampledSurface {
     }
   }
 
-  bool InCell(int64_t ix, int64_t iy, int64_t iz, const Vec3& x, const Vec3& m) const {
+  // The patch residual (signed distance along its normal) of x with the
+  // smallest magnitude, at most `bound`, among the patches near x whose
+  // normal at the foot is within the normal tolerance of m; that normal.
+  bool Residual(const Vec3& x, const Vec3& m, double bound, double* r, Vec3* normal) const {
+    const Eigen::Vector3d g = (x - origin_) / cell_;
+    const int64_t cx = static_cast<int64_t>(std::floor(g.x()));
+    const int64_t cy = static_cast<int64_t>(std::floor(g.y()));
+    const int64_t cz = static_cast<int64_t>(std::floor(g.z()));
+    const double reach2 = (reach_ + bound) * (reach_ + bound);
+    bool found = false;
+    for (int64_t ix = std::max<int64_t>(cx - 1, 0); ix <= std::min(cx + 1, dims_[0] - 1); ++ix)
+      for (int64_t iy = std::max<int64_t>(cy - 1, 0); iy <= std::min(cy + 1, dims_[1] - 1); ++iy)
+        for (int64_t iz = std::max<int64_t>(cz - 1, 0); iz <= std::min(cz + 1, dims_[2] - 1); ++iz) {
+          const int64_t c = (ix * dims_[1] + iy) * dims_[2] + iz;
+          for (int32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j) {
+            if ((patches_[j].position - x).squaredNorm() > reach2) continue;
+            double rj;
+            Vec3 nj;
+            if (!PatchResidual(patches_[j], x, &rj, &nj) || std::abs(rj) > bound ||
+                std::abs(nj.dot(m)) < cos_normal_ || (found && std::abs(rj) >= std::abs(*r)))
+              continue;
+            *r = rj;
+            *normal = nj;
+            found = true;
+          }
+        }
+    return found;
+  }
+
+  bool InCell(int64_t ix, int64_t iy, int64_t iz, const Vec3& x, const Vec3& m,
+              double tolerance) const {
     if (ix < 0 || iy < 0 || iz < 0 || ix >= dims_[0] || iy >= dims_[1] || iz >= dims_[2])
       return false;
     const int64_t c = (ix * dims_[1] + iy) * dims_[2] + iz;
-    const double r2 = radius_ * radius_;
+    const double r = reach_ + tolerance;
     for (int32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j)
-      if ((patches_[j].position - x).squaredNorm() <= r2 && OnPatch(patches_[j], x, m))
+      if ((patches_[j].position - x).squaredNorm() <= r * r &&
+          OnPatch(patches_[j], x, m, tolerance))
         return true;
     return false;
   }
 
-  bool OnPatch(const Patch2& p, const Vec3& x, const Vec3& m) const {
+  bool OnPatch(const Patch2& p, const Vec3& x, const Vec3& m, double tolerance) const {
+    if ((x - p.position).squaredNorm() <= tolerance * tolerance) return true;
+    double r;
+    Vec3 n;
+    return PatchResidual(p, x, &r, &n) && std::abs(r) <= tolerance &&
+           std::abs(n.dot(m)) >= cos_normal_;
+  }
+
+  // x's height above p's biconic patch along p's normal, and the patch's
+  // unit normal at the foot (from the slopes dz/da, dz/db). False beyond
+  // the patch's equator.
+  static bool PatchResidual(const Patch2& p, const Vec3& x, double* r, Vec3* normal) {
     const Vec3 v = x - p.position;
-    if (v.squaredNorm() <= tolerance_ * tolerance_) return true;
     const double a = v.dot(p.t1), b = v.dot(p.t2);
     const double q2 = 1.0 - p.k1 * p.k1 * a * a - p.k2 * p.k2 * b * b;
-    if (q2 < 0.01) return false;  // beyond the patch's equator
+    if (q2 < 0.01) return false;
     const double q = std::sqrt(q2);
     const double s = p.k1 * a * a + p.k2 * b * b;
-    const double z = s / (1.0 + q);
-    if (std::abs(v.dot(p.normal) - z) > tolerance_) return false;
-    // Slopes of z (dz/da, dz/db) give the patch normal at the foot point.
+    *r = v.dot(p.normal) - s / (1.0 + q);
     const double d = (1.0 + q) * (1.0 + q);
     const double za = (2.0 * p.k1 * a * (1.0 + q) + s * p.k1 * p.k1 * a / q) / d;
     const double zb = (2.0 * p.k2 * b * (1.0 + q) + s * p.k2 * p.k2 * b / q) / d;
-    const Vec3 n = (p.normal - za * p.t1 - zb * p.t2).normalized();
-    return std::abs(n.dot(m)) >= cos_normal_;
+    *normal = (p.normal - za * p.t1 - zb * p.t2).normalized();
+    return true;
   }
 
   const SampleNet& net_;
@@ -176,7 +268,7 @@ class SampledSurface {
   double area_ = 0.0;
   double tolerance_;
   double cos_normal_;
-  double radius_ = 0.0;
+  double reach_ = 0.0;  // tangential search radius: 1.5 spacings
 };
 
 // Unsigned directions, deduplicated within an angle; each with a weight
@@ -336,6 +428,10 @@ int32_t OrderOfAngle(double angle, int32_t max_order, double tolerance) {
 // What was found about one candidate direction.
 struct DirectionState {
   Vec3 direction;
+  // Points of the mirror plane and of the axis: the centroid, unless a
+  // test passed only after Refine moved them.
+  Vec3 mirror_point = Vec3::Zero();
+  Vec3 axis_point = Vec3::Zero();
   bool mirror_tested = false;
   double mirror_coverage = 0.0;  // when kept
   bool mirror = false;
@@ -349,10 +445,10 @@ struct DirectionState {
 // Runs the tests on candidate directions, remembering every result.
 class ElementTester {
  public:
-  ElementTester(const SampledSurface& surface, const Vec3& centroid,
+  ElementTester(const SampledSurface& surface, const Vec3& centroid, double diagonal,
                 const LabelOptions& options, std::vector<LabelTest>* record)
-      : surface_(surface), c_(centroid), options_(options), record_(record),
-        directions_(options.dedup_angle_deg) {}
+      : surface_(surface), c_(centroid), diagonal_(diagonal), options_(options),
+        record_(record), directions_(options.dedup_angle_deg) {}
 
   // Tests d (new or known) as a mirror normal and as an axis, with the
   // extra rotation order `hint` (0: none). Returns its index.
@@ -371,13 +467,14 @@ class ElementTester {
     if (i == static_cast<int32_t>(states_.size())) {
       DirectionState fresh;
       fresh.direction = directions_.dirs()[i];
+      fresh.mirror_point = fresh.axis_point = c_;
       states_.push_back(fresh);
     }
     DirectionState& s = states_[i];
     if (!s.mirror_tested) {
       s.mirror_tested = true;
-      s.mirror_coverage = Run("mirror", s.direction, 0.0,
-                              RigidTransform::Mirror(s.direction, c_));
+      s.mirror_coverage = Run("mirror", s.direction, 0.0, MirrorMatrix(s.direction),
+                              &s.mirror_point);
       s.mirror = s.mirror_coverage >= options_.min_coverage;
     }
     TestAxis(s, hint);
@@ -390,14 +487,18 @@ class ElementTester {
     return i;
   }
 
-  // The rotoreflection by 360/m degrees about d; coverage.
-  double Rotoreflection(const Vec3& d, int32_t m) {
-    const double angle = 2.0 * kPi / m;
-    return Run("rotoreflection", d, 360.0 / m,
-               RigidTransform::Mirror(d, c_).Compose(RigidTransform::Rotation(d, angle, c_)));
+  // The rotoreflection by 360/m degrees about the line through *point
+  // along d; the inversion through *point; any linear map about *point.
+  // Coverage; *point moves when only a refined point passes.
+  double Rotoreflection(const Vec3& d, int32_t m, Vec3* point) {
+    const Mat3 linear = MirrorMatrix(d) * Eigen::AngleAxisd(2.0 * kPi / m, d).toRotationMatrix();
+    return Run("rotoreflection", d, 360.0 / m, linear, point);
   }
-  double Inversion() {
-    return Run("inversion", Vec3::UnitZ(), 0.0, {-Mat3::Identity(), 2.0 * c_});
+  double Inversion(Vec3* point) {
+    return Run("inversion", Vec3::UnitZ(), 0.0, -Mat3::Identity(), point);
+  }
+  double Linear(const Mat3& linear, Vec3* point) {
+    return Run("product", Vec3::UnitZ(), 0.0, linear, point);
   }
 
   std::vector<DirectionState>& states() { return states_; }
@@ -406,11 +507,31 @@ class ElementTester {
   int32_t candidates() const { return static_cast<int32_t>(states_.size()); }
 
  private:
-  double Run(const char* kind, const Vec3& d, double angle_deg, const RigidTransform& t) {
+  // The test of x -> linear (x - *point) + *point; when it fails, once
+  // more about the refined point (SampledSurface::Refine), which replaces
+  // *point if that passes.
+  double Run(const char* kind, const Vec3& d, double angle_deg, const Mat3& linear, Vec3* point) {
     const bool exact = record_ != nullptr;
-    const double coverage = surface_.Coverage(t, options_.min_coverage, !exact);
-    if (record_) record_->push_back({kind, d, angle_deg, coverage});
+    const RigidTransform t{linear, *point - linear * *point};
+    double coverage = surface_.Coverage(t, options_.min_coverage, !exact);
+    Vec3 q = *point, used = *point;
+    if (coverage < options_.min_coverage && options_.refine &&
+        surface_.Refine(linear, options_.min_coverage - 0.1,
+                        (1.0 - options_.min_coverage) * diagonal_, &q)) {
+      const double refined = surface_.Coverage({linear, q - linear * q}, options_.min_coverage,
+                                               !exact);
+      if (refined >= options_.min_coverage) *point = q;
+      if (refined > coverage) {
+        coverage = refined;
+        used = q;
+      }
+    }
+    if (record_) record_->push_back({kind, d, angle_deg, used, coverage});
     return coverage;
+  }
+
+  Mat3 Turn(const Vec3& d, double angle) const {
+    return Eigen::AngleAxisd(angle, d).toRotationMatrix();
   }
 
   // Whether the rotation by 360/n passes (cached per direction and n).
@@ -422,8 +543,8 @@ class ElementTester {
   bool Rotation(DirectionState& s, int32_t n) {
     auto it = s.rotation_coverage.find(n);
     if (it == s.rotation_coverage.end()) {
-      double c = Run("rotation", s.direction, 360.0 / n,
-                     RigidTransform::Rotation(s.direction, 2.0 * kPi / n, c_));
+      double c = Run("rotation", s.direction, 360.0 / n, Turn(s.direction, 2.0 * kPi / n),
+                     &s.axis_point);
       if (n > options_.max_tested_order && c >= options_.min_coverage) {
         for (int32_t d = 2; d <= options_.max_tested_order; ++d)
           if (n % d == 0 && !(s.rotation_coverage.count(d) &&
@@ -432,7 +553,7 @@ class ElementTester {
         const int32_t k = n / 2;
         if (c > 0.0)
           c = std::min(c, Run("rotation", s.direction, 360.0 * k / n,
-                              RigidTransform::Rotation(s.direction, 2.0 * kPi * k / n, c_)));
+                              Turn(s.direction, 2.0 * kPi * k / n), &s.axis_point));
       }
       it = s.rotation_coverage.emplace(n, c).first;
     }
@@ -456,7 +577,7 @@ class ElementTester {
       double worst = 1.0;
       for (double angle : {2.0 * kPi / 24.0, 1.0, std::sqrt(2.0), kPi * (std::sqrt(5.0) - 1.0)}) {
         const double c = Run("rotation", s.direction, angle * 180.0 / kPi,
-                             RigidTransform::Rotation(s.direction, angle, c_));
+                             Turn(s.direction, angle), &s.axis_point);
         worst = std::min(worst, c);
         if (c < options_.min_coverage) break;
       }
@@ -480,6 +601,7 @@ class ElementTester {
 
   const SampledSurface& surface_;
   Vec3 c_;
+  double diagonal_;
   const LabelOptions& options_;
   std::vector<LabelTest>* record_;
   DirectionSet directions_;
@@ -600,9 +722,8 @@ void MergeNearbyElements(std::vector<DirectionState>& states, const LabelOptions
 // continuous axis), or another rotoreflection that passes the test.
 class KeptGroup {
  public:
-  KeptGroup(ElementTester& tester, const SampledSurface& surface, const Vec3& centroid,
-            const LabelOptions& options)
-      : tester_(tester), surface_(surface), c_(centroid), options_(options),
+  KeptGroup(ElementTester& tester, const Vec3& centroid, const LabelOptions& options)
+      : tester_(tester), c_(centroid), options_(options),
         angle_tol_(Radians(std::max(1.0, options.dedup_angle_deg))) {}
 
   bool Contains(const Mat3& p) {
@@ -640,14 +761,13 @@ class KeptGroup {
   bool Passes(const Mat3& p) {
     for (const auto& [m, pass] : tested_)
       if ((m - p).cwiseAbs().maxCoeff() < 1e-6) return pass;
-    const bool pass = surface_.Coverage({p, c_ - p * c_}, options_.min_coverage,
-                                        /*early_stop=*/true) >= options_.min_coverage;
+    Vec3 point = c_;
+    const bool pass = tester_.Linear(p, &point) >= options_.min_coverage;
     tested_.push_back({p, pass});
     return pass;
   }
 
   ElementTester& tester_;
-  const SampledSurface& surface_;
   Vec3 c_;
   const LabelOptions& options_;
   double angle_tol_;
@@ -662,9 +782,9 @@ class KeptGroup {
 // mirrors at many angles pass on their own, and on a small one mirrors
 // half a degree off the true ones are within the distance tolerance;
 // pairs of them compose to rotations the axis does not have.
-void KeepConsistentElements(ElementTester& tester, const SampledSurface& surface,
-                            const Vec3& centroid, const LabelOptions& options) {
-  KeptGroup group(tester, surface, centroid, options);
+void KeepConsistentElements(ElementTester& tester, const Vec3& centroid,
+                            const LabelOptions& options) {
+  KeptGroup group(tester, centroid, options);
   std::vector<DirectionState>& states = tester.states();
   for (;;) {
     const std::vector<KeptElement> kept = KeptElements(states);
@@ -701,11 +821,12 @@ std::string NameGroup(const SymmetryLabels& labels, const std::vector<DirectionS
                       const LabelOptions& options) {
   std::vector<Symmetry> symmetries;
   std::vector<SymmetryGroup> groups;
-  auto add = [&](IsometryClass cls, const Vec3& d, double angle, double coverage) {
+  auto add = [&](IsometryClass cls, const Vec3& d, double angle, double coverage,
+                 const Vec3& point) {
     Symmetry s;
     s.id = static_cast<int32_t>(symmetries.size());
     s.params.cls = cls;
-    s.params.axis_point = s.params.plane_point = labels.centroid;
+    s.params.axis_point = s.params.plane_point = point;
     s.params.axis_direction = s.params.plane_normal = d;
     s.params.angle = angle;
     s.coverage = coverage;
@@ -713,23 +834,28 @@ std::string NameGroup(const SymmetryLabels& labels, const std::vector<DirectionS
     return s.id;
   };
   for (const DirectionState& s : states) {
-    if (s.mirror) add(IsometryClass::kReflection, s.direction, 0.0, s.mirror_coverage);
+    if (s.mirror)
+      add(IsometryClass::kReflection, s.direction, 0.0, s.mirror_coverage, s.mirror_point);
     if (s.continuous) {
       SymmetryGroup g;
       g.type = GroupType::kRevolution;
       g.order = 0;
-      g.axis_point = labels.centroid;
+      g.axis_point = s.axis_point;
       g.axis_direction = s.direction;
       g.coverage = s.axis_coverage;
-      g.members = {add(IsometryClass::kRotation, s.direction, 2.0 * kPi / 24.0, s.axis_coverage)};
+      g.members = {add(IsometryClass::kRotation, s.direction, 2.0 * kPi / 24.0, s.axis_coverage,
+                       s.axis_point)};
       groups.push_back(g);
     } else if (s.order >= 2) {
-      add(IsometryClass::kRotation, s.direction, 2.0 * kPi / s.order, s.axis_coverage);
+      add(IsometryClass::kRotation, s.direction, 2.0 * kPi / s.order, s.axis_coverage,
+          s.axis_point);
     }
   }
-  if (labels.inversion) add(IsometryClass::kRotoreflection, Vec3::UnitZ(), kPi, labels.inversion_coverage);
+  if (labels.inversion)
+    add(IsometryClass::kRotoreflection, Vec3::UnitZ(), kPi, labels.inversion_coverage,
+        labels.inversion_point);
   for (const LabelAxis& a : labels.rotoreflections)
-    add(IsometryClass::kRotoreflection, a.direction, 2.0 * kPi / a.order, a.coverage);
+    add(IsometryClass::kRotoreflection, a.direction, 2.0 * kPi / a.order, a.coverage, a.point);
   PartSymmetryOptions part;
   part.min_coverage = options.min_coverage;
   part.min_face_overlap = 0.0;
@@ -755,15 +881,22 @@ void ListElements(const std::vector<DirectionState>& states, SymmetryLabels& lab
       if (std::abs(a.dot(d)) <= sin_tol) return true;
     return false;
   };
+  // Points: of the plane (axis) nearest the centroid.
+  const Vec3& c = labels.centroid;
   for (const DirectionState& s : states) {
-    if (s.mirror && !implied_mirror(s.direction))
-      labels.mirrors.push_back({s.direction, labels.centroid, s.mirror_coverage});
+    const Vec3& d = s.direction;
+    const Vec3 plane_point = c + (s.mirror_point - c).dot(d) * d;
+    const Vec3 axis_point = s.axis_point + (c - s.axis_point).dot(d) * d;
+    if (s.mirror && !implied_mirror(d))
+      labels.mirrors.push_back({d, plane_point, s.mirror_coverage});
     if (s.continuous) {
-      labels.axes.push_back({s.direction, labels.centroid, 0, true, s.axis_coverage});
-    } else if (s.order >= 2 && !(s.order == 2 && implied_half_turn(s.direction))) {
-      labels.axes.push_back({s.direction, labels.centroid, s.order, false, s.axis_coverage});
+      labels.axes.push_back({d, axis_point, 0, true, s.axis_coverage});
+    } else if (s.order >= 2 && !(s.order == 2 && implied_half_turn(d))) {
+      labels.axes.push_back({d, axis_point, s.order, false, s.axis_coverage});
     }
   }
+  for (LabelAxis& a : labels.rotoreflections)
+    a.point = a.point + (c - a.point).dot(a.direction) * a.direction;
   std::stable_sort(labels.axes.begin(), labels.axes.end(), [](const LabelAxis& a, const LabelAxis& b) {
     if (a.continuous != b.continuous) return a.continuous;
     return a.order > b.order;
@@ -785,15 +918,16 @@ SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
   // Index the samples; test every candidate direction; close over
   // composition; then the inversion and the rotoreflections of kept axes.
   const SampledSurface surface(net, info.diagonal, options);
-  ElementTester tester(surface, info.centroid, options,
+  ElementTester tester(surface, info.centroid, info.diagonal, options,
                        options.record_tests ? &labels.tests : nullptr);
   for (const Vec3& d : CandidateDirections(net, info, options)) tester.Test(d);
   CloseOverComposition(tester, options);
   MergeNearbyElements(tester.states(), options);
-  KeepConsistentElements(tester, surface, info.centroid, options);
+  KeepConsistentElements(tester, info.centroid, options);
   labels.candidates = tester.candidates();
 
-  labels.inversion_coverage = tester.Inversion();
+  labels.inversion_point = info.centroid;
+  labels.inversion_coverage = tester.Inversion(&labels.inversion_point);
   labels.inversion = labels.inversion_coverage >= options.min_coverage;
   // S_m about a kept axis of order n: m = 2n (D_nd, S_2n) or n (with a
   // perpendicular mirror); the larger passing one, m >= 3 (S_2 is the
@@ -802,9 +936,10 @@ SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
     if (s.continuous || s.order < 2) continue;
     for (int32_t m : {2 * s.order, s.order}) {
       if (m < 3) continue;
-      const double c = tester.Rotoreflection(s.direction, m);
+      Vec3 point = s.axis_point;
+      const double c = tester.Rotoreflection(s.direction, m, &point);
       if (c >= options.min_coverage) {
-        labels.rotoreflections.push_back({s.direction, labels.centroid, m, false, c});
+        labels.rotoreflections.push_back({s.direction, point, m, false, c});
         break;
       }
     }

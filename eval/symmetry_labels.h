@@ -54,6 +54,17 @@ struct LabelOptions {
   // principal axes). Bounds the candidate set to a few hundred directions.
   int32_t max_face_directions = 64;
   int32_t pair_directions = 10;
+  // Elements pass through the area centroid (default): a feature that
+  // breaks a symmetry also pulls the centroid off the element of the rest,
+  // by its area fraction times its distance, so a missing bolt hole (2.7%
+  // of a flange's area, 28 mm out) breaks D_6h although it is below
+  // 1 - min_coverage, and a pin-1 dimple does not. With `refine`, an
+  // element that fails through the centroid but maps at least
+  // min_coverage - 0.1 of a 128-sample prefix within 10 tolerances is
+  // tested once more about a refined point (Gauss-Newton on the
+  // point-to-surface residuals, moving at most (1 - min_coverage) *
+  // diagonal): area alone then decides, and that flange is D_6h.
+  bool refine = false;
   // Seed of the order in which samples are visited (a test stops as soon
   // as the area that failed exceeds 1 - min_coverage).
   uint64_t seed = 1;
@@ -66,7 +77,7 @@ struct LabelOptions {
 
 struct LabelMirror {
   Vec3 normal = Vec3::UnitZ();  // unit, CanonicalDirection
-  Vec3 point = Vec3::Zero();    // the centroid (mm)
+  Vec3 point = Vec3::Zero();    // of the plane, nearest the centroid (mm)
   double coverage = 0.0;        // area fraction mapped onto the surface
 };
 
@@ -76,7 +87,7 @@ struct LabelMirror {
 // by 360/order then the mirror perpendicular to the axis.
 struct LabelAxis {
   Vec3 direction = Vec3::UnitZ();  // unit, CanonicalDirection
-  Vec3 point = Vec3::Zero();       // the centroid (mm)
+  Vec3 point = Vec3::Zero();       // of the axis, nearest the centroid (mm)
   int32_t order = 2;
   bool continuous = false;
   double coverage = 0.0;  // of the rotation by 360/order (15 degrees if continuous)
@@ -84,16 +95,20 @@ struct LabelAxis {
 
 // One tested element (LabelOptions::record_tests).
 struct LabelTest {
-  // "mirror", "rotation", "rotoreflection", "inversion".
+  // "mirror", "rotation", "rotoreflection", "inversion", "product" (of
+  // two kept elements, when the group check needs it).
   std::string kind;
   Vec3 direction = Vec3::UnitZ();  // normal or axis
   double angle_deg = 0.0;          // rotation angle; 0 for mirror/inversion
+  Vec3 point = Vec3::Zero();       // tested about it (refined when that did better)
   double coverage = 0.0;
 };
 
-// The labels. Every element passes through `centroid`. With a continuous
-// axis, the mirrors containing it and the half-turns perpendicular to it
-// are implied and not listed (as in MechanicalTruth).
+// The labels. Elements are tested through `centroid`; with
+// LabelOptions::refine one that passes only about a nearby point carries
+// that point. With a
+// continuous axis, the mirrors containing it and the half-turns
+// perpendicular to it are implied and not listed (as in MechanicalTruth).
 struct SymmetryLabels {
   std::string model;          // the file, when read from one
   std::string schoenflies = "C_1";  // part_symmetry.h naming
@@ -102,6 +117,7 @@ struct SymmetryLabels {
   std::vector<LabelAxis> rotoreflections;  // S_2n, n >= 2 (order = 2n)
   bool inversion = false;
   double inversion_coverage = 0.0;
+  Vec3 inversion_point = Vec3::Zero();  // the centre of the inversion tested (mm)
   Vec3 centroid = Vec3::Zero();  // mm
   double diagonal = 0.0;         // mm
   // The thresholds the labels were made with.

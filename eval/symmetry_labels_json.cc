@@ -80,6 +80,7 @@ std::string SymmetryLabelsJson(const SymmetryLabels& labels) {
                             {"candidates", labels.candidates},
                             {"inversion", labels.inversion},
                             {"inversion_coverage", labels.inversion_coverage},
+                            {"inversion_point", V(labels.inversion_point)},
                             {"mirrors", mirrors},
                             {"axes", axes},
                             {"rotoreflections", roto}};
@@ -116,6 +117,8 @@ absl::StatusOr<SymmetryLabels> ParseSymmetryLabelsJson(const std::string& text) 
       !ReadNumber(j, "inversion_coverage", out.inversion_coverage))
     return absl::InvalidArgumentError("missing or bad inversion");
   out.inversion = j["inversion"].get<bool>();
+  if (!ReadVec(j, "inversion_point", out.inversion_point))
+    return absl::InvalidArgumentError("missing or bad inversion_point");
   if (!j.contains("mirrors") || !j["mirrors"].is_array())
     return absl::InvalidArgumentError("missing or bad mirrors");
   for (const nlohmann::json& m : j["mirrors"]) {

@@ -3,12 +3,14 @@
 // hand (not part of ctest; the lead wires a subcommand later).
 //
 //   label_symmetry_tool [--json DIR] [--tests MIN] [--coverage C]
-//                       [--tolerance T] [--points N] FILE...
+//                       [--tolerance T] [--points N] [--refine] FILE...
 //
 // Columns: file, point group, mirrors, axes (order, 0 = continuous),
 // rotoreflections, inversion, samples, candidates, read/sample/label ms,
-// failed faces. --json writes DIR/<file name>.labels.json; --tests MIN
-// prints every test with exact coverage >= MIN after the line (slow).
+// failed faces, the smallest coverage of a kept element. --json writes
+// DIR/<file name>.labels.json; --tests MIN prints every test with exact
+// coverage >= MIN after the line (slow); --refine sets LabelOptions::refine.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -29,7 +31,7 @@ std::string Dir(const isodex::Vec3& d) {
 int Usage() {
   std::fprintf(stderr,
                "usage: label_symmetry_tool [--json DIR] [--tests MIN] [--coverage C] "
-               "[--tolerance T] [--points N] FILE...\n");
+               "[--tolerance T] [--points N] [--refine] FILE...\n");
   return 2;
 }
 
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
       if (a == "--coverage") options.labels.min_coverage = std::atof(v);
       if (a == "--tolerance") options.labels.distance_tolerance = std::atof(v);
       if (a == "--points") options.target_points = std::atoi(v);
+    } else if (a == "--refine") {
+      options.labels.refine = true;
     } else if (!a.empty() && a[0] == '-') {
       return Usage();
     } else {
@@ -74,10 +78,15 @@ int main(int argc, char** argv) {
       axes += (axes.empty() ? "" : " ") + std::to_string(a.order) + "@" + Dir(a.direction);
     for (const isodex::LabelAxis& a : labels->rotoreflections)
       roto += (roto.empty() ? "" : " ") + std::to_string(a.order) + "@" + Dir(a.direction);
-    std::printf("%s\t%s\tm=%zu\taxes=[%s]\tS=[%s]\tinv=%d\tn=%d\tcand=%d\t%.0f/%.0f/%.0f ms\tfailed=%d\n",
-                f.c_str(), labels->schoenflies.c_str(), labels->mirrors.size(), axes.c_str(),
-                roto.c_str(), labels->inversion ? 1 : 0, labels->samples, labels->candidates,
-                stats.read_ms, stats.sample_ms, stats.label_ms, stats.failed_faces);
+    double weakest = 1.0;
+    for (const isodex::LabelMirror& m : labels->mirrors) weakest = std::min(weakest, m.coverage);
+    for (const isodex::LabelAxis& a : labels->axes) weakest = std::min(weakest, a.coverage);
+    std::printf(
+        "%s\t%s\tm=%zu\taxes=[%s]\tS=[%s]\tinv=%d\tn=%d\tcand=%d\t%.0f/%.0f/%.0f ms\tfailed=%d"
+        "\tweakest=%.4f\n",
+        f.c_str(), labels->schoenflies.c_str(), labels->mirrors.size(), axes.c_str(), roto.c_str(),
+        labels->inversion ? 1 : 0, labels->samples, labels->candidates, stats.read_ms,
+        stats.sample_ms, stats.label_ms, stats.failed_faces, weakest);
     for (const isodex::LabelTest& t : labels->tests)
       if (t.coverage >= tests_min)
         std::printf("  %-14s %s %8.3f deg  coverage %.4f\n", t.kind.c_str(),

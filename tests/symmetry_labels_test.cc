@@ -219,6 +219,30 @@ TEST(SymmetryLabelsTest, CoverageSeparatesSymmetriesFromNearMisses) {
   EXPECT_EQ(SymmetryCoverage(SampleNet{}, info, RigidTransform()), 0.0);
 }
 
+// Through the centroid, a feature below 1 - min_coverage of the area still
+// breaks a symmetry when it pulls the centroid off the rest's element (the
+// missing bolt hole: 2.7% of the area, 28 mm out); with refine the element
+// may pass about a refined point, and area alone decides.
+TEST(SymmetryLabelsTest, RefineLetsAreaAloneDecide) {
+  const MechanicalPart& p = Part("flange-n6-missing");
+  ASSERT_EQ(p.truth.schoenflies, "C_2v");
+  EXPECT_EQ(Label(p.shape, p.name).schoenflies, "C_2v");
+  LabelModelOptions refine;
+  refine.labels.refine = true;
+  const SymmetryLabels refined = Label(p.shape, p.name, refine);
+  EXPECT_EQ(refined.schoenflies, "D_6h");
+  // The refined elements pass about a point off the centroid, towards
+  // the side of the missing hole's opposite (the rest's centre).
+  double largest_shift = 0.0;
+  for (const LabelMirror& m : refined.mirrors)
+    largest_shift = std::max(largest_shift, std::abs((m.point - refined.centroid).dot(m.normal)));
+  EXPECT_GT(largest_shift, 0.002 * refined.diagonal);
+  EXPECT_LT(largest_shift, 0.05 * refined.diagonal);
+  // A clean part is the same either way.
+  const MechanicalPart& clean = Part("flange-n6");
+  EXPECT_EQ(Label(clean.shape, clean.name, refine).schoenflies, "D_6h");
+}
+
 TEST(SymmetryLabelsTest, EmptyNetIsC1) {
   ModelInfo info;
   info.diagonal = 10;
@@ -295,6 +319,7 @@ TEST(SymmetryLabelsJsonTest, RoundTrip) {
   labels.rotoreflections.push_back({Vec3(0, 1, 0), Vec3(1, 2, 3), 4, false, 0.96});
   labels.inversion = true;
   labels.inversion_coverage = 0.995;
+  labels.inversion_point = Vec3(1, 2, 3.5);
   labels.centroid = Vec3(1, 2, 3);
   labels.diagonal = 42.5;
   labels.min_coverage = 0.95;
@@ -317,6 +342,7 @@ TEST(SymmetryLabelsJsonTest, RoundTrip) {
   EXPECT_EQ(back->rotoreflections[0].order, 4);
   EXPECT_TRUE(back->inversion);
   EXPECT_EQ(back->inversion_coverage, 0.995);
+  EXPECT_EQ(back->inversion_point, Vec3(1, 2, 3.5));
   EXPECT_EQ(back->centroid, labels.centroid);
   EXPECT_EQ(back->diagonal, 42.5);
   EXPECT_EQ(back->samples, 30000);
