@@ -33,6 +33,8 @@ target_compile_definitions(isodex_eval PRIVATE
 # from its surface samples, without the detector (issue 14), and their
 # JSON truth files. Pure: isodex_core and nlohmann-json only.
 add_library(isodex_eval_labels
+  sampled_surface.cc
+  symmetry_candidates.cc
   symmetry_labels.cc
   symmetry_labels_json.cc
 )
