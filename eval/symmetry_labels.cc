@@ -215,71 +215,6 @@ class ElementTester {
   double sin_perpendicular_ = std::sin(Radians(1.0));
 };
 
-// Linear parts of the kept finite elements (mirrors, minimal rotations).
-std::vector<Mat3> KeptLinearParts(const std::vector<DirectionState>& states) {
-  std::vector<Mat3> out;
-  for (const DirectionState& s : states) {
-    if (s.mirror) out.push_back(MirrorMatrix(s.direction));
-    if (!s.continuous && s.order >= 2)
-      out.push_back(Eigen::AngleAxisd(2.0 * kPi / s.order, s.direction).toRotationMatrix());
-  }
-  return out;
-}
-
-// Closes the kept elements over composition: the axes of products of two
-// kept elements (with the order their angle implies) and the images of
-// kept directions under kept elements are tested too, until nothing new
-// is kept (at most four rounds). Finds the 3-fold axes of a cube from its
-// 4-fold ones, and orders above max_tested_order from pairs of mirrors.
-void CloseOverComposition(ElementTester& tester, const LabelOptions& options) {
-  const double angle_tol = Radians(options.dedup_angle_deg);
-  size_t kept_before = 0;
-  for (int round = 0; round < 4; ++round) {
-    const std::vector<Mat3> g = KeptLinearParts(tester.states());
-    if (g.size() == kept_before) break;
-    kept_before = g.size();
-    std::vector<std::pair<Vec3, int32_t>> proposals;
-    for (size_t i = 0; i < g.size(); ++i)
-      for (size_t j = 0; j < g.size(); ++j) {
-        const Mat3 p = g[i] * g[j];
-        const bool direct = p.determinant() > 0;
-        const Eigen::AngleAxisd aa(direct ? p : Mat3(-p));
-        if (aa.angle() < angle_tol) continue;
-        proposals.push_back(
-            {aa.axis(), direct ? OrderOfAngle(aa.angle(), options.max_order, angle_tol) : 0});
-      }
-    std::vector<Vec3> kept_dirs;
-    for (const DirectionState& s : tester.states())
-      if (s.mirror || s.order >= 2) kept_dirs.push_back(s.direction);
-    for (const Mat3& m : g)
-      for (const Vec3& d : kept_dirs) proposals.push_back({m * d, 0});
-    for (const auto& [d, hint] : proposals) tester.Test(d, hint);
-  }
-}
-
-// A kept finite element of a direction: its mirror or its axis's
-// smallest rotation.
-struct KeptElement {
-  int32_t state = 0;
-  bool mirror = false;
-  Mat3 linear = Mat3::Identity();
-  double coverage = 0.0;
-};
-
-std::vector<KeptElement> KeptElements(const std::vector<DirectionState>& states) {
-  std::vector<KeptElement> out;
-  for (size_t i = 0; i < states.size(); ++i) {
-    const DirectionState& s = states[i];
-    if (s.mirror)
-      out.push_back({static_cast<int32_t>(i), true, MirrorMatrix(s.direction), s.mirror_coverage});
-    if (!s.continuous && s.order >= 2)
-      out.push_back({static_cast<int32_t>(i), false,
-                     Eigen::AngleAxisd(2.0 * kPi / s.order, s.direction).toRotationMatrix(),
-                     s.axis_coverage});
-  }
-  return out;
-}
-
 // Non-maximum suppression of kept elements closer than merge_angle_deg:
 // the best mirror (coverage) and the best axis (continuous, then order,
 // then coverage) of each neighbourhood stay.
@@ -318,6 +253,71 @@ void MergeNearbyElements(std::vector<DirectionState>& states, const LabelOptions
     }
     s.continuous = false;
     s.order = 1;
+  }
+}
+
+// A kept finite element of a direction: its mirror or its axis's
+// smallest rotation.
+struct KeptElement {
+  int32_t state = 0;
+  bool mirror = false;
+  Mat3 linear = Mat3::Identity();
+  double coverage = 0.0;
+};
+
+std::vector<KeptElement> KeptElements(const std::vector<DirectionState>& states) {
+  std::vector<KeptElement> out;
+  for (size_t i = 0; i < states.size(); ++i) {
+    const DirectionState& s = states[i];
+    if (s.mirror)
+      out.push_back({static_cast<int32_t>(i), true, MirrorMatrix(s.direction), s.mirror_coverage});
+    if (!s.continuous && s.order >= 2)
+      out.push_back({static_cast<int32_t>(i), false,
+                     Eigen::AngleAxisd(2.0 * kPi / s.order, s.direction).toRotationMatrix(),
+                     s.axis_coverage});
+  }
+  return out;
+}
+
+// Closes the kept elements over composition: the axes of products of two
+// kept elements (with the order their angle implies) and the images of
+// kept directions under kept elements are tested too, until nothing new
+// is kept (at most four rounds), nearby elements merged before each
+// round. Finds the 3-fold axes of a cube from its 4-fold ones, and orders
+// above max_tested_order from pairs of mirrors.
+void CloseOverComposition(ElementTester& tester, const LabelOptions& options) {
+  constexpr size_t kMaxGenerators = 32;
+  const double angle_tol = Radians(options.dedup_angle_deg);
+  size_t kept_before = 0;
+  for (int round = 0; round < 4; ++round) {
+    MergeNearbyElements(tester.states(), options);
+    std::vector<KeptElement> kept = KeptElements(tester.states());
+    if (kept.size() == kept_before) break;
+    kept_before = kept.size();
+    // The best kMaxGenerators generate: on a nearly round part dozens of
+    // mirrors pass, and the products of the weak ones are noise.
+    std::stable_sort(kept.begin(), kept.end(), [](const KeptElement& a, const KeptElement& b) {
+      return a.coverage > b.coverage;
+    });
+    if (kept.size() > kMaxGenerators) kept.resize(kMaxGenerators);
+    std::vector<Mat3> g;
+    for (const KeptElement& k : kept) g.push_back(k.linear);
+    std::vector<std::pair<Vec3, int32_t>> proposals;
+    for (size_t i = 0; i < g.size(); ++i)
+      for (size_t j = 0; j < g.size(); ++j) {
+        const Mat3 p = g[i] * g[j];
+        const bool direct = p.determinant() > 0;
+        const Eigen::AngleAxisd aa(direct ? p : Mat3(-p));
+        if (aa.angle() < angle_tol) continue;
+        proposals.push_back(
+            {aa.axis(), direct ? OrderOfAngle(aa.angle(), options.max_order, angle_tol) : 0});
+      }
+    std::vector<Vec3> kept_dirs;
+    for (const DirectionState& s : tester.states())
+      if (s.mirror || s.order >= 2) kept_dirs.push_back(s.direction);
+    for (const Mat3& m : g)
+      for (const Vec3& d : kept_dirs) proposals.push_back({m * d, 0});
+    for (const auto& [d, hint] : proposals) tester.Test(d, hint);
   }
 }
 
