@@ -196,8 +196,8 @@ class ElementTester {
     if (s.order >= 2)
       for (int32_t n = 2 * s.order; n <= options_.max_order; n += s.order) Rotation(s, n);
     if (hint > s.order && hint <= options_.max_order) {
-      // A hint of order n implies its divisors: test n only when its
-      // largest proper divisor part passed (cheap anyway when it fails).
+      // An order a product's angle implies (two mirrors of a 17-tooth
+      // gear); Rotation checks its divisors and near-half-turn power.
       Rotation(s, hint);
       if (s.order == hint)
         for (int32_t n = 2 * hint; n <= options_.max_order; n += hint) Rotation(s, n);

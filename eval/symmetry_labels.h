@@ -20,9 +20,10 @@ namespace isodex {
 
 struct LabelOptions {
   // An element is kept when it maps at least this fraction of the sample
-  // area onto the surface. Default 0.95: features smaller than 5% of the
-  // area (a pin-1 dimple, a small chamfer) do not break a symmetry; the
-  // detector's whole-part rule (PartSymmetryOptions) asks for 0.985.
+  // area onto the surface. Default 0.95: a feature smaller than 5% of the
+  // area (a pin-1 dimple, a one-sided chamfer) does not break a symmetry
+  // by its area (but may by its moment: see `refine`); the detector's
+  // whole-part rule (PartSymmetryOptions) asks for 0.985.
   double min_coverage = 0.95;
   // A mapped sample is on the surface when it lies within this times the
   // model's bounding-box diagonal of the surface, measured against the
@@ -130,9 +131,14 @@ struct SymmetryLabels {
 
 // Labels the symmetry of the surface sampled by `net` (points with area,
 // normal, principal frame and curvatures; mm) of the model `info`
-// (centroid, diagonal, faces' surface types and axes). Deterministic in
-// options.seed; unit independent (every length is relative to the
-// diagonal). An empty net gives C_1 with no element.
+// (centroid, diagonal, faces' surface types and axes): candidate
+// directions (eval/symmetry_candidates.h) tested as mirror normals and
+// rotation axes, the kept elements closed over composition, nearby ones
+// merged, and the weakest dropped until the rest form a group; then the
+// inversion and rotoreflections; the point group named by
+// WholePartSymmetry. docs/symmetry_labels.md has the details.
+// Deterministic in options.seed; unit independent (every length is
+// relative to the diagonal). An empty net gives C_1 with no element.
 SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
                              const LabelOptions& options = {});
 

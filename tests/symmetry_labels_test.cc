@@ -243,6 +243,20 @@ TEST(SymmetryLabelsTest, RefineLetsAreaAloneDecide) {
   EXPECT_EQ(Label(clean.shape, clean.name, refine).schoenflies, "D_6h");
 }
 
+// The ~500-face benchmark plate: its group, with a candidate set of a few
+// hundred directions (what keeps a large part to a fraction of a second).
+TEST(SymmetryLabelsTest, LargePlateLabelsFromABoundedCandidateSet) {
+  const MechanicalPart p = MakePocketPlate(10, 3);
+  absl::StatusOr<BrepModel> model = BrepModel::FromShape(p.shape, p.name);
+  ASSERT_TRUE(model.ok());
+  EXPECT_GE(model->face_count(), 500);
+  absl::StatusOr<SymmetryLabels> labels = LabelModel(*model);
+  ASSERT_TRUE(labels.ok());
+  EXPECT_EQ(labels->schoenflies, p.truth.schoenflies);
+  EXPECT_EQ(labels->mirrors.size(), 4u);
+  EXPECT_LE(labels->candidates, 400);
+}
+
 TEST(SymmetryLabelsTest, EmptyNetIsC1) {
   ModelInfo info;
   info.diagonal = 10;
