@@ -15,8 +15,7 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
-absl::StatusOr<SymmetryLabels> LabelModel(const BrepModel& model,
-                                          const LabelModelOptions& options,
+absl::StatusOr<SymmetryLabels> LabelModel(const BrepModel& model, const LabelModelOptions& options,
                                           LabelModelStats* stats) {
   LabelModelStats local;
   if (!stats) stats = &local;

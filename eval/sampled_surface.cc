@@ -13,8 +13,8 @@ constexpr int64_t kMaxCells = int64_t{1} << 22;
 
 }  // namespace
 
-SampledSurface::SampledSurface(const SampleNet& net, double tolerance,
-                               double normal_tolerance_deg, uint64_t seed)
+SampledSurface::SampledSurface(const SampleNet& net, double tolerance, double normal_tolerance_deg,
+                               uint64_t seed)
     : net_(net),
       tolerance_(tolerance),
       cos_normal_(std::cos(normal_tolerance_deg * 3.14159265358979323846 / 180.0)) {
@@ -54,8 +54,7 @@ bool SampledSurface::Contains(const Vec3& x, const Vec3& m, double tolerance) co
   for (int64_t ix = cx - 1; ix <= cx + 1; ++ix)
     for (int64_t iy = cy - 1; iy <= cy + 1; ++iy)
       for (int64_t iz = cz - 1; iz <= cz + 1; ++iz)
-        if ((ix != cx || iy != cy || iz != cz) && InCell(ix, iy, iz, x, m, tolerance))
-          return true;
+        if ((ix != cx || iy != cy || iz != cz) && InCell(ix, iy, iz, x, m, tolerance)) return true;
   return false;
 }
 
@@ -121,9 +120,7 @@ void SampledSurface::BuildGrid(const Box3& box) {
   origin_ = box.IsEmpty() ? Vec3::Zero() : box.min;
   const Vec3 extent = box.IsEmpty() ? Vec3::Zero() : Vec3(box.max - box.min);
   cell_ = reach_ + 3.0 * tolerance_;
-  auto count = [&](double c) {
-    return (extent / c).array().floor().cast<int64_t>() + 1;
-  };
+  auto count = [&](double c) { return (extent / c).array().floor().cast<int64_t>() + 1; };
   while (count(cell_).prod() > kMaxCells) cell_ *= 1.25;
   const Eigen::Array<int64_t, 3, 1> n = count(cell_);
   dims_ = {n[0], n[1], n[2]};
@@ -174,20 +171,18 @@ bool SampledSurface::Residual(const Vec3& x, const Vec3& m, double bound, double
 }
 
 bool SampledSurface::InCell(int64_t ix, int64_t iy, int64_t iz, const Vec3& x, const Vec3& m,
-            double tolerance) const {
+                            double tolerance) const {
   if (ix < 0 || iy < 0 || iz < 0 || ix >= dims_[0] || iy >= dims_[1] || iz >= dims_[2])
     return false;
   const int64_t c = (ix * dims_[1] + iy) * dims_[2] + iz;
   const double r = reach_ + tolerance;
   for (int32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j)
-    if ((patches_[j].position - x).squaredNorm() <= r * r &&
-        OnPatch(patches_[j], x, m, tolerance))
+    if ((patches_[j].position - x).squaredNorm() <= r * r && OnPatch(patches_[j], x, m, tolerance))
       return true;
   return false;
 }
 
-bool SampledSurface::OnPatch(const Patch& p, const Vec3& x, const Vec3& m,
-                             double tolerance) const {
+bool SampledSurface::OnPatch(const Patch& p, const Vec3& x, const Vec3& m, double tolerance) const {
   if ((x - p.position).squaredNorm() <= tolerance * tolerance) return true;
   double r;
   Vec3 n;
@@ -209,6 +204,5 @@ bool SampledSurface::PatchResidual(const Patch& p, const Vec3& x, double* r, Vec
   *normal = (p.normal - za * p.t1 - zb * p.t2).normalized();
   return true;
 }
-
 
 }  // namespace isodex

@@ -86,7 +86,7 @@ class SampledSurface {
   Vec3 origin_ = Vec3::Zero();
   double cell_ = 1.0;
   std::array<int64_t, 3> dims_ = {0, 0, 0};
-  std::vector<int32_t> order_;       // shuffled sample indices
+  std::vector<int32_t> order_;  // shuffled sample indices
   double area_ = 0.0;
   double tolerance_;
   double cos_normal_;

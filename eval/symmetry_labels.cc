@@ -41,7 +41,7 @@ struct DirectionState {
   double mirror_coverage = 0.0;  // when kept
   bool mirror = false;
   std::map<int32_t, double> rotation_coverage;  // order -> coverage, tested orders
-  int32_t order = 1;             // largest passing order
+  int32_t order = 1;                            // largest passing order
   bool continuous = false;
   bool plane_through_tested = false;  // continuous: a plane containing it
   double axis_coverage = 0.0;
@@ -52,8 +52,12 @@ class ElementTester {
  public:
   ElementTester(const SampledSurface& surface, const Vec3& centroid, double diagonal,
                 const LabelOptions& options, std::vector<LabelTest>* record)
-      : surface_(surface), c_(centroid), diagonal_(diagonal), options_(options),
-        record_(record), directions_(options.dedup_angle_deg) {}
+      : surface_(surface),
+        c_(centroid),
+        diagonal_(diagonal),
+        options_(options),
+        record_(record),
+        directions_(options.dedup_angle_deg) {}
 
   // Tests d (new or known) as a mirror normal and as an axis, with the
   // extra rotation order `hint` (0: none). Returns its index.
@@ -78,8 +82,8 @@ class ElementTester {
     DirectionState& s = states_[i];
     if (!s.mirror_tested) {
       s.mirror_tested = true;
-      s.mirror_coverage = Run("mirror", s.direction, 0.0, MirrorMatrix(s.direction),
-                              &s.mirror_point);
+      s.mirror_coverage =
+          Run("mirror", s.direction, 0.0, MirrorMatrix(s.direction), &s.mirror_point);
       s.mirror = s.mirror_coverage >= options_.min_coverage;
     }
     TestAxis(s, hint);
@@ -123,8 +127,8 @@ class ElementTester {
     if (coverage < options_.min_coverage && options_.refine &&
         surface_.Refine(linear, options_.min_coverage - 0.1,
                         (1.0 - options_.min_coverage) * diagonal_, &q)) {
-      const double refined = surface_.Coverage({linear, q - linear * q}, options_.min_coverage,
-                                               !exact);
+      const double refined =
+          surface_.Coverage({linear, q - linear * q}, options_.min_coverage, !exact);
       if (refined >= options_.min_coverage) *point = q;
       if (refined > coverage) {
         coverage = refined;
@@ -148,12 +152,12 @@ class ElementTester {
   bool Rotation(DirectionState& s, int32_t n) {
     auto it = s.rotation_coverage.find(n);
     if (it == s.rotation_coverage.end()) {
-      double c = Run("rotation", s.direction, 360.0 / n, Turn(s.direction, 2.0 * kPi / n),
-                     &s.axis_point);
+      double c =
+          Run("rotation", s.direction, 360.0 / n, Turn(s.direction, 2.0 * kPi / n), &s.axis_point);
       if (n > options_.max_tested_order && c >= options_.min_coverage) {
         for (int32_t d = 2; d <= options_.max_tested_order; ++d)
-          if (n % d == 0 && !(s.rotation_coverage.count(d) &&
-                              s.rotation_coverage[d] >= options_.min_coverage))
+          if (n % d == 0 &&
+              !(s.rotation_coverage.count(d) && s.rotation_coverage[d] >= options_.min_coverage))
             c = 0.0;
         const int32_t k = n / 2;
         if (c > 0.0)
@@ -181,8 +185,8 @@ class ElementTester {
       s.rotation_coverage[-1] = 0.0;  // the continuous test ran
       double worst = 1.0;
       for (double angle : {2.0 * kPi / 24.0, 1.0, std::sqrt(2.0), kPi * (std::sqrt(5.0) - 1.0)}) {
-        const double c = Run("rotation", s.direction, angle * 180.0 / kPi,
-                             Turn(s.direction, angle), &s.axis_point);
+        const double c = Run("rotation", s.direction, angle * 180.0 / kPi, Turn(s.direction, angle),
+                             &s.axis_point);
         worst = std::min(worst, c);
         if (c < options_.min_coverage) break;
       }
@@ -233,8 +237,10 @@ void MergeNearbyElements(std::vector<DirectionState>& states, const LabelOptions
     if (!states[i].mirror) continue;
     bool shadowed = false;
     for (size_t w : winners) shadowed |= near(i, w);
-    if (shadowed) states[i].mirror = false;
-    else winners.push_back(i);
+    if (shadowed)
+      states[i].mirror = false;
+    else
+      winners.push_back(i);
   }
   auto rank = [&](const DirectionState& s) {
     return std::make_tuple(s.continuous, s.order, s.axis_coverage);
@@ -328,7 +334,9 @@ void CloseOverComposition(ElementTester& tester, const LabelOptions& options) {
 class KeptGroup {
  public:
   KeptGroup(ElementTester& tester, const Vec3& centroid, const LabelOptions& options)
-      : tester_(tester), c_(centroid), options_(options),
+      : tester_(tester),
+        c_(centroid),
+        options_(options),
         angle_tol_(Radians(std::max(1.0, options.dedup_angle_deg))) {}
 
   bool Contains(const Mat3& p) {
@@ -341,7 +349,8 @@ class KeptGroup {
       // not tested (ElementTester::Test).
       if (std::abs(aa.angle() - kPi) <= angle_tol_)
         for (const DirectionState& s : states)
-          if (s.continuous && s.mirror && std::abs(s.direction.dot(aa.axis())) <= std::sin(angle_tol_))
+          if (s.continuous && s.mirror &&
+              std::abs(s.direction.dot(aa.axis())) <= std::sin(angle_tol_))
             return true;
       const int32_t i = tester_.Find(aa.axis());
       if (i < 0) return false;
@@ -502,10 +511,11 @@ void ListElements(const std::vector<DirectionState>& states, SymmetryLabels& lab
   }
   for (LabelAxis& a : labels.rotoreflections)
     a.point = a.point + (c - a.point).dot(a.direction) * a.direction;
-  std::stable_sort(labels.axes.begin(), labels.axes.end(), [](const LabelAxis& a, const LabelAxis& b) {
-    if (a.continuous != b.continuous) return a.continuous;
-    return a.order > b.order;
-  });
+  std::stable_sort(labels.axes.begin(), labels.axes.end(),
+                   [](const LabelAxis& a, const LabelAxis& b) {
+                     if (a.continuous != b.continuous) return a.continuous;
+                     return a.order > b.order;
+                   });
 }
 
 }  // namespace

@@ -111,7 +111,7 @@ struct LabelTest {
 // continuous axis, the mirrors containing it and the half-turns
 // perpendicular to it are implied and not listed (as in MechanicalTruth).
 struct SymmetryLabels {
-  std::string model;          // the file, when read from one
+  std::string model;                // the file, when read from one
   std::string schoenflies = "C_1";  // part_symmetry.h naming
   std::vector<LabelMirror> mirrors;
   std::vector<LabelAxis> axes;             // order >= 2 or continuous
@@ -119,13 +119,13 @@ struct SymmetryLabels {
   bool inversion = false;
   double inversion_coverage = 0.0;
   Vec3 inversion_point = Vec3::Zero();  // the centre of the inversion tested (mm)
-  Vec3 centroid = Vec3::Zero();  // mm
-  double diagonal = 0.0;         // mm
+  Vec3 centroid = Vec3::Zero();         // mm
+  double diagonal = 0.0;                // mm
   // The thresholds the labels were made with.
   double min_coverage = 0.0;
   double distance_tolerance = 0.0;
-  int32_t samples = 0;         // net points used
-  int32_t candidates = 0;      // candidate directions tried
+  int32_t samples = 0;           // net points used
+  int32_t candidates = 0;        // candidate directions tried
   std::vector<LabelTest> tests;  // record_tests only; not serialised
 };
 
@@ -145,8 +145,8 @@ SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
 // The fraction of the sample area that `t` maps onto the surface (the
 // test LabelSymmetry applies, without its early stop). For inspection and
 // tests; builds its own index of the net.
-double SymmetryCoverage(const SampleNet& net, const ModelInfo& info,
-                        const RigidTransform& t, const LabelOptions& options = {});
+double SymmetryCoverage(const SampleNet& net, const ModelInfo& info, const RigidTransform& t,
+                        const LabelOptions& options = {});
 
 }  // namespace isodex
 

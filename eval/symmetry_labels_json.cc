@@ -12,8 +12,11 @@ constexpr char kSchema[] = "isodex.symmetry-labels/1";
 nlohmann::json V(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json AxisJson(const LabelAxis& a) {
-  return {{"direction", V(a.direction)}, {"point", V(a.point)}, {"order", a.order},
-          {"continuous", a.continuous}, {"coverage", a.coverage}};
+  return {{"direction", V(a.direction)},
+          {"point", V(a.point)},
+          {"order", a.order},
+          {"continuous", a.continuous},
+          {"coverage", a.coverage}};
 }
 
 bool ReadVec(const nlohmann::json& j, const char* key, Vec3& out) {
@@ -52,9 +55,8 @@ absl::Status ReadAxes(const nlohmann::json& j, const char* key, std::vector<Labe
     axis.order = a["order"].get<int32_t>();
     axis.continuous = a["continuous"].get<bool>();
     if (axis.continuous ? axis.order != 0 : axis.order < 2)
-      return absl::InvalidArgumentError(
-          absl::StrCat("bad order ", axis.order, " in ", key,
-                       " (2 or more; 0 exactly when continuous)"));
+      return absl::InvalidArgumentError(absl::StrCat("bad order ", axis.order, " in ", key,
+                                                     " (2 or more; 0 exactly when continuous)"));
     out.push_back(axis);
   }
   return absl::OkStatus();

@@ -6,13 +6,13 @@
 // the JSON truth files round-trip.
 #include "eval/symmetry_labels.h"
 
-#include <BRepBuilderAPI_Transform.hxx>
-#include <gp_Trsf.hxx>
 #include <gtest/gtest.h>
 
+#include <BRepBuilderAPI_Transform.hxx>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <gp_Trsf.hxx>
 #include <map>
 #include <set>
 #include <sstream>
@@ -113,8 +113,8 @@ void ExpectTruth(uint64_t seed, double min_coverage) {
     EXPECT_EQ(Orders(labels.rotoreflections), Orders(p.truth.rotoreflections));
     EXPECT_EQ(labels.inversion, p.truth.inversion);
     for (const LabelMirror& m : labels.mirrors) {
-      EXPECT_TRUE(InTrueGroup(p.truth, RigidTransform::Mirror(m.normal, m.point), p.center,
-                              p.diagonal))
+      EXPECT_TRUE(
+          InTrueGroup(p.truth, RigidTransform::Mirror(m.normal, m.point), p.center, p.diagonal))
           << "mirror " << m.normal.transpose();
       EXPECT_GE(m.coverage, min_coverage);
     }
@@ -125,8 +125,8 @@ void ExpectTruth(uint64_t seed, double min_coverage) {
           << "axis " << a.direction.transpose() << " order " << a.order;
     }
   }
-  for (const char* f : {"plate", "flange", "gear", "bracket", "box", "nut", "extrusion",
-                        "revolution", "negative"})
+  for (const char* f :
+       {"plate", "flange", "gear", "bracket", "box", "nut", "extrusion", "revolution", "negative"})
     EXPECT_TRUE(families.count(f)) << f;
 }
 
@@ -207,13 +207,15 @@ TEST(SymmetryLabelsTest, CoverageSeparatesSymmetriesFromNearMisses) {
   EXPECT_GT(SymmetryCoverage(*net, info, RigidTransform::Mirror(m.normal, m.point)), 0.99);
   const Vec3 tilted = (m.normal + 0.05 * m.normal.unitOrthogonal()).normalized();
   EXPECT_LT(SymmetryCoverage(*net, info, RigidTransform::Mirror(tilted, m.point)), 0.9);
-  EXPECT_LT(SymmetryCoverage(*net, info,
-                             RigidTransform::Mirror(m.normal, m.point + 0.01 * info.diagonal * m.normal)),
-            0.9);
+  EXPECT_LT(
+      SymmetryCoverage(*net, info,
+                       RigidTransform::Mirror(m.normal, m.point + 0.01 * info.diagonal * m.normal)),
+      0.9);
   // Half-turn about the axis of the two mirrors is a symmetry; a 90-degree
   // turn about it is not.
   const Vec3 axis = p.truth.mirrors[0].normal.cross(p.truth.mirrors[1].normal).normalized();
-  EXPECT_GT(SymmetryCoverage(*net, info, RigidTransform::Rotation(axis, M_PI, info.centroid)), 0.99);
+  EXPECT_GT(SymmetryCoverage(*net, info, RigidTransform::Rotation(axis, M_PI, info.centroid)),
+            0.99);
   EXPECT_LT(SymmetryCoverage(*net, info, RigidTransform::Rotation(axis, M_PI / 2, info.centroid)),
             0.5);
   EXPECT_EQ(SymmetryCoverage(SampleNet{}, info, RigidTransform()), 0.0);
@@ -383,8 +385,9 @@ TEST(SymmetryLabelsJsonTest, RejectsMalformedLabels) {
         with("\"diagonal\": 1.0", "\"diagonal\": 0.0"), with("\"order\": 3", "\"order\": 1"),
         with("\"order\": 3", "\"order\": 0"), with("\"continuous\": false", "\"continuous\": 1"),
         with("\"inversion\": false", "\"inversion\": \"no\""),
-        with("\"mirrors\": []", "\"mirrors\": [{\"normal\": [0, 0, 0], \"point\": [0, 0, 0], "
-                                "\"coverage\": 1}]"),
+        with("\"mirrors\": []",
+             "\"mirrors\": [{\"normal\": [0, 0, 0], \"point\": [0, 0, 0], "
+             "\"coverage\": 1}]"),
         with("\"samples\": 0", "\"samples\": 0.5")}) {
     EXPECT_FALSE(ParseSymmetryLabelsJson(bad).ok()) << bad;
   }
