@@ -123,90 +123,97 @@ absl::Status InsertFaces(Database& db, const PartRecord& r, int64_t key) {
   return absl::OkStatus();
 }
 
-absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
-  {
-    ISODEX_ASSIGN_OR_RETURN(
-        Statement cls,
-        db.Prepare("INSERT INTO isometry_classes (part, ordinal, cls, votes, "
-                   "noise) VALUES (?, ?, ?, ?, ?)"));
-    static const std::string kClusterSql =
-        absl::StrCat("INSERT INTO clusters (part, class_ordinal, ordinal, ",
-                     ParamColumns("r_"), ", size, spread, symmetry) VALUES (",
-                     Placeholders(3 + kParamColumnCount + 3), ")");
-    ISODEX_ASSIGN_OR_RETURN(Statement cluster, db.Prepare(kClusterSql));
-    for (size_t c = 0; c < d.classes.size(); ++c) {
-      const ClassClusters& cc = d.classes[c];
-      Binder b(cls);
-      b.Int(key)
+// The isometry classes of a detection and their clusters.
+absl::Status InsertClasses(Database& db, const Detection& d, int64_t key) {
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement cls,
+      db.Prepare("INSERT INTO isometry_classes (part, ordinal, cls, votes, "
+                 "noise) VALUES (?, ?, ?, ?, ?)"));
+  static const std::string kClusterSql =
+      absl::StrCat("INSERT INTO clusters (part, class_ordinal, ordinal, ",
+                   ParamColumns("r_"), ", size, spread, symmetry) VALUES (",
+                   Placeholders(3 + kParamColumnCount + 3), ")");
+  ISODEX_ASSIGN_OR_RETURN(Statement cluster, db.Prepare(kClusterSql));
+  for (size_t c = 0; c < d.classes.size(); ++c) {
+    const ClassClusters& cc = d.classes[c];
+    Binder b(cls);
+    b.Int(key)
+        .Int(static_cast<int64_t>(c))
+        .Int(static_cast<int>(cc.cls))
+        .Int(cc.votes)
+        .Int(cc.noise);
+    ISODEX_RETURN_IF_ERROR(b.status());
+    ISODEX_RETURN_IF_ERROR(cls.Run());
+    ISODEX_RETURN_IF_ERROR(cls.Reset());
+    for (size_t k = 0; k < cc.clusters.size(); ++k) {
+      const ClusterSummary& s = cc.clusters[k];
+      Binder bc(cluster);
+      bc.Int(key)
           .Int(static_cast<int64_t>(c))
-          .Int(static_cast<int>(cc.cls))
-          .Int(cc.votes)
-          .Int(cc.noise);
-      ISODEX_RETURN_IF_ERROR(b.status());
-      ISODEX_RETURN_IF_ERROR(cls.Run());
-      ISODEX_RETURN_IF_ERROR(cls.Reset());
-      for (size_t k = 0; k < cc.clusters.size(); ++k) {
-        const ClusterSummary& s = cc.clusters[k];
-        Binder bc(cluster);
-        bc.Int(key)
-            .Int(static_cast<int64_t>(c))
-            .Int(static_cast<int64_t>(k))
-            .Params(s.representative)
-            .Int(s.size)
-            .Double(s.spread)
-            .Int(s.symmetry);
-        ISODEX_RETURN_IF_ERROR(bc.status());
-        ISODEX_RETURN_IF_ERROR(cluster.Run());
-        ISODEX_RETURN_IF_ERROR(cluster.Reset());
+          .Int(static_cast<int64_t>(k))
+          .Params(s.representative)
+          .Int(s.size)
+          .Double(s.spread)
+          .Int(s.symmetry);
+      ISODEX_RETURN_IF_ERROR(bc.status());
+      ISODEX_RETURN_IF_ERROR(cluster.Run());
+      ISODEX_RETURN_IF_ERROR(cluster.Reset());
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The symmetries and the faces of their patches.
+absl::Status InsertSymmetries(Database& db, const Detection& d, int64_t key) {
+  static const std::string kSymmetrySql = absl::StrCat(
+      "INSERT INTO symmetries (part, ordinal, symmetry_id, ",
+      ParamColumns("p_"), ", ", kTransformColumns,
+      ", support, rms_deviation, coverage, a_area, a_points, b_area, "
+      "b_points) VALUES (",
+      Placeholders(3 + kParamColumnCount + kTransformColumnCount + 7), ")");
+  ISODEX_ASSIGN_OR_RETURN(Statement sym, db.Prepare(kSymmetrySql));
+  ISODEX_ASSIGN_OR_RETURN(
+      Statement face,
+      db.Prepare("INSERT INTO symmetry_faces (part, symmetry_ordinal, side, "
+                 "position, face_index) VALUES (?, ?, ?, ?, ?)"));
+  for (size_t s = 0; s < d.symmetries.size(); ++s) {
+    const Symmetry& y = d.symmetries[s];
+    Binder b(sym);
+    b.Int(key)
+        .Int(static_cast<int64_t>(s))
+        .Int(y.id)
+        .Params(y.params)
+        .Transform(y.transform)
+        .Int(y.support)
+        .Double(y.rms_deviation)
+        .Double(y.coverage)
+        .Double(y.patch_a.area)
+        .Int(y.patch_a.points)
+        .Double(y.patch_b.area)
+        .Int(y.patch_b.points);
+    ISODEX_RETURN_IF_ERROR(b.status());
+    ISODEX_RETURN_IF_ERROR(sym.Run());
+    ISODEX_RETURN_IF_ERROR(sym.Reset());
+    const Patch* sides[2] = {&y.patch_a, &y.patch_b};
+    for (int side = 0; side < 2; ++side) {
+      for (size_t p = 0; p < sides[side]->faces.size(); ++p) {
+        Binder bf(face);
+        bf.Int(key)
+            .Int(static_cast<int64_t>(s))
+            .Int(side)
+            .Int(static_cast<int64_t>(p))
+            .Int(sides[side]->faces[p]);
+        ISODEX_RETURN_IF_ERROR(bf.status());
+        ISODEX_RETURN_IF_ERROR(face.Run());
+        ISODEX_RETURN_IF_ERROR(face.Reset());
       }
     }
   }
-  {
-    static const std::string kSymmetrySql = absl::StrCat(
-        "INSERT INTO symmetries (part, ordinal, symmetry_id, ",
-        ParamColumns("p_"), ", ", kTransformColumns,
-        ", support, rms_deviation, coverage, a_area, a_points, b_area, "
-        "b_points) VALUES (",
-        Placeholders(3 + kParamColumnCount + kTransformColumnCount + 7), ")");
-    ISODEX_ASSIGN_OR_RETURN(Statement sym, db.Prepare(kSymmetrySql));
-    ISODEX_ASSIGN_OR_RETURN(
-        Statement face,
-        db.Prepare("INSERT INTO symmetry_faces (part, symmetry_ordinal, side, "
-                   "position, face_index) VALUES (?, ?, ?, ?, ?)"));
-    for (size_t s = 0; s < d.symmetries.size(); ++s) {
-      const Symmetry& y = d.symmetries[s];
-      Binder b(sym);
-      b.Int(key)
-          .Int(static_cast<int64_t>(s))
-          .Int(y.id)
-          .Params(y.params)
-          .Transform(y.transform)
-          .Int(y.support)
-          .Double(y.rms_deviation)
-          .Double(y.coverage)
-          .Double(y.patch_a.area)
-          .Int(y.patch_a.points)
-          .Double(y.patch_b.area)
-          .Int(y.patch_b.points);
-      ISODEX_RETURN_IF_ERROR(b.status());
-      ISODEX_RETURN_IF_ERROR(sym.Run());
-      ISODEX_RETURN_IF_ERROR(sym.Reset());
-      const Patch* sides[2] = {&y.patch_a, &y.patch_b};
-      for (int side = 0; side < 2; ++side) {
-        for (size_t p = 0; p < sides[side]->faces.size(); ++p) {
-          Binder bf(face);
-          bf.Int(key)
-              .Int(static_cast<int64_t>(s))
-              .Int(side)
-              .Int(static_cast<int64_t>(p))
-              .Int(sides[side]->faces[p]);
-          ISODEX_RETURN_IF_ERROR(bf.status());
-          ISODEX_RETURN_IF_ERROR(face.Run());
-          ISODEX_RETURN_IF_ERROR(face.Reset());
-        }
-      }
-    }
-  }
+  return absl::OkStatus();
+}
+
+// The symmetry groups, their members and their faces.
+absl::Status InsertGroups(Database& db, const Detection& d, int64_t key) {
   ISODEX_ASSIGN_OR_RETURN(
       Statement group,
       db.Prepare("INSERT INTO symmetry_groups (part, ordinal, group_type, "
@@ -255,6 +262,12 @@ absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
     }
   }
   return absl::OkStatus();
+}
+
+absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
+  ISODEX_RETURN_IF_ERROR(InsertClasses(db, d, key));
+  ISODEX_RETURN_IF_ERROR(InsertSymmetries(db, d, key));
+  return InsertGroups(db, d, key);
 }
 
 absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
