@@ -455,18 +455,6 @@ void Negatives(std::vector<LocalPart>& out) {
   }
 }
 
-Box3 ShapeBox(const TopoDS_Shape& s) {
-  Bnd_Box b;
-  BRepBndLib::AddOptimal(s, b, Standard_False, Standard_False);
-  Box3 out;
-  if (b.IsVoid()) return out;
-  double x0, y0, z0, x1, y1, z1;
-  b.Get(x0, y0, z0, x1, y1, z1);
-  out.Add(Vec3(x0, y0, z0));
-  out.Add(Vec3(x1, y1, z1));
-  return out;
-}
-
 RigidTransform Conjugate(const RigidTransform& pose, const RigidTransform& g) {
   return pose.Compose(g).Compose(pose.Inverse());
 }
@@ -479,12 +467,12 @@ MechanicalPart Finish(LocalPart&& lp, const RigidTransform& pose) {
   part.pose = pose;
   part.truth.schoenflies = lp.schoenflies;
   if (lp.shape.IsNull()) return part;  // the test reports it
-  const Box3 local = ShapeBox(lp.shape);
+  const Box3 local = shapes::OptimalBox(lp.shape);
   absl::StatusOr<std::vector<RigidTransform>> elements =
       GroupClosure(lp.generators, std::max(1.0, local.Diagonal()));
   if (!elements.ok()) return part;
   part.shape = shapes::Transformed(lp.shape, pose);
-  const Box3 box = ShapeBox(part.shape);
+  const Box3 box = shapes::OptimalBox(part.shape);
   part.center = box.Center();
   part.diagonal = box.Diagonal();
   for (const RigidTransform& g : *elements) part.truth.elements.push_back(Conjugate(pose, g));

@@ -65,18 +65,6 @@ double SignedClosedVolume(const TopoDS_Shape& shape) {
   return props.Mass();
 }
 
-Box3 OptimalBox(const TopoDS_Shape& shape) {
-  Bnd_Box b;
-  BRepBndLib::AddOptimal(shape, b, Standard_False, Standard_False);
-  Box3 box;
-  if (b.IsVoid()) return box;
-  double x0, y0, z0, x1, y1, z1;
-  b.Get(x0, y0, z0, x1, y1, z1);
-  box.Add(Vec3(x0, y0, z0));
-  box.Add(Vec3(x1, y1, z1));
-  return box;
-}
-
 std::vector<Vec3> VertexPositions(const TopoDS_Shape& shape) {
   TopTools_IndexedMapOfShape map;
   TopExp::MapShapes(shape, TopAbs_VERTEX, map);
@@ -250,8 +238,8 @@ absl::StatusOr<CopyCheck> CheckCopy(const BrepModel& original, const BrepModel& 
                                                  Percent(options.area_tolerance)));
     }
     // Placement: the copy mapped back has the original's box.
-    const Box3 box_a = OptimalBox(original.shape());
-    const Box3 box_b = OptimalBox(shapes::Transformed(copy.shape(), t.Inverse()));
+    const Box3 box_a = shapes::OptimalBox(original.shape());
+    const Box3 box_b = shapes::OptimalBox(shapes::Transformed(copy.shape(), t.Inverse()));
     check.bbox_error = std::max((box_b.min - box_a.min).cwiseAbs().maxCoeff(),
                                 (box_b.max - box_a.max).cwiseAbs().maxCoeff()) /
                        diagonal;

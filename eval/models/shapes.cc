@@ -1,6 +1,8 @@
 #include "eval/models/shapes.h"
 
 #include <BRepAdaptor_Surface.hxx>
+#include <BRepBndLib.hxx>
+#include <Bnd_Box.hxx>
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepTools.hxx>
 #include <BRepTools_ReShape.hxx>
@@ -198,6 +200,18 @@ TopoDS_Shape Compound(const std::vector<TopoDS_Shape>& pieces) {
   builder.MakeCompound(compound);
   for (const TopoDS_Shape& p : pieces) builder.Add(compound, p);
   return compound;
+}
+
+Box3 OptimalBox(const TopoDS_Shape& shape) {
+  Bnd_Box b;
+  BRepBndLib::AddOptimal(shape, b, Standard_False, Standard_False);
+  Box3 box;
+  if (b.IsVoid()) return box;
+  double x0, y0, z0, x1, y1, z1;
+  b.Get(x0, y0, z0, x1, y1, z1);
+  box.Add(Vec3(x0, y0, z0));
+  box.Add(Vec3(x1, y1, z1));
+  return box;
 }
 
 }  // namespace isodex::shapes

@@ -44,6 +44,10 @@ TopoDS_Shape Sew(const std::vector<TopoDS_Shape>& pieces, double tolerance = 1e-
 // A compound of the pieces (no sewing).
 TopoDS_Shape Compound(const std::vector<TopoDS_Shape>& pieces);
 
+// The shape's tight axis-aligned box (BRepBndLib::AddOptimal), mm; empty
+// for an empty shape.
+Box3 OptimalBox(const TopoDS_Shape& shape);
+
 }  // namespace isodex::shapes
 
 #endif  // ISODEX_EVAL_MODELS_SHAPES_H_
