@@ -28,6 +28,7 @@ add_library(isodex_core
   part_symmetry.cc
   symmetry_groups.cc
   descriptors.cc
+  part_alignment.cc
   model_match.cc
 )
 target_include_directories(isodex_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "core/pairing.h"
+#include "core/part_alignment.h"
 #include "core/point_grid.h"
 
 namespace isodex {
@@ -101,46 +102,6 @@ std::vector<FacePatchMatch> FaceGroups(const SampleNet& q, const SampleNet& c,
 }
 
 
-// Point-to-plane ICP of `t` (a -> b) over an even subset of a's points
-// (at most 2,000), each paired with b's nearest point within 2 h (then
-// 1 h) whose normal agrees within 30 degrees; the update is composed after
-// t, so its handedness stays. A few Gauss-Newton steps; t itself when
-// fewer than 6 points pair.
-RigidTransform RefineOverAll(const SampleNet& a, const SampleNet& b, const PointGrid& b_grid,
-                             RigidTransform t, double h) {
-  const int32_t n = a.size();
-  const int32_t step = std::max(1, n / 2000);
-  const double cos_max = std::cos(30.0 * M_PI / 180.0);
-  for (int iter = 0; iter < 6; ++iter) {
-    const double radius = iter < 2 ? 2.0 * h : 1.0 * h;
-    Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
-    int32_t used = 0;
-    for (int32_t i = 0; i < n; i += step) {
-      const Vec3 x = t.Apply(a.points[i].position);
-      const int32_t j = b_grid.Nearest(x, radius);
-      if (j < 0) continue;
-      const Vec3& nb = b.points[j].normal;
-      if (t.ApplyLinear(a.points[i].normal).dot(nb) < cos_max) continue;
-      const double r = (x - b.points[j].position).dot(nb);
-      Eigen::Matrix<double, 6, 1> jac;
-      jac << x.cross(nb), nb;
-      ata += jac * jac.transpose();
-      atb -= jac * r;
-      ++used;
-    }
-    if (used < 6) break;
-    ata.diagonal().array() += 1e-9 * std::max(1.0, ata.diagonal().maxCoeff());
-    const Eigen::Matrix<double, 6, 1> d = ata.ldlt().solve(atb);
-    const Vec3 w = d.head<3>();
-    RigidTransform u;
-    if (w.norm() > 0) u.rotation = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-    u.translation = d.tail<3>();
-    t = u.Compose(t);
-    if (w.norm() < 1e-9 && d.tail<3>().norm() < 1e-6 * h) break;
-  }
-  return t;
-}
 
 // Directed links (i, j) of NetFromPoints, found from i: the up to 8
 // nearest points of i's face within grid_r, and the nearest point of every
@@ -366,7 +327,7 @@ std::optional<GrownPatchPair> RegrownOverAll(MatchNets& nets,
   const SampleNet& qs = nets.qs;
   const double h = std::max(qs.spacing, nets.c.spacing);
   const PointGrid& c_grid = nets.CGrid(h);
-  const RigidTransform refined = RefineOverAll(qs, nets.c, c_grid, fwd.transform, h);
+  const RigidTransform refined = RefineByIcp(qs, nets.c, c_grid, fwd.transform, h);
   std::vector<int32_t> matched_in_face(qs.face_count.size(), 0);
   std::vector<bool> is_matched(qs.size(), false);
   for (int32_t a : Distinct(fwd.matches.a)) {
@@ -508,55 +469,10 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
   return found;
 }
 
-// Area-weighted centroid and principal axes (columns, by increasing
-// moment) of a net's points.
-struct InertiaFrame {
-  Vec3 centroid = Vec3::Zero();
-  Mat3 axes = Mat3::Identity();
-};
-
-InertiaFrame InertiaOf(const SampleNet& net) {
-  InertiaFrame f;
-  double area = 0.0;
-  for (const SamplePoint& p : net.points) {
-    f.centroid += p.area * p.position;
-    area += p.area;
-  }
-  if (!(area > 0)) return f;
-  f.centroid /= area;
-  Mat3 m = Mat3::Zero();
-  for (const SamplePoint& p : net.points) {
-    const Vec3 d = p.position - f.centroid;
-    m += p.area * d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Mat3> eigen(m);
-  f.axes = eigen.eigenvectors();
-  return f;
-}
-
-// Whole-part alignment hypotheses (ours, issue 14): the rigid maps of Q's
-// inertia frame onto C's, one per sign choice of the three axes (four
-// direct, four indirect). A moved or mirrored copy of a part, or the part
-// re-exported, is one of them up to the part's own symmetries, whatever
-// its faces: a block of planes and holes gives the votes little to pin its
-// rotation about a hole, and the frames do not need them.
-std::vector<RigidTransform> AlignmentHypotheses(const SampleNet& qs, const SampleNet& c) {
-  const InertiaFrame fq = InertiaOf(qs), fc = InertiaOf(c);
-  std::vector<RigidTransform> out;
-  for (int s = 0; s < 8; ++s) {
-    const Vec3 signs((s & 1) ? -1.0 : 1.0, (s & 2) ? -1.0 : 1.0, (s & 4) ? -1.0 : 1.0);
-    RigidTransform t;
-    t.rotation = fc.axes * signs.asDiagonal() * fq.axes.transpose();
-    t.translation = fc.centroid - t.rotation * fq.centroid;
-    out.push_back(t);
-  }
-  return out;
-}
-
-// Validates the alignment hypotheses of the admitted handedness that no
-// validated transform already covers: seeds are points of Q spread over
-// its net paired with their images' nearest points of C; a partial growth
-// is refined over all of Q as for votes.
+// Validates the whole-part alignments (core/part_alignment.h) of each
+// admitted handedness that no validated transform already covers: seeds
+// are points of Q spread over its net paired with their images' nearest
+// points of C; a partial growth is refined over all of Q as for votes.
 void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   const ModelMatchOptions& options = nets.options;
   const SampleNet& qs = nets.qs;
@@ -567,9 +483,13 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   for (const Found& f : *found)
     if (nets.q_total > 0 && AreaOf(nets.q, Distinct(f.fwd.a)) >= options.full_coverage * nets.q_total)
       done[f.t.rotation.determinant() < 0 ? 1 : 0] = true;
-  for (const RigidTransform& t : AlignmentHypotheses(qs, nets.c)) {
+  const std::vector<ScoredAlignment> ranked =
+      RankedAlignments(qs, nets.c, c_grid, h, options.direct && !done[0],
+                       options.indirect && !done[1]);
+  for (const ScoredAlignment& a : ranked) {
+    const RigidTransform& t = a.transform;
     const int hand = t.rotation.determinant() < 0 ? 1 : 0;
-    if (done[hand] || !(hand ? options.indirect : options.direct)) continue;
+    if (done[hand]) continue;
     std::vector<Vote> seeds;
     const int32_t step = std::max<int32_t>(1, qs.size() / options.alignment_seeds);
     for (int32_t i = 0; i < qs.size(); i += step) {
@@ -656,13 +576,16 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   ModelMatchResult result;
   const double diag_q = q_info.diagonal > 0 ? q_info.diagonal : 1.0;
   const double diag = std::max(diag_q, c_info.diagonal);
-  if (q.size() == 0 || c.size() == 0 || q.pairing.empty()) return result;
+  if (q.size() == 0 || c.size() == 0) return result;
   const RigidTransform shift = QueryShift(diag);
   const SampleNet qs = Moved(q, shift);
 
-  const std::vector<Vote> votes = VotesBetween(qs, c, c_info, diag, options);
+  // Parts without a pairing point (all planes, or flat B-splines) give no
+  // votes; whole-part queries still try the alignments.
+  std::vector<Vote> votes;
+  if (!q.pairing.empty()) votes = VotesBetween(qs, c, c_info, diag, options);
   result.vote_count = static_cast<int32_t>(votes.size());
-  if (votes.empty()) return result;
+  if (votes.empty() && !options.alignment) return result;
   const Consensus con = ConsensusOf(qs, votes, diag_q, options);
   const std::vector<int32_t> chosen = ChosenHypotheses(con, options);
 

@@ -232,6 +232,45 @@ TEST(SimilarChiralityTest, MirrorImageOfASymmetricPartIsADirectMatch) {
   EXPECT_FALSE(only->has_value());
 }
 
+// A part of planes alone has no point of distinct principal curvatures:
+// pairing has nothing to pair, and only the whole-part alignments
+// (core/part_alignment.h) find its copies. Its square plate makes two
+// principal moments nearly equal, so the alignment is searched by rotation
+// about the third axis. The corner boss leaves it no mirror plane: its
+// mirror image is a chiral pair.
+TopoDS_Shape PlanarPart() {
+  return shapes::Compound({shapes::Box(16, 16, 2),
+                           shapes::Transformed(shapes::Box(3, 2, 1.5),
+                                               RigidTransform::Translation(Vec3(11, 12, 2)))});
+}
+
+TEST(SimilarPlanarTest, CopiesOfAPartOfPlanesAreFoundWithTheirHandedness) {
+  const TopoDS_Shape part = PlanarPart();
+  const PartRecord base = SampledRecord(part, "planar");
+  ASSERT_FALSE(base.signatures.empty());
+  for (const FaceSignatures& f : base.signatures)
+    for (const StoredSignature& p : f.points) ASSERT_TRUE(p.umbilic);
+  const RigidTransform moved = RigidTransform::Translation(Vec3(30, -7, 12))
+                                   .Compose(RigidTransform::Rotation(Vec3(0.2, 0.3, 1), 0.65));
+  const RigidTransform mirrored =
+      moved.Compose(RigidTransform::Mirror(Vec3(1, 0.4, 0), Vec3(8, 8, 0)));
+  for (const RigidTransform& t : {moved, mirrored}) {
+    const bool indirect = t.rotation.determinant() < 0;
+    const PartRecord copy = SampledRecord(shapes::Transformed(part, t), "copy");
+    absl::StatusOr<std::optional<SimilarResult>> r =
+        VerifyCandidate(base, {}, copy, MirroredMode::kInclude);
+    ASSERT_TRUE(r.ok()) << r.status();
+    ASSERT_TRUE(r->has_value()) << "indirect " << indirect;
+    EXPECT_EQ((*r)->mirrored, indirect);
+    EXPECT_GT((*r)->coverage_query, 0.95) << "indirect " << indirect;
+    EXPECT_GT((*r)->coverage_candidate, 0.95) << "indirect " << indirect;
+    // The transform found is the one the copy was made with: the part has
+    // no symmetry to make another one fit.
+    for (const Vec3& x : {Vec3(0, 0, 0), Vec3(16, 0, 2), Vec3(12, 13, 3.5)})
+      EXPECT_LT(((*r)->transform.Apply(x) - t.Apply(x)).norm(), 0.05) << "indirect " << indirect;
+  }
+}
+
 std::vector<int32_t> NonPlanarFaces(const PartRecord& r) {
   std::vector<int32_t> out;
   for (const FaceInfo& f : r.model.faces)
