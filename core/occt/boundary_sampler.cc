@@ -142,7 +142,7 @@ std::vector<BoundarySample> SampleBoundaries(const BrepModel& model, const Sampl
         if (!(length > 0.0)) continue;
         const bool closed =
             TopExp::FirstVertex(edge).IsSame(TopExp::LastVertex(edge)) ||
-            curve.Value(first).Distance(curve.Value(last)) < 1e-9 * (1.0 + length);
+            curve.Value(first).Distance(curve.Value(last)) < 1e-7 * length;
         const int n = std::max(1, static_cast<int>(std::ceil(length / h)));
         // The edge as traversed in this face (the face on its left, seen
         // from outside: inward = normal x tangent).

@@ -282,7 +282,8 @@ void AnalyseInvariance(const TopTools_IndexedMapOfShape& face_map,
                        const TopTools_IndexedDataMapOfShapeListOfShape& edge_faces,
                        ModelInfo* info) {
   InvarianceTolerance tol;
-  tol.length = std::max(1e-6, 1e-5 * info->diagonal);
+  // Relative to the part only (issue 14: the unit must not matter).
+  tol.length = info->diagonal > 0 ? 1e-5 * info->diagonal : 1e-6;
   const int n = face_map.Extent();
   // Per face: the faces across its meridian edges (-1: a meridian edge on
   // the model's border).
@@ -561,7 +562,8 @@ absl::StatusOr<BrepModel> BrepModel::Read(const std::string& path) {
     // face numbering).
     try {
       OCC_CATCH_SIGNALS
-      BRepBuilderAPI_Sewing sewing(std::max(1e-6, 1e-4 * model->info().diagonal));
+      const double diagonal = model->info().diagonal;
+      BRepBuilderAPI_Sewing sewing(diagonal > 0 ? 1e-4 * diagonal : 1e-6);
       sewing.Add(*shape);
       sewing.Perform();
       const TopoDS_Shape sewn = sewing.SewedShape();

@@ -74,6 +74,13 @@ Vec3 FaceNormal(const TopoDS_Face& face, double u, double v) {
 
 }  // namespace
 
+TopoDS_Shape Scaled(const TopoDS_Shape& shape, double factor) {
+  gp_Trsf trsf;
+  trsf.SetScale(gp_Pnt(0, 0, 0), factor);
+  BRepBuilderAPI_Transform op(shape, trsf, Standard_True);
+  return op.Shape();
+}
+
 TopoDS_Shape Transformed(const TopoDS_Shape& shape, const RigidTransform& t) {
   gp_Trsf trsf;
   const Mat3& r = t.rotation;

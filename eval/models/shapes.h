@@ -25,6 +25,9 @@ TopoDS_Shape ToBSpline(const TopoDS_Shape& shape);
 // The shape moved by a rigid transform (det +1 or -1; a mirror keeps the
 // outward normals of solids outward).
 TopoDS_Shape Transformed(const TopoDS_Shape& shape, const RigidTransform& t);
+// `shape` scaled by `factor` (> 0) about the origin, its geometry copied
+// (the same part in another unit).
+TopoDS_Shape Scaled(const TopoDS_Shape& shape, double factor);
 
 // A bicubic B-spline patch over [0, sx] x [0, sy] with height
 // z = sum of a few bumps (seeded, asymmetric), nu x nv control points.
