@@ -61,6 +61,21 @@ Descriptors ComputeDescriptors(const SampleNet& net, const ModelInfo& info) {
   for (int f = 0; f < nf; ++f)
     if (count[f] > 0) weight[f] = info.faces[f].area / count[f];
 
+  // A face whose normal's sign is arbitrary (SamplePoint::oriented false)
+  // counts with the normal that makes its mean curvature >= 0: the same
+  // choice for the face and for its copy with the normal the other way.
+  std::vector<double> mean_curvature(nf, 0.0);
+  for (const SamplePoint& p : net.points)
+    if (!p.oriented && p.face >= 0 && p.face < nf) mean_curvature[p.face] += p.k1 + p.k2;
+  const auto canonical = [&](const SamplePoint& p) {
+    SamplePoint q = p;
+    if (!p.oriented && p.face >= 0 && p.face < nf && mean_curvature[p.face] < 0) {
+      q.k1 = -p.k2;
+      q.k2 = -p.k1;
+    }
+    return q;
+  };
+
   Descriptors d;
   d.global.assign(kGlobalDescriptorDims, 0.0f);
   std::vector<double> g(kGlobalDescriptorDims, 0.0);
@@ -72,8 +87,9 @@ Descriptors ComputeDescriptors(const SampleNet& net, const ModelInfo& info) {
   std::vector<std::vector<Vec3>> face_pts(nf);
   std::vector<std::vector<double>> face_w(nf);
   std::vector<std::vector<double>> face_acc(nf, std::vector<double>(7, 0.0));  // k1, k2, 5 bins
-  for (const SamplePoint& p : net.points) {
-    if (p.face < 0 || p.face >= nf) continue;
+  for (const SamplePoint& raw : net.points) {
+    if (raw.face < 0 || raw.face >= nf) continue;
+    const SamplePoint p = canonical(raw);
     const double w = weight[p.face];
     sampled_area += w;
     all_pts.push_back(p.position);

@@ -314,7 +314,9 @@ std::vector<FaceHypothesis> FaceHypotheses(const SampleNet& net, const ModelInfo
     for (int32_t a : seed_points) {
       const int32_t b = points.Nearest(s.t.Apply(positions[a]), o.seed_tolerance * h);
       if (b < 0) continue;
-      if ((s.t.rotation * net.points[a].normal).dot(net.points[b].normal) < cos30) continue;
+      const double agree = (s.t.rotation * net.points[a].normal).dot(net.points[b].normal);
+      const bool signed_normals = net.points[a].oriented && net.points[b].oriented;
+      if ((signed_normals ? agree : std::abs(agree)) < cos30) continue;
       Vote v;
       v.a = a;
       v.b = b;

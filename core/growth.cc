@@ -120,7 +120,10 @@ Match SurfaceTest::Test(const RigidTransform& t, int32_t q,
         !Preferred(p, best.b, preferred_face))
       continue;
     const LocalSurface s = SurfaceBelow(b_.points[p], x);
-    const double cos_angle = n.dot(s.normal);
+    // A normal of arbitrary sign (SamplePoint::oriented) agrees either way.
+    const double cos_raw = n.dot(s.normal);
+    const double cos_angle =
+        pq.oriented && b_.points[p].oriented ? cos_raw : std::abs(cos_raw);
     if (cos_angle < cos_normal_ || std::abs(s.height) > height_tolerance_) {
       if (cos_angle >= cos_twice_normal_) {
         best.rejection = Rejection::kDeviation;

@@ -48,7 +48,13 @@ std::string_view FormatExtension(ModelFormat f);
 struct FaceInfo {
   int32_t index = 0;         // 0-based, TopExp::MapShapes(shape, FACE) order
   SurfaceType surface = SurfaceType::kOther;
-  bool reversed = false;     // TopAbs_REVERSED: the normal is -(Su x Sv)
+  bool reversed = false;     // the normal is -(Su x Sv): TopAbs_REVERSED, or
+                             // a face of a closed shell turned inside out
+  // The face is part of a closed, consistently oriented shell: its normal
+  // points out of the solid (issue 14, item 3). Otherwise (a sheet, an
+  // IGES trimmed surface, a shell with a face the wrong way) the normal's
+  // sign is arbitrary and detection treats it as either.
+  bool oriented = false;
   double area = 0.0;         // mm^2
   Box3 bbox;                 // mm
 

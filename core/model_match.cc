@@ -192,7 +192,10 @@ std::vector<Vote> VotesBetween(const SampleNet& qs, const SampleNet& c,
   VoteOptions vopt = options.votes;
   vopt.pairing.max_partners_per_point = options.max_partners;
   const std::vector<PointPair> pairs = PairPointsBetween(qs, qs.pairing, c, c_ids, vopt.pairing);
-  return VotesFromPairs(qs, c, pairs, c_info.centroid, diag, vopt);
+  std::vector<Vote> votes = VotesFromPairs(qs, c, pairs, c_info.centroid, diag, vopt);
+  AddFlippedVotes(qs, qs.pairing, c, c_ids, /*same_net=*/false, c_info.centroid, diag, vopt,
+                  &votes);
+  return votes;
 }
 
 // Consensus over the images of four anchors spanning the moved query:

@@ -196,4 +196,42 @@ std::vector<PointPair> PairPointsBetween(const SampleNet& a,
   return pairs;
 }
 
+SampleNet FlippedNet(const SampleNet& net) {
+  SampleNet out = net;
+  for (SamplePoint& p : out.points) {
+    p.normal = -p.normal;
+    std::swap(p.t1, p.t2);
+    const double k1 = p.k1;
+    p.k1 = -p.k2;
+    p.k2 = -k1;
+  }
+  return out;
+}
+
+std::vector<PointPair> PairFlippedPoints(const SampleNet& a, const SampleNet& a_flipped,
+                                         const std::vector<int32_t>& a_ids,
+                                         const SampleNet& b,
+                                         const std::vector<int32_t>& b_ids, bool same_net,
+                                         const PairingOptions& options) {
+  const auto any_unoriented = [](const SampleNet& net, const std::vector<int32_t>& ids) {
+    for (int32_t i : ids)
+      if (!net.points[i].oriented) return true;
+    return false;
+  };
+  if (!any_unoriented(a, a_ids) && !any_unoriented(b, b_ids)) return {};
+  std::vector<PointPair> pairs = QueryPartners(a_flipped, Eligible(a_flipped, a_ids), b,
+                                               Eligible(b, b_ids), options, same_net);
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                             [&](const PointPair& p) {
+                               return a.points[p.a].oriented && b.points[p.b].oriented;
+                             }),
+              pairs.end());
+  if (same_net)
+    for (PointPair& p : pairs)
+      if (p.a > p.b) std::swap(p.a, p.b);
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
 }  // namespace isodex

@@ -66,6 +66,26 @@ std::vector<PointPair> PairPointsWithin(const SampleNet& net,
                                         const std::vector<int32_t>& ids,
                                         const PairingOptions& options = {});
 
+// Orientation independence (ours, issue 14; method.md, "Orientation"). A
+// point whose normal's sign is arbitrary (SamplePoint::oriented false)
+// has the signature (k1, k2) one way and (-k2, -k1) the other: the normal
+// -n, the frame (-n, t2, t1). FlippedNet is the net with every point
+// turned so (links and pairing unchanged).
+SampleNet FlippedNet(const SampleNet& net);
+
+// The pairs (a, b), a of `a_ids`, b of `b_ids`, whose signatures match
+// with a turned over (a_flipped = FlippedNet(a)) and of which at least one
+// point is unoriented; empty when none of the points is. With `same_net`
+// (a and b one net, a_flipped its flip): a point never pairs with itself,
+// pairs closer than min_separation h are dropped, and each unordered pair
+// is kept once, as (min, max) (its vote from the lower id's flipped frame
+// is the inverse of the other's). Sorted, deterministic.
+std::vector<PointPair> PairFlippedPoints(const SampleNet& a, const SampleNet& a_flipped,
+                                         const std::vector<int32_t>& a_ids,
+                                         const SampleNet& b,
+                                         const std::vector<int32_t>& b_ids, bool same_net,
+                                         const PairingOptions& options = {});
+
 // Pairs points of net `a` (ids a_ids) with points of net `b` (ids b_ids):
 // each non-umbilic a-point gets up to max_partners_per_point matching
 // non-umbilic b-points, nearest in signature first. Sorted by (a, b),

@@ -69,6 +69,14 @@ std::array<Vec3, 4> Anchors(const RigidTransform& t, const InertiaFrame& f, doub
           t.Apply(f.centroid + reach * Vec3::UnitY()), t.Apply(f.centroid + reach * Vec3::UnitZ())};
 }
 
+// t maps p's normal within acos(cos_max) of q's; either sign when one of
+// them is unoriented.
+bool NormalsAgree(const SamplePoint& p, const SamplePoint& q, const RigidTransform& t,
+                  double cos_max) {
+  const double c = t.ApplyLinear(p.normal).dot(q.normal);
+  return (p.oriented && q.oriented ? c : std::abs(c)) >= cos_max;
+}
+
 bool SameAlignment(const std::array<Vec3, 4>& x, const std::array<Vec3, 4>& y, double tol) {
   for (int k = 0; k < 4; ++k)
     if ((x[k] - y[k]).norm() > tol) return false;
@@ -131,7 +139,7 @@ double AlignmentScore(const SampleNet& a, const SampleNet& b, const PointGrid& b
   for (int32_t i = 0; i < n; i += step) {
     ++tried;
     const int32_t j = b_grid.Nearest(t.Apply(a.points[i].position), options.score_radius * h);
-    if (j >= 0 && t.ApplyLinear(a.points[i].normal).dot(b.points[j].normal) >= cos_max) ++hit;
+    if (j >= 0 && NormalsAgree(a.points[i], b.points[j], t, cos_max)) ++hit;
   }
   return static_cast<double>(hit) / tried;
 }
@@ -151,7 +159,7 @@ RigidTransform RefineByIcp(const SampleNet& a, const SampleNet& b, const PointGr
       const int32_t j = b_grid.Nearest(x, radius);
       if (j < 0) continue;
       const Vec3& nb = b.points[j].normal;
-      if (t.ApplyLinear(a.points[i].normal).dot(nb) < cos_max) continue;
+      if (!NormalsAgree(a.points[i], b.points[j], t, cos_max)) continue;
       const double r = (x - b.points[j].position).dot(nb);
       Eigen::Matrix<double, 6, 1> jac;
       jac << x.cross(nb), nb;

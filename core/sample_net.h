@@ -33,6 +33,10 @@ struct SamplePoint {
   int32_t face = -1;     // 0-based face index (TopExp::MapShapes order).
   double u = 0.0, v = 0.0;  // Surface parameters of the point.
   double area = 0.0;     // Surface area this point stands for (model units^2).
+  // The normal is outward (FaceInfo::oriented). When false its sign is
+  // arbitrary: pairing also tries the point's flipped signature and the
+  // tests of normals take either sign (docs/method.md, "Orientation").
+  bool oriented = true;
 };
 
 // One sample along a face boundary (OUR extension, not the paper's: see

@@ -45,9 +45,26 @@ std::vector<Vote> VotesFromPairs(const SampleNet& a, const SampleNet& b,
 std::vector<Vote> ComputeVotesWithin(const SampleNet& net,
                                      const Vec3& reference, double diagonal,
                                      const VoteOptions& options) {
-  return VotesFromPairs(net, net,
-                        PairPointsWithin(net, net.pairing, options.pairing),
-                        reference, diagonal, options);
+  std::vector<Vote> votes =
+      VotesFromPairs(net, net, PairPointsWithin(net, net.pairing, options.pairing), reference,
+                     diagonal, options);
+  AddFlippedVotes(net, net.pairing, net, net.pairing, /*same_net=*/true, reference, diagonal,
+                  options, &votes);
+  return votes;
+}
+
+void AddFlippedVotes(const SampleNet& a, const std::vector<int32_t>& a_ids, const SampleNet& b,
+                     const std::vector<int32_t>& b_ids, bool same_net, const Vec3& reference,
+                     double diagonal, const VoteOptions& options, std::vector<Vote>* votes) {
+  bool any = false;
+  for (const std::vector<int32_t>* ids : {&a_ids, &b_ids})
+    for (int32_t i : *ids) any = any || !(ids == &a_ids ? a : b).points[i].oriented;
+  if (!any) return;
+  const SampleNet flipped = FlippedNet(a);
+  const std::vector<PointPair> pairs =
+      PairFlippedPoints(a, flipped, a_ids, b, b_ids, same_net, options.pairing);
+  std::vector<Vote> more = VotesFromPairs(flipped, b, pairs, reference, diagonal, options);
+  votes->insert(votes->end(), more.begin(), more.end());
 }
 
 namespace {
@@ -116,9 +133,12 @@ int32_t DropContinuousSelfMaps(const SampleNet& net,
 std::vector<Vote> ComputeVotesBetween(const SampleNet& a, const SampleNet& b,
                                       const Vec3& reference, double diagonal,
                                       const VoteOptions& options) {
-  return VotesFromPairs(
+  std::vector<Vote> votes = VotesFromPairs(
       a, b, PairPointsBetween(a, a.pairing, b, b.pairing, options.pairing),
       reference, diagonal, options);
+  AddFlippedVotes(a, a.pairing, b, b.pairing, /*same_net=*/false, reference, diagonal, options,
+                  &votes);
+  return votes;
 }
 
 }  // namespace isodex

@@ -58,9 +58,19 @@ std::vector<Vote> VotesFromPairs(const SampleNet& a, const SampleNet& b,
 // Intra-model votes: PairPointsWithin(net, net.pairing) then
 // VotesFromPairs. Empty (not an error) when the net has fewer than two
 // non-umbilic pairing points.
+// Also the votes of pairs with an unoriented point whose signatures
+// match with one point turned over (AddFlippedVotes).
 std::vector<Vote> ComputeVotesWithin(const SampleNet& net,
                                      const Vec3& reference, double diagonal,
                                      const VoteOptions& options = {});
+
+// Appends the votes of PairFlippedPoints(a, FlippedNet(a), a_ids, b, b_ids,
+// same_net): each the isometry taking a's point, turned over (normal -n,
+// frame (t2, t1)), onto b's. Nothing when every point of a_ids and b_ids
+// is oriented. Vote::a / Vote::b index a and b as usual.
+void AddFlippedVotes(const SampleNet& a, const std::vector<int32_t>& a_ids, const SampleNet& b,
+                     const std::vector<int32_t>& b_ids, bool same_net, const Vec3& reference,
+                     double diagonal, const VoteOptions& options, std::vector<Vote>* votes);
 
 // Which votes are self-maps of a continuous family (issue 9; our
 // extension, docs/method.md section 10). A surface of revolution or an

@@ -38,14 +38,16 @@ struct Truth {
 };
 
 absl::StatusOr<std::vector<Truth>> ReadTruth(const std::string& path, std::string* family,
-                                             bool* approximate) {
+                                             std::string* variant) {
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
   nlohmann::json j;
   try {
     in >> j;
     *family = j.at("family").get<std::string>();
-    *approximate = j.at("approximate").get<bool>();
+    *variant = j.value("flipped", false)               ? "flipped"
+               : j.at("approximate").get<bool>() ? "approx"
+                                                 : "exact";
     std::vector<Truth> out;
     for (const auto& s : j.at("symmetries")) {
       Truth t;
@@ -92,7 +94,7 @@ Args EvaluateArgs() {
   Args args("isodex evaluate", "isodex evaluate DIR [--clustering spectral|meanshift6d] [--json FILE|-]",
             "Scores detection against the ground truth of the scenes in DIR (written by\n"
             "'isodex generate DIR --family truth'): per class precision, recall and F1\n"
-            "for exact and approximate scenes, symmetries reported on negatives, coverage\n"
+            "for exact, approximate and flipped scenes, symmetries reported on negatives, coverage\n"
             "found over coverage true, adjusted Rand index of the vote clusters.");
   args.Positional("DIR", "directory of NAME.brep + NAME.truth.json scenes");
   args.Option("clustering", "METHOD", "spectral or meanshift6d", "spectral");
@@ -130,7 +132,7 @@ absl::StatusOr<EvaluateSettings> GetEvaluateSettings(const Args& args) {
 
 // The scores summed over the scenes.
 struct Tally {
-  // counts[variant][class]; variant "exact" / "approx".
+  // counts[variant][class]; variant "exact" / "approx" / "flipped".
   std::map<std::string, std::map<std::string, Counts>> counts;
   int negatives = 0, negative_reports = 0, truncated = 0;
   double ari_sum = 0, ari_true_sum = 0;
@@ -218,9 +220,9 @@ absl::Status ScoreScene(const fs::path& brep, const EvaluateSettings& settings, 
   fs::path truth_path = brep;
   truth_path.replace_extension(".truth.json");
   std::string family;
-  bool approximate = false;
+  std::string variant;
   ISODEX_ASSIGN_OR_RETURN(const std::vector<Truth> truth,
-                          ReadTruth(truth_path.string(), &family, &approximate));
+                          ReadTruth(truth_path.string(), &family, &variant));
   DetectTrace trace;
   SampleNet net;
   DetectFileExtras extras;
@@ -235,7 +237,7 @@ absl::Status ScoreScene(const fs::path& brep, const EvaluateSettings& settings, 
     ++tally.negatives;
     tally.negative_reports += static_cast<int>(d.symmetries.size());
   }
-  std::map<std::string, Counts>& counts = tally.counts[approximate ? "approx" : "exact"];
+  std::map<std::string, Counts>& counts = tally.counts[variant];
   ScorePrecision(d.symmetries, truth, record.model.bbox, net.spacing, settings, counts);
   ScoreRecall(d.symmetries, truth, record.model.bbox, settings, counts);
   if (!truth.empty()) ScoreVoteClusters(trace, net, truth, tally);

@@ -45,6 +45,7 @@ std::vector<SamplePoint> PointsFromRecord(const PartRecord& record,
       p.k1 = s.k1;
       p.k2 = s.k2;
       p.umbilic = s.umbilic;
+      p.oriented = s.oriented;
       p.face = fs.face;
       p.area = area;
       points.push_back(p);

@@ -46,6 +46,7 @@ std::vector<FaceSignatures> SignaturesFromNet(const SampleNet& net) {
     s.k1 = static_cast<float>(p.k1);
     s.k2 = static_cast<float>(p.k2);
     s.umbilic = p.umbilic;
+    s.oriented = p.oriented;
     faces[slot].points.push_back(s);
   }
   std::sort(faces.begin(), faces.end(),

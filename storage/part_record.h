@@ -35,6 +35,7 @@ struct StoredSignature {
   Eigen::Vector3f t1 = Eigen::Vector3f::UnitX();
   float k1 = 0.0f, k2 = 0.0f;  // 1/mm, k1 >= k2, SamplePoint's sign rule
   bool umbilic = true;
+  bool oriented = true;  // SamplePoint::oriented
 };
 
 // The signatures of the net points of one face, in net order.

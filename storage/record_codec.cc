@@ -37,7 +37,9 @@ std::string EncodeSignatures(const std::vector<StoredSignature>& points) {
     PutVec3f(s.t1, &out);
     PutF32(s.k1, &out);
     PutF32(s.k2, &out);
-    out.push_back(static_cast<char>(s.umbilic ? 1 : 0));
+    // Flags: bit 0 umbilic, bit 1 unoriented (records written before the
+    // bit existed read as oriented, as they were detected).
+    out.push_back(static_cast<char>((s.umbilic ? 1 : 0) | (s.oriented ? 0 : 2)));
   }
   return out;
 }
@@ -65,10 +67,11 @@ absl::StatusOr<std::vector<StoredSignature>> DecodeSignatures(
     s.k1 = GetF32(p + 36);
     s.k2 = GetF32(p + 40);
     const unsigned char flags = static_cast<unsigned char>(p[44]);
-    if (flags > 1)
+    if (flags > 3)
       return absl::DataLossError(
           absl::StrCat("signature record has unknown flags ", int{flags}));
-    s.umbilic = flags == 1;
+    s.umbilic = (flags & 1) != 0;
+    s.oriented = (flags & 2) == 0;
     p += kSignatureRecordBytes;
   }
   return points;

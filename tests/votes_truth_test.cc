@@ -55,6 +55,7 @@ TEST(VotesTruthTest, TruePairsGetTheTrueClassAndOrientation) {
   SceneOptions options;
   options.approximate = false;
   options.negatives = false;
+  options.flipped = false;
   const OrientationMethod methods[] = {OrientationMethod::kCombined,
                                        OrientationMethod::kCurvatureRing,
                                        OrientationMethod::kGeometric};
@@ -86,6 +87,47 @@ TEST(VotesTruthTest, TruePairsGetTheTrueClassAndOrientation) {
   EXPECT_GE(static_cast<double>(total[0].right_linear) / total[0].true_pairs, 0.95);
   EXPECT_GE(static_cast<double>(total[1].right_linear) / total[1].true_pairs, 0.9);
   EXPECT_GE(static_cast<double>(total[2].right_linear) / total[2].true_pairs, 0.9);
+}
+
+// Copies whose normals point the other way (issue 14, item 3): the faces
+// are sheets, so their normals' signs are arbitrary, and the pairs of a
+// point with its true image still vote, with the true class and linear
+// part, on every true transform. (Before pairing tried flipped
+// signatures, a mirrored copy turned over gave no such votes.)
+TEST(VotesTruthTest, FlippedCopiesVoteOnEveryTrueTransform) {
+  SceneOptions options;
+  options.exact = false;
+  options.approximate = false;
+  options.negatives = false;
+  options.flipped = true;
+  int scenes = 0;
+  for (const TruthScene& scene : MakeTruthScenes(options)) {
+    ASSERT_TRUE(scene.flipped) << scene.name;
+    ++scenes;
+    absl::StatusOr<testing::SampledShape> s =
+        testing::SampleShape(scene.shape, testing::WithTargetPoints(20000, 3000), scene.name);
+    ASSERT_TRUE(s.ok()) << s.status();
+    const SampleNet& net = s->net;
+    for (const SamplePoint& p : net.points) ASSERT_FALSE(p.oriented) << scene.name;
+    const ModelInfo& info = s->model.info();
+    const std::vector<Vote> votes = ComputeVotesWithin(net, info.centroid, info.diagonal, {});
+    for (size_t k = 0; k < scene.symmetries.size(); ++k) {
+      const TrueSymmetry& t = scene.symmetries[k];
+      int on_truth = 0;
+      for (const Vote& v : votes) {
+        const Vec3& pa = net.points[v.a].position;
+        const Vec3& pb = net.points[v.b].position;
+        const bool forward = (t.transform.Apply(pa) - pb).norm() <= net.spacing;
+        const bool backward = (t.transform.Apply(pb) - pa).norm() <= net.spacing;
+        if (!forward && !backward) continue;
+        const Mat3 truth =
+            forward ? t.transform.rotation : Mat3(t.transform.rotation.transpose());
+        on_truth += v.params.cls == t.cls && (v.transform.rotation - truth).norm() < 0.2;
+      }
+      EXPECT_GT(on_truth, 20) << scene.name << " symmetry " << k;
+    }
+  }
+  EXPECT_EQ(scenes, 16);
 }
 
 }  // namespace

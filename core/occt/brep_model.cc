@@ -5,6 +5,8 @@
 #include <BRep_Tool.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
 #include <BRepBndLib.hxx>
+#include <BRepCheck_Shell.hxx>
+#include <BRepCheck_Status.hxx>
 #include <BRepGProp.hxx>
 #include <BRepTools.hxx>
 #include <BRep_Builder.hxx>
@@ -30,6 +32,7 @@
 #include <TopTools_ListOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Face.hxx>
+#include <TopoDS_Shell.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Shape.hxx>
 #include <gp_Circ.hxx>
@@ -428,6 +431,36 @@ void AnalyseInvariance(const TopTools_IndexedMapOfShape& face_map,
   }
   for (int i = 0; i < n; ++i) info->faces[i].revolution_face = candidate[i] != 0;
 }
+// Marks the faces of closed, consistently oriented shells (OpenCASCADE's
+// own shell checks: every edge shared by two faces of the shell, used in
+// opposite directions), and turns a shell that encloses a negative volume
+// outward by flipping its faces' `reversed`. Faces of other shells, and
+// faces in no shell, stay unoriented.
+void MarkOrientedShells(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShape& face_map,
+                        ModelInfo* info) {
+  for (TopExp_Explorer ex(shape, TopAbs_SHELL); ex.More(); ex.Next()) {
+    const TopoDS_Shell& shell = TopoDS::Shell(ex.Current());
+    BRepCheck_Shell check(shell);
+    if (check.Closed() != BRepCheck_NoError || check.Orientation() != BRepCheck_NoError) continue;
+    GProp_GProps props;
+    BRepGProp::VolumeProperties(shell, props);
+    const bool inside_out = props.Mass() < 0;
+    for (TopExp_Explorer fx(shell, TopAbs_FACE); fx.More(); fx.Next()) {
+      const int index = face_map.FindIndex(fx.Current());
+      if (index <= 0) continue;
+      FaceInfo& fi = info->faces[index - 1];
+      // The first shell a face is met in decides (a face shared by two
+      // shells is an internal wall: rare, and either is outward for one).
+      if (fi.oriented) continue;
+      fi.oriented = true;
+      // face_map holds the orientation of the face's first occurrence; flip
+      // only when that is the occurrence in this shell.
+      if (inside_out && fx.Current().Orientation() == face_map(index).Orientation())
+        fi.reversed = !fi.reversed;
+    }
+  }
+}
+
 }  // namespace
 
 BrepModel::BrepModel(std::shared_ptr<const Data> data) : data_(std::move(data)) {}
@@ -470,6 +503,7 @@ absl::StatusOr<BrepModel> BrepModel::FromShape(const TopoDS_Shape& shape,
       info.area += fi.area;
       info.faces.push_back(fi);
     }
+    MarkOrientedShells(shape, face_map, &info);
     info.diagonal = info.bbox.Diagonal();
     info.centroid = info.area > 0 ? Vec3(weighted / info.area) : info.bbox.Center();
 

@@ -224,6 +224,7 @@ FaceGrid SampleFace(const TopoDS_Face& face, const FaceInfo& info, double h,
       s.k2 = f.k2;
       s.umbilic = f.umbilic;
       s.face = info.index;
+      s.oriented = info.oriented;
       s.u = us[i];
       s.v = vs[j];
       s.area = d.su.cross(d.sv).norm() * uw[i] * vw[j];

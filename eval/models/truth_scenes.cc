@@ -12,6 +12,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <tuple>
 
 #include "absl/strings/str_cat.h"
 #include "eval/models/shapes.h"
@@ -79,6 +80,27 @@ TopoDS_Shape Reparameterise(const TopoDS_Shape& shape, int variant) {
   return out;
 }
 
+// The same geometry with its normal the other way: for copy k of a single
+// B-spline face, odd k reverse the surface's u (the face keeps its
+// orientation flag, so Su x Sv, and the normal, turn over), even k the
+// face (TopoDS Reversed); several faces are reversed as a whole.
+TopoDS_Shape Flip(const TopoDS_Shape& shape, int k) {
+  TopTools_IndexedMapOfShape m;
+  TopExp::MapShapes(shape, TopAbs_FACE, m);
+  if (m.Extent() == 1 && k % 2 == 1) {
+    const TopoDS_Face face = TopoDS::Face(m(1));
+    Handle(Geom_BSplineSurface) s =
+        Handle(Geom_BSplineSurface)::DownCast(BRep_Tool::Surface(face)->Copy());
+    if (!s.IsNull()) {
+      s->UReverse();
+      TopoDS_Face out = BRepBuilderAPI_MakeFace(s, 1e-7).Face();
+      if (face.Orientation() == TopAbs_REVERSED) out.Reverse();
+      return out;
+    }
+  }
+  return shape.Reversed();
+}
+
 // Deforms every B-spline face smoothly: control points move along z (the
 // patch's height axis) by amount * sin(pi x / L + a) cos(0.8 pi y / L + b),
 // random phases. A smooth field keeps the copy an approximate copy in the
@@ -132,21 +154,30 @@ struct CopyMap {
   std::vector<std::pair<int, int>> copy_pairs;  // (source copy, target copy)
 };
 
-TruthScene Assemble(const std::string& name, const std::string& family, bool approximate,
+// How the copies of a scene differ from the base patch.
+struct CopyStyle {
+  bool approximate = false;     // perturbed
+  bool reparameterise = false;  // another parameterisation, same normal
+  bool flipped = false;         // the normal the other way (Flip)
+};
+
+TruthScene Assemble(const std::string& name, const std::string& family,
                     const TopoDS_Shape& base, const std::vector<RigidTransform>& copies,
                     const std::vector<CopyMap>& maps, std::mt19937_64& rng, double perturbation,
-                    bool reparameterise) {
+                    const CopyStyle& style) {
   TruthScene scene;
   scene.name = name;
   scene.family = family;
-  scene.approximate = approximate;
+  scene.approximate = style.approximate;
+  scene.flipped = style.flipped;
   const RigidTransform pose = RandomPose(rng);
   const int per_copy = FaceCount(base);
   std::vector<TopoDS_Shape> pieces;
   for (size_t k = 0; k < copies.size(); ++k) {
     TopoDS_Shape piece = base;
-    if (k > 0 && approximate) piece = Perturb(piece, perturbation * kSize, rng());
-    if (k > 0 && reparameterise) piece = Reparameterise(piece, static_cast<int>(k % 4));
+    if (k > 0 && style.approximate) piece = Perturb(piece, perturbation * kSize, rng());
+    if (k > 0 && style.reparameterise) piece = Reparameterise(piece, static_cast<int>(k % 4));
+    if (k > 0 && style.flipped) piece = Flip(piece, static_cast<int>(k));
     pieces.push_back(shapes::Transformed(piece, pose.Compose(copies[k])));
   }
   scene.shape = shapes::Compound(pieces);
@@ -177,22 +208,30 @@ TruthScene Assemble(const std::string& name, const std::string& family, bool app
 std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
   std::vector<TruthScene> scenes;
   std::mt19937_64 rng(options.seed);
-  std::vector<bool> variants;
-  if (options.exact) variants.push_back(false);
-  if (options.approximate) variants.push_back(true);
+  // (tag, approximate, flipped)
+  std::vector<std::tuple<std::string, bool, bool>> variants;
+  if (options.exact) variants.push_back({"exact", false, false});
+  if (options.approximate) variants.push_back({"approx", true, false});
+  if (options.flipped) variants.push_back({"flipped", false, true});
   const RigidTransform id;
-  for (bool approx : variants) {
-    const std::string tag = approx ? "approx" : "exact";
+  // The flipped scenes draw from their own generator, so that adding them
+  // left the other scenes as they were.
+  std::mt19937_64 flipped_rng(options.seed + 0x9E3779B97F4A7C15ull);
+  for (const auto& [tag, approx, flip] : variants) {
+    std::mt19937_64& gen = flip ? flipped_rng : rng;
     for (bool three : {false, true}) {
       const std::string faces = three ? "3face" : "1face";
-      const uint64_t patch_seed = rng();
+      const uint64_t patch_seed = gen();
       const TopoDS_Shape base = MakePatch(patch_seed, three);
-      const bool reparam = !three;
+      CopyStyle style;
+      style.approximate = approx;
+      style.reparameterise = !three && !flip;
+      style.flipped = flip;
       // Mirror: copy 1 = mirror in x = 50 of the patch.
       {
         const RigidTransform m = RigidTransform::Mirror(Vec3::UnitX(), 50.0);
-        scenes.push_back(Assemble(absl::StrCat("mirror-", faces, "-", tag), "mirror", approx, base,
-                                  {id, m}, {{m, {{0, 1}}}}, rng, options.perturbation, reparam));
+        scenes.push_back(Assemble(absl::StrCat("mirror-", faces, "-", tag), "mirror", base,
+                                  {id, m}, {{m, {{0, 1}}}}, gen, options.perturbation, style));
       }
       // Rotation: n copies about z, the patch moved off the axis.
       for (int n : {3, 4, 6}) {
@@ -207,7 +246,7 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
         }
         // The base patch itself sits off the axis: rebase copies on `off`.
         scenes.push_back(Assemble(absl::StrCat("rotation", n, "-", faces, "-", tag), "rotation",
-                                  approx, base, copies, maps, rng, options.perturbation, reparam));
+                                  base, copies, maps, gen, options.perturbation, style));
       }
       // Linear pattern: 4 copies 55 mm apart along x.
       {
@@ -222,22 +261,22 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
           maps.push_back(m);
         }
         scenes.push_back(Assemble(absl::StrCat("translation4-", faces, "-", tag), "translation",
-                                  approx, base, copies, maps, rng, options.perturbation, reparam));
+                                  base, copies, maps, gen, options.perturbation, style));
       }
       // Screw: rotation by 70 degrees about z with a 45 mm shift along it.
       {
         const RigidTransform off{Mat3::Identity(), Vec3(30, -10, 0)};
         const RigidTransform s = Screw(Vec3::UnitZ(), 70 * M_PI / 180, Vec3(0, 0, 45));
-        scenes.push_back(Assemble(absl::StrCat("screw-", faces, "-", tag), "screw", approx, base,
-                                  {off, s.Compose(off)}, {{s, {{0, 1}}}}, rng,
-                                  options.perturbation, reparam));
+        scenes.push_back(Assemble(absl::StrCat("screw-", faces, "-", tag), "screw", base,
+                                  {off, s.Compose(off)}, {{s, {{0, 1}}}}, gen,
+                                  options.perturbation, style));
       }
       // Glide: mirror in y = 0 then a 60 mm shift along x.
       {
         const RigidTransform g =
             RigidTransform{Mat3::Identity(), Vec3(60, 0, 0)}.Compose(RigidTransform::Mirror(Vec3::UnitY(), -5.0));
-        scenes.push_back(Assemble(absl::StrCat("glide-", faces, "-", tag), "glide", approx, base,
-                                  {id, g}, {{g, {{0, 1}}}}, rng, options.perturbation, reparam));
+        scenes.push_back(Assemble(absl::StrCat("glide-", faces, "-", tag), "glide", base,
+                                  {id, g}, {{g, {{0, 1}}}}, gen, options.perturbation, style));
       }
       // Rotoreflection: rotation by 90 degrees about z, then mirror in z = 0.
       {
@@ -245,8 +284,8 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
         const RigidTransform r =
             RigidTransform::Mirror(Vec3::UnitZ(), 0.0).Compose(RigidTransform::Rotation(Vec3::UnitZ(), M_PI / 2));
         scenes.push_back(Assemble(absl::StrCat("rotoreflection-", faces, "-", tag),
-                                  "rotoreflection", approx, base, {off, r.Compose(off)},
-                                  {{r, {{0, 1}}}}, rng, options.perturbation, reparam));
+                                  "rotoreflection", base, {off, r.Compose(off)},
+                                  {{r, {{0, 1}}}}, gen, options.perturbation, style));
       }
     }
   }
@@ -275,6 +314,7 @@ std::string TruthJson(const TruthScene& scene) {
   j["name"] = scene.name;
   j["family"] = scene.family;
   j["approximate"] = scene.approximate;
+  j["flipped"] = scene.flipped;
   nlohmann::json list = nlohmann::json::array();
   for (const TrueSymmetry& t : scene.symmetries) {
     nlohmann::json m = nlohmann::json::array();

@@ -31,6 +31,7 @@ struct TruthScene {
   std::string family;   // mirror, rotation, translation, screw, glide,
                         // rotoreflection, negative
   bool approximate = false;  // copies perturbed by a fraction of a percent
+  bool flipped = false;      // copies with their normals the other way
   TopoDS_Shape shape;
   std::vector<TrueSymmetry> symmetries;
 };
@@ -40,6 +41,11 @@ struct SceneOptions {
   bool exact = true;        // include exact scenes
   bool approximate = true;  // include perturbed copies
   bool negatives = true;    // include scenes with nothing to find
+  // Include exact scenes whose copies have their normals the other way
+  // (issue 14, item 3): copy k > 0 is reversed (TopoDS Reversed), or, for
+  // single faces, every other copy has its surface's u reversed instead
+  // (Geom UReverse without reversing the face). Named "-flipped".
+  bool flipped = true;
   // Amplitude of the smooth deformation of approximate copies (a sine field
   // along the patch's height axis), as a fraction of the patch size.
   // Default 0.002 (0.2 %).
