@@ -42,6 +42,8 @@ isodex_test(model_read_test SOURCES model_read_test.cc LIBS isodex_eval_models i
 add_dependencies(model_read_test isodex)
 isodex_test(unit_scale_test SOURCES unit_scale_test.cc
   LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
+isodex_test(orientation_test SOURCES orientation_test.cc
+  LIBS isodex_search isodex_eval_models isodex_test_sampling isodex_test_util)
 isodex_test(part_alignment_test SOURCES part_alignment_test.cc
   LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
 isodex_test(votes_truth_test SOURCES votes_truth_test.cc
