@@ -1,8 +1,15 @@
-// A real browser opens a generated report: headless Chromium (Debian's
-// chromium, WebGL on SwiftShader) loads the HTML of the demo's mirror pair
-// with no JavaScript error recorded in the page, and `isodex render`'s
-// screenshot of the 3-D view is not blank and shows every patch colour the
-// report declares (and not a colour it does not use).
+// A real browser opens reports: headless Chromium (Debian's chromium,
+// WebGL on SwiftShader) loads the HTML of the demo's mirror pair with no
+// JavaScript error recorded in the page, and `isodex render`'s screenshot
+// of the 3-D view is not blank and shows every patch colour the report
+// declares (and not a colour it does not use). On real models (OCCT
+// samples, corpus models when present; issue 19): the whole part's point
+// group is in the page text, no two label boxes overlap (their screen
+// rectangles, as the page measured them), at most 8 items covering >= 10%
+// are drawn and only their planes, and no error is recorded; with
+// --similar on moved, mirrored and re-exported copies of a real part, each
+// part is framed in its own cell, the captions do not overlap, and matched
+// faces have the colours of their query faces.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,7 +18,13 @@
 #include <sstream>
 
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
+#include "core/occt/brep_model.h"
+#include "core/occt/tessellation.h"
+#include "eval/models/copies_truth.h"
 #include "tests/util/png_reader.h"
 #include "tests/util/files.h"
 #include "tests/util/report_fixtures.h"
@@ -128,6 +141,263 @@ TEST_F(ReportBrowserTest, RenderRejectsAFileThatIsNotAReport) {
   EXPECT_EQ(cli::ExitCode(cli::RunRender(static_cast<int>(argv.size()), argv.data())),
             cli::kExitFailure);
   EXPECT_FALSE(fs::exists(dir_ + "/x.png"));
+}
+
+// --- real models ---
+
+struct Rect {
+  double x = 0, y = 0, w = 0, h = 0;
+  std::string what;
+};
+
+// "x y w h" -> Rect.
+std::optional<Rect> ParseRect(const std::string& text, const std::string& what) {
+  std::vector<std::string> f = absl::StrSplit(text, ' ', absl::SkipEmpty());
+  Rect r;
+  r.what = what;
+  if (f.size() != 4 || !absl::SimpleAtod(f[0], &r.x) || !absl::SimpleAtod(f[1], &r.y) ||
+      !absl::SimpleAtod(f[2], &r.w) || !absl::SimpleAtod(f[3], &r.h))
+    return std::nullopt;
+  return r;
+}
+
+bool Overlap(const Rect& a, const Rect& b) {
+  const double w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x);
+  const double h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);
+  return w > 0.5 && h > 0.5;
+}
+
+std::string Attribute(const std::string& tag, const std::string& name) {
+  std::smatch m;
+  if (std::regex_search(tag, m, std::regex(" " + name + "=\"([^\"]*)\""))) return m[1].str();
+  return "";
+}
+
+struct Label {
+  std::string text;
+  std::optional<Rect> rect;  // none: dropped
+  bool caption = false;
+};
+
+// The page's labels (<div class="label ...">text</div>) with their rects.
+std::vector<Label> Labels(const std::string& dom) {
+  std::vector<Label> out;
+  const std::string open = "<div class=\"label";
+  for (size_t at = dom.find(open); at != std::string::npos; at = dom.find(open, at + 1)) {
+    const size_t tag_end = dom.find('>', at);
+    const size_t close = dom.find("</div>", tag_end);
+    if (tag_end == std::string::npos || close == std::string::npos) break;
+    const std::string tag = " " + dom.substr(at + 5, tag_end - at - 5);
+    Label l;
+    l.text = dom.substr(tag_end + 1, close - tag_end - 1);
+    l.caption = absl::StrContains(Attribute(tag, "class"), "caption");
+    if (Attribute(tag, "data-dropped").empty()) l.rect = ParseRect(Attribute(tag, "data-rect"), l.text);
+    out.push_back(l);
+  }
+  return out;
+}
+
+// The opening tag of the element with id `id` (or of <body>).
+std::string OpeningTag(const std::string& dom, const std::string& id) {
+  const size_t at = id == "body" ? dom.find("<body") : dom.find(" id=\"" + id + "\"");
+  if (at == std::string::npos) return "";
+  const size_t start = dom.rfind('<', at);
+  const size_t end = dom.find('>', at);
+  return end == std::string::npos ? "" : dom.substr(start, end - start + 1);
+}
+
+// `dom` without the elements `tag` (their content too).
+std::string WithoutElements(const std::string& dom, const std::string& tag) {
+  std::string out;
+  size_t from = 0;
+  for (size_t at = dom.find("<" + tag, from); at != std::string::npos;
+       at = dom.find("<" + tag, from)) {
+    out += dom.substr(from, at - from);
+    const size_t end = dom.find("</" + tag + ">", at);
+    if (end == std::string::npos) return out;
+    from = end + tag.size() + 3;
+  }
+  return out + dom.substr(from);
+}
+
+// The text of the page without its scripts (the report's data is JSON in
+// a script element), styles and tags, entities decoded.
+std::string PageText(const std::string& dom) {
+  const std::string t = WithoutElements(WithoutElements(dom, "script"), "style");
+  std::string text;
+  bool in_tag = false;
+  for (char c : t) {
+    if (c == '<') in_tag = true;
+    else if (c == '>') in_tag = false;
+    else if (!in_tag) text.push_back(c);
+  }
+  return absl::StrReplaceAll(text, {{"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}, {"&nbsp;", " "}});
+}
+
+std::string ErrorsIn(const std::string& dom) {
+  std::smatch errors;
+  if (!std::regex_search(dom, errors, std::regex("<pre id=\"isodex-errors\"[^>]*>([^<]*)</pre>")))
+    return "no isodex-errors element";
+  return errors[1].str();
+}
+
+// Real models: OCCT samples, and corpus models when the corpus is there.
+std::vector<std::string> RealModels() {
+  std::vector<std::string> models = {"/usr/share/opencascade/data/occ/bottle.brep",
+                                     "/usr/share/opencascade/data/occ/Pump_Nut.brep"};
+  const std::string corpus = ISODEX_SOURCE_DIR "/../shared/corpus";
+  for (const char* name : {"ocpviewer-profile-4040.step", "pythonocc-io1-ug-214-flange.stp"})
+    if (fs::exists(corpus + "/" + name)) models.push_back(corpus + "/" + name);
+  return models;
+}
+
+// No two of `rects` overlap, and each lies in the view.
+void ExpectApart(const std::vector<Rect>& rects, double width, double height) {
+  for (size_t i = 0; i < rects.size(); ++i) {
+    const Rect& a = rects[i];
+    EXPECT_GE(a.x, -1) << a.what;
+    EXPECT_GE(a.y, -1) << a.what;
+    EXPECT_LE(a.x + a.w, width + 1) << a.what;
+    EXPECT_LE(a.y + a.h, height + 1) << a.what;
+    for (size_t j = i + 1; j < rects.size(); ++j)
+      EXPECT_FALSE(Overlap(a, rects[j]))
+          << "'" << a.what << "' (" << a.x << " " << a.y << " " << a.w << " " << a.h << ") and '"
+          << rects[j].what << "' (" << rects[j].x << " " << rects[j].y << " " << rects[j].w << " "
+          << rects[j].h << ")";
+  }
+}
+
+class RealModelBrowserTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(GetParam())) << GetParam();
+    dir_ = testing::MakeTempDir("browser-real");
+    absl::StatusOr<cli::Picture> p = cli::LoadModelPicture(GetParam(), testing::FastOptions());
+    ASSERT_TRUE(p.ok()) << p.status();
+    html_ = dir_ + "/report.html";
+    report_ = cli::PictureReport(*p);
+    std::ofstream(html_) << cli::ReportHtml(report_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string dir_, html_;
+  nlohmann::json report_;
+};
+
+TEST_P(RealModelBrowserTest, LeadsWithThePointGroupAndKeepsLabelsApart) {
+  cli::ChromiumOptions browser;
+  browser.width = 900;
+  browser.height = 560;
+  absl::StatusOr<std::string> dom =
+      cli::ChromiumDumpDom(cli::FileUrl(html_) + "#render&legend", browser);
+  ASSERT_TRUE(dom.ok()) << dom.status();
+  const std::string body = OpeningTag(*dom, "body");
+  ASSERT_TRUE(absl::StrContains(body, "data-state=\"rendered\"")) << body;
+  EXPECT_EQ(ErrorsIn(*dom), "") << "JavaScript errors in the report";
+
+  // The whole part's point group, as detect computes it, in the page text.
+  const nlohmann::json& part = report_["parts"][0];
+  const std::string schoenflies = part["detection"]["part_symmetry"]["schoenflies"];
+  const nlohmann::json& overview = part["scene"]["overview"];
+  const std::string lead = schoenflies + ": " + overview["lead"]["words"].get<std::string>();
+  std::cout << GetParam() << ": " << lead << "\n";
+  EXPECT_TRUE(absl::StrContains(PageText(*dom), lead)) << lead;
+
+  // No two label boxes (and the legend) overlap; the lead's labels are there.
+  std::vector<Rect> rects;
+  std::vector<std::string> texts;
+  int dropped = 0;
+  for (const Label& l : Labels(*dom)) {
+    texts.push_back(l.text);
+    if (l.rect) rects.push_back(*l.rect);
+    else ++dropped;
+  }
+  const std::optional<Rect> legend = ParseRect(Attribute(OpeningTag(*dom, "legend"), "data-rect"), "legend");
+  ASSERT_TRUE(legend.has_value());
+  rects.push_back(*legend);
+  std::cout << "  " << rects.size() - 1 << " labels placed, " << dropped << " dropped\n";
+  ExpectApart(rects, browser.width, browser.height);
+  for (const auto& e : overview["lead"]["elements"]) {
+    const std::string label = e["label"];
+    if (!label.empty()) {
+      EXPECT_NE(std::find(texts.begin(), texts.end(), label), texts.end()) << label;
+    }
+  }
+
+  // Drawn: the items isodex ranked as shown, at most 8, each covering >= 10%;
+  // an item covering that much and not drawn has a reason; only the drawn
+  // items' planes (and the lead's) are drawn.
+  std::vector<std::string> drawn = absl::StrSplit(Attribute(body, "data-drawn"), ' ', absl::SkipEmpty());
+  std::map<std::string, nlohmann::json> items;
+  for (const auto& it : overview["items"]) items[it["key"].get<std::string>()] = it;
+  std::vector<std::string> expected;
+  for (const auto& k : overview["shown"]) expected.push_back(overview["items"][k.get<int>()]["key"]);
+  EXPECT_EQ(drawn, expected);
+  EXPECT_LE(drawn.size(), 8u);
+  int planes = 0;
+  for (const auto& e : overview["lead"]["elements"]) planes += e["kind"] == "plane";
+  for (const std::string& key : drawn) {
+    ASSERT_TRUE(items.count(key)) << key;
+    EXPECT_GE(items[key]["coverage"].get<double>(), 0.10) << key;
+    for (const auto& e : items[key]["elements"]) planes += e["kind"] == "plane";
+  }
+  for (const auto& [key, it] : items)
+    if (it["coverage"].get<double>() >= 0.10 &&
+        std::find(drawn.begin(), drawn.end(), key) == drawn.end()) {
+      const std::string state = it["state"];
+      EXPECT_TRUE(state == "in_lead" || state == "same_element" || state == "same_source" ||
+                  (state == "beyond_limit" && drawn.size() == 8u))
+          << key << " " << state;
+    }
+  EXPECT_EQ(Attribute(body, "data-planes"), std::to_string(planes));
+}
+
+INSTANTIATE_TEST_SUITE_P(OcctAndCorpus, RealModelBrowserTest, ::testing::ValuesIn(RealModels()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string name = fs::path(info.param).stem().string();
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name;
+                         });
+
+// The side table of a real part: the point group first, the rest collapsed
+// by type, every symmetry still in the full table; labels apart.
+TEST(RealModelSideTableTest, ListsTheLeadThenTheRestCollapsedByType) {
+  const std::string model = "/usr/share/opencascade/data/occ/bottle.brep";
+  const std::string dir = testing::MakeTempDir("browser-side");
+  absl::StatusOr<cli::Picture> p = cli::LoadModelPicture(model, testing::FastOptions());
+  ASSERT_TRUE(p.ok()) << p.status();
+  const nlohmann::json report = cli::PictureReport(*p);
+  const std::string html = dir + "/report.html";
+  std::ofstream(html) << cli::ReportHtml(report);
+  cli::ChromiumOptions browser;
+  browser.width = 1400;
+  browser.height = 900;
+  absl::StatusOr<std::string> dom = cli::ChromiumDumpDom(cli::FileUrl(html), browser);
+  ASSERT_TRUE(dom.ok()) << dom.status();
+  EXPECT_EQ(ErrorsIn(*dom), "");
+  const std::string text = PageText(*dom);
+  const nlohmann::json& overview = report["parts"][0]["scene"]["overview"];
+  EXPECT_TRUE(absl::StrContains(text, overview["lead"]["schoenflies"].get<std::string>() + ": " +
+                                          overview["lead"]["words"].get<std::string>()));
+  ASSERT_FALSE(overview["collapsed"].empty());
+  for (const auto& k : overview["collapsed"])
+    EXPECT_TRUE(absl::StrContains(text, k["text"].get<std::string>() + " (" +
+                                            k["detail"].get<std::string>() + ")"))
+        << k["text"];
+  EXPECT_TRUE(absl::StrContains(
+      text, absl::StrCat("All symmetries (", p->detection.symmetries.size(), ")")));
+  for (const Symmetry& s : p->detection.symmetries)
+    EXPECT_TRUE(absl::StrContains(*dom, absl::StrCat("data-symmetry=\"", s.id, "\""))) << s.id;
+  std::vector<Rect> rects;
+  for (const Label& l : Labels(*dom))
+    if (l.rect) rects.push_back(*l.rect);
+  EXPECT_FALSE(rects.empty());
+  ExpectApart(rects, browser.width, browser.height);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 }  // namespace

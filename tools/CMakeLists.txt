@@ -18,7 +18,10 @@ add_library(isodex_cli
   picture_input.cc
   report_command.cc
   report_html.cc
+  report_overview.cc
   report_scene.cc
+  scene_elements.cc
+  similar_scene.cc
   similar_command.cc
   store_commands.cc
   votes_command.cc
@@ -35,15 +38,17 @@ target_compile_definitions(isodex_cli PRIVATE
 
 # The report's JavaScript, assembled into the binary at build time
 # (tools/embedded_js.cc): three.js and OrbitControls from Debian's
-# libjs-three, and the viewer tools/report_app.js.
+# libjs-three, and the viewer tools/report_app.js with its label placement
+# tools/report_labels.js.
 find_file(ISODEX_THREE_JS three.min.js PATHS /usr/share/javascript/three
           NO_DEFAULT_PATH REQUIRED)
 find_file(ISODEX_ORBIT_CONTROLS_JS OrbitControls.js
           PATHS /usr/share/javascript/three/examples/js/controls NO_DEFAULT_PATH REQUIRED)
 set(ISODEX_REPORT_APP_JS ${CMAKE_CURRENT_SOURCE_DIR}/report_app.js)
+set(ISODEX_REPORT_LABELS_JS ${CMAKE_CURRENT_SOURCE_DIR}/report_labels.js)
 set_source_files_properties(embedded_js.cc PROPERTIES
-  COMPILE_DEFINITIONS "ISODEX_THREE_JS=\"${ISODEX_THREE_JS}\";ISODEX_ORBIT_CONTROLS_JS=\"${ISODEX_ORBIT_CONTROLS_JS}\";ISODEX_REPORT_APP_JS=\"${ISODEX_REPORT_APP_JS}\""
-  OBJECT_DEPENDS "${ISODEX_THREE_JS};${ISODEX_ORBIT_CONTROLS_JS};${ISODEX_REPORT_APP_JS}")
+  COMPILE_DEFINITIONS "ISODEX_THREE_JS=\"${ISODEX_THREE_JS}\";ISODEX_ORBIT_CONTROLS_JS=\"${ISODEX_ORBIT_CONTROLS_JS}\";ISODEX_REPORT_APP_JS=\"${ISODEX_REPORT_APP_JS}\";ISODEX_REPORT_LABELS_JS=\"${ISODEX_REPORT_LABELS_JS}\""
+  OBJECT_DEPENDS "${ISODEX_THREE_JS};${ISODEX_ORBIT_CONTROLS_JS};${ISODEX_REPORT_APP_JS};${ISODEX_REPORT_LABELS_JS}")
 
 add_executable(isodex main.cc)
 target_compile_definitions(isodex PRIVATE

@@ -13,6 +13,7 @@ std::string_view ThreeJs();          // three.min.js
 std::string_view OrbitControlsJs();  // examples/js/controls/OrbitControls.js
 std::string_view ThreeJsSource();    // the file the bytes came from
 std::string_view ReportAppJs();      // tools/report_app.js, the report's viewer
+std::string_view ReportLabelsJs();   // tools/report_labels.js, its label placement
 
 }  // namespace isodex::cli
 

@@ -13,6 +13,7 @@
 #include "tools/command_status.h"
 #include "tools/model_input.h"
 #include "tools/report_html.h"
+#include "tools/similar_scene.h"
 
 namespace isodex::cli {
 namespace {
@@ -26,7 +27,7 @@ absl::StatusOr<Picture> Finish(std::string name, const BrepModel& model, ModelIn
   p.info = std::move(info);
   p.detection = std::move(detection);
   p.mesh = *std::move(mesh);
-  p.scene = BuildScene(p.info, p.detection, p.mesh);
+  p.scene = BuildScene(p.info, p.detection, p.mesh, options.overview);
   return p;
 }
 
@@ -106,11 +107,31 @@ absl::StatusOr<SimilarResponse> FindSimilarParts(const std::string& db, const st
   return search->Find(query, *store);
 }
 
+// {"center", "radius", "box"} of the mesh shown with `pose` (candidate
+// frame -> the query's frame): the box of its posed vertices.
+nlohmann::json ViewJson(const ModelMesh& mesh, const RigidTransform& pose) {
+  Box3 box;
+  for (const FaceMesh& f : mesh.faces)
+    for (const Eigen::Vector3f& p : f.positions) box.Add(pose.Apply(p.cast<double>()));
+  if (box.IsEmpty()) box.Add(pose.translation);
+  return {{"center", Vec3Json(box.Center())},
+          {"radius", 0.5 * box.Diagonal()},
+          {"box", BoxJson(box)}};
+}
+
+// "#1 b00-mirror  score 0.99  mirror image"
+std::string MatchCaption(const SimilarResult& r) {
+  return absl::StrFormat("#%d %s  score %.2f%s", r.rank, r.part_id, r.score,
+                         r.mirrored ? "  MIRROR IMAGE" : "");
+}
+
 // Adds match `r` of `query` to the report: its entry in `matches`, and its
-// part (each matched patch pair in one colour, on both parts) to `parts`.
+// part (posed beside the query, each matched face in its query face's
+// colour) to `parts`; paints the query's matched faces in `query_colors`.
 // A match whose part cannot be loaded gets its error and no part.
-void AddMatch(const SimilarResult& r, const Picture& query, const std::string& db,
-              const PictureOptions& options, nlohmann::json& parts, nlohmann::json& matches) {
+void AddMatch(const SimilarResult& r, const Picture& query, const std::vector<Vec3>& centroids,
+              const std::string& db, const PictureOptions& options, nlohmann::json& parts,
+              nlohmann::json& matches, std::vector<Rgb>& query_colors) {
   nlohmann::json m = {{"part_id", r.part_id},
                       {"rank", r.rank},
                       {"score", r.score},
@@ -120,7 +141,6 @@ void AddMatch(const SimilarResult& r, const Picture& query, const std::string& d
                       {"coverage_candidate", r.coverage_candidate},
                       {"rms_deviation", r.rms_deviation},
                       {"part", nullptr}};
-  std::vector<Rgb> query_colors(query.info.faces.size(), kNeutralColor);
   absl::StatusOr<Picture> candidate = LoadStoredPicture(db, r.part_id, options);
   if (!candidate.ok()) {
     m["error"] = std::string(candidate.status().message());
@@ -128,29 +148,26 @@ void AddMatch(const SimilarResult& r, const Picture& query, const std::string& d
     matches.push_back(m);
     return;
   }
+  const MatchColors colors =
+      ColorMatch(r, centroids, query.info.bbox,
+                 FaceCentroids(candidate->mesh, candidate->info.centroid));
   ReportScene scene = candidate->scene;
-  scene.face_colors.assign(candidate->info.faces.size(), kNeutralColor);
-  int matched = 0;
-  for (size_t j = 0; j < r.matches.size(); ++j) {
-    Rgb a, b, both;
-    SymmetryColors(static_cast<int32_t>(j), &a, &b, &both);
-    for (int32_t f : r.matches[j].query_faces)
-      if (f >= 0 && f < static_cast<int32_t>(query_colors.size())) query_colors[f] = a;
-    for (int32_t f : r.matches[j].candidate_faces)
-      if (f >= 0 && f < static_cast<int32_t>(scene.face_colors.size())) {
-        if (scene.face_colors[f] == kNeutralColor) ++matched;
-        scene.face_colors[f] = a;
-      }
-  }
+  scene.face_colors = colors.candidate;
   nlohmann::json qc = nlohmann::json::array();
-  for (const Rgb& c : query_colors) qc.push_back(c.Hex());
+  for (size_t f = 0; f < colors.query.size(); ++f) {
+    qc.push_back(colors.query[f].Hex());
+    if (colors.query[f] != kNeutralColor) query_colors[f] = colors.query[f];
+  }
   m["query_face_colors"] = qc;
-  m["matched_faces"] = matched;
+  m["matched_faces"] = colors.matched_faces;
   m["part"] = parts.size();
+  const RigidTransform pose = DisplayPose(r, query.info.bbox);
   nlohmann::json part = ReportPartJson(r.part_id, candidate->info, candidate->detection,
                                        candidate->mesh, scene);
-  part["caption"] = absl::StrFormat("#%d %s  score %.2f%s", r.rank, r.part_id, r.score,
-                                    r.mirrored ? "  MIRROR" : "");
+  part["caption"] = MatchCaption(r);
+  part["pose"] = PoseJson(pose);
+  part["view"] = ViewJson(candidate->mesh, pose);
+  part["mirrored"] = r.mirrored;
   parts.push_back(std::move(part));
   matches.push_back(std::move(m));
 }
@@ -170,12 +187,17 @@ absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& pict
   PictureOptions options;
   options.tessellation.relative_deflection = *deflection;
   nlohmann::json parts = nlohmann::json::array();
-  parts.push_back(ReportPartJson(picture.name, picture.info, picture.detection, picture.mesh,
-                                 picture.scene));
-  parts[0]["caption"] = absl::StrCat("query ", picture.name);
+  parts.push_back(nullptr);  // the query, once its matched faces are known
   nlohmann::json matches = nlohmann::json::array();
+  const std::vector<Vec3> centroids = FaceCentroids(picture.mesh, picture.info.centroid);
+  std::vector<Rgb> query_colors(picture.info.faces.size(), kNeutralColor);
   for (const SimilarResult& r : response.results)
-    AddMatch(r, picture, *db, options, parts, matches);
+    AddMatch(r, picture, centroids, *db, options, parts, matches, query_colors);
+  ReportScene query_scene = picture.scene;
+  query_scene.face_colors = query_colors;
+  parts[0] = ReportPartJson(picture.name, picture.info, picture.detection, picture.mesh,
+                            query_scene);
+  parts[0]["caption"] = absl::StrCat("query ", picture.name);
   nlohmann::json report = ReportJson(
       absl::StrCat("isodex report: ", picture.name, " and its similar parts"), std::move(parts));
   report["similar"] = {{"query", picture.name}, {"matches", matches},

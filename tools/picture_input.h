@@ -15,6 +15,7 @@
 #include "core/occt/sampler.h"
 #include "core/occt/tessellation.h"
 #include "tools/args.h"
+#include "tools/report_overview.h"
 #include "tools/report_scene.h"
 
 namespace isodex::cli {
@@ -23,6 +24,7 @@ struct PictureOptions {
   SamplingOptions sampling;
   DetectOptions detect;
   TessellationOptions tessellation;
+  OverviewOptions overview;
 };
 
 struct Picture {

@@ -57,6 +57,12 @@ void AddInputOptions(Args& args) {
   args.Option("deflection", "REL", "mesh chordal deflection relative to the model's diagonal",
               "0.002");
   args.Option("clustering", "METHOD", "as isodex detect (model files only)", "spectral");
+  args.Option("shown-coverage", "F",
+              "the overview draws the groups and symmetries covering at least this\n"
+              "                          fraction of the area (the rest is listed, collapsed by type)",
+              "0.1");
+  args.Option("shown-max", "N", "and at most this many of them, by coverage", "8");
+  args.Flag("show-all", "draw every group and symmetry in the overview");
   AddOrientationOption(args);
   AddSamplingOptions(args);
 }
@@ -71,8 +77,14 @@ absl::StatusOr<Picture> LoadFromArgs(const Args& args) {
       ParseClustering(args.GetOr("clustering", "spectral"));
   absl::StatusOr<OrientationMethod> orientation =
       ParseOrientation(args.GetOr("orientation", "combined"));
-  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
-      {sampling.status(), deflection.status(), clustering.status(), orientation.status()})));
+  absl::StatusOr<double> shown_coverage = args.GetDouble("shown-coverage", 0.1, 0.0, 1.0);
+  absl::StatusOr<int64_t> shown_max = args.GetInt("shown-max", 8, 0, 1000);
+  ISODEX_RETURN_IF_ERROR(AsUsageError(
+      FirstError({sampling.status(), deflection.status(), clustering.status(),
+                  orientation.status(), shown_coverage.status(), shown_max.status()})));
+  options.overview.min_coverage = *shown_coverage;
+  options.overview.max_shown = static_cast<int32_t>(*shown_max);
+  options.overview.show_all = args.Has("show-all");
   options.sampling = *sampling;
   options.detect.seed = sampling->seed;
   options.detect.clustering = *clustering;

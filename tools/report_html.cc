@@ -4,6 +4,7 @@
 #include "absl/strings/str_replace.h"
 #include "tools/detection_json.h"
 #include "tools/embedded_js.h"
+#include "tools/model_input.h"
 
 namespace isodex::cli {
 namespace {
@@ -51,9 +52,30 @@ td.params, td.faces { font-size: 11px; word-break: break-all; }
 .swatch { display: inline-block; width: 12px; height: 12px; margin-right: 2px;
           border: 1px solid #555; vertical-align: middle; }
 .hint, .none { color: #666; }
-#legend { display: none; position: absolute; left: 8px; top: 8px; padding: 6px 8px;
-          background: rgba(255,255,255,0.85); border: 1px solid #ccc; font-size: 13px; }
+#legend { display: none; position: absolute; left: 8px; top: 8px; padding: 6px 8px; z-index: 3;
+          max-width: 40%; box-sizing: border-box; background: rgba(255,255,255,0.9);
+          border: 1px solid #ccc; font-size: 13px; }
+#legend div { white-space: nowrap; overflow: hidden; text-overflow: ellipsis; }
 #legend .title { font-weight: bold; margin-bottom: 2px; }
+#legend .lead { margin-bottom: 2px; white-space: normal; }
+#labels, #leaders { position: absolute; left: 0; top: 0; pointer-events: none; }
+#labels { right: 0; bottom: 0; overflow: hidden; z-index: 2; }
+#leaders { z-index: 1; }
+#leaders line { stroke-width: 1.2; }
+.label { position: absolute; padding: 1px 4px; font: bold 13px/1.25 sans-serif; white-space: nowrap;
+         background: rgba(255,255,255,0.88); border: 1px solid; border-radius: 3px; }
+.label.strong { font-size: 15px; }
+.label.caption { border: none; color: #202020; text-align: center; overflow: hidden;
+                 text-overflow: ellipsis; box-sizing: border-box; padding: 2px 4px; }
+.label.caption.mirrored { color: #b00000; }
+#lead { padding: 4px 6px; border: 1px solid #ddd; background: #fff; }
+#lead.clickable { cursor: pointer; }
+#lead.selected { background: #ffe9a8; }
+.lead-title { font-size: 14px; }
+details.collapsed { margin: 2px 0; }
+details.collapsed summary { cursor: pointer; }
+details > table { margin: 2px 0 6px 16px; width: calc(100% - 16px); }
+.draw-all { display: block; margin: 2px 0 4px; }
 body.render #side { display: none; }
 body.legend #legend { display: block; }
 #isodex-errors { position: absolute; bottom: 0; left: 0; margin: 0; color: #b00; background: #fff; }
@@ -65,11 +87,16 @@ nlohmann::json ReportPartJson(const std::string& name, const ModelInfo& info,
                               const Detection& detection, const ModelMesh& mesh,
                               const ReportScene& scene) {
   nlohmann::json detect = DetectionJson(info, detection, /*with_timings=*/true);
+  const Vec3 center = info.bbox.IsEmpty() ? info.centroid : info.bbox.Center();
   return {{"name", name},
           {"model", detect["model"]},
           {"detection", detect},
           {"mesh", MeshJson(mesh)},
-          {"scene", SceneJson(scene)}};
+          {"scene", SceneJson(scene)},
+          {"view",
+           {{"center", Vec3Json(center)},
+            {"radius", 0.5 * info.diagonal},
+            {"box", BoxJson(info.bbox)}}}};
 }
 
 nlohmann::json ReportJson(const std::string& title, nlohmann::json parts) {
@@ -104,7 +131,9 @@ std::string ReportHtml(const nlohmann::json& report) {
                   "<script>", kErrorCapture, "</script>\n<style>", kStyle, "</style>\n",
                   "</head>\n<body data-state=\"loading\">\n");
   absl::StrAppend(
-      &html, "<div id=\"view\"><canvas id=\"canvas\"></canvas><div id=\"legend\"></div>",
+      &html,
+      "<div id=\"view\"><canvas id=\"canvas\"></canvas><svg id=\"leaders\"></svg>"
+      "<div id=\"labels\"></div><div id=\"legend\"></div>",
       "<pre id=\"isodex-errors\" hidden></pre></div>\n",
       "<aside id=\"side\">\n<h1 id=\"model-name\"></h1>\n<div id=\"model-info\" class=\"hint\"></div>\n",
       "<p class=\"hint\">Drag to orbit, wheel to zoom, right-drag to pan. Click a row to "
@@ -112,11 +141,16 @@ std::string ReportHtml(const nlohmann::json& report) {
       "<section id=\"similar-section\" hidden><h2>Similar parts</h2>\n<table><thead><tr>"
       "<th>rank</th><th>part</th><th>score</th><th>mirror</th><th>matched</th></tr></thead>"
       "<tbody id=\"matches\"></tbody></table></section>\n",
-      "<h2>Symmetries</h2>\n<table><thead><tr><th>id</th><th>colours</th><th>class</th>"
-      "<th>parameters</th><th>faces</th><th>coverage</th><th>RMS mm</th></tr></thead>"
-      "<tbody id=\"symmetries\"></tbody></table>\n",
-      "<h2>Groups</h2>\n<table><thead><tr><th>id</th><th>type</th><th>parameters</th>"
-      "<th>members</th><th>coverage</th></tr></thead><tbody id=\"groups\"></tbody></table>\n",
+      "<h2>Whole part</h2>\n<div id=\"lead\"></div>\n",
+      "<h2 id=\"shown-title\">Drawn</h2>\n<table><thead><tr><th>#</th><th>colour</th><th>what</th>"
+      "<th>coverage</th></tr></thead><tbody id=\"shown\"></tbody></table>\n",
+      "<h2>Also found, by type</h2>\n<div id=\"collapsed\"></div>\n",
+      "<details><summary id=\"all-symmetries-title\">All symmetries</summary>\n<table><thead><tr>"
+      "<th>id</th><th>colours</th><th>class</th><th>parameters</th><th>faces</th><th>coverage</th>"
+      "<th>RMS mm</th></tr></thead><tbody id=\"symmetries\"></tbody></table></details>\n",
+      "<details><summary id=\"all-groups-title\">All groups</summary>\n<table><thead><tr>"
+      "<th>id</th><th>type</th><th>parameters</th><th>members</th><th>coverage</th></tr></thead>"
+      "<tbody id=\"groups\"></tbody></table></details>\n",
       "</aside>\n");
   absl::StrAppend(&html, kDataOpen, data, "</script>\n");
   absl::StrAppend(&html, "<!-- three.js r111 (MIT licence, Copyright 2010-2019 three.js "
@@ -125,6 +159,8 @@ std::string ReportHtml(const nlohmann::json& report) {
   html.append(ThreeJs());
   html.append("</script>\n<script>");
   html.append(OrbitControlsJs());
+  html.append("</script>\n<script>");
+  html.append(ReportLabelsJs());
   html.append("</script>\n<script>");
   html.append(ReportAppJs());
   html.append("</script>\n</body>\n</html>\n");

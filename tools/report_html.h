@@ -16,7 +16,10 @@
 namespace isodex::cli {
 
 // One part of a report: {"name", "model", "detection" (isodex.detect/1),
-// "mesh" (MeshJson), "scene" (SceneJson)}.
+// "mesh" (MeshJson), "scene" (SceneJson), "view": {"center", "radius",
+// "box"} (the box, its centre and half its diagonal, mm)}. --similar adds
+// to a match "caption", "mirrored" and "pose" (a column-major 4x4 placing
+// it in the query's frame) with "view" in that frame.
 nlohmann::json ReportPartJson(const std::string& name, const ModelInfo& info,
                               const Detection& detection, const ModelMesh& mesh,
                               const ReportScene& scene);

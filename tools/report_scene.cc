@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_format.h"
 #include "tools/model_input.h"
+#include "tools/scene_elements.h"
 
 namespace isodex::cli {
 namespace {
@@ -30,80 +31,6 @@ constexpr int kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
 Rgb Mix(const Rgb& a, const Rgb& b) {
   return {static_cast<uint8_t>((a.r + b.r) / 2), static_cast<uint8_t>((a.g + b.g) / 2),
           static_cast<uint8_t>((a.b + b.b) / 2)};
-}
-
-// Any unit vector perpendicular to n.
-void Basis(const Vec3& n, Vec3* u, Vec3* v) {
-  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-  *u = n.cross(helper).normalized();
-  *v = n.cross(*u).normalized();
-}
-
-std::array<Vec3, 8> Corners(const Box3& b) {
-  std::array<Vec3, 8> c;
-  for (int i = 0; i < 8; ++i)
-    c[i] = Vec3(i & 1 ? b.max.x() : b.min.x(), i & 2 ? b.max.y() : b.min.y(),
-                i & 4 ? b.max.z() : b.min.z());
-  return c;
-}
-
-// The model's box cut by the plane, as a quad in the plane (10% margin).
-SceneElement PlaneQuad(const Box3& box, const Vec3& point, const Vec3& normal) {
-  Vec3 u, v;
-  const Vec3 n = normal.normalized();
-  Basis(n, &u, &v);
-  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
-  for (const Vec3& c : Corners(box)) {
-    const Vec3 d = c - point;
-    u0 = std::min(u0, d.dot(u));
-    u1 = std::max(u1, d.dot(u));
-    v0 = std::min(v0, d.dot(v));
-    v1 = std::max(v1, d.dot(v));
-  }
-  const double mu = 0.1 * (u1 - u0), mv = 0.1 * (v1 - v0);
-  u0 -= mu, u1 += mu, v0 -= mv, v1 += mv;
-  SceneElement e;
-  e.kind = SceneElement::Kind::kPlane;
-  e.corners = {point + u0 * u + v0 * v, point + u1 * u + v0 * v, point + u1 * u + v1 * v,
-               point + u0 * u + v1 * v};
-  return e;
-}
-
-// The axis through the model's box (15% beyond it on each side).
-SceneElement AxisLine(const Box3& box, const Vec3& point, const Vec3& direction,
-                      const std::string& label) {
-  const Vec3 d = direction.normalized();
-  double t0 = 1e300, t1 = -1e300;
-  for (const Vec3& c : Corners(box)) {
-    t0 = std::min(t0, (c - point).dot(d));
-    t1 = std::max(t1, (c - point).dot(d));
-  }
-  const double m = 0.15 * std::max(t1 - t0, 1e-9);
-  SceneElement e;
-  e.kind = SceneElement::Kind::kAxis;
-  e.from = point + (t0 - m) * d;
-  e.to = point + (t1 + m) * d;
-  e.label = label;
-  return e;
-}
-
-SceneElement Arrow(const Vec3& from, const Vec3& to) {
-  SceneElement e;
-  e.kind = SceneElement::Kind::kArrow;
-  e.from = from;
-  e.to = to;
-  return e;
-}
-
-// "C4 (90°)" when the angle is 360/n, else "167.6°".
-std::string RotationLabel(double angle) {
-  const double deg = angle * 180.0 / M_PI;
-  if (angle > 1e-6) {
-    const int n = static_cast<int>(std::lround(2 * M_PI / angle));
-    if (n >= 2 && n <= 64 && std::abs(n * angle - 2 * M_PI) < 0.01 * 2 * M_PI)
-      return absl::StrFormat("C%d (%.4g\u00b0)", n, deg);
-  }
-  return absl::StrFormat("%.4g\u00b0", deg);
 }
 
 // Area-weighted centroid of the triangles of `faces`; `fallback` if none.
@@ -162,31 +89,6 @@ void AssignSides(const Symmetry& s, const ModelMesh& mesh, double diagonal, Symm
   }
 }
 
-nlohmann::json ElementJson(const SceneElement& e) {
-  nlohmann::json j;
-  switch (e.kind) {
-    case SceneElement::Kind::kPlane: {
-      j["kind"] = "plane";
-      nlohmann::json c = nlohmann::json::array();
-      for (const Vec3& p : e.corners) c.push_back(Vec3Json(p));
-      j["corners"] = c;
-      break;
-    }
-    case SceneElement::Kind::kAxis:
-      j["kind"] = "axis";
-      j["from"] = Vec3Json(e.from);
-      j["to"] = Vec3Json(e.to);
-      j["label"] = e.label;
-      break;
-    case SceneElement::Kind::kArrow:
-      j["kind"] = "arrow";
-      j["from"] = Vec3Json(e.from);
-      j["to"] = Vec3Json(e.to);
-      break;
-  }
-  return j;
-}
-
 const char kBase64Chars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
 template <typename T>
@@ -205,11 +107,19 @@ void AppendLittleEndian(std::string& out, T v) {
 
 std::string Rgb::Hex() const { return absl::StrFormat("#%02x%02x%02x", r, g, b); }
 
-void SymmetryColors(int32_t id, Rgb* a, Rgb* b, Rgb* both) {
-  const int k = ((id % kPaletteSize) + kPaletteSize) % kPaletteSize;
+void PaletteColors(int32_t k, Rgb* a, Rgb* b, Rgb* both) {
+  k = ((k % kPaletteSize) + kPaletteSize) % kPaletteSize;
   *a = kPalette[k][0];
   *b = kPalette[k][1];
   *both = Mix(*a, *b);
+}
+
+std::vector<Vec3> FaceCentroids(const ModelMesh& mesh, const Vec3& fallback) {
+  std::vector<Vec3> out;
+  out.reserve(mesh.faces.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f)
+    out.push_back(Centroid(mesh, {static_cast<int32_t>(f)}, fallback));
+  return out;
 }
 
 std::string Base64(const void* data, size_t size) {
@@ -239,7 +149,6 @@ SymmetryVisual SymmetryVisualOf(const Symmetry& s, const ModelInfo& info, const 
   const Box3& box = info.bbox;
   SymmetryVisual v;
   v.id = s.id;
-  SymmetryColors(s.id, &v.color_a, &v.color_b, &v.color_both);
   v.centroid_a = Centroid(mesh, s.patch_a.faces, info.centroid);
   v.centroid_b = Centroid(mesh, s.patch_b.faces, info.centroid);
   AssignSides(s, mesh, info.diagonal > 0 ? info.diagonal : 1.0, &v);
@@ -248,11 +157,11 @@ SymmetryVisual SymmetryVisualOf(const Symmetry& s, const ModelInfo& info, const 
   switch (p.cls) {
     case IsometryClass::kReflection:
       v.label = cls;
-      v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
+      v.elements.push_back(PlaneInBox(box, p.plane_point, p.plane_normal));
       break;
     case IsometryClass::kGlideReflection:
       v.label = absl::StrFormat("%s, glide %.4g mm", cls, p.translation.norm());
-      v.elements.push_back(PlaneQuad(box, p.plane_point, p.plane_normal));
+      v.elements.push_back(PlaneInBox(box, p.plane_point, p.plane_normal));
       v.elements.push_back(Arrow(v.centroid_a, v.centroid_a + p.translation));
       break;
     case IsometryClass::kRotation:
@@ -269,7 +178,6 @@ SymmetryVisual SymmetryVisualOf(const Symmetry& s, const ModelInfo& info, const 
       v.label = absl::StrFormat("%s %.4g\u00b0", cls, p.angle * 180.0 / M_PI);
       v.elements.push_back(AxisLine(box, p.axis_point, p.axis_direction,
                                     absl::StrFormat("S %.4g\u00b0", p.angle * 180.0 / M_PI)));
-      v.elements.push_back(PlaneQuad(box, p.axis_point, p.axis_direction));
       break;
     case IsometryClass::kTranslation:
       v.label = absl::StrFormat("%s %.4g mm", cls, p.translation.norm());
@@ -282,22 +190,57 @@ SymmetryVisual SymmetryVisualOf(const Symmetry& s, const ModelInfo& info, const 
   return v;
 }
 
-// The overview colouring: symmetries in `order` paint the faces not yet
-// painted; then the distinct colours in first-face order.
-void PaintOverview(const std::vector<int>& order, ReportScene& scene) {
-  const int32_t nfaces = static_cast<int32_t>(scene.face_colors.size());
-  for (int k : order) {
-    const SymmetryVisual& v = scene.symmetries[k];
-    auto paint = [&](const std::vector<int32_t>& faces, const Rgb& color) {
-      for (int32_t f : faces) {
-        if (f < 0 || f >= nfaces || scene.face_symmetry[f] >= 0) continue;
-        scene.face_symmetry[f] = v.id;
-        scene.face_colors[f] = color;
-      }
-    };
-    paint(v.faces_a, v.color_a);
-    paint(v.faces_b, v.color_b);
-    paint(v.faces_both, v.color_both);
+// Paints faces not yet painted, recording the symmetry that painted each.
+class Painter {
+ public:
+  explicit Painter(ReportScene& scene) : scene_(scene), painted_(scene.face_colors.size()) {}
+  // `faces` in `color`, owned by `symmetry` (or -1).
+  void Paint(const std::vector<int32_t>& faces, const Rgb& color, int32_t symmetry) {
+    for (int32_t f : faces) {
+      if (f < 0 || f >= static_cast<int32_t>(painted_.size()) || painted_[f]) continue;
+      painted_[f] = true;
+      scene_.face_symmetry[f] = symmetry;
+      scene_.face_colors[f] = color;
+    }
+  }
+  void PaintSides(const SymmetryVisual& v) {
+    Paint(v.faces_a, v.color_a, v.id);
+    Paint(v.faces_b, v.color_b, v.id);
+    Paint(v.faces_both, v.color_both, v.id);
+  }
+
+ private:
+  ReportScene& scene_;
+  std::vector<bool> painted_;
+};
+
+// The overview colouring (see ReportScene::face_colors), then the distinct
+// colours in first-face order.
+void PaintOverview(const Detection& d, ReportScene& scene) {
+  const Overview& o = scene.overview;
+  Painter painter(scene);
+  if (!o.lead.generators.empty()) painter.PaintSides(scene.symmetries[o.lead.generators[0]]);
+  for (int32_t k : o.shown) {
+    const OverviewItem& item = o.items[k];
+    if (item.kind == OverviewItem::Kind::kSymmetry) {
+      painter.PaintSides(scene.symmetries[item.index]);
+      continue;
+    }
+    const SymmetryGroup& g = d.groups[item.index];
+    if (g.type == GroupType::kMirror && g.members.size() == 1) {
+      painter.PaintSides(scene.symmetries[g.members[0]]);
+      continue;
+    }
+    Rgb a, b, both;
+    PaletteColors(item.palette, &a, &b, &both);
+    for (int32_t m : g.members) {
+      const Symmetry& s = d.symmetries[m];
+      if (std::find(o.lead.members.begin(), o.lead.members.end(), m) != o.lead.members.end())
+        continue;
+      painter.Paint(s.patch_a.faces, a, m);
+      painter.Paint(s.patch_b.faces, a, m);
+    }
+    painter.Paint(g.faces, a, -1);
   }
   for (const Rgb& c : scene.face_colors)
     if (std::find(scene.declared_colors.begin(), scene.declared_colors.end(), c) ==
@@ -308,7 +251,7 @@ void PaintOverview(const std::vector<int>& order, ReportScene& scene) {
 // The label and elements of group `index`; `symmetries` are the visuals of
 // its members.
 GroupVisual GroupVisualOf(const SymmetryGroup& g, int32_t index, const ModelInfo& info,
-                          const std::vector<SymmetryVisual>& symmetries) {
+                          const ModelMesh& mesh, const std::vector<SymmetryVisual>& symmetries) {
   const Box3& box = info.bbox;
   GroupVisual v;
   v.index = index;
@@ -331,7 +274,8 @@ GroupVisual GroupVisualOf(const SymmetryGroup& g, int32_t index, const ModelInfo
     case GroupType::kExtrusion: {
       v.label = "extrusion";
       const Vec3 dir = g.axis_direction.normalized();
-      v.elements.push_back(Arrow(info.centroid, info.centroid + 0.3 * info.diagonal * dir));
+      const Vec3 from = Centroid(mesh, g.faces, info.centroid);
+      v.elements.push_back(Arrow(from, from + 0.3 * info.diagonal * dir));
       break;
     }
     case GroupType::kLinearPattern: {
@@ -356,33 +300,63 @@ GroupVisual GroupVisualOf(const SymmetryGroup& g, int32_t index, const ModelInfo
 
 }  // namespace
 
-ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMesh& mesh) {
+namespace {
+
+// The palette entry of each symmetry: the lead's for a whole-part symmetry,
+// else that of the first item (by rank) that holds it.
+std::vector<int32_t> SymmetryPalette(const Detection& d, const Overview& o) {
+  std::vector<int32_t> palette(d.symmetries.size(), -1);
+  for (int32_t m : o.lead.members) palette[m] = 0;
+  for (const OverviewItem& item : o.items) {
+    auto take = [&](int32_t id) {
+      if (id >= 0 && id < static_cast<int32_t>(palette.size()) && palette[id] < 0)
+        palette[id] = item.palette;
+    };
+    if (item.kind == OverviewItem::Kind::kSymmetry) {
+      take(item.index);
+    } else {
+      for (int32_t m : d.groups[item.index].members) take(m);
+    }
+  }
+  for (size_t i = 0; i < palette.size(); ++i)
+    if (palette[i] < 0) palette[i] = 1 + static_cast<int32_t>(i % 8);
+  return palette;
+}
+
+nlohmann::json ColorsJson(int32_t palette) {
+  Rgb a, b, both;
+  PaletteColors(palette, &a, &b, &both);
+  return {{"a", a.Hex()}, {"b", b.Hex()}, {"both", both.Hex()}};
+}
+
+nlohmann::json ElementsJson(const std::vector<SceneElement>& elements) {
+  nlohmann::json e = nlohmann::json::array();
+  for (const SceneElement& el : elements) e.push_back(ElementJson(el));
+  return e;
+}
+
+}  // namespace
+
+ReportScene BuildScene(const ModelInfo& info, const Detection& d, const ModelMesh& mesh,
+                       const OverviewOptions& options) {
   ReportScene scene;
   scene.face_colors.assign(info.faces.size(), kNeutralColor);
   scene.face_symmetry.assign(info.faces.size(), -1);
-  for (const Symmetry& s : d.symmetries)
+  std::vector<ElementsOf> symmetry_elements, group_elements;
+  for (const Symmetry& s : d.symmetries) {
     scene.symmetries.push_back(SymmetryVisualOf(s, info, mesh));
-
-  // Overview colouring, by decreasing coverage.
-  std::vector<int> order(d.symmetries.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return d.symmetries[a].coverage > d.symmetries[b].coverage;
-  });
-  PaintOverview(order, scene);
-
-  std::vector<bool> grouped(d.symmetries.size(), false);
-  for (size_t gi = 0; gi < d.groups.size(); ++gi) {
-    const SymmetryGroup& g = d.groups[gi];
-    for (int32_t m : g.members)
-      if (m >= 0 && m < static_cast<int32_t>(grouped.size())) grouped[m] = true;
-    scene.groups.push_back(
-        GroupVisualOf(g, static_cast<int32_t>(gi), info, scene.symmetries));
+    symmetry_elements.push_back({scene.symmetries.back().label, scene.symmetries.back().elements});
   }
-  for (int k : order)
-    if (!grouped[k] && d.symmetries[k].coverage >= kOverviewCoverage &&
-        static_cast<int>(scene.overview_symmetries.size()) < kOverviewSymmetries)
-      scene.overview_symmetries.push_back(d.symmetries[k].id);
+  for (size_t gi = 0; gi < d.groups.size(); ++gi) {
+    scene.groups.push_back(
+        GroupVisualOf(d.groups[gi], static_cast<int32_t>(gi), info, mesh, scene.symmetries));
+    group_elements.push_back({scene.groups.back().label, scene.groups.back().elements});
+  }
+  scene.overview = BuildOverview(info, d, symmetry_elements, group_elements, options);
+  const std::vector<int32_t> palette = SymmetryPalette(d, scene.overview);
+  for (SymmetryVisual& v : scene.symmetries)
+    PaletteColors(palette[v.id], &v.color_a, &v.color_b, &v.color_both);
+  PaintOverview(d, scene);
   return scene;
 }
 
@@ -398,8 +372,6 @@ nlohmann::json SceneJson(const ReportScene& scene) {
   j["declared_colors"] = declared;
   nlohmann::json syms = nlohmann::json::array();
   for (const SymmetryVisual& v : scene.symmetries) {
-    nlohmann::json e = nlohmann::json::array();
-    for (const SceneElement& el : v.elements) e.push_back(ElementJson(el));
     syms.push_back({{"id", v.id},
                     {"label", v.label},
                     {"colors", {{"a", v.color_a.Hex()}, {"b", v.color_b.Hex()},
@@ -409,17 +381,17 @@ nlohmann::json SceneJson(const ReportScene& scene) {
                     {"faces_both", v.faces_both},
                     {"centroid_a", Vec3Json(v.centroid_a)},
                     {"centroid_b", Vec3Json(v.centroid_b)},
-                    {"elements", e}});
+                    {"elements", ElementsJson(v.elements)}});
   }
   j["symmetries"] = syms;
   nlohmann::json groups = nlohmann::json::array();
-  for (const GroupVisual& v : scene.groups) {
-    nlohmann::json e = nlohmann::json::array();
-    for (const SceneElement& el : v.elements) e.push_back(ElementJson(el));
-    groups.push_back({{"index", v.index}, {"label", v.label}, {"elements", e}});
-  }
+  for (const GroupVisual& v : scene.groups)
+    groups.push_back({{"index", v.index}, {"label", v.label}, {"elements", ElementsJson(v.elements)}});
   j["groups"] = groups;
-  j["overview_symmetries"] = scene.overview_symmetries;
+  nlohmann::json overview = OverviewJson(scene.overview);
+  overview["lead"]["colors"] = ColorsJson(0);
+  for (auto& item : overview["items"]) item["colors"] = ColorsJson(item["palette"].get<int32_t>());
+  j["overview"] = std::move(overview);
   return j;
 }
 

@@ -1,8 +1,10 @@
 // What the pictures of a detection show (isodex report, export, render),
-// as plain values: a colour per face, a pair of colours per symmetry, and
-// the geometry of the symmetry elements (mirror-plane quads, rotation axes
-// with their order, translation arrows), computed from the model's box and
-// the tessellated faces. Shared by the HTML report and the glTF export.
+// as plain values: a colour per face, a pair of colours per symmetry, the
+// geometry of the symmetry elements (tools/scene_elements.h: mirror planes
+// cut to the part's box, rotation axes with their order, translation
+// arrows) and the overview (tools/report_overview.h: the whole part's
+// point group first, then the symmetries and groups covering most of the
+// part). Shared by the HTML report and the glTF export.
 #ifndef ISODEX_TOOLS_REPORT_SCENE_H_
 #define ISODEX_TOOLS_REPORT_SCENE_H_
 
@@ -15,6 +17,8 @@
 #include "core/detection.h"
 #include "core/model_info.h"
 #include "core/occt/tessellation.h"
+#include "tools/report_overview.h"
+#include "tools/scene_elements.h"
 
 namespace isodex::cli {
 
@@ -27,15 +31,6 @@ struct Rgb {
 
 // Faces in no patch.
 inline constexpr Rgb kNeutralColor{0xb4, 0xb4, 0xb4};
-
-struct SceneElement {
-  enum class Kind { kPlane, kAxis, kArrow };
-  Kind kind = Kind::kAxis;
-  std::array<Vec3, 4> corners{};  // kPlane: the quad, in order
-  Vec3 from = Vec3::Zero();       // kAxis: one end; kArrow: the tail
-  Vec3 to = Vec3::Zero();         // kAxis: the other end; kArrow: the head
-  std::string label;              // kAxis: the order ("C4 90°") or angle
-};
 
 struct SymmetryVisual {
   int32_t id = 0;
@@ -58,27 +53,30 @@ struct GroupVisual {
 };
 
 struct ReportScene {
-  // The overview colouring: each face takes the colour of its side in the
-  // first symmetry (by decreasing coverage, then id) whose patches hold it;
-  // faces in no patch are kNeutralColor.
+  // The overview colouring: the two sides of the whole part's first
+  // generator (the halves a mirror or a half-turn swaps), then the faces of
+  // the shown items not yet painted (by rank; a symmetry's in its two
+  // sides, a group's in its dark colour); other faces kNeutralColor.
   std::vector<Rgb> face_colors;
   std::vector<int32_t> face_symmetry;  // the symmetry that coloured the face, or -1
   std::vector<SymmetryVisual> symmetries;  // by id
   std::vector<GroupVisual> groups;         // by index
-  // Shown before anything is selected: the elements of every group and of
-  // the ungrouped symmetries covering at least kOverviewCoverage of the
-  // model (at most kOverviewSymmetries, by coverage).
-  std::vector<int32_t> overview_symmetries;
+  // What the overview leads with, what it draws and what it collapses.
+  Overview overview;
   // The distinct colours of face_colors, in first-face order.
   std::vector<Rgb> declared_colors;
 };
-inline constexpr int kOverviewSymmetries = 6;
-inline constexpr double kOverviewCoverage = 0.25;
 
-// The colour pair of symmetry `id` (a fixed palette, repeating).
-void SymmetryColors(int32_t id, Rgb* a, Rgb* b, Rgb* both);
+// The colour pair of palette entry `k` (nine hues, repeating): 0 is the
+// whole part's, 1..8 those of the shown items by rank.
+void PaletteColors(int32_t k, Rgb* a, Rgb* b, Rgb* both);
 
-ReportScene BuildScene(const ModelInfo& info, const Detection& detection, const ModelMesh& mesh);
+// The area-weighted centroid of each face's triangles (`fallback` for a
+// face without any), by face index.
+std::vector<Vec3> FaceCentroids(const ModelMesh& mesh, const Vec3& fallback);
+
+ReportScene BuildScene(const ModelInfo& info, const Detection& detection, const ModelMesh& mesh,
+                       const OverviewOptions& options = {});
 
 // The JSON the HTML report's script reads: colours, element geometry,
 // labels (no mesh: see MeshJson).
