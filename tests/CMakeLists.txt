@@ -78,6 +78,7 @@ add_dependencies(report_test isodex)
 isodex_test(report_overview_test SOURCES report_overview_test.cc LIBS isodex_cli)
 isodex_test(report_browser_test SOURCES report_browser_test.cc
   LIBS isodex_cli isodex_eval_models isodex_png_reader isodex_test_util)
+add_dependencies(report_browser_test isodex)
 
 # --- benchmarks ---
 isodex_benchmark(bench_clustering SOURCES clustering_benchmark.cc LIBS isodex_planted_clusters)

@@ -12,7 +12,9 @@
 // faces have the colours of their query faces.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -398,6 +400,173 @@ TEST(RealModelSideTableTest, ListsTheLeadThenTheRestCollapsedByType) {
   ExpectApart(rects, browser.width, browser.height);
   std::error_code ec;
   fs::remove_all(dir, ec);
+}
+
+// --- --similar on copies of a real part ---
+
+std::vector<Vec3> FaceCentroidsOf(const std::string& path) {
+  absl::StatusOr<BrepModel> model = BrepModel::Read(path);
+  if (!model.ok()) return {};
+  absl::StatusOr<ModelMesh> mesh = TessellateModel(*model, TessellationOptions{});
+  if (!mesh.ok()) return {};
+  return cli::FaceCentroids(*mesh, Vec3::Zero());
+}
+
+std::vector<Rect> Cells(const std::string& body) {
+  std::vector<Rect> cells;
+  for (absl::string_view c : absl::StrSplit(Attribute(body, "data-cells"), ';', absl::SkipEmpty()))
+    if (std::optional<Rect> r = ParseRect(std::string(c), "cell")) cells.push_back(*r);
+  return cells;
+}
+
+// The hue histogram (12 bins) of the coloured pixels in `r` (not grey:
+// channel spread > 40), normalised; and the box of the pixels not white.
+struct CellPixels {
+  std::array<double, 12> hues{};
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+};
+CellPixels PixelsIn(const testing::Image& image, const Rect& r) {
+  CellPixels out;
+  double n = 0;
+  for (int y = static_cast<int>(r.y); y < static_cast<int>(r.y + r.h) && y < image.height; ++y)
+    for (int x = static_cast<int>(r.x); x < static_cast<int>(r.x + r.w) && x < image.width; ++x) {
+      const uint8_t* p = image.Pixel(x, y);
+      const int hi = std::max({p[0], p[1], p[2]}), lo = std::min({p[0], p[1], p[2]});
+      if (lo < 240) {
+        out.x0 = std::min(out.x0, x), out.y0 = std::min(out.y0, y);
+        out.x1 = std::max(out.x1, x), out.y1 = std::max(out.y1, y);
+      }
+      if (hi - lo <= 40) continue;
+      const double d = hi - lo;
+      double h = hi == p[0] ? (p[1] - p[2]) / d : hi == p[1] ? 2 + (p[2] - p[0]) / d : 4 + (p[0] - p[1]) / d;
+      h = std::fmod(h + 6, 6) * 60;
+      out.hues[std::min(11, static_cast<int>(h / 30))] += 1;
+      n += 1;
+    }
+  for (double& v : out.hues) v = n > 0 ? v / n : 0;
+  return out;
+}
+
+int RunQuietly(const std::string& command) { return std::system((command + " > /dev/null").c_str()); }
+
+TEST(RealCopiesBrowserTest, MatchesAreFramedTurnedToTheQueryAndInItsFacesColours) {
+  const std::string source = "/usr/share/opencascade/data/occ/CrankArm.brep";
+  ASSERT_TRUE(fs::exists(source));
+  const std::string dir = testing::MakeTempDir("browser-copies");
+  const std::string models = dir + "/models", db = dir + "/copies.db";
+  const std::string isodex = ISODEX_BINARY_DIR "/bin/isodex";
+  ASSERT_EQ(RunQuietly(absl::StrCat(isodex, " generate ", models, " --family copies --from ", source)), 0);
+  fs::copy_file(source, models + "/CrankArm.brep");
+  ASSERT_EQ(RunQuietly(absl::StrCat(isodex, " index ", models, " --db ", db,
+                             " -j 2 --target-points 3000 --pairing-samples 600")), 0);
+  const std::string html = dir + "/similar.html";
+  std::vector<std::string> args = {"report", "CrankArm", "--db", db, "--similar", "-o", html};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  ASSERT_TRUE(cli::RunReport(static_cast<int>(argv.size()), argv.data()).ok());
+  absl::StatusOr<nlohmann::json> report = cli::ReportJsonFromHtml(testing::ReadAll(html));
+  ASSERT_TRUE(report.ok()) << report.status();
+
+  // Each copy is shown turned back onto the query: the pose undoes the
+  // truth's transform up to a symmetry of the query (a part with a mirror
+  // plane matches its mirror image by a motion), and each matched face has
+  // the colour of the query face the pose puts it on.
+  absl::StatusOr<CopiesTruth> truth = ReadCopiesTruth(models + "/CrankArm.copies.json");
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  const std::vector<Vec3> query = FaceCentroidsOf(source);
+  ASSERT_EQ(query.size(), 53u);
+  const double tol = 0.02 * truth->diagonal;
+  const nlohmann::json& center = (*report)["parts"][0]["view"]["center"];
+  const Vec3 query_center(center[0], center[1], center[2]);
+  auto nearest = [&](const Vec3& p, const std::function<bool(size_t)>& among) {
+    double best = 1e300;
+    for (size_t f = 0; f < query.size(); ++f)
+      if (among(f)) best = std::min(best, (p - query[f]).norm());
+    return best;
+  };
+  std::map<std::string, nlohmann::json> matches;
+  for (const auto& m : (*report)["similar"]["matches"]) matches[m["part_id"]] = m;
+  for (const ModelCopy& copy : truth->copies) {
+    const std::string id = fs::path(copy.file).stem().string();
+    SCOPED_TRACE(id);
+    ASSERT_TRUE(matches.count(id));
+    const nlohmann::json& m = matches[id];
+    const nlohmann::json& part = (*report)["parts"][m["part"].get<int>()];
+    const std::vector<Vec3> faces = FaceCentroidsOf(models + "/" + copy.file);
+    ASSERT_EQ(faces.size(), query.size());
+    RigidTransform back;  // the pose, without the mirror that shows a mirror image as one
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 3; ++r) {
+        const double v = part["pose"][4 * c + r];
+        if (c < 3) back.rotation(r, c) = v;
+        else back.translation[r] = v;
+      }
+    if (m["mirrored"].get<bool>()) back = RigidTransform::Mirror(Vec3::UnitX(), query_center).Compose(back);
+    for (const Vec3& q : query)
+      EXPECT_LE(nearest(back.Apply(copy.transform.Apply(q)), [](size_t) { return true; }), tol);
+    int coloured = 0;
+    for (size_t g = 0; g < faces.size(); ++g) {
+      const std::string colour = part["scene"]["face_colors"][g];
+      if (colour == cli::kNeutralColor.Hex()) continue;
+      ++coloured;
+      EXPECT_LE(nearest(back.Apply(faces[g]),
+                        [&](size_t f) { return m["query_face_colors"][f] == colour; }), tol)
+          << "face " << g << " " << colour;
+    }
+    EXPECT_GE(coloured, static_cast<int>(0.8 * faces.size()));
+  }
+
+  // The page: no error, one caption per part, apart; one cell per part.
+  cli::ChromiumOptions browser;
+  browser.width = 1000;
+  browser.height = 640;
+  absl::StatusOr<std::string> dom = cli::ChromiumDumpDom(cli::FileUrl(html) + "#render&legend", browser);
+  ASSERT_TRUE(dom.ok()) << dom.status();
+  EXPECT_EQ(ErrorsIn(*dom), "");
+  std::vector<Rect> captions;
+  for (const Label& l : Labels(*dom)) {
+    EXPECT_TRUE(l.caption) << l.text;  // --similar draws no symmetry labels
+    ASSERT_TRUE(l.rect.has_value()) << l.text;
+    captions.push_back(*l.rect);
+  }
+  EXPECT_EQ(captions.size(), (*report)["parts"].size());
+  ExpectApart(captions, browser.width, browser.height);
+  const std::vector<Rect> cells = Cells(OpeningTag(*dom, "body"));
+  ASSERT_EQ(cells.size(), (*report)["parts"].size());
+
+  // The picture: each part inside its cell, filling a good part of it, in
+  // the same colours as the query (the same hues, shaded alike). Taken at
+  // the size of the page the DOM came from (headless Chromium's --dump-dom
+  // page is smaller than its window), so the cells are the same.
+  std::vector<std::string> view =
+      absl::StrSplit(Attribute(OpeningTag(*dom, "body"), "data-view"), ' ');
+  ASSERT_EQ(view.size(), 2u);
+  const std::string png = dir + "/similar.png";
+  args = {"render", html, "-o", png, "--width", view[0], "--height", view[1]};
+  argv.clear();
+  for (std::string& a : args) argv.push_back(a.data());
+  ASSERT_TRUE(cli::RunRender(static_cast<int>(argv.size()), argv.data()).ok());
+  absl::StatusOr<testing::Image> image = testing::ReadPng(png);
+  ASSERT_TRUE(image.ok()) << image.status();
+  const CellPixels first = PixelsIn(*image, cells[0]);
+  for (size_t i = 0; i < cells.size(); ++i) {
+    SCOPED_TRACE(absl::StrCat("cell ", i));
+    const Rect& c = cells[i];
+    const CellPixels p = PixelsIn(*image, c);
+    ASSERT_GE(p.x1, 0) << "empty cell " << c.x << " " << c.y << " " << c.w << " " << c.h << " in "
+                       << image->width << " x " << image->height;
+    EXPECT_GT(p.x0, c.x + 1);
+    EXPECT_GT(p.y0, c.y + 1);
+    EXPECT_LT(p.x1, c.x + c.w - 2);
+    EXPECT_LT(p.y1, c.y + c.h - 2);
+    EXPECT_TRUE(p.x1 - p.x0 >= 0.4 * c.w || p.y1 - p.y0 >= 0.4 * c.h)
+        << (p.x1 - p.x0) << " x " << (p.y1 - p.y0) << " in " << c.w << " x " << c.h;
+    double l1 = 0;
+    for (int k = 0; k < 12; ++k) l1 += std::abs(p.hues[k] - first.hues[k]);
+    EXPECT_LT(l1, 0.3) << "hues unlike the query's";
+  }
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);  // kept for a look when it fails
 }
 
 }  // namespace

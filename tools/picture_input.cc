@@ -129,7 +129,7 @@ std::string MatchCaption(const SimilarResult& r) {
 // part (posed beside the query, each matched face in its query face's
 // colour) to `parts`; paints the query's matched faces in `query_colors`.
 // A match whose part cannot be loaded gets its error and no part.
-void AddMatch(const SimilarResult& r, const Picture& query, const std::vector<Vec3>& centroids,
+void AddMatch(const SimilarResult& r, const Picture& query, const FacePoints& query_faces,
               const std::string& db, const PictureOptions& options, nlohmann::json& parts,
               nlohmann::json& matches, std::vector<Rgb>& query_colors) {
   nlohmann::json m = {{"part_id", r.part_id},
@@ -149,8 +149,8 @@ void AddMatch(const SimilarResult& r, const Picture& query, const std::vector<Ve
     return;
   }
   const MatchColors colors =
-      ColorMatch(r, centroids, query.info.bbox,
-                 FaceCentroids(candidate->mesh, candidate->info.centroid));
+      ColorMatch(r, query_faces, query.info.bbox,
+                 FacePointsOf(candidate->mesh, candidate->info.centroid));
   ReportScene scene = candidate->scene;
   scene.face_colors = colors.candidate;
   nlohmann::json qc = nlohmann::json::array();
@@ -189,10 +189,10 @@ absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& pict
   nlohmann::json parts = nlohmann::json::array();
   parts.push_back(nullptr);  // the query, once its matched faces are known
   nlohmann::json matches = nlohmann::json::array();
-  const std::vector<Vec3> centroids = FaceCentroids(picture.mesh, picture.info.centroid);
+  const FacePoints query_faces = FacePointsOf(picture.mesh, picture.info.centroid);
   std::vector<Rgb> query_colors(picture.info.faces.size(), kNeutralColor);
   for (const SimilarResult& r : response.results)
-    AddMatch(r, picture, centroids, *db, options, parts, matches, query_colors);
+    AddMatch(r, picture, query_faces, *db, options, parts, matches, query_colors);
   ReportScene query_scene = picture.scene;
   query_scene.face_colors = query_colors;
   parts[0] = ReportPartJson(picture.name, picture.info, picture.detection, picture.mesh,

@@ -13,7 +13,8 @@
 //
 // What the browser test reads, once drawn: <body data-state="rendered"
 // data-drawn="keys of the items drawn" data-planes="plane polygons drawn"
-// data-cells="x y w h;..." (each part's frame in the view, CSS px)>,
+// data-cells="x y w h;..." (each part's frame in the view, CSS px)
+// data-view="width height">,
 // each visible .label with data-rect="x y w h" (its screen rectangle) and
 // each dropped one with data-dropped, and #legend's data-rect.
 (function () {
@@ -534,6 +535,7 @@
     if (legendVisible()) setRect(legend);
     document.body.setAttribute('data-drawn', drawn.join(' '));
     document.body.setAttribute('data-planes', String(planesDrawn));
+    document.body.setAttribute('data-view', view.clientWidth + ' ' + view.clientHeight);
     document.body.setAttribute('data-cells', parts.map(function (part) {
       const f = part.frame;
       return [f.x, f.y, f.w, f.h].map(function (v) { return v.toFixed(1); }).join(' ');

@@ -40,30 +40,73 @@ Rgb PositionColor(const Vec3& p, const Box3& box) {
   return Hsl(10 + 290 * at(0), 0.85 - 0.3 * at(2), 0.36 + 0.3 * at(1));
 }
 
-MatchColors ColorMatch(const SimilarResult& r, const std::vector<Vec3>& query_centroids,
-                       const Box3& query_box, const std::vector<Vec3>& candidate_centroids) {
-  const int32_t nq = static_cast<int32_t>(query_centroids.size());
-  const int32_t nc = static_cast<int32_t>(candidate_centroids.size());
+namespace {
+
+double TriangleArea(const FaceMesh& m) {
+  double area = 0;
+  for (const auto& t : m.triangles) {
+    const Vec3 a = m.positions[t[0]].cast<double>(), b = m.positions[t[1]].cast<double>(),
+               c = m.positions[t[2]].cast<double>();
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+// The face of `to` (among `candidates`) whose centroid is nearest to
+// `point` within `tolerance`, preferring faces of about `area` (within 5%);
+// -1 when none is that near.
+int32_t Counterpart(const Vec3& point, double area, const FacePoints& to,
+                    const std::vector<int32_t>& candidates, double tolerance) {
+  int32_t best = -1;
+  double best_d = tolerance;
+  bool best_alike = false;
+  for (int32_t g : candidates) {
+    if (g < 0 || g >= static_cast<int32_t>(to.centroids.size())) continue;
+    const double d = (to.centroids[g] - point).norm();
+    const bool alike = std::abs(to.areas[g] - area) <= 0.05 * std::max(area, to.areas[g]);
+    if (d > tolerance || (best_alike && !alike)) continue;
+    if ((alike && !best_alike) || d < best_d) best = g, best_d = d, best_alike = alike;
+  }
+  return best;
+}
+
+}  // namespace
+
+FacePoints FacePointsOf(const ModelMesh& mesh, const Vec3& fallback) {
+  FacePoints out;
+  out.centroids = FaceCentroids(mesh, fallback);
+  for (const FaceMesh& f : mesh.faces) out.areas.push_back(TriangleArea(f));
+  return out;
+}
+
+MatchColors ColorMatch(const SimilarResult& r, const FacePoints& query, const Box3& query_box,
+                       const FacePoints& candidate) {
+  const int32_t nq = static_cast<int32_t>(query.centroids.size());
+  const int32_t nc = static_cast<int32_t>(candidate.centroids.size());
   MatchColors out;
   out.query.assign(nq, kNeutralColor);
   out.candidate.assign(nc, kNeutralColor);
+  // The query in the candidate's frame.
+  FacePoints mapped = query;
+  for (Vec3& c : mapped.centroids) c = r.transform.Apply(c);
+  std::vector<int32_t> all_query(nq);
+  for (int32_t f = 0; f < nq; ++f) all_query[f] = f;
+  const double tolerance = kMatchTolerance * query_box.Diagonal();
   for (const FaceMatch& m : r.matches) {
-    std::vector<int32_t> qf;
-    for (int32_t f : m.query_faces)
-      if (f >= 0 && f < nq) qf.push_back(f);
-    if (qf.empty()) continue;
-    for (int32_t f : qf) out.query[f] = PositionColor(query_centroids[f], query_box);
     for (int32_t g : m.candidate_faces) {
       if (g < 0 || g >= nc) continue;
-      int32_t best = qf[0];
-      double best_d = 1e300;
-      for (int32_t f : qf) {
-        const double d = (r.transform.Apply(query_centroids[f]) - candidate_centroids[g]).norm();
-        if (d < best_d) best_d = d, best = f;
-      }
+      const int32_t f =
+          Counterpart(candidate.centroids[g], candidate.areas[g], mapped, all_query, tolerance);
+      if (f < 0) continue;
       if (out.candidate[g] == kNeutralColor) ++out.matched_faces;
-      out.candidate[g] = out.query[best];
+      out.candidate[g] = out.query[f] = PositionColor(query.centroids[f], query_box);
     }
+    // A query face is coloured when a matched candidate face answers it.
+    for (int32_t f : m.query_faces)
+      if (f >= 0 && f < nq &&
+          Counterpart(mapped.centroids[f], mapped.areas[f], candidate, m.candidate_faces,
+                      tolerance) >= 0)
+        out.query[f] = PositionColor(query.centroids[f], query_box);
   }
   return out;
 }

@@ -27,12 +27,27 @@ struct MatchColors {
   int32_t matched_faces = 0;   // candidate faces coloured
 };
 
+// A candidate face corresponds to the query face whose centroid the match's
+// transform maps nearest to its own, within this fraction of the query's
+// diagonal; farther, it has no counterpart and stays neutral.
+inline constexpr double kMatchTolerance = 0.01;
+
+// The centroid and area of each face's triangles, by face index.
+struct FacePoints {
+  std::vector<Vec3> centroids;  // FaceCentroids
+  std::vector<double> areas;    // mm^2
+};
+FacePoints FacePointsOf(const ModelMesh& mesh, const Vec3& fallback);
+
 // The colours of match `r`: each candidate face of a matched patch pair
-// takes the colour of the query face of that pair whose centroid the
-// match's transform maps nearest to its own. Centroids by face index
-// (FaceCentroids); `query_box` is the query's box.
-MatchColors ColorMatch(const SimilarResult& r, const std::vector<Vec3>& query_centroids,
-                       const Box3& query_box, const std::vector<Vec3>& candidate_centroids);
+// corresponds to the query face whose centroid the match's transform maps
+// nearest to its own (within kMatchTolerance; faces of about the same area
+// first) and takes that face's PositionColor, as that query face does; a
+// query face of a pair is also coloured when a candidate face of the pair
+// answers it the same way.
+// Faces without a counterpart stay neutral. `query_box` is the query's box.
+MatchColors ColorMatch(const SimilarResult& r, const FacePoints& query, const Box3& query_box,
+                       const FacePoints& candidate);
 
 // The pose (candidate frame -> the query's frame) that shows the match:
 // the inverse of the match's transform, followed, when that is a mirror
