@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS      ?= 2
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench readme-picture clean
 
 all: build
 
@@ -24,6 +24,9 @@ demo: build
 
 bench: build
 	@scripts/bench $(BUILD_DIR)
+
+readme-picture: build
+	@scripts/readme-picture $(BUILD_DIR)
 
 clean:
 	rm -rf $(BUILD_DIR)

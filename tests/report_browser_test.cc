@@ -398,6 +398,26 @@ TEST(RealModelSideTableTest, ListsTheLeadThenTheRestCollapsedByType) {
     if (l.rect) rects.push_back(*l.rect);
   EXPECT_FALSE(rects.empty());
   ExpectApart(rects, browser.width, browser.height);
+
+  // On demand (#show=all, as the "draw all of them" box): every item not
+  // in the lead is drawn, and the labels stay apart (more of them dropped).
+  absl::StatusOr<std::string> all = cli::ChromiumDumpDom(cli::FileUrl(html) + "#render&legend&show=all", browser);
+  ASSERT_TRUE(all.ok()) << all.status();
+  EXPECT_EQ(ErrorsIn(*all), "");
+  size_t not_in_lead = 0;
+  for (const auto& it : overview["items"]) not_in_lead += it["state"] != "in_lead";
+  const std::vector<std::string> drawn =
+      absl::StrSplit(Attribute(OpeningTag(*all, "body"), "data-drawn"), ' ', absl::SkipEmpty());
+  EXPECT_EQ(drawn.size(), not_in_lead);
+  rects.clear();
+  int dropped = 0;
+  for (const Label& l : Labels(*all)) {
+    if (l.rect) rects.push_back(*l.rect);
+    else ++dropped;
+  }
+  std::cout << "show=all: " << drawn.size() << " items drawn, " << rects.size() << " labels placed, "
+            << dropped << " dropped\n";
+  ExpectApart(rects, browser.width, browser.height);
   std::error_code ec;
   fs::remove_all(dir, ec);
 }

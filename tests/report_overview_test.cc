@@ -62,6 +62,24 @@ TEST(SceneElementsTest, PlaneIsCutToThePartsBox) {
   EXPECT_TRUE(cli::PlaneInBox(box, Vec3(500, 0, 0), Vec3::UnitX()).corners.empty());
 }
 
+TEST(SceneElementsTest, AxisIsCutToTheGrownBox) {
+  const Box3 box = Cube(100);
+  const double margin = cli::kAxisMargin * box.Diagonal();
+  const SceneElement z = cli::AxisLine(box, Vec3(50, 50, 0), Vec3::UnitZ(), "C4");
+  EXPECT_EQ(z.label, "C4");
+  EXPECT_TRUE(z.from.isApprox(Vec3(50, 50, -margin), 1e-9)) << z.from.transpose();
+  EXPECT_TRUE(z.to.isApprox(Vec3(50, 50, 100 + margin), 1e-9)) << z.to.transpose();
+  // Oblique, off-centre: both ends on the grown box.
+  const SceneElement oblique = cli::AxisLine(box, Vec3(10, 20, 30), Vec3(1, 2, 0.5), "");
+  for (const Vec3& p : {oblique.from, oblique.to}) {
+    EXPECT_TRUE(InBox(p, box, margin + 1e-9)) << p.transpose();
+    EXPECT_FALSE(InBox(p, box, margin - 1e-6)) << p.transpose();
+  }
+  // Far from the part: a segment beside it, as long as the box along it.
+  const SceneElement far = cli::AxisLine(box, Vec3(500, 0, 0), Vec3::UnitZ(), "");
+  EXPECT_NEAR((far.to - far.from).norm(), 130, 1e-9);
+}
+
 TEST(SceneElementsTest, SameElementIsTheSamePlaneAxisOrArrow) {
   const Box3 box = Cube(100);
   const SceneElement a = cli::PlaneInBox(box, Vec3(50, 0, 0), Vec3::UnitX());

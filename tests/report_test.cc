@@ -174,6 +174,34 @@ TEST_F(ReportTest, HtmlIsSelfContained) {
   EXPECT_FALSE(absl::StrContains(html, "import("));
 }
 
+TEST_F(ReportTest, OverviewOptionsAreCheckedAndApplied) {
+  const std::string out = *dir_ + "/options.html";
+  auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"report", *mirror_path_, "-o", out, "--target-points", "3000",
+                                     "--pairing-samples", "600"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    return cli::RunReport(static_cast<int>(argv.size()), argv.data());
+  };
+  EXPECT_TRUE(cli::IsUsageError(run({"--shown-coverage", "1.5"})));
+  EXPECT_TRUE(cli::IsUsageError(run({"--shown-max", "-1"})));
+  ASSERT_TRUE(run({"--shown-max", "0", "--shown-coverage", "0.5"}).ok());
+  absl::StatusOr<nlohmann::json> j = cli::ReportJsonFromHtml(ReadAll(out));
+  ASSERT_TRUE(j.ok()) << j.status();
+  const nlohmann::json& o = (*j)["parts"][0]["scene"]["overview"];
+  EXPECT_TRUE(o["shown"].empty());
+  EXPECT_EQ(o["options"]["max_shown"], 0);
+  EXPECT_EQ(o["options"]["min_coverage"], 0.5);
+  // The lead is the part's point group, whatever the options.
+  EXPECT_EQ(o["lead"]["schoenflies"], (*j)["parts"][0]["detection"]["part_symmetry"]["schoenflies"]);
+  EXPECT_FALSE(o["lead"]["words"].get<std::string>().empty());
+  ASSERT_TRUE(run({"--show-all"}).ok());
+  j = cli::ReportJsonFromHtml(ReadAll(out));
+  ASSERT_TRUE(j.ok()) << j.status();
+  EXPECT_TRUE((*j)["parts"][0]["scene"]["overview"]["options"]["show_all"].get<bool>());
+}
+
 TEST_F(ReportTest, ModelWithoutSymmetry) {
   const std::string path = testing::WriteShape(testing::AsymmetricPatch(), *dir_ + "/asym.brep");
   absl::StatusOr<Picture> p = cli::LoadModelPicture(path, testing::FastOptions());

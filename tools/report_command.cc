@@ -112,11 +112,12 @@ absl::Status RunReport(int argc, char** argv) {
   Args args("isodex report",
             "isodex report (MODEL | PART_ID --db FILE) -o REPORT.html [--similar [--top K]] "
             "[options]",
-            "Writes one self-contained HTML file showing the tessellated model with each\n"
-            "symmetry's two patches in a pair of colours, mirror planes as translucent quads,\n"
-            "rotation axes as lines labelled with their order and translations as arrows, and\n"
-            "a side table of the symmetries and groups (class, parameters, coverage, RMS\n"
-            "deviation); clicking a row highlights it in 3-D. The JavaScript it needs\n"
+            "Writes one self-contained HTML file showing the tessellated model. It leads with\n"
+            "the whole part's point group (\"C_s: one mirror plane\") and its generators, then\n"
+            "draws the groups and symmetries covering most of the part, by coverage (mirror\n"
+            "planes cut to the part's box, rotation axes, translation arrows), labels placed\n"
+            "apart; the side table lists them and everything else, collapsed by type and\n"
+            "drawn on demand; clicking a row highlights it in 3-D. The JavaScript it needs\n"
             "(three.js from Debian's libjs-three) is embedded: it opens without network.\n"
             "A MODEL file is detected here (as isodex detect); a PART_ID uses the detection\n"
             "stored by isodex index and re-reads its unchanged source file for the mesh.");

@@ -99,19 +99,48 @@ SceneElement PlaneInBox(const Box3& box, const Vec3& point, const Vec3& normal,
   return e;
 }
 
+namespace {
+
+// The parameters [t0, t1] where point + t d lies in `box`; false when the
+// line misses it (slab method).
+bool ClipLine(const Box3& box, const Vec3& point, const Vec3& d, double* t0, double* t1) {
+  double lo = -1e300, hi = 1e300;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-12) {
+      if (point[k] < box.min[k] || point[k] > box.max[k]) return false;
+      continue;
+    }
+    double a = (box.min[k] - point[k]) / d[k], b = (box.max[k] - point[k]) / d[k];
+    if (a > b) std::swap(a, b);
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+  }
+  if (lo > hi) return false;
+  *t0 = lo;
+  *t1 = hi;
+  return true;
+}
+
+}  // namespace
+
 SceneElement AxisLine(const Box3& box, const Vec3& point, const Vec3& direction,
                       const std::string& label) {
   const Vec3 d = direction.normalized();
   double t0 = 1e300, t1 = -1e300;
-  for (const Vec3& c : Corners(box)) {
-    t0 = std::min(t0, (c - point).dot(d));
-    t1 = std::max(t1, (c - point).dot(d));
+  if (!ClipLine(Grown(box, kAxisMargin * box.Diagonal()), point, d, &t0, &t1)) {
+    // The axis misses the part: the segment beside it, as long as the
+    // box is along the axis, 15% more on each side.
+    for (const Vec3& c : Corners(box)) {
+      t0 = std::min(t0, (c - point).dot(d));
+      t1 = std::max(t1, (c - point).dot(d));
+    }
+    const double m = 0.15 * std::max(t1 - t0, 1e-9);
+    t0 -= m, t1 += m;
   }
-  const double m = 0.15 * std::max(t1 - t0, 1e-9);
   SceneElement e;
   e.kind = SceneElement::Kind::kAxis;
-  e.from = point + (t0 - m) * d;
-  e.to = point + (t1 + m) * d;
+  e.from = point + t0 * d;
+  e.to = point + t1 * d;
   e.label = label;
   return e;
 }

@@ -36,8 +36,10 @@ inline constexpr double kPlaneMargin = 0.03;
 SceneElement PlaneInBox(const Box3& box, const Vec3& point, const Vec3& normal,
                         const std::string& label = "");
 
-// The axis through `box`, 15% of its extent along the axis beyond it on
-// each side, labelled `label` at its `to` end.
+// The axis cut to `box` grown by kAxisMargin of its diagonal (an axis that
+// misses that box: the segment beside it as long as the box is along it,
+// 15% more on each side), labelled `label` at its `to` end.
+inline constexpr double kAxisMargin = 0.12;
 SceneElement AxisLine(const Box3& box, const Vec3& point, const Vec3& direction,
                       const std::string& label);
 
