@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -81,6 +82,33 @@ std::string LastLine(const std::string& text) {
     }
     end = begin;
   }
+}
+
+void SetLimit(int resource, rlim_t soft, rlim_t hard) {
+  const rlimit r = {soft, hard};
+  ::setrlimit(resource, &r);
+}
+
+void SetChildLimits(const WorkerLimits& limits) {
+  SetLimit(RLIMIT_CORE, 0, 0);
+  if (limits.max_memory_mb > 0) {
+    const rlim_t bytes = static_cast<rlim_t>(limits.max_memory_mb) << 20;
+    SetLimit(RLIMIT_AS, bytes, bytes);
+  }
+  if (limits.timeout_s > 0) {
+    const rlim_t cpu = static_cast<rlim_t>(std::ceil(limits.timeout_s)) + 1;
+    SetLimit(RLIMIT_CPU, cpu, cpu + 1);  // SIGXCPU, then SIGKILL
+  }
+  if (limits.max_file_bytes >= 0) {
+    const rlim_t bytes = static_cast<rlim_t>(limits.max_file_bytes);
+    SetLimit(RLIMIT_FSIZE, bytes, bytes);
+  }
+  if (limits.max_open_files > 0)
+    SetLimit(RLIMIT_NOFILE, static_cast<rlim_t>(limits.max_open_files),
+             static_cast<rlim_t>(limits.max_open_files));
+  if (limits.max_processes > 0)
+    SetLimit(RLIMIT_NPROC, static_cast<rlim_t>(limits.max_processes),
+             static_cast<rlim_t>(limits.max_processes));
 }
 
 void CloseFd(int& fd) {
@@ -173,13 +201,7 @@ void WorkerProcesses::RunChild(const std::string& path, int result_fd, int error
   if (::close_range(kResultFd + 1, ~0U, 0) != 0)
     for (int fd = kResultFd + 1; fd < 4096; ++fd) ::close(fd);
 
-  const rlimit no_core = {0, 0};
-  ::setrlimit(RLIMIT_CORE, &no_core);
-  if (limits_.max_memory_mb > 0) {
-    const rlim_t bytes = static_cast<rlim_t>(limits_.max_memory_mb) << 20;
-    const rlimit as = {bytes, bytes};
-    ::setrlimit(RLIMIT_AS, &as);
-  }
+  SetChildLimits(limits_);
 
   std::string frame;
   try {
@@ -205,6 +227,10 @@ WorkerResult WorkerProcesses::Finish(Child& c) {
   const std::string tail = LastLine(c.stderr_tail);
   const std::string said = tail.empty() ? "" : absl::StrCat(": ", tail);
   const int status = c.wait_status;
+  if (c.cancelled) {
+    out.record = absl::CancelledError("cancelled");
+    return out;
+  }
   if (c.timed_out) {
     out.record = absl::DeadlineExceededError(absl::StrFormat("timed out after %g s", limits_.timeout_s));
     return out;
@@ -241,6 +267,16 @@ WorkerResult WorkerProcesses::Finish(Child& c) {
     out.record = absl::InternalError("worker sent a damaged result");
   }
   return out;
+}
+
+bool WorkerProcesses::Cancel(int64_t ticket) {
+  for (Child& c : children_) {
+    if (c.ticket != ticket || c.exited || c.cancelled) continue;
+    ::kill(c.pid, SIGKILL);
+    c.cancelled = true;
+    return true;
+  }
+  return false;
 }
 
 std::vector<WorkerResult> WorkerProcesses::Wait(int max_wait_ms) {

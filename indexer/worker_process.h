@@ -39,6 +39,20 @@ struct WorkerLimits {
   // reported as out of memory). It counts the whole address space,
   // libraries included (~200 MiB for OpenCASCADE). 0 = none. Default 4096.
   int64_t max_memory_mb = 4096;
+  // The child is not a security boundary (same user, no namespaces), but
+  // these bound what a model that takes over the reader can do with it:
+  // RLIMIT_CPU is ceil(timeout_s) + 1 s when timeout_s > 0 (a second line
+  // behind the wall-clock timer), and:
+  // RLIMIT_FSIZE, bytes: the largest file the child may write (a write
+  // beyond it is a crash, SIGXFSZ). -1 = none. Default 0: the work writes
+  // no file.
+  int64_t max_file_bytes = 0;
+  // RLIMIT_NOFILE: descriptors the child may hold. 0 = none. Default 64.
+  int64_t max_open_files = 64;
+  // RLIMIT_NPROC: the child cannot fork or start a thread while its user
+  // runs this many processes (the kernel ignores it for root). 0 = none.
+  // Default 1: the work is single-threaded.
+  int64_t max_processes = 1;
 };
 
 struct WorkerResult {
@@ -69,6 +83,10 @@ class WorkerProcesses {
   // once when none is running.
   std::vector<WorkerResult> Wait(int max_wait_ms);
 
+  // Kills (SIGKILL) the child of `ticket`; a later Wait reports it as
+  // Cancelled ("cancelled"). False when no running child has that ticket.
+  bool Cancel(int64_t ticket);
+
   int running() const { return static_cast<int>(children_.size()); }
 
  private:
@@ -82,6 +100,7 @@ class WorkerProcesses {
     std::chrono::steady_clock::time_point start, deadline;
     bool has_deadline = false;
     bool timed_out = false;
+    bool cancelled = false;
     bool exited = false;
     int wait_status = 0;
   };

@@ -4,11 +4,14 @@
 // the progress texts. Workers run injected work functions, so crashes and
 // hangs are exact; the real detection work has one test on a small shape.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <BRepTools.hxx>
 
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -397,6 +400,85 @@ TEST(WorkerProcessTest, RunsSeveralAtOnceAndKillsTheRestOnDestruction) {
   EXPECT_EQ(tickets, (std::set<int64_t>{0, 1, 2, 3}));
   EXPECT_EQ(workers.running(), 1);
   EXPECT_TRUE(workers.Wait(50).empty());  // the slow one is still running
+}
+
+// The child's limits as the work sees them (issue 15): CPU time behind
+// the wall-clock timeout, no file written, few descriptors, no process or
+// thread started.
+TEST(WorkerProcessTest, LimitsCpuFilesDescriptorsAndProcesses) {
+  WorkerLimits limits;
+  limits.timeout_s = 7.5;
+  WorkerResult seen = RunOne([](const std::string&) -> absl::StatusOr<PartRecord> {
+    PartRecord r;
+    for (int resource : {RLIMIT_CPU, RLIMIT_FSIZE, RLIMIT_NOFILE, RLIMIT_NPROC}) {
+      rlimit l{};
+      ::getrlimit(resource, &l);
+      r.error += std::to_string(l.rlim_cur == RLIM_INFINITY ? -1 : static_cast<long>(l.rlim_cur)) +
+                 " ";
+    }
+    return r;
+  }, limits);
+  ASSERT_TRUE(seen.record.ok()) << seen.record.status();
+  EXPECT_EQ(seen.record->error, "9 0 64 1 ");
+
+  // A file written by the work is a crash, and nothing reaches the disk.
+  const TempDir dir("worker-limits");
+  const std::string file = dir / "written";
+  WorkerResult wrote = RunOne([&](const std::string&) -> absl::StatusOr<PartRecord> {
+    std::FILE* f = std::fopen(file.c_str(), "w");
+    if (f != nullptr) {
+      std::fputs("data", f);
+      std::fflush(f);
+    }
+    return absl::InternalError("the write went through");
+  });
+  ASSERT_FALSE(wrote.record.ok());
+  EXPECT_EQ(wrote.record.status().message(), "crashed (signal 25: SIGXFSZ)");
+  EXPECT_EQ(::isodex::testing::ReadAll(file), "");
+
+  // Descriptors beyond 64 are refused.
+  WorkerResult opened = RunOne([](const std::string&) -> absl::StatusOr<PartRecord> {
+    int n = 0;
+    while (n < 1000 && ::open("/dev/null", O_RDONLY) >= 0) ++n;
+    PartRecord r;
+    r.error = std::to_string(n);
+    return r;
+  });
+  ASSERT_TRUE(opened.record.ok()) << opened.record.status();
+  EXPECT_LT(std::stoi(opened.record->error), 64);
+
+  // Limits can be lifted.
+  limits.timeout_s = 0;
+  limits.max_file_bytes = -1;
+  limits.max_open_files = 0;
+  limits.max_processes = 0;
+  WorkerResult lifted = RunOne([](const std::string&) -> absl::StatusOr<PartRecord> {
+    rlimit l{};
+    ::getrlimit(RLIMIT_FSIZE, &l);
+    PartRecord r;
+    r.error = l.rlim_cur == RLIM_INFINITY ? "none" : "limited";
+    return r;
+  }, limits);
+  ASSERT_TRUE(lifted.record.ok()) << lifted.record.status();
+  EXPECT_EQ(lifted.record->error, "none");
+}
+
+TEST(WorkerProcessTest, CancelKillsTheChildAtOnce) {
+  WorkerProcesses workers([](const std::string&) -> absl::StatusOr<PartRecord> {
+    while (true) ::pause();
+  }, WorkerLimits{});
+  ASSERT_TRUE(workers.Start(7, "hang").ok());
+  EXPECT_FALSE(workers.Cancel(8));
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(workers.Cancel(7));
+  std::vector<WorkerResult> done;
+  while (done.empty() && std::chrono::steady_clock::now() - start < std::chrono::seconds(10))
+    done = workers.Wait(100);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_TRUE(absl::IsCancelled(done[0].record.status())) << done[0].record.status();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+  EXPECT_EQ(workers.running(), 0);
+  EXPECT_FALSE(workers.Cancel(7));
 }
 
 TEST(WorkerProcessTest, NamesSignals) {
