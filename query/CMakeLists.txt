@@ -21,7 +21,11 @@ target_link_libraries(isodex_search
 add_library(isodex_service
   proto_convert.cc
   detector_process.cc
+  call_watchdog.cc
   server.cc
+  server_security.cc
+  server_store.cc
+  upload_dir.cc
   client.cc
   loadtest.cc
 )

@@ -1,5 +1,6 @@
 #include "query/detector_process.h"
 
+#include <dirent.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -9,6 +10,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <algorithm>
 #include <deque>
 
 #include "absl/strings/str_cat.h"
@@ -18,11 +20,26 @@ namespace isodex {
 namespace {
 
 // Both ends are this program: host byte order, no version.
-// Request:  u64 ticket, u64 length, path bytes.
+// Request:  u64 ticket, u8 kind, u64 length, path bytes (kind kDetect), or
+//           nothing (kind kCancel: kill that ticket's worker, or drop it
+//           from the queue).
 // Response: u64 ticket, u8 ok, u64 length, payload (EncodeRecordWire when
 //           ok, else i32 status code and the message).
-constexpr size_t kRequestHeader = 16;
+constexpr size_t kRequestHeader = 17;
 constexpr size_t kResponseHeader = 17;
+constexpr uint8_t kDetect = 0;
+constexpr uint8_t kCancel = 1;
+
+// Threads of this process (/proc/self/task), 0 when unknown.
+int ThreadCount() {
+  DIR* dir = ::opendir("/proc/self/task");
+  if (dir == nullptr) return 0;
+  int n = 0;
+  while (const dirent* e = ::readdir(dir))
+    if (e->d_name[0] != '.') ++n;
+  ::closedir(dir);
+  return n;
+}
 
 bool WriteAll(int fd, const char* data, size_t size) {
   while (size > 0) {
@@ -64,6 +81,26 @@ std::string Response(uint64_t ticket, const absl::StatusOr<PartRecord>& record) 
   return out;
 }
 
+// The requests complete in `in` (consumed): detections join the queue,
+// cancellations kill their worker or leave the queue.
+void TakeRequests(std::string& in, std::deque<std::pair<uint64_t, std::string>>& queue,
+                  WorkerProcesses& workers) {
+  while (in.size() >= kRequestHeader) {
+    const uint64_t ticket = Read<uint64_t>(in, 0);
+    const uint8_t kind = Read<uint8_t>(in, 8);
+    const uint64_t length = Read<uint64_t>(in, 9);
+    if (in.size() - kRequestHeader < length) break;
+    if (kind == kDetect) {
+      queue.emplace_back(ticket, in.substr(kRequestHeader, length));
+    } else if (!workers.Cancel(static_cast<int64_t>(ticket))) {
+      queue.erase(std::remove_if(queue.begin(), queue.end(),
+                                 [&](const auto& q) { return q.first == ticket; }),
+                  queue.end());
+    }
+    in.erase(0, kRequestHeader + length);
+  }
+}
+
 // The launcher: single-threaded, never returns.
 [[noreturn]] void RunLauncher(int fd, ModelWork work, WorkerLimits limits, int32_t parallel) {
   int code = 0;
@@ -92,13 +129,7 @@ std::string Response(uint64_t ticket, const absl::StatusOr<PartRecord>& record) 
         } else if (got == 0 || (errno != EINTR && errno != EAGAIN)) {
           open = false;
         }
-        while (in.size() >= kRequestHeader) {
-          const uint64_t ticket = Read<uint64_t>(in, 0);
-          const uint64_t length = Read<uint64_t>(in, 8);
-          if (in.size() < kRequestHeader + length) break;
-          queue.emplace_back(ticket, in.substr(kRequestHeader, length));
-          in.erase(0, kRequestHeader + length);
-        }
+        TakeRequests(in, queue, workers);
       }
       if (!open) break;
       if (workers.running() > 0) {
@@ -122,6 +153,12 @@ absl::StatusOr<std::unique_ptr<DetectorProcess>> DetectorProcess::Start(ModelWor
                                                                          WorkerLimits limits,
                                                                          int32_t parallel) {
   if (parallel < 1) return absl::InvalidArgumentError("upload workers must be >= 1");
+  // A child forked from a multi-threaded process inherits the locks other
+  // threads held (gRPC's among them) and may deadlock on them.
+  if (const int threads = ThreadCount(); threads > 1)
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the detector launcher must be forked from a single-threaded process; ", threads,
+        " threads run"));
   int fds[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
     return absl::UnavailableError(absl::StrCat("socketpair: ", std::strerror(errno)));
@@ -156,6 +193,7 @@ DetectorProcess::DetectorProcess(pid_t pid, int fd) : pid_(pid), fd_(fd) {
 }
 
 DetectorProcess::~DetectorProcess() {
+  closing_ = true;
   ::shutdown(fd_, SHUT_RDWR);
   if (reader_.joinable()) reader_.join();
   ::close(fd_);
@@ -201,11 +239,42 @@ void DetectorProcess::ReadLoop() {
       in.erase(0, kResponseHeader + length);
     }
   }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dead_ = true;
+    for (auto& [ticket, promise] : waiting_)
+      promise.set_value(absl::UnavailableError("the detector process has ended"));
+    waiting_.clear();
+  }
+  std::lock_guard<std::mutex> lock(end_mutex_);
+  if (!closing_ && on_end_ && !end_reported_) {
+    end_reported_ = true;
+    on_end_();
+  }
+}
+
+bool DetectorProcess::alive() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  dead_ = true;
-  for (auto& [ticket, promise] : waiting_)
-    promise.set_value(absl::UnavailableError("the detector process has ended"));
-  waiting_.clear();
+  return !dead_;
+}
+
+void DetectorProcess::SetEndHandler(std::function<void()> on_end) {
+  std::lock_guard<std::mutex> lock(end_mutex_);
+  on_end_ = std::move(on_end);
+  if (on_end_ && !end_reported_ && !alive()) {
+    end_reported_ = true;
+    on_end_();
+  }
+}
+
+bool DetectorProcess::Send(uint64_t ticket, uint8_t kind, const std::string& path) {
+  std::string request;
+  Append(request, ticket);
+  Append(request, kind);
+  Append(request, static_cast<uint64_t>(path.size()));
+  request += path;
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  return WriteAll(fd_, request.data(), request.size());
 }
 
 int64_t DetectorProcess::pending() const {
@@ -224,17 +293,10 @@ absl::StatusOr<PartRecord> DetectorProcess::Detect(const std::string& path,
     ticket = next_ticket_++;
     result = waiting_[ticket].get_future();
   }
-  std::string request;
-  Append(request, ticket);
-  Append(request, static_cast<uint64_t>(path.size()));
-  request += path;
-  {
-    std::lock_guard<std::mutex> lock(write_mutex_);
-    if (!WriteAll(fd_, request.data(), request.size())) {
-      std::lock_guard<std::mutex> lock2(mutex_);
-      waiting_.erase(ticket);
-      return absl::UnavailableError("the detector process does not accept work");
-    }
+  if (!Send(ticket, kDetect, path)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    waiting_.erase(ticket);
+    return absl::UnavailableError("the detector process does not accept work");
   }
   while (true) {
     if (result.wait_for(std::chrono::milliseconds(50)) == std::future_status::ready)
@@ -245,8 +307,11 @@ absl::StatusOr<PartRecord> DetectorProcess::Detect(const std::string& path,
     else if (cancelled && cancelled())
       give_up = absl::CancelledError("call cancelled while the model was detected");
     if (give_up.ok()) continue;
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (waiting_.erase(ticket) == 0) return result.get();  // answered meanwhile
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (waiting_.erase(ticket) == 0) return result.get();  // answered meanwhile
+    }
+    Send(ticket, kCancel, "");  // the launcher kills the worker
     return give_up;
   }
 }

@@ -30,9 +30,10 @@ namespace isodex {
 class DetectorProcess {
  public:
   // Forks the launcher. Call while the process is single-threaded and has
-  // not run OpenCASCADE. `parallel` workers at most run at once (>= 1);
-  // more requests wait in the launcher's queue. Unavailable when the fork
-  // or the socket fails.
+  // not run OpenCASCADE: FailedPrecondition naming the thread count when
+  // more than one thread runs. `parallel` workers at most run at once
+  // (>= 1); more requests wait in the launcher's queue. Unavailable when
+  // the fork or the socket fails.
   static absl::StatusOr<std::unique_ptr<DetectorProcess>> Start(ModelWork work,
                                                                 WorkerLimits limits,
                                                                 int32_t parallel);
@@ -45,7 +46,9 @@ class DetectorProcess {
   // and returns its record, or the worker's error (the reader's or the
   // detector's message, a timeout, a crash). DeadlineExceeded when
   // `deadline` passes first, Cancelled when `cancelled` returns true
-  // (polled about every 50 ms), Unavailable when the launcher has died.
+  // (polled about every 50 ms); either way the launcher then kills the
+  // model's worker (or drops it from its queue) within about 100 ms.
+  // Unavailable when the launcher has died.
   absl::StatusOr<PartRecord> Detect(const std::string& path,
                                     std::chrono::system_clock::time_point deadline,
                                     const std::function<bool()>& cancelled);
@@ -53,9 +56,20 @@ class DetectorProcess {
   // Models sent and not yet answered.
   int64_t pending() const;
 
+  // Whether the launcher still runs (false once its socket has closed).
+  bool alive() const;
+  pid_t launcher_pid() const { return pid_; }
+
+  // Called once, when the launcher ends other than through the destructor
+  // (killed, crashed): from an internal thread, or from this call when it
+  // has ended already. Replacing it waits for a call in progress; set
+  // nullptr before what it uses goes away.
+  void SetEndHandler(std::function<void()> on_end);
+
  private:
   DetectorProcess(pid_t pid, int fd);
   void ReadLoop();
+  bool Send(uint64_t ticket, uint8_t kind, const std::string& path);
 
   pid_t pid_;
   int fd_;
@@ -64,6 +78,10 @@ class DetectorProcess {
   std::map<uint64_t, std::promise<absl::StatusOr<PartRecord>>> waiting_;
   uint64_t next_ticket_ = 1;
   bool dead_ = false;
+  std::atomic<bool> closing_{false};  // the destructor runs
+  std::mutex end_mutex_;
+  std::function<void()> on_end_;
+  bool end_reported_ = false;  // under end_mutex_
   std::thread reader_;
 };
 

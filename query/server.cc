@@ -7,10 +7,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <ctime>
 #include <deque>
@@ -18,167 +17,39 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
-#include <sstream>
-#include <thread>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "core/status_macros.h"
 #include "indexer/indexer.h"
 #include "indexer/sha256.h"
 #include "isodex/v1/isodex.grpc.pb.h"
+#include "query/call_watchdog.h"
 #include "query/detector_process.h"
 #include "query/proto_convert.h"
-#include "storage/sqlite_store.h"
+#include "query/server_security.h"
+#include "query/server_store.h"
 #include "query/similar_search.h"
+#include "query/upload_dir.h"
+#include "storage/sqlite_store.h"
 
 namespace isodex {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using SystemTime = std::chrono::system_clock::time_point;
 
-absl::StatusOr<std::string> ReadSmallFile(const std::string& path, const char* option) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    return absl::InvalidArgumentError(absl::StrCat(option, " ", path, ": cannot be read"));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+template <typename Duration>
+Clock::duration Steady(Duration d) {
+  return std::chrono::duration_cast<Clock::duration>(d);
 }
-
-// Read connections, one per concurrent call (SqliteStore is not
-// thread-safe), reused.
-class StorePool {
- public:
-  explicit StorePool(std::string path) : path_(std::move(path)) {}
-
-  class Lease {
-   public:
-    Lease(StorePool* pool, std::unique_ptr<SqliteStore> store)
-        : pool_(pool), store_(std::move(store)) {}
-    Lease(Lease&&) = default;
-    ~Lease() {
-      if (store_) pool_->Release(std::move(store_));
-    }
-    SqliteStore& operator*() { return *store_; }
-    SqliteStore* operator->() { return store_.get(); }
-
-   private:
-    StorePool* pool_;
-    std::unique_ptr<SqliteStore> store_;
-  };
-
-  absl::StatusOr<Lease> Acquire() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (!free_.empty()) {
-        std::unique_ptr<SqliteStore> s = std::move(free_.back());
-        free_.pop_back();
-        return Lease(this, std::move(s));
-      }
-    }
-    SqliteStoreOptions options;
-    options.read_only = true;
-    options.create = false;
-    absl::StatusOr<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_, options);
-    if (!s.ok()) return s.status();
-    return Lease(this, *std::move(s));
-  }
-
- private:
-  void Release(std::unique_ptr<SqliteStore> s) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(s));
-  }
-  std::string path_;
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<SqliteStore>> free_;
-};
-
-// The current snapshot of the descriptor indexes, rebuilt in the background
-// after the store changes and swapped in atomically; calls in flight keep
-// the snapshot they started with.
-class SearchHolder {
- public:
-  SearchHolder(std::string db_path) : db_path_(std::move(db_path)) {}
-  ~SearchHolder() { Stop(); }
-
-  // Builds the first snapshot (in the calling thread) and starts the
-  // rebuild thread.
-  void Start() {
-    Rebuild();
-    thread_ = std::thread([this] { Loop(); });
-  }
-  void Stop() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    if (thread_.joinable()) thread_.join();
-  }
-  void MarkStale() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stale_ = true;
-    }
-    cv_.notify_all();
-  }
-  // The snapshot, or why there is none.
-  absl::StatusOr<std::shared_ptr<const SimilarSearch>> Get() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (current_) return current_;
-    return error_;
-  }
-
- private:
-  void Rebuild() {
-    absl::Status error;
-    std::shared_ptr<const SimilarSearch> fresh;
-    absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db_path_);
-    if (store.ok()) {
-      absl::StatusOr<std::unique_ptr<SimilarSearch>> s = OpenSimilarSearch(**store, db_path_);
-      if (s.ok())
-        fresh = std::shared_ptr<const SimilarSearch>(std::move(*s));
-      else
-        error = s.status();
-    } else {
-      error = store.status();
-    }
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (fresh) {
-      current_ = std::move(fresh);
-    } else {
-      error_ = absl::UnavailableError(
-          absl::StrCat("the similarity indexes are not available: ", error.message()));
-      std::fprintf(stderr, "isodex serve: %s\n", std::string(error_.message()).c_str());
-    }
-  }
-  void Loop() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (true) {
-      cv_.wait(lock, [&] { return stop_ || stale_; });
-      if (stop_) return;
-      stale_ = false;
-      lock.unlock();
-      Rebuild();
-      lock.lock();
-    }
-  }
-
-  std::string db_path_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::shared_ptr<const SimilarSearch> current_;
-  absl::Status error_ = absl::UnavailableError("the similarity indexes are being built");
-  bool stale_ = false, stop_ = false;
-  std::thread thread_;
-};
 
 // Built GetSymmetries responses by part id, each valid for one stored
 // version of the part (PartSummary::key, new on every Put): a call reads
@@ -231,16 +102,90 @@ class DetectionCache {
   size_t bytes_ = 0;
 };
 
-std::string Trim(std::string s) {
-  return std::string(absl::StripAsciiWhitespace(s));
+// Uploads in progress (read, queued or detected), at most `limit`: the
+// memory they hold is bounded.
+class UploadGate {
+ public:
+  UploadGate(int32_t workers, int32_t queue) : workers_(workers), queue_(queue) {}
+  // Holds a place until destroyed.
+  class Ticket {
+   public:
+    explicit Ticket(UploadGate* gate) : gate_(gate) {}
+    Ticket(Ticket&& o) noexcept : gate_(std::exchange(o.gate_, nullptr)) {}
+    ~Ticket() {
+      if (gate_) --gate_->in_progress_;
+    }
+
+   private:
+    UploadGate* gate_;
+  };
+  // A place, or ResourceExhausted when all are taken.
+  absl::StatusOr<Ticket> Enter() {
+    if (++in_progress_ > workers_ + queue_) {
+      --in_progress_;
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "the server is busy: ", workers_ + queue_,
+          " uploads are being detected or wait for a worker (--upload-workers ", workers_,
+          ", --upload-queue ", queue_, "); retry later"));
+    }
+    return Ticket(this);
+  }
+
+ private:
+  const int32_t workers_, queue_;
+  std::atomic<int32_t> in_progress_{0};
+};
+
+// Text from clients (part ids, messages naming them) made safe for a log
+// line: control characters and backslashes escaped, so no id can end a
+// line or forge another.
+std::string LogSafe(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += "\\r";
+    else if (c == '\t')
+      out += "\\t";
+    else if (u < 0x20 || u == 0x7f)
+      out += absl::StrFormat("\\x%02x", u);
+    else
+      out += c;
+  }
+  return out;
 }
 
-bool ConstantTimeEqual(const std::string& a, const std::string& b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return diff == 0;
-}
+// The server's own paths replaced in messages sent to clients: the store's
+// folder goes (file names stay), the upload folder is named as such.
+class PathRedactor {
+ public:
+  PathRedactor(const std::string& db_path, const std::string& upload_dir) {
+    Add(upload_dir, "the upload directory");
+    std::error_code ec;
+    const fs::path db(db_path);
+    for (const fs::path& dir : {fs::weakly_canonical(db, ec).parent_path(),
+                                fs::absolute(db, ec).parent_path(), db.parent_path()})
+      if (!dir.empty()) Add(dir.string() + "/", "");
+    // Longest first: a folder inside another is replaced whole.
+    std::sort(pairs_.begin(), pairs_.end(),
+              [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+  }
+  absl::Status operator()(const absl::Status& s) const {
+    if (s.ok()) return s;
+    return absl::Status(s.code(), absl::StrReplaceAll(s.message(), pairs_));
+  }
+
+ private:
+  void Add(const std::string& path, const std::string& replacement) {
+    if (!path.empty() && path != "/") pairs_.emplace_back(path, replacement);
+  }
+  std::vector<std::pair<std::string, std::string>> pairs_;
+};
 
 absl::Status RequirePartId(const std::string& id, const char* field = "part_id") {
   if (id.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ": must not be empty"));
@@ -286,6 +231,21 @@ absl::Status CheckFaceIds(const SimilarQuery& query, int64_t face_count) {
   return absl::OkStatus();
 }
 
+// The server's caps on the work of one similarity query.
+absl::Status CheckQueryCaps(const SimilarQuery& query, const ServerOptions& o) {
+  if (query.top_k > o.max_top_k)
+    return absl::InvalidArgumentError(absl::StrCat(
+        "top_k: at most ", o.max_top_k, " on this server, got ", query.top_k));
+  std::vector<int32_t> faces = query.faces;
+  std::sort(faces.begin(), faces.end());
+  const auto distinct = std::unique(faces.begin(), faces.end()) - faces.begin();
+  if (distinct > o.max_query_faces)
+    return absl::InvalidArgumentError(absl::StrCat("face_ids: at most ", o.max_query_faces,
+                                                   " distinct faces on this server, got ",
+                                                   distinct));
+  return absl::OkStatus();
+}
+
 // An IndexPart stream, read whole.
 struct Upload {
   std::string part_id;
@@ -299,12 +259,15 @@ struct Upload {
 // Reads the chunks of an upload: the first names the part (also set in
 // *part_id as soon as it is known, for the log line); later ones may
 // repeat its id and format but not change them. Stops at `max_bytes`.
+// Each chunk touches `watch` (the idle limit).
 absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader,
-                                  int64_t max_bytes, std::string* part_id) {
+                                  int64_t max_bytes, std::string* part_id,
+                                  CallWatchdog::Watch* watch) {
   Upload up;
   v1::IndexPartChunk chunk;
   bool first = true;
   while (reader->Read(&chunk)) {
+    watch->Touch();
     if (first) {
       up.part_id = chunk.part_id();
       up.format = chunk.format();
@@ -327,6 +290,8 @@ absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader
     }
     up.data += chunk.data();
   }
+  if (const std::string why = watch->reason(); !why.empty())
+    return absl::CancelledError(absl::StrCat("upload stopped: ", why));
   if (first) return absl::InvalidArgumentError("part_id: no chunk received");
   return up;
 }
@@ -334,55 +299,37 @@ absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader
 class IsodexService final : public v1::Isodex::Service {
  public:
   IsodexService(const ServerOptions& options, std::string token,
-                std::unique_ptr<SqliteStore> writer, DetectorProcess* detector)
+                std::unique_ptr<SqliteStore> writer, DetectorProcess* detector,
+                UploadDir* uploads)
       : options_(options),
         token_(std::move(token)),
         pool_(options.db_path),
         writer_(std::move(writer)),
         detector_(detector),
-        max_upload_bytes_(options.max_upload_mb << 20)
-        ,
-        search_(options.db_path)
-  {
-    upload_dir_ = fs::temp_directory_path() / absl::StrCat("isodex-serve-", ::getpid());
-  }
+        uploads_(uploads),
+        gate_(options.upload_workers, options.upload_queue),
+        redact_(options.db_path, uploads->path()),
+        max_upload_bytes_(options.max_upload_mb << 20),
+        search_(options.db_path, std::chrono::duration<double>(options.refresh_s)) {}
 
-  absl::Status Init() {
-    std::error_code ec;
-    fs::create_directories(upload_dir_, ec);
-    if (ec)
-      return absl::UnavailableError(
-          absl::StrCat("cannot create ", upload_dir_.string(), ": ", ec.message()));
-    search_.Start();
-    return absl::OkStatus();
-  }
-
-  ~IsodexService() override {
-    std::error_code ec;
-    fs::remove_all(upload_dir_, ec);
-  }
-
+  void Start() { search_.Start(); }
   void BeginShutdown() { shutting_down_ = true; }
-  void StopBackground() {
-    search_.Stop();
-  }
+  void StopBackground() { search_.Stop(); }
 
   grpc::Status GetPart(grpc::ServerContext* ctx, const v1::GetPartRequest* req,
                        v1::Part* resp) override {
-    return Call("GetPart", ctx, req->part_id(), [&]() -> absl::Status {
-      if (absl::Status s = RequirePartId(req->part_id()); !s.ok()) return s;
-      absl::StatusOr<StorePool::Lease> store = pool_.Acquire();
-      if (!store.ok()) return store.status();
-      absl::StatusOr<PartSummary> summary = (*store)->GetSummary(req->part_id());
-      if (!summary.ok()) return summary.status();
-      ToProto(*summary, resp);
+    return Call("GetPart", ctx, req->part_id(), [&](SystemTime) -> absl::Status {
+      ISODEX_RETURN_IF_ERROR(RequirePartId(req->part_id()));
+      ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
+      ISODEX_ASSIGN_OR_RETURN(const PartSummary summary, store->GetSummary(req->part_id()));
+      ToProto(summary, resp);
       return absl::OkStatus();
     });
   }
 
   grpc::Status ListParts(grpc::ServerContext* ctx, const v1::ListPartsRequest* req,
                          v1::ListPartsResponse* resp) override {
-    return Call("ListParts", ctx, "", [&]() -> absl::Status {
+    return Call("ListParts", ctx, "", [&](SystemTime) -> absl::Status {
       ISODEX_ASSIGN_OR_RETURN(const ListOptions list, FromProto(*req));
       ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
       ISODEX_ASSIGN_OR_RETURN(const ListPage page, ListPartsPage(*store, list));
@@ -396,7 +343,7 @@ class IsodexService final : public v1::Isodex::Service {
 
   grpc::Status GetSymmetries(grpc::ServerContext* ctx, const v1::GetSymmetriesRequest* req,
                              v1::GetSymmetriesResponse* resp) override {
-    return Call("GetSymmetries", ctx, req->part_id(), [&]() -> absl::Status {
+    return Call("GetSymmetries", ctx, req->part_id(), [&](SystemTime) -> absl::Status {
       ISODEX_RETURN_IF_ERROR(RequirePartId(req->part_id()));
       ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
       ISODEX_ASSIGN_OR_RETURN(const PartSummary summary, IndexedSummary(*store, req->part_id()));
@@ -404,11 +351,10 @@ class IsodexService final : public v1::Isodex::Service {
         resp->CopyFrom(*cached);
         return absl::OkStatus();
       }
-      absl::StatusOr<PartRecord> record = store->Get(req->part_id());
-      if (!record.ok()) return record.status();
-      ISODEX_RETURN_IF_ERROR(RequireIndexed(record->part_id, record->status, record->error));
+      ISODEX_ASSIGN_OR_RETURN(const PartRecord record, store->Get(req->part_id()));
+      ISODEX_RETURN_IF_ERROR(RequireIndexed(record.part_id, record.status, record.error));
       auto built = std::make_shared<v1::GetSymmetriesResponse>();
-      FillRecord(*record, built->mutable_part(), built->mutable_model(),
+      FillRecord(record, built->mutable_part(), built->mutable_model(),
                  built->mutable_detection());
       resp->CopyFrom(*built);
       cache_.Add(req->part_id(), summary.key, std::move(built));
@@ -419,8 +365,10 @@ class IsodexService final : public v1::Isodex::Service {
   grpc::Status FindSimilarParts(grpc::ServerContext* ctx, const v1::FindSimilarPartsRequest* req,
                                 v1::FindSimilarPartsResponse* resp) override {
     const std::string id = req->has_model() ? "(uploaded model)" : req->part_id();
-    return Call("FindSimilarParts", ctx, id, [&]() -> absl::Status {
+    return Call("FindSimilarParts", ctx, id, [&](SystemTime deadline) -> absl::Status {
       ISODEX_ASSIGN_OR_RETURN(SimilarQuery query, FromProto(*req));
+      ISODEX_RETURN_IF_ERROR(CheckQueryCaps(query, options_));
+      query.deadline = deadline;
       ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
       int64_t face_count = 0;
       PartRecord uploaded;
@@ -430,7 +378,7 @@ class IsodexService final : public v1::Isodex::Service {
                                 IndexedSummary(*store, req->part_id()));
         face_count = summary.face_count;
       } else if (req->query_case() == v1::FindSimilarPartsRequest::kModel) {
-        ISODEX_ASSIGN_OR_RETURN(uploaded, DetectQueryModel(ctx, req->model()));
+        ISODEX_ASSIGN_OR_RETURN(uploaded, DetectQueryModel(ctx, deadline, req->model()));
         face_count = static_cast<int64_t>(uploaded.model.faces.size());
         query.uploaded = &uploaded;
       } else {
@@ -439,7 +387,6 @@ class IsodexService final : public v1::Isodex::Service {
       ISODEX_RETURN_IF_ERROR(CheckFaceIds(query, face_count));
       ISODEX_ASSIGN_OR_RETURN(const std::shared_ptr<const SimilarSearch> search, search_.Get());
       ISODEX_ASSIGN_OR_RETURN(const SimilarResponse found, search->Find(query, *store));
-      if (Expired(ctx)) return absl::DeadlineExceededError("deadline exceeded");
       ToProto(found, resp);
       return absl::OkStatus();
     });
@@ -448,10 +395,11 @@ class IsodexService final : public v1::Isodex::Service {
   grpc::Status IndexPart(grpc::ServerContext* ctx, grpc::ServerReader<v1::IndexPartChunk>* reader,
                          v1::IndexPartResponse* resp) override {
     std::string part_id;
-    return Call("IndexPart", ctx, &part_id, [&]() -> absl::Status {
-      ISODEX_ASSIGN_OR_RETURN(Upload up, ReadUpload(reader, max_upload_bytes_, &part_id));
+    return Call("IndexPart", ctx, &part_id, [&](SystemTime deadline) -> absl::Status {
+      // A place before the stream is read: waiting uploads are bounded.
+      ISODEX_ASSIGN_OR_RETURN(const UploadGate::Ticket ticket, gate_.Enter());
+      ISODEX_ASSIGN_OR_RETURN(Upload up, ReadWatched(ctx, deadline, reader, &part_id));
       if (up.too_large) return UploadTooLarge(up.received);
-      if (ctx->IsCancelled()) return absl::CancelledError("call cancelled during the upload");
       if (up.data.empty()) return absl::InvalidArgumentError("data: the upload is empty");
       ISODEX_ASSIGN_OR_RETURN(const std::optional<ModelFormat> format,
                               FromProto(up.format, "format"));
@@ -466,14 +414,14 @@ class IsodexService final : public v1::Isodex::Service {
           return absl::OkStatus();
         }
       }
-      ISODEX_ASSIGN_OR_RETURN(PartRecord r, DetectUpload(ctx, up.data, format, up.part_id));
+      ISODEX_ASSIGN_OR_RETURN(PartRecord r, DetectUpload(ctx, deadline, up.data, format));
       StampUpload(up.part_id, format, sha, &r);
-      if (Expired(ctx)) return absl::DeadlineExceededError("deadline exceeded before storing");
+      if (Expired(deadline)) return absl::DeadlineExceededError("deadline exceeded before storing");
       {
         std::lock_guard<std::mutex> lock(writer_mutex_);
         ISODEX_RETURN_IF_ERROR(writer_->Put(r));
       }
-      MarkStoreChanged();
+      search_.MarkStale();
       resp->set_outcome(v1::INDEX_OUTCOME_INDEXED);
       FillRecord(r, resp->mutable_part(), resp->mutable_model(), resp->mutable_detection());
       return absl::OkStatus();
@@ -482,22 +430,20 @@ class IsodexService final : public v1::Isodex::Service {
 
   grpc::Status DeletePart(grpc::ServerContext* ctx, const v1::DeletePartRequest* req,
                           v1::DeletePartResponse* resp) override {
-    return Call("DeletePart", ctx, req->part_id(), [&]() -> absl::Status {
-      if (absl::Status s = RequirePartId(req->part_id()); !s.ok()) return s;
+    return Call("DeletePart", ctx, req->part_id(), [&](SystemTime) -> absl::Status {
+      ISODEX_RETURN_IF_ERROR(RequirePartId(req->part_id()));
       {
         std::lock_guard<std::mutex> lock(writer_mutex_);
-        if (absl::Status s = writer_->Delete(req->part_id()); !s.ok()) return s;
+        ISODEX_RETURN_IF_ERROR(writer_->Delete(req->part_id()));
       }
-      MarkStoreChanged();
+      search_.MarkStale();
       resp->set_part_id(req->part_id());
       return absl::OkStatus();
     });
   }
 
  private:
-  static bool Expired(grpc::ServerContext* ctx) {
-    return std::chrono::system_clock::now() >= ctx->deadline();
-  }
+  static bool Expired(SystemTime deadline) { return std::chrono::system_clock::now() >= deadline; }
 
   absl::Status UploadTooLarge(int64_t bytes) const {
     return absl::ResourceExhaustedError(
@@ -510,6 +456,20 @@ class IsodexService final : public v1::Isodex::Service {
     ToProto(SummaryOf(r), part);
     ToProto(r.model, model);
     ToProto(r.detection, detection);
+  }
+
+  // The upload stream, read while the watchdog cancels it when idle for
+  // idle_timeout_s or past the call's deadline.
+  absl::StatusOr<Upload> ReadWatched(grpc::ServerContext* ctx, SystemTime deadline,
+                                     grpc::ServerReader<v1::IndexPartChunk>* reader,
+                                     std::string* part_id) {
+    const auto left = Steady(deadline - std::chrono::system_clock::now());
+    const std::unique_ptr<CallWatchdog::Watch> watch = watchdog_.Start(
+        ctx, Clock::now() + std::max(left, Clock::duration::zero()),
+        Steady(std::chrono::duration<double>(options_.idle_timeout_s)));
+    absl::StatusOr<Upload> up = ReadUpload(reader, max_upload_bytes_, part_id, watch.get());
+    if (up.ok() && ctx->IsCancelled()) return absl::CancelledError("call cancelled during the upload");
+    return up;
   }
 
   // The stored record of `part_id` when it is current for content `sha`
@@ -541,50 +501,41 @@ class IsodexService final : public v1::Isodex::Service {
   }
 
   // The model of a FindSimilarParts request, detected like an upload.
-  absl::StatusOr<PartRecord> DetectQueryModel(grpc::ServerContext* ctx,
+  absl::StatusOr<PartRecord> DetectQueryModel(grpc::ServerContext* ctx, SystemTime deadline,
                                               const v1::UploadedModel& m) {
     if (static_cast<int64_t>(m.data().size()) > max_upload_bytes_)
       return UploadTooLarge(static_cast<int64_t>(m.data().size()));
+    ISODEX_ASSIGN_OR_RETURN(const UploadGate::Ticket ticket, gate_.Enter());
     ISODEX_ASSIGN_OR_RETURN(const std::optional<ModelFormat> format,
                             FromProto(m.format(), "model.format"));
-    return DetectUpload(ctx, m.data(), format, "query");
-  }
-
-  void MarkStoreChanged() {
-    search_.MarkStale();
+    return DetectUpload(ctx, deadline, m.data(), format);
   }
 
   // Detects uploaded bytes in the detector process; a model that cannot be
-  // read or detected is InvalidArgument with the reason.
-  absl::StatusOr<PartRecord> DetectUpload(grpc::ServerContext* ctx, const std::string& data,
-                                          std::optional<ModelFormat> format,
-                                          const std::string& label) {
-    const fs::path file =
-        upload_dir_ / absl::StrCat("upload-", upload_counter_.fetch_add(1), ExtensionOf(format));
-    {
-      std::ofstream out(file, std::ios::binary);
-      out.write(data.data(), static_cast<std::streamsize>(data.size()));
-      if (!out) return absl::UnavailableError(absl::StrCat("cannot write ", file.string()));
-    }
+  // read or detected is InvalidArgument with the reason. The file is
+  // removed when the call ends, and a call given up (deadline,
+  // cancellation) has its worker killed.
+  absl::StatusOr<PartRecord> DetectUpload(grpc::ServerContext* ctx, SystemTime deadline,
+                                          const std::string& data,
+                                          std::optional<ModelFormat> format) {
+    ISODEX_ASSIGN_OR_RETURN(const UploadFile file, uploads_->Write(data, ExtensionOf(format)));
     absl::StatusOr<PartRecord> record =
-        detector_->Detect(file.string(), ctx->deadline(), [ctx] { return ctx->IsCancelled(); });
-    std::error_code ec;
-    fs::remove(file, ec);
+        detector_->Detect(file.path(), deadline, [ctx] { return ctx->IsCancelled(); });
     if (record.ok()) return record;
     const absl::Status& s = record.status();
-    if (absl::IsDeadlineExceeded(s) && Expired(ctx)) return s;  // the client's deadline
-    if (absl::IsCancelled(s) || absl::IsUnavailable(s)) return s;
+    if (absl::IsDeadlineExceeded(s) && Expired(deadline)) return s;  // the call's deadline
+    if (absl::IsCancelled(s)) return s;
+    if (absl::IsUnavailable(s))
+      return absl::UnavailableError(absl::StrCat("uploads cannot be detected: ", s.message()));
     // The model's own failure (reader, detector, worker timeout or crash):
     // the temporary file name means nothing to the client.
-    std::string reason(s.message());
-    const std::string name = file.string();
-    for (size_t at; (at = reason.find(name)) != std::string::npos;)
-      reason.replace(at, name.size(), "the uploaded model");
-    return absl::InvalidArgumentError(absl::StrCat("data: ", reason));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "data: ", absl::StrReplaceAll(s.message(), {{file.path(), "the uploaded model"}})));
   }
 
   // The one wrapper of every call: shutdown and token checks, the
-  // handler, the status mapping, one log line.
+  // handler (given the call's deadline: the client's, cut to
+  // max_call_s), one log line, the status without server paths.
   template <typename Body>
   grpc::Status Call(const char* method, grpc::ServerContext* ctx, const std::string& part_id,
                     Body&& body) {
@@ -595,32 +546,40 @@ class IsodexService final : public v1::Isodex::Service {
   grpc::Status Call(const char* method, grpc::ServerContext* ctx, const std::string* part_id,
                     Body&& body) {
     const auto start = Clock::now();
-    absl::Status status = Admit(ctx);
-    if (status.ok()) status = body();
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    if (options_.log_calls) {
-      std::string line = absl::StrFormat(
-          "isodex serve: %s part=%s %s %.3f ms", method, part_id->empty() ? "-" : *part_id,
-          absl::StatusCodeToString(status.code()), ms);
-      if (!status.ok()) absl::StrAppend(&line, ": ", status.message());
-      line += "\n";
-      std::fwrite(line.data(), 1, line.size(), stderr);
-    }
-    return ToGrpcStatus(status);
+    const SystemTime deadline = std::min(
+        ctx->deadline(),
+        std::chrono::system_clock::now() +
+            std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                std::chrono::duration<double>(options_.max_call_s)));
+    absl::Status status = Admit(ctx, deadline);
+    if (status.ok()) status = body(deadline);
+    if (options_.log_calls) Log(method, *part_id, status, start);
+    return ToGrpcStatus(redact_(status));
   }
 
-  absl::Status Admit(grpc::ServerContext* ctx) const {
+  void Log(const char* method, const std::string& part_id, const absl::Status& status,
+           Clock::time_point start) const {
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    std::string line = absl::StrFormat("isodex serve: %s part=%s %s %.3f ms", method,
+                                       part_id.empty() ? "-" : LogSafe(part_id),
+                                       absl::StatusCodeToString(status.code()), ms);
+    if (!status.ok()) absl::StrAppend(&line, ": ", LogSafe(std::string_view(status.message().data(), status.message().size())));
+    line += "\n";
+    std::fwrite(line.data(), 1, line.size(), stderr);
+  }
+
+  absl::Status Admit(grpc::ServerContext* ctx, SystemTime deadline) const {
     if (shutting_down_) return absl::UnavailableError("the server is shutting down");
     if (!token_.empty()) {
+      // Usually checked already, before the message was read
+      // (server_security.h); the only check on plaintext addresses.
       const auto& md = ctx->client_metadata();
-      auto it = md.find("authorization");
-      if (it == md.end())
-        return absl::UnauthenticatedError("missing authorization: Bearer token metadata");
-      const std::string value(it->second.data(), it->second.size());
-      if (!ConstantTimeEqual(value, "Bearer " + token_))
-        return absl::UnauthenticatedError("invalid bearer token");
+      const auto it = md.find("authorization");
+      std::optional<std::string_view> value;
+      if (it != md.end()) value = std::string_view(it->second.data(), it->second.size());
+      ISODEX_RETURN_IF_ERROR(CheckBearerToken(value, token_));
     }
-    if (Expired(ctx)) return absl::DeadlineExceededError("deadline exceeded before the call ran");
+    if (Expired(deadline)) return absl::DeadlineExceededError("deadline exceeded before the call ran");
     return absl::OkStatus();
   }
 
@@ -630,11 +589,13 @@ class IsodexService final : public v1::Isodex::Service {
   std::mutex writer_mutex_;
   std::unique_ptr<SqliteStore> writer_;
   DetectorProcess* detector_;
+  UploadDir* uploads_;
+  UploadGate gate_;
+  const PathRedactor redact_;
   const int64_t max_upload_bytes_;
-  fs::path upload_dir_;
-  std::atomic<int64_t> upload_counter_{0};
   std::atomic<bool> shutting_down_{false};
   DetectionCache cache_{size_t{64} << 20};  // serialized bytes
+  CallWatchdog watchdog_;
   SearchHolder search_;
 };
 
@@ -651,10 +612,20 @@ absl::Status CheckOptions(const ServerOptions& o) {
         "--listen ", o.listen,
         " is not a loopback address: serving it needs TLS (--tls-cert, --tls-key) or an "
         "explicit --insecure"));
+  if (!tls && o.insecure && !o.token_file.empty() && !o.allow_plaintext_token)
+    return absl::InvalidArgumentError(
+        "--insecure with --token-file sends the token in clear: use TLS (--tls-cert, "
+        "--tls-key), or accept it with --allow-plaintext-token");
   if (o.max_upload_mb < 1 || o.max_upload_mb > 1024)
     return absl::InvalidArgumentError("--max-upload-mb must be in [1, 1024]");
   if (!(o.grace_s >= 0)) return absl::InvalidArgumentError("--grace must be >= 0");
   if (o.upload_workers < 1) return absl::InvalidArgumentError("--upload-workers must be >= 1");
+  if (o.upload_queue < 0) return absl::InvalidArgumentError("--upload-queue must be >= 0");
+  if (!(o.max_call_s > 0)) return absl::InvalidArgumentError("--max-call-time must be > 0");
+  if (!(o.idle_timeout_s > 0)) return absl::InvalidArgumentError("--idle-timeout must be > 0");
+  if (!(o.refresh_s > 0)) return absl::InvalidArgumentError("refresh period must be > 0");
+  if (o.max_top_k < 1 || o.max_query_faces < 1)
+    return absl::InvalidArgumentError("the caps on similarity queries must be >= 1");
   if (o.max_threads < 4) return absl::InvalidArgumentError("--max-threads must be >= 4");
   if (!o.work || o.detector_version.empty())
     return absl::InvalidArgumentError("no detection configured for uploads");
@@ -669,6 +640,82 @@ void WritePortFile(const std::string& path, int port) {
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
+}
+
+// SIGINT and SIGTERM blocked in the calling thread (and so in every thread
+// it starts afterwards) while alive; Wait takes the first that arrives.
+class StopSignals {
+ public:
+  StopSignals() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, &old_);
+  }
+  ~StopSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  int Wait() {
+    int sig = 0;
+    while (sigwait(&set_, &sig) != 0) {
+    }
+    return sig;
+  }
+
+ private:
+  sigset_t set_, old_;
+};
+
+// The gRPC server over `service`, serving; *port is the bound port.
+absl::StatusOr<std::unique_ptr<grpc::Server>> StartGrpc(const ServerOptions& options,
+                                                        const ServerSecrets& secrets,
+                                                        grpc::Service* service, int* port,
+                                                        bool* token_checked_early) {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.listen,
+                           ServerCredentialsFor(options, secrets, token_checked_early), port);
+  builder.RegisterService(service);
+  const int64_t max_message = (options.max_upload_mb << 20) + (1 << 20);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(max_message, INT32_MAX)));
+  grpc::ResourceQuota quota("isodex-serve");
+  quota.SetMaxThreads(options.max_threads);
+  builder.SetResourceQuota(quota);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || (*port == 0 && !absl::StartsWith(options.listen, "unix:")))
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen,
+                                               " (address in use or invalid)"));
+  server->GetHealthCheckService()->SetServingStatus(v1::Isodex::service_full_name(), true);
+  server->GetHealthCheckService()->SetServingStatus(true);
+  return server;
+}
+
+void LogListening(const ServerOptions& options, int64_t parts, int port, bool token_early) {
+  std::string bound = options.listen;
+  if (const size_t colon = bound.rfind(':');
+      !absl::StartsWith(bound, "unix:") && colon != std::string::npos)
+    bound = absl::StrCat(bound.substr(0, colon + 1), port);
+  std::fprintf(stderr, "isodex serve: %lld parts in %s; listening on %s (%s%s%s)\n",
+               static_cast<long long>(parts), options.db_path.c_str(), bound.c_str(),
+               options.tls_cert_file.empty() ? "no TLS" : "TLS",
+               options.tls_client_ca_file.empty() ? "" : ", client certificates required",
+               options.token_file.empty()  ? ""
+               : token_early               ? ", bearer token checked before the message"
+                                           : ", bearer token checked by the handler");
+}
+
+// After a stop signal: NOT_SERVING, new calls refused, calls in flight
+// get grace_s.
+void Drain(grpc::Server* server, IsodexService* service, const ServerOptions& options, int sig) {
+  std::fprintf(stderr, "isodex serve: %s: draining (grace %g s)\n",
+               sig == SIGINT ? "SIGINT" : "SIGTERM", options.grace_s);
+  server->GetHealthCheckService()->SetServingStatus(false);
+  service->BeginShutdown();
+  server->Shutdown(std::chrono::system_clock::now() +
+                   std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                       std::chrono::duration<double>(options.grace_s)));
+  server->Wait();
+  service->StopBackground();
+  std::fprintf(stderr, "isodex serve: stopped\n");
 }
 
 }  // namespace
@@ -697,105 +744,38 @@ bool IsLoopbackAddress(const std::string& listen) {
 }
 
 absl::Status RunServer(const ServerOptions& options) {
-  if (absl::Status s = CheckOptions(options); !s.ok()) return s;
-  std::string token;
-  if (!options.token_file.empty()) {
-    absl::StatusOr<std::string> t = ReadSmallFile(options.token_file, "--token-file");
-    if (!t.ok()) return t.status();
-    token = Trim(*t);
-    if (token.empty())
-      return absl::InvalidArgumentError(
-          absl::StrCat("--token-file ", options.token_file, ": holds no token"));
-    if (token.find_first_of(" \t\r\n") != std::string::npos)
-      return absl::InvalidArgumentError(
-          absl::StrCat("--token-file ", options.token_file, ": the token contains whitespace"));
-  }
-  std::shared_ptr<grpc::ServerCredentials> credentials;
-  if (!options.tls_cert_file.empty()) {
-    absl::StatusOr<std::string> cert = ReadSmallFile(options.tls_cert_file, "--tls-cert");
-    if (!cert.ok()) return cert.status();
-    absl::StatusOr<std::string> key = ReadSmallFile(options.tls_key_file, "--tls-key");
-    if (!key.ok()) return key.status();
-    grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({*key, *cert});
-    if (!options.tls_client_ca_file.empty()) {
-      absl::StatusOr<std::string> ca = ReadSmallFile(options.tls_client_ca_file, "--tls-client-ca");
-      if (!ca.ok()) return ca.status();
-      ssl.pem_root_certs = *ca;
-      ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
-    }
-    credentials = grpc::SslServerCredentials(ssl);
-  } else {
-    credentials = grpc::InsecureServerCredentials();
-  }
-
+  ISODEX_RETURN_IF_ERROR(CheckOptions(options));
+  StopSignals signals;  // before any thread exists
+  // Forked first: while this process is single-threaded (gRPC starts
+  // threads as soon as it is initialised) and before it holds any secret.
+  ISODEX_ASSIGN_OR_RETURN(
+      const std::unique_ptr<DetectorProcess> detector,
+      DetectorProcess::Start(options.work, options.limits, options.upload_workers));
+  ISODEX_ASSIGN_OR_RETURN(const ServerSecrets secrets, ReadServerSecrets(options));
   // The writer connection; also creates and migrates the store.
-  absl::StatusOr<std::unique_ptr<SqliteStore>> writer = SqliteStore::Open(options.db_path);
-  if (!writer.ok()) return writer.status();
-  absl::StatusOr<int64_t> parts = (*writer)->Count();
-  if (!parts.ok()) return parts.status();
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> writer, SqliteStore::Open(options.db_path));
+  ISODEX_ASSIGN_OR_RETURN(const int64_t parts, writer->Count());
+  ISODEX_ASSIGN_OR_RETURN(const std::unique_ptr<UploadDir> uploads,
+                          UploadDir::Create(options.upload_root));
 
-  // Signals are taken by sigwait below; block them before any thread
-  // exists so that every thread inherits the mask.
-  sigset_t signals, old_mask;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, &old_mask);
-  struct RestoreMask {
-    sigset_t mask;
-    ~RestoreMask() { pthread_sigmask(SIG_SETMASK, &mask, nullptr); }
-  } restore{old_mask};
-
-  // Forked while this process is still single-threaded.
-  absl::StatusOr<std::unique_ptr<DetectorProcess>> detector =
-      DetectorProcess::Start(options.work, options.limits, options.upload_workers);
-  if (!detector.ok()) return detector.status();
-
-  IsodexService service(options, token, *std::move(writer), detector->get());
-  if (absl::Status s = service.Init(); !s.ok()) return s;
-
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
+  IsodexService service(options, secrets.token, std::move(writer), detector.get(), uploads.get());
+  service.Start();
   int port = 0;
-  builder.AddListeningPort(options.listen, credentials, &port);
-  builder.RegisterService(&service);
-  const int64_t max_message = (options.max_upload_mb << 20) + (1 << 20);
-  builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(max_message, INT32_MAX)));
-  grpc::ResourceQuota quota("isodex-serve");
-  quota.SetMaxThreads(options.max_threads);
-  builder.SetResourceQuota(quota);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || (port == 0 && !absl::StartsWith(options.listen, "unix:")))
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen,
-                                               " (address in use or invalid)"));
-  server->GetHealthCheckService()->SetServingStatus(v1::Isodex::service_full_name(), true);
-  server->GetHealthCheckService()->SetServingStatus(true);
-  std::string bound = options.listen;
-  if (const size_t colon = bound.rfind(':');
-      !absl::StartsWith(bound, "unix:") && colon != std::string::npos)
-    bound = absl::StrCat(bound.substr(0, colon + 1), port);
-  std::fprintf(stderr, "isodex serve: %lld parts in %s; listening on %s (%s%s)\n",
-               static_cast<long long>(*parts), options.db_path.c_str(), bound.c_str(),
-               options.tls_cert_file.empty() ? "no TLS" : "TLS",
-               options.tls_client_ca_file.empty() ? "" : ", client certificates required");
+  bool token_early = false;
+  ISODEX_ASSIGN_OR_RETURN(const std::unique_ptr<grpc::Server> server,
+                          StartGrpc(options, secrets, &service, &port, &token_early));
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  detector->SetEndHandler([health] {
+    std::fprintf(stderr,
+                 "isodex serve: the detector process has ended: uploads are refused and health "
+                 "is NOT_SERVING; restart the server\n");
+    health->SetServingStatus(false);
+  });
+  LogListening(options, parts, port, token_early);
   if (!options.port_file.empty()) WritePortFile(options.port_file, port);
 
-  int sig = 0;
-  while (sigwait(&signals, &sig) != 0) {
-  }
-  std::fprintf(stderr, "isodex serve: %s: draining (grace %g s)\n",
-               sig == SIGINT ? "SIGINT" : "SIGTERM", options.grace_s);
-  server->GetHealthCheckService()->SetServingStatus(false);
-  service.BeginShutdown();
-  const auto deadline = std::chrono::system_clock::now() +
-                        std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                            std::chrono::duration<double>(options.grace_s));
-  server->Shutdown(deadline);
-  server->Wait();
-  service.StopBackground();
-  std::fprintf(stderr, "isodex serve: stopped\n");
+  Drain(server.get(), &service, options, signals.Wait());
+  detector->SetEndHandler(nullptr);
   return absl::OkStatus();
 }
 

@@ -27,14 +27,39 @@ struct ServerOptions {
   bool insecure = false;
   // A file holding one bearer token; when set, every Isodex call must carry
   // "authorization: Bearer TOKEN" (else UNAUTHENTICATED). Health and
-  // reflection stay open.
+  // reflection stay open. The file (and the TLS key) must not be readable
+  // or writable by other users. The token is checked on the call's
+  // metadata, before its message is read, except on plaintext addresses
+  // that gRPC's local credentials do not cover (127.x.x.x other than
+  // 127.0.0.1, --insecure): there the handler checks it.
   std::string token_file;
+  // With `insecure` and a token: allow the token to travel in clear.
+  bool allow_plaintext_token = false;
   // Largest upload (IndexPart stream, FindSimilarParts model), MiB.
   int64_t max_upload_mb = 64;
   // On SIGINT/SIGTERM, calls in flight get this long to finish.
   double grace_s = 10.0;
   // Uploaded models detected at once (each in its own worker process).
   int32_t upload_workers = 1;
+  // Uploads (IndexPart, FindSimilarParts with a model) that may wait for
+  // a worker; beyond upload_workers + upload_queue in progress, a new one
+  // is RESOURCE_EXHAUSTED before its stream is read. Each holds its
+  // upload in memory.
+  int32_t upload_queue = 8;
+  // Longest call, seconds: a client's deadline beyond it is cut to it.
+  double max_call_s = 900.0;
+  // An IndexPart stream that sends nothing for this long is cancelled.
+  double idle_timeout_s = 30.0;
+  // Caps on one FindSimilarParts call: results (top_k; each is a
+  // candidate verified) and distinct query faces (face_ids).
+  int32_t max_top_k = 100;
+  int32_t max_query_faces = 64;
+  // How often the store is polled for changes made by other processes
+  // (isodex index on the same file); a change rebuilds the similarity
+  // snapshot. Seconds, > 0.
+  double refresh_s = 1.0;
+  // Where the private upload directory is made; empty: $TMPDIR, else /tmp.
+  std::string upload_root;
   // Limits of each upload's worker process.
   WorkerLimits limits;
   // The detection run on uploads (indexer/model_work.h: DetectionWork) and
@@ -51,13 +76,16 @@ struct ServerOptions {
   bool log_calls = true;
 };
 
-// Checks the options (InvalidArgument naming the option), opens the store,
-// starts the upload detector process and serves until SIGINT or SIGTERM;
-// then health turns NOT_SERVING, new calls get UNAVAILABLE, calls in
-// flight get grace_s to finish, and it returns OK. Call it from a
-// single-threaded process that has not run OpenCASCADE (it forks the
-// detector process first). Blocks SIGINT and SIGTERM in the calling
-// thread while it runs.
+// Checks the options (InvalidArgument naming the option), starts the
+// upload detector process, reads the secrets, opens the store and serves
+// until SIGINT or SIGTERM; then health turns NOT_SERVING, new calls get
+// UNAVAILABLE, calls in flight get grace_s to finish, and it returns OK.
+// Call it from a single-threaded process that has not run OpenCASCADE:
+// the detector process is forked first, before any secret is read and
+// before gRPC starts its threads (FailedPrecondition when other threads
+// run). Blocks SIGINT and SIGTERM in the calling thread while it runs. If
+// the detector process dies, uploads are UNAVAILABLE and health turns
+// NOT_SERVING.
 absl::Status RunServer(const ServerOptions& options);
 
 // Whether `listen` (host:port or unix:path) is a loopback or local

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <thread>
 #include <unordered_map>
 
@@ -88,15 +89,23 @@ struct QueryPart {
   }
 };
 
-// A candidate to verify: its summary's key and hash, and a cached net or
-// the record to prepare one from; `result` once verified.
+bool Expired(std::chrono::system_clock::time_point deadline) {
+  return std::chrono::system_clock::now() >= deadline;
+}
+
+absl::Status DeadlineError(const char* stage) {
+  return absl::DeadlineExceededError(absl::StrCat("deadline exceeded ", stage));
+}
+
+// A candidate to verify: its summary's key and hash, and its cached net
+// (else its record is read when its verification starts); `result` once
+// verified.
 struct Task {
   std::string id;
   double distance = 0.0;
   int64_t key = 0;
   std::string sha;
   std::shared_ptr<const PreparedNet> prep;
-  std::optional<PartRecord> record;
   std::optional<SimilarResult> result;
 };
 
@@ -173,6 +182,7 @@ class IndexedSearch : public SimilarSearch {
       AddRankedIds(*ranked, &response);
       return response;
     }
+    if (Expired(query.deadline)) return DeadlineError("after ranking the candidates");
     absl::StatusOr<std::shared_ptr<const PreparedNet>> qprep = QueryPrepared(query, store, &qp);
     if (!qprep.ok()) return qprep.status();
     const SampleNet qnet = QueryNet(**qprep, faces, options_.query_pairing_points);
@@ -180,7 +190,7 @@ class IndexedSearch : public SimilarSearch {
     absl::StatusOr<std::vector<Task>> tasks =
         CandidateTasks(*ranked, query, qinfo.area, !faces.empty(), store, &response);
     if (!tasks.ok()) return tasks.status();
-    Verify(qnet, qinfo, !faces.empty(), query.mirrored, &*tasks);
+    if (absl::Status s = Verify(qnet, qinfo, query, store, &*tasks); !s.ok()) return s;
     AddResults(*tasks, query, &response);
     response.verify_ms = Ms(t1, Clock::now());
     return response;
@@ -266,8 +276,7 @@ class IndexedSearch : public SimilarSearch {
   }
 
   // Candidates: summaries (listed in the response as ranked), the area
-  // bound, cached nets or full records (read here: the store connection is
-  // this thread's). Parts removed since the snapshot, or not indexed, are
+  // bound and the cached nets. Parts removed since the snapshot are
   // skipped.
   absl::StatusOr<std::vector<Task>> CandidateTasks(const RankedParts& ranked,
                                                    const SimilarQuery& query, double query_area,
@@ -275,44 +284,54 @@ class IndexedSearch : public SimilarSearch {
                                                    SimilarResponse* response) const {
     std::vector<Task> tasks;
     for (const auto& [distance, key] : ranked) {
+      if (Expired(query.deadline)) return DeadlineError("while reading the candidates");
       absl::StatusOr<PartSummary> s = store.GetSummaryByKey(key);
       if (!s.ok()) continue;  // removed since the snapshot
       response->ranked_part_ids.push_back(s->part_id);
       response->ranked_distances.push_back(distance);
       if (!AreaAllows(query.min_score, query_area, s->area, feature_query)) continue;
+      if (s->status != PartStatus::kIndexed) continue;
       Task t;
       t.id = s->part_id;
       t.distance = distance;
       t.key = s->key;
       t.sha = s->sha256;
       t.prep = cache_->Find(s->key, s->sha256);
-      if (!t.prep) {
-        absl::StatusOr<PartRecord> cand = store.Get(t.id);
-        if (!cand.ok()) {
-          if (absl::IsNotFound(cand.status())) continue;
-          return cand.status();
-        }
-        if (cand->status != PartStatus::kIndexed) continue;
-        t.record = *std::move(cand);
-      }
       tasks.push_back(std::move(t));
     }
     return tasks;
   }
 
-  // Verifies the tasks on the pool, preparing (and caching) the nets not
-  // cached.
-  void Verify(const SampleNet& qnet, const ModelInfo& qinfo, bool feature_query,
-              MirroredMode mirrored, std::vector<Task>* tasks) const {
+  // Verifies the tasks on the pool. A net not cached is prepared (and
+  // cached) from the candidate's record, read then (one read at a time:
+  // the store connection is the caller's). Stops at the deadline.
+  absl::Status Verify(const SampleNet& qnet, const ModelInfo& qinfo, const SimilarQuery& query,
+                      PartStore& store, std::vector<Task>* tasks) const {
+    std::mutex store_mutex;
+    absl::Status error;  // the first store error, under store_mutex
+    std::atomic<bool> late{false};
+    const bool feature_query = !query.faces.empty();
     ParallelFor(static_cast<int32_t>(tasks->size()), options_.verify_threads, [&](int32_t i) {
       Task& t = (*tasks)[i];
+      if (late || (late = Expired(query.deadline))) return;
       if (!t.prep) {
-        t.prep = PrepareNet(*t.record, options_.max_verify_points);
-        if (t.record->sha256 == t.sha) cache_->Insert(t.key, t.sha, t.prep);
-        t.record.reset();
+        absl::StatusOr<PartRecord> cand;
+        {
+          std::lock_guard<std::mutex> lock(store_mutex);
+          cand = store.Get(t.id);
+          if (!cand.ok() && !absl::IsNotFound(cand.status()) && error.ok()) error = cand.status();
+        }
+        if (!cand.ok() || cand->status != PartStatus::kIndexed) return;
+        t.prep = PrepareNet(*cand, options_.max_verify_points);
+        if (cand->sha256 == t.sha) cache_->Insert(t.key, t.sha, t.prep);
       }
-      t.result = BestMatch(qnet, qinfo, feature_query, t.id, t.prep->net, t.prep->info, mirrored);
+      if (late || (late = Expired(query.deadline))) return;
+      t.result = BestMatch(qnet, qinfo, feature_query, t.id, t.prep->net, t.prep->info,
+                           query.mirrored);
     });
+    if (!error.ok()) return error;
+    if (late) return DeadlineError("while verifying the candidates");
+    return absl::OkStatus();
   }
 
   VectorIndex global_, face_;

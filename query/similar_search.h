@@ -9,6 +9,7 @@
 #ifndef ISODEX_QUERY_SIMILAR_SEARCH_H_
 #define ISODEX_QUERY_SIMILAR_SEARCH_H_
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -43,6 +44,10 @@ struct SimilarQuery {
   // max(top_k, SimilarOptions::verify_candidates); otherwise this many
   // (at least top_k, at most 1000).
   int32_t candidates = 0;
+  // Find gives up with DeadlineExceeded once this has passed: checked
+  // after the ranking, and before each candidate is read and verified (one
+  // candidate's verification is not interrupted). Default: none.
+  std::chrono::system_clock::time_point deadline = std::chrono::system_clock::time_point::max();
 };
 
 // One matched patch pair: faces of the query <-> faces of the candidate.
@@ -113,7 +118,9 @@ class SimilarSearch {
   virtual ~SimilarSearch() = default;
   // NotFound for an unknown query part (the message names it);
   // InvalidArgument for a face index out of range, a bad top_k or
-  // min_score, or neither/both of part_id and uploaded.
+  // min_score, or neither/both of part_id and uploaded; DeadlineExceeded
+  // past query.deadline. Candidate records are read one at a time, when
+  // their verification starts (at most verify_threads held at once).
   virtual absl::StatusOr<SimilarResponse> Find(const SimilarQuery& query,
                                                 PartStore& store) const = 0;
 };

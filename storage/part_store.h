@@ -72,6 +72,13 @@ class PartStore {
   virtual absl::StatusOr<int64_t> Count(
       std::optional<PartStatus> status = std::nullopt) = 0;
 
+  // A number that differs between two calls on this object when the store
+  // was changed in between by anyone else: another object (connection) of
+  // this process or another process. Changes made through this object do
+  // not move it. Cheap (no data read); a reader polls it to see that its
+  // derived state (an index snapshot) is stale.
+  virtual absl::StatusOr<int64_t> ChangeCounter() = 0;
+
   // --- Sources of the vector indexes (storage/stored_index.h) ---
   // The dimension of the vectors of `kind` held by the store: kSignatureDims
   // for signatures, that of any stored descriptor of the kind, 0 when none.

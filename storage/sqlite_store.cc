@@ -429,6 +429,16 @@ absl::StatusOr<int64_t> SqliteStore::Count(std::optional<PartStatus> status) {
   return impl_->Note(run());
 }
 
+absl::StatusOr<int64_t> SqliteStore::ChangeCounter() {
+  auto run = [&]() -> absl::StatusOr<int64_t> {
+    ISODEX_ASSIGN_OR_RETURN(Statement stmt, impl_->db.Prepare("PRAGMA data_version"));
+    ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) return absl::InternalError("sqlite: data_version returned no row");
+    return stmt.ColumnInt(0);
+  };
+  return impl_->Note(run());
+}
+
 absl::StatusOr<int32_t> SqliteStore::VectorDims(VectorKind kind) {
   switch (kind) {
     case VectorKind::kSignature:

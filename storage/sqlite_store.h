@@ -68,6 +68,8 @@ class SqliteStore : public PartStore {
       const std::string& sha256) override;
   absl::StatusOr<int64_t> Count(
       std::optional<PartStatus> status = std::nullopt) override;
+  // PRAGMA data_version.
+  absl::StatusOr<int64_t> ChangeCounter() override;
   absl::StatusOr<int32_t> VectorDims(VectorKind kind) override;
   absl::StatusOr<std::vector<ChunkStamp>> ListVectorChunks(
       VectorKind kind) override;

@@ -92,6 +92,9 @@ isodex_benchmark(bench_similar SOURCES similar_benchmark.cc
 
 # --- gRPC service (query/) ---
 # The store the gRPC tests serve, built once per ctest run (fixture).
+# The detector launcher alone: no gRPC thread may run when it forks.
+isodex_test(detector_process_test SOURCES detector_process_test.cc
+  LIBS isodex_service isodex_test_util)
 add_test(NAME grpc_store_setup
   COMMAND ${PROJECT_SOURCE_DIR}/tests/grpc_store.sh $<TARGET_FILE:isodex>
           ${PROJECT_BINARY_DIR}/grpc-fixture)

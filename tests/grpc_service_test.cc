@@ -308,6 +308,7 @@ TEST_F(GrpcTest, RefusesNonLoopbackWithoutTls) {
 
 TEST_F(GrpcTest, BearerTokens) {
   testing::WriteFile(dir_ + "/token", "s3cret-token-0123456789\n");
+  fs::permissions(dir_ + "/token", fs::perms::owner_read | fs::perms::owner_write);
   StartServer({"--token-file", dir_ + "/token"});
   auto none = Client(server_.address());
   EXPECT_TRUE(absl::IsUnauthenticated(none->GetPart("torus").status()));
@@ -353,7 +354,8 @@ bool MakeCertificates(const std::string& d) {
       "-out client.pem -days 2 2>/dev/null;",
       // A second CA whose client certificate the server must refuse.
       "openssl req -x509 -newkey rsa:2048 -nodes -keyout other.key -out other.pem -days 2 "
-      "-subj /CN=intruder 2>/dev/null");
+      "-subj /CN=intruder 2>/dev/null;",
+      "chmod 600 *.key");
   return std::system(script.c_str()) == 0;
 }
 
@@ -391,7 +393,8 @@ TEST_F(GrpcTest, MutualTlsRejectsClientsWithoutCertificate) {
 }
 
 TEST_F(GrpcTest, ThirtyTwoClientsForThirtySeconds) {
-  StartServer({"--quiet", "--upload-workers", "1"});
+  // Every client may have an upload queued: none is refused as busy.
+  StartServer({"--quiet", "--upload-workers", "1", "--upload-queue", "32"});
   std::atomic<bool> done{false};
   long rss_early = 0, rss_max_late = 0;
   std::thread watcher([&] {
@@ -450,7 +453,7 @@ TEST_F(GrpcTest, ThirtyTwoClientsForThirtySeconds) {
 }
 
 TEST_F(GrpcTest, ShutdownUnderLoadDrainsAndExitsCleanly) {
-  StartServer({"--quiet", "--grace", "20"});
+  StartServer({"--quiet", "--grace", "20", "--upload-queue", "16"});
   LoadOptions o;
   o.client.server = server_.address();
   o.client.deadline_s = 20;

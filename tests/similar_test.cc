@@ -7,6 +7,8 @@
 // coarsely to keep the suite fast.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <BRepTools.hxx>
 
 #include <string>
@@ -312,6 +314,49 @@ TEST_F(SimilarTest, FaceSubsetFindsTheContainingPartAndNamesItsFaces) {
   SimilarQuery both = q;
   both.uploaded = base_;
   EXPECT_TRUE(absl::IsInvalidArgument((*search)->Find(both, **store).status()));
+}
+
+// Find stops at the query's deadline: at once when it has passed, and
+// between candidates when it passes during verification (issue 15).
+TEST_F(SimilarTest, DeadlineStopsTheSearchBetweenCandidates) {
+  TempDir dir;
+  const std::string db = dir / "parts.db";
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
+  ASSERT_TRUE(store.ok()) << store.status();
+  ASSERT_TRUE((*store)->Put(*base_).ok());
+  ASSERT_TRUE((*store)->Put(*moved_).ok());
+  for (int seed : {21, 22, 23, 24}) {
+    FamilyPartParams p = BaseParams();
+    p.cap_seed = seed;
+    ASSERT_TRUE((*store)->Put(SampledRecord(BuildFamilyPart(p), absl::StrCat("v", seed))).ok());
+  }
+  SimilarOptions options;
+  options.verify_threads = 1;
+  options.net_cache_bytes = 0;  // every Find prepares every net again
+  absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(**store, db, options);
+  ASSERT_TRUE(search.ok()) << search.status();
+  SimilarQuery q;
+  q.part_id = "base";
+  q.top_k = 5;
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<SimilarResponse> full = (*search)->Find(q, **store);
+  const auto whole = std::chrono::steady_clock::now() - t0;
+  ASSERT_TRUE(full.ok()) << full.status();
+  ASSERT_EQ(full->ranked_part_ids.size(), 5u);
+
+  q.deadline = std::chrono::system_clock::now() - std::chrono::milliseconds(1);
+  absl::StatusOr<SimilarResponse> expired = (*search)->Find(q, **store);
+  EXPECT_TRUE(absl::IsDeadlineExceeded(expired.status())) << expired.status();
+
+  // A fifth of the whole time: past after the first candidate or two.
+  q.deadline = std::chrono::system_clock::now() +
+               std::chrono::duration_cast<std::chrono::system_clock::duration>(whole / 5);
+  const auto t1 = std::chrono::steady_clock::now();
+  absl::StatusOr<SimilarResponse> cut = (*search)->Find(q, **store);
+  const auto took = std::chrono::steady_clock::now() - t1;
+  EXPECT_TRUE(absl::IsDeadlineExceeded(cut.status())) << cut.status();
+  EXPECT_TRUE(absl::StrContains(cut.status().message(), "verifying")) << cut.status();
+  EXPECT_LT(took, whole * 3 / 4) << "stopped between candidates, not after all of them";
 }
 
 TEST(SimilarCliTest, FileQueryLeavesTheStoreUnchangedAndBadOptionsFail) {

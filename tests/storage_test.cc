@@ -596,6 +596,26 @@ TEST_F(StoreTest, SecondConnectionSeesCommittedParts) {
   ExpectRecordEq(MakeRecord("p", 1), reader->Get("p").value());
 }
 
+TEST_F(StoreTest, ChangeCounterMovesWithOtherConnectionsChanges) {
+  auto writer = OpenOrDie();
+  auto reader = OpenOrDie();
+  ASSERT_NE(reader, nullptr);
+  const int64_t before = reader->ChangeCounter().value();
+  EXPECT_EQ(reader->ChangeCounter().value(), before) << "nothing changed";
+  ASSERT_OK(writer->Put(MakeRecord("p", 1)));
+  const int64_t after_put = reader->ChangeCounter().value();
+  EXPECT_NE(after_put, before);
+  ASSERT_OK(writer->Delete("p"));
+  EXPECT_NE(reader->ChangeCounter().value(), after_put);
+  // The writer's own changes do not move its counter; reads move nothing.
+  const int64_t mine = writer->ChangeCounter().value();
+  ASSERT_OK(writer->Put(MakeRecord("q", 2)));
+  EXPECT_EQ(writer->ChangeCounter().value(), mine);
+  const int64_t seen = reader->ChangeCounter().value();
+  ASSERT_TRUE(reader->Get("q").ok());
+  EXPECT_EQ(reader->ChangeCounter().value(), seen);
+}
+
 // --- Vector sources ---
 
 TEST_F(StoreTest, VectorChunksAreTheRowsOfTheStoredRecord) {

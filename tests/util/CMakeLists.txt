@@ -3,11 +3,12 @@
 # ones that need OpenCASCADE, the store or zlib have their own targets.
 
 # Files, scratch directories, waiting on a condition, running the `isodex`
-# binary of the build. status_matchers.h (header only) needs gtest, which
-# every test binary links.
+# binary of the build, other processes through /proc. status_matchers.h
+# (header only) needs gtest, which every test binary links.
 add_library(isodex_test_util STATIC
   cli_process.cc
   files.cc
+  processes.cc
   wait.cc
 )
 target_include_directories(isodex_test_util PUBLIC ${PROJECT_SOURCE_DIR})
