@@ -160,6 +160,16 @@ std::string LogSafe(std::string_view text) {
   return out;
 }
 
+// A part id in a log line: as it is when it is plain, else quoted and
+// escaped (spaces could otherwise imitate the rest of the line).
+std::string LogId(const std::string& id) {
+  if (id.empty()) return "-";
+  const bool plain = std::all_of(id.begin(), id.end(), [](char c) {
+    return c > ' ' && c != '"' && c != '\\' && c != 0x7f;
+  });
+  return plain ? id : absl::StrCat("\"", absl::StrReplaceAll(LogSafe(id), {{"\"", "\\\""}}), "\"");
+}
+
 // The server's own paths replaced in messages sent to clients: the store's
 // folder goes (file names stay), the upload folder is named as such.
 class PathRedactor {
@@ -364,7 +374,7 @@ class IsodexService final : public v1::Isodex::Service {
 
   grpc::Status FindSimilarParts(grpc::ServerContext* ctx, const v1::FindSimilarPartsRequest* req,
                                 v1::FindSimilarPartsResponse* resp) override {
-    const std::string id = req->has_model() ? "(uploaded model)" : req->part_id();
+    const std::string id = req->has_model() ? "(upload)" : req->part_id();
     return Call("FindSimilarParts", ctx, id, [&](SystemTime deadline) -> absl::Status {
       ISODEX_ASSIGN_OR_RETURN(SimilarQuery query, FromProto(*req));
       ISODEX_RETURN_IF_ERROR(CheckQueryCaps(query, options_));
@@ -561,7 +571,7 @@ class IsodexService final : public v1::Isodex::Service {
            Clock::time_point start) const {
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     std::string line = absl::StrFormat("isodex serve: %s part=%s %s %.3f ms", method,
-                                       part_id.empty() ? "-" : LogSafe(part_id),
+                                       LogId(part_id),
                                        absl::StatusCodeToString(status.code()), ms);
     if (!status.ok()) absl::StrAppend(&line, ": ", LogSafe(std::string_view(status.message().data(), status.message().size())));
     line += "\n";

@@ -95,6 +95,7 @@ isodex_benchmark(bench_similar SOURCES similar_benchmark.cc
 # The detector launcher alone: no gRPC thread may run when it forks.
 isodex_test(detector_process_test SOURCES detector_process_test.cc
   LIBS isodex_service isodex_test_util)
+isodex_test(upload_dir_test SOURCES upload_dir_test.cc LIBS isodex_service isodex_test_util)
 add_test(NAME grpc_store_setup
   COMMAND ${PROJECT_SOURCE_DIR}/tests/grpc_store.sh $<TARGET_FILE:isodex>
           ${PROJECT_BINARY_DIR}/grpc-fixture)
@@ -106,6 +107,15 @@ target_compile_definitions(grpc_service_test PRIVATE
   ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(grpc_service_test isodex)
 gtest_discover_tests(grpc_service_test DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED grpc_store)
+# The server under attack (issue 15); shares the fixture store.
+add_executable(grpc_hardening_test grpc_hardening_test.cc)
+target_link_libraries(grpc_hardening_test PRIVATE isodex_service isodex_proto isodex_test_grpc
+  GTest::gtest GTest::gtest_main)
+target_compile_definitions(grpc_hardening_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(grpc_hardening_test isodex)
+gtest_discover_tests(grpc_hardening_test DISCOVERY_TIMEOUT 60
   PROPERTIES FIXTURES_REQUIRED grpc_store)
 # A client in another language: Debian's python3-grpcio (the system
 # interpreter, which has it), stubs generated at test time.
