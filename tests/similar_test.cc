@@ -325,10 +325,11 @@ TEST_F(SimilarTest, DeadlineStopsTheSearchBetweenCandidates) {
   ASSERT_TRUE(store.ok()) << store.status();
   ASSERT_TRUE((*store)->Put(*base_).ok());
   ASSERT_TRUE((*store)->Put(*moved_).ok());
-  for (int seed : {21, 22, 23, 24}) {
+  for (int seed = 21; seed <= 28; ++seed) {
     FamilyPartParams p = BaseParams();
     p.cap_seed = seed;
-    ASSERT_TRUE((*store)->Put(SampledRecord(BuildFamilyPart(p), absl::StrCat("v", seed))).ok());
+    ASSERT_TRUE(
+        (*store)->Put(SampledRecord(BuildFamilyPart(p), absl::StrCat("v", seed), 1500)).ok());
   }
   SimilarOptions options;
   options.verify_threads = 1;
@@ -337,20 +338,21 @@ TEST_F(SimilarTest, DeadlineStopsTheSearchBetweenCandidates) {
   ASSERT_TRUE(search.ok()) << search.status();
   SimilarQuery q;
   q.part_id = "base";
-  q.top_k = 5;
+  q.top_k = 9;
   const auto t0 = std::chrono::steady_clock::now();
   absl::StatusOr<SimilarResponse> full = (*search)->Find(q, **store);
   const auto whole = std::chrono::steady_clock::now() - t0;
   ASSERT_TRUE(full.ok()) << full.status();
-  ASSERT_EQ(full->ranked_part_ids.size(), 5u);
+  ASSERT_EQ(full->ranked_part_ids.size(), 9u);
 
   q.deadline = std::chrono::system_clock::now() - std::chrono::milliseconds(1);
   absl::StatusOr<SimilarResponse> expired = (*search)->Find(q, **store);
   EXPECT_TRUE(absl::IsDeadlineExceeded(expired.status())) << expired.status();
 
-  // A fifth of the whole time: past after the first candidate or two.
+  // A ninth of the whole time: past after the first candidate or two of
+  // nine (the bound below leaves room for a machine three times slower).
   q.deadline = std::chrono::system_clock::now() +
-               std::chrono::duration_cast<std::chrono::system_clock::duration>(whole / 5);
+               std::chrono::duration_cast<std::chrono::system_clock::duration>(whole / 9);
   const auto t1 = std::chrono::steady_clock::now();
   absl::StatusOr<SimilarResponse> cut = (*search)->Find(q, **store);
   const auto took = std::chrono::steady_clock::now() - t1;
