@@ -57,9 +57,8 @@ void CallWatchdog::Loop() {
       if (!e.reason.empty()) continue;
       const auto quiet = std::chrono::nanoseconds(Ns(now) - e.last_ns.load());
       if (quiet > e.idle)
-        e.reason = absl::StrFormat(
-            "no data from the client for %g s",
-            std::chrono::duration<double>(e.idle).count());
+        e.reason = absl::StrFormat("no data from the client for %g s",
+                                   std::chrono::duration<double>(e.idle).count());
       else if (now >= e.deadline)
         e.reason = "the call exceeded its time";
       else

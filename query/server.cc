@@ -123,10 +123,10 @@ class UploadGate {
   absl::StatusOr<Ticket> Enter() {
     if (++in_progress_ > workers_ + queue_) {
       --in_progress_;
-      return absl::ResourceExhaustedError(absl::StrCat(
-          "the server is busy: ", workers_ + queue_,
-          " uploads are being detected or wait for a worker (--upload-workers ", workers_,
-          ", --upload-queue ", queue_, "); retry later"));
+      return absl::ResourceExhaustedError(
+          absl::StrCat("the server is busy: ", workers_ + queue_,
+                       " uploads are being detected or wait for a worker (--upload-workers ",
+                       workers_, ", --upload-queue ", queue_, "); retry later"));
     }
     return Ticket(this);
   }
@@ -164,9 +164,8 @@ std::string LogSafe(std::string_view text) {
 // escaped (spaces could otherwise imitate the rest of the line).
 std::string LogId(const std::string& id) {
   if (id.empty()) return "-";
-  const bool plain = std::all_of(id.begin(), id.end(), [](char c) {
-    return c > ' ' && c != '"' && c != '\\' && c != 0x7f;
-  });
+  const bool plain = std::all_of(
+      id.begin(), id.end(), [](char c) { return c > ' ' && c != '"' && c != '\\' && c != 0x7f; });
   return plain ? id : absl::StrCat("\"", absl::StrReplaceAll(LogSafe(id), {{"\"", "\\\""}}), "\"");
 }
 
@@ -234,25 +233,24 @@ absl::StatusOr<ListPage> ListPartsPage(PartStore& store, const ListOptions& list
 absl::Status CheckFaceIds(const SimilarQuery& query, int64_t face_count) {
   for (int32_t f : query.faces)
     if (f < 0 || f >= face_count)
-      return absl::InvalidArgumentError(absl::StrCat(
-          "face_ids: face ", f, " out of range [0, ", face_count, ") of ",
-          query.uploaded ? std::string("the uploaded model")
-                         : absl::StrCat("part '", query.part_id, "'")));
+      return absl::InvalidArgumentError(
+          absl::StrCat("face_ids: face ", f, " out of range [0, ", face_count, ") of ",
+                       query.uploaded ? std::string("the uploaded model")
+                                      : absl::StrCat("part '", query.part_id, "'")));
   return absl::OkStatus();
 }
 
 // The server's caps on the work of one similarity query.
 absl::Status CheckQueryCaps(const SimilarQuery& query, const ServerOptions& o) {
   if (query.top_k > o.max_top_k)
-    return absl::InvalidArgumentError(absl::StrCat(
-        "top_k: at most ", o.max_top_k, " on this server, got ", query.top_k));
+    return absl::InvalidArgumentError(
+        absl::StrCat("top_k: at most ", o.max_top_k, " on this server, got ", query.top_k));
   std::vector<int32_t> faces = query.faces;
   std::sort(faces.begin(), faces.end());
   const auto distinct = std::unique(faces.begin(), faces.end()) - faces.begin();
   if (distinct > o.max_query_faces)
-    return absl::InvalidArgumentError(absl::StrCat("face_ids: at most ", o.max_query_faces,
-                                                   " distinct faces on this server, got ",
-                                                   distinct));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "face_ids: at most ", o.max_query_faces, " distinct faces on this server, got ", distinct));
   return absl::OkStatus();
 }
 
@@ -262,7 +260,7 @@ struct Upload {
   v1::ModelFormat format = v1::MODEL_FORMAT_UNSPECIFIED;
   bool reindex = false;
   std::string data;
-  int64_t received = 0;   // bytes sent, counted past the limit
+  int64_t received = 0;    // bytes sent, counted past the limit
   bool too_large = false;  // more than the limit: reading stopped
 };
 
@@ -270,9 +268,8 @@ struct Upload {
 // *part_id as soon as it is known, for the log line); later ones may
 // repeat its id and format but not change them. Stops at `max_bytes`.
 // Each chunk touches `watch` (the idle limit).
-absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader,
-                                  int64_t max_bytes, std::string* part_id,
-                                  CallWatchdog::Watch* watch) {
+absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader, int64_t max_bytes,
+                                  std::string* part_id, CallWatchdog::Watch* watch) {
   Upload up;
   v1::IndexPartChunk chunk;
   bool first = true;
@@ -309,8 +306,7 @@ absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader
 class IsodexService final : public v1::Isodex::Service {
  public:
   IsodexService(const ServerOptions& options, std::string token,
-                std::unique_ptr<SqliteStore> writer, DetectorProcess* detector,
-                UploadDir* uploads)
+                std::unique_ptr<SqliteStore> writer, DetectorProcess* detector, UploadDir* uploads)
       : options_(options),
         token_(std::move(token)),
         pool_(options.db_path),
@@ -364,8 +360,7 @@ class IsodexService final : public v1::Isodex::Service {
       ISODEX_ASSIGN_OR_RETURN(const PartRecord record, store->Get(req->part_id()));
       ISODEX_RETURN_IF_ERROR(RequireIndexed(record.part_id, record.status, record.error));
       auto built = std::make_shared<v1::GetSymmetriesResponse>();
-      FillRecord(record, built->mutable_part(), built->mutable_model(),
-                 built->mutable_detection());
+      FillRecord(record, built->mutable_part(), built->mutable_model(), built->mutable_detection());
       resp->CopyFrom(*built);
       cache_.Add(req->part_id(), summary.key, std::move(built));
       return absl::OkStatus();
@@ -384,8 +379,7 @@ class IsodexService final : public v1::Isodex::Service {
       PartRecord uploaded;
       if (req->query_case() == v1::FindSimilarPartsRequest::kPartId) {
         ISODEX_RETURN_IF_ERROR(RequirePartId(req->part_id()));
-        ISODEX_ASSIGN_OR_RETURN(const PartSummary summary,
-                                IndexedSummary(*store, req->part_id()));
+        ISODEX_ASSIGN_OR_RETURN(const PartSummary summary, IndexedSummary(*store, req->part_id()));
         face_count = summary.face_count;
       } else if (req->query_case() == v1::FindSimilarPartsRequest::kModel) {
         ISODEX_ASSIGN_OR_RETURN(uploaded, DetectQueryModel(ctx, deadline, req->model()));
@@ -415,8 +409,7 @@ class IsodexService final : public v1::Isodex::Service {
                               FromProto(up.format, "format"));
       const std::string sha = Sha256Hex(up.data);
       if (!up.reindex) {
-        ISODEX_ASSIGN_OR_RETURN(std::optional<PartRecord> current,
-                                CurrentRecord(up.part_id, sha));
+        ISODEX_ASSIGN_OR_RETURN(std::optional<PartRecord> current, CurrentRecord(up.part_id, sha));
         if (current) {
           resp->set_outcome(v1::INDEX_OUTCOME_UNCHANGED);
           FillRecord(*current, resp->mutable_part(), resp->mutable_model(),
@@ -474,11 +467,12 @@ class IsodexService final : public v1::Isodex::Service {
                                      grpc::ServerReader<v1::IndexPartChunk>* reader,
                                      std::string* part_id) {
     const auto left = Steady(deadline - std::chrono::system_clock::now());
-    const std::unique_ptr<CallWatchdog::Watch> watch = watchdog_.Start(
-        ctx, Clock::now() + std::max(left, Clock::duration::zero()),
-        Steady(std::chrono::duration<double>(options_.idle_timeout_s)));
+    const std::unique_ptr<CallWatchdog::Watch> watch =
+        watchdog_.Start(ctx, Clock::now() + std::max(left, Clock::duration::zero()),
+                        Steady(std::chrono::duration<double>(options_.idle_timeout_s)));
     absl::StatusOr<Upload> up = ReadUpload(reader, max_upload_bytes_, part_id, watch.get());
-    if (up.ok() && ctx->IsCancelled()) return absl::CancelledError("call cancelled during the upload");
+    if (up.ok() && ctx->IsCancelled())
+      return absl::CancelledError("call cancelled during the upload");
     return up;
   }
 
@@ -557,10 +551,9 @@ class IsodexService final : public v1::Isodex::Service {
                     Body&& body) {
     const auto start = Clock::now();
     const SystemTime deadline = std::min(
-        ctx->deadline(),
-        std::chrono::system_clock::now() +
-            std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                std::chrono::duration<double>(options_.max_call_s)));
+        ctx->deadline(), std::chrono::system_clock::now() +
+                             std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                 std::chrono::duration<double>(options_.max_call_s)));
     absl::Status status = Admit(ctx, deadline);
     if (status.ok()) status = body(deadline);
     if (options_.log_calls) Log(method, *part_id, status, start);
@@ -571,9 +564,10 @@ class IsodexService final : public v1::Isodex::Service {
            Clock::time_point start) const {
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     std::string line = absl::StrFormat("isodex serve: %s part=%s %s %.3f ms", method,
-                                       LogId(part_id),
-                                       absl::StatusCodeToString(status.code()), ms);
-    if (!status.ok()) absl::StrAppend(&line, ": ", LogSafe(std::string_view(status.message().data(), status.message().size())));
+                                       LogId(part_id), absl::StatusCodeToString(status.code()), ms);
+    if (!status.ok())
+      absl::StrAppend(&line, ": ",
+                      LogSafe(std::string_view(status.message().data(), status.message().size())));
     line += "\n";
     std::fwrite(line.data(), 1, line.size(), stderr);
   }
@@ -589,7 +583,8 @@ class IsodexService final : public v1::Isodex::Service {
       if (it != md.end()) value = std::string_view(it->second.data(), it->second.size());
       ISODEX_RETURN_IF_ERROR(CheckBearerToken(value, token_));
     }
-    if (Expired(deadline)) return absl::DeadlineExceededError("deadline exceeded before the call ran");
+    if (Expired(deadline))
+      return absl::DeadlineExceededError("deadline exceeded before the call ran");
     return absl::OkStatus();
   }
 
@@ -692,8 +687,8 @@ absl::StatusOr<std::unique_ptr<grpc::Server>> StartGrpc(const ServerOptions& opt
   builder.SetResourceQuota(quota);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || (*port == 0 && !absl::StartsWith(options.listen, "unix:")))
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen,
-                                               " (address in use or invalid)"));
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on ", options.listen, " (address in use or invalid)"));
   server->GetHealthCheckService()->SetServingStatus(v1::Isodex::service_full_name(), true);
   server->GetHealthCheckService()->SetServingStatus(true);
   return server;
@@ -708,9 +703,9 @@ void LogListening(const ServerOptions& options, int64_t parts, int port, bool to
                static_cast<long long>(parts), options.db_path.c_str(), bound.c_str(),
                options.tls_cert_file.empty() ? "no TLS" : "TLS",
                options.tls_client_ca_file.empty() ? "" : ", client certificates required",
-               options.token_file.empty()  ? ""
-               : token_early               ? ", bearer token checked before the message"
-                                           : ", bearer token checked by the handler");
+               options.token_file.empty() ? ""
+               : token_early              ? ", bearer token checked before the message"
+                                          : ", bearer token checked by the handler");
 }
 
 // After a stop signal: NOT_SERVING, new calls refused, calls in flight
@@ -747,8 +742,10 @@ bool IsLoopbackAddress(const std::string& listen) {
   // A dotted quad 127.a.b.c.
   int parts = 0;
   for (const char c : host) {
-    if (c == '.') ++parts;
-    else if (c < '0' || c > '9') return false;
+    if (c == '.')
+      ++parts;
+    else if (c < '0' || c > '9')
+      return false;
   }
   return parts == 3;
 }

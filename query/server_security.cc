@@ -32,10 +32,10 @@ absl::StatusOr<std::string> ReadOptionFile(const std::string& path, const char* 
   }
   if (secret && (st.st_mode & (S_IROTH | S_IWOTH)) != 0) {
     ::close(fd);
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "%s %s: other users can read or write it (mode %04o); make it private with "
-        "chmod 600 %s",
-        option, path, st.st_mode & 07777, path));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s %s: other users can read or write it (mode %04o); make it private with "
+                        "chmod 600 %s",
+                        option, path, st.st_mode & 07777, path));
   }
   std::string bytes;
   char buffer[8192];
@@ -149,8 +149,6 @@ absl::Status CheckBearerToken(std::optional<std::string_view> authorization,
   return absl::OkStatus();
 }
 
-bool NeedsToken(std::string_view path) {
-  return absl::StartsWith(Sv(path), "/isodex.v1.Isodex/");
-}
+bool NeedsToken(std::string_view path) { return absl::StartsWith(Sv(path), "/isodex.v1.Isodex/"); }
 
 }  // namespace isodex

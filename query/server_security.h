@@ -21,7 +21,7 @@
 namespace isodex {
 
 struct ServerSecrets {
-  std::string token;  // empty: no token required
+  std::string token;                             // empty: no token required
   std::string tls_cert, tls_key, tls_client_ca;  // PEM; empty without TLS
 };
 

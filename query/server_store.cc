@@ -35,8 +35,7 @@ void SearchHolder::Start() {
   SqliteStoreOptions options;
   options.read_only = true;
   options.create = false;
-  if (absl::StatusOr<std::unique_ptr<SqliteStore>> w = SqliteStore::Open(db_path_, options);
-      w.ok())
+  if (absl::StatusOr<std::unique_ptr<SqliteStore>> w = SqliteStore::Open(db_path_, options); w.ok())
     watch_ = *std::move(w);
   StoreChanged();  // the counter the first snapshot is built at
   Rebuild();

@@ -82,8 +82,8 @@ absl::StatusOr<std::unique_ptr<UploadDir>> UploadDir::Create(const std::string& 
   RemoveDeadUploadDirs(base);
   std::string name = absl::StrCat(base, "/", kPrefix, ::getpid(), "-XXXXXX");
   if (::mkdtemp(name.data()) == nullptr)
-    return absl::UnavailableError(absl::StrCat("cannot make the upload directory under ", base,
-                                               ": ", std::strerror(errno)));
+    return absl::UnavailableError(
+        absl::StrCat("cannot make the upload directory under ", base, ": ", std::strerror(errno)));
   return std::unique_ptr<UploadDir>(new UploadDir(std::move(name)));
 }
 
@@ -95,8 +95,7 @@ UploadDir::~UploadDir() {
 absl::StatusOr<UploadFile> UploadDir::Write(std::string_view data, const std::string& extension) {
   for (int attempt = 0; attempt < 100; ++attempt) {
     std::string path = absl::StrCat(path_, "/upload-", counter_.fetch_add(1), extension);
-    const int fd =
-        ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd < 0) {
       if (errno == EEXIST) continue;  // taken: never write through it
       return absl::UnavailableError(

@@ -94,8 +94,7 @@ TEST_F(DetectorProcessTest, DeadlineKillsTheWorkerWithinASecond) {
       << "worker " << worker << " still runs 1 s after the deadline";
   EXPECT_LT(Clock::now() - gave_up, std::chrono::seconds(1));
   // The launcher goes on with the next model.
-  const absl::StatusOr<PartRecord> next =
-      detector_->Detect(Path("next-ok"), Soon(), nullptr);
+  const absl::StatusOr<PartRecord> next = detector_->Detect(Path("next-ok"), Soon(), nullptr);
   EXPECT_TRUE(next.ok()) << next.status();
 }
 
@@ -104,14 +103,12 @@ TEST_F(DetectorProcessTest, CancellationKillsTheWorkerAndDropsQueuedModels) {
   std::atomic<bool> cancel_queued{false}, cancel_first{false};
   absl::StatusOr<PartRecord> first, queued;
   std::thread a([&] {
-    first = detector_->Detect(Path("first"), Soon(),
-                              [&] { return cancel_first.load(); });
+    first = detector_->Detect(Path("first"), Soon(), [&] { return cancel_first.load(); });
   });
   const pid_t worker = WorkerPid(Path("first"));
   ASSERT_GT(worker, 0);
   std::thread b([&] {
-    queued = detector_->Detect(Path("queued"), Soon(),
-                               [&] { return cancel_queued.load(); });
+    queued = detector_->Detect(Path("queued"), Soon(), [&] { return cancel_queued.load(); });
   });
   ASSERT_TRUE(WaitUntil([&] { return detector_->pending() == 2; }, std::chrono::seconds(10)));
   cancel_queued = true;
@@ -124,9 +121,7 @@ TEST_F(DetectorProcessTest, CancellationKillsTheWorkerAndDropsQueuedModels) {
   EXPECT_TRUE(WaitUntil([&] { return !ProcessRuns(worker); }, std::chrono::seconds(1)));
   EXPECT_LT(Clock::now() - cancelled, std::chrono::seconds(1));
   // The next model runs; the cancelled queued one never started.
-  EXPECT_TRUE(detector_->Detect(Path("then-ok"), Soon(),
-                                nullptr)
-                  .ok());
+  EXPECT_TRUE(detector_->Detect(Path("then-ok"), Soon(), nullptr).ok());
   EXPECT_FALSE(std::filesystem::exists(Path("queued") + ".pid"));
 }
 
@@ -137,8 +132,7 @@ TEST_F(DetectorProcessTest, ALauncherThatDiesIsReported) {
   ASSERT_EQ(::kill(detector_->launcher_pid(), SIGKILL), 0);
   ASSERT_TRUE(WaitUntil([&] { return ends.load() == 1; }, std::chrono::seconds(10)));
   EXPECT_FALSE(detector_->alive());
-  const absl::StatusOr<PartRecord> r =
-      detector_->Detect(Path("late-ok"), Soon(), nullptr);
+  const absl::StatusOr<PartRecord> r = detector_->Detect(Path("late-ok"), Soon(), nullptr);
   EXPECT_TRUE(absl::IsUnavailable(r.status())) << r.status();
   detector_->SetEndHandler(nullptr);
 }

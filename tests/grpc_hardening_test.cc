@@ -43,15 +43,13 @@ using testing::ServerProcess;
 using testing::TestDir;
 using testing::WaitUntil;
 
-std::string Model(const std::string& name) {
-  return std::string(kFixtureDir) + "/models/" + name;
-}
+std::string Model(const std::string& name) { return std::string(kFixtureDir) + "/models/" + name; }
 
 // Sampling that keeps a worker busy for seconds (about 10 s for
 // freeform-mirror-pair.brep on an idle 2-core machine).
 const std::vector<std::string>& SlowSampling() {
-  static const std::vector<std::string> v = {"--target-points", "60000", "--pairing-samples",
-                                             "6000", "--seed", "7"};
+  static const std::vector<std::string> v = {
+      "--target-points", "60000", "--pairing-samples", "6000", "--seed", "7"};
   return v;
 }
 
@@ -197,9 +195,9 @@ TEST_F(HardeningTest, UploadsBeyondTheQueueAreRefusedAsBusy) {
   std::vector<std::thread> uploads;
   for (int i = 0; i < 3; ++i)
     uploads.emplace_back([&, i] {
-      got[i] = client->IndexFile(absl::StrCat("queued/", i), Model("freeform-mirror-pair.brep"),
-                                 true)
-                   .status();
+      got[i] =
+          client->IndexFile(absl::StrCat("queued/", i), Model("freeform-mirror-pair.brep"), true)
+              .status();
     });
   for (std::thread& t : uploads) t.join();
   int busy = 0, expired = 0;
@@ -228,7 +226,8 @@ TEST_F(HardeningTest, TheServerCutsLongCallsAndSilentStreams) {
   pid_t worker = 0;
   std::thread watch([&] { worker = WaitForWorker(); });
   const auto t0 = Clock::now();
-  const absl::Status s = client->IndexFile("long", Model("freeform-mirror-pair.brep"), true).status();
+  const absl::Status s =
+      client->IndexFile("long", Model("freeform-mirror-pair.brep"), true).status();
   const double took = Seconds(Clock::now() - t0);
   watch.join();
   EXPECT_TRUE(absl::IsDeadlineExceeded(s)) << s;
@@ -237,8 +236,7 @@ TEST_F(HardeningTest, TheServerCutsLongCallsAndSilentStreams) {
   EXPECT_TRUE(WaitUntil([&] { return !ProcessRuns(worker); }, std::chrono::seconds(1)));
 
   // A sender that names the part and then goes silent.
-  auto channel =
-      grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials());
+  auto channel = grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials());
   auto stub = v1::Isodex::NewStub(channel);
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
@@ -255,10 +253,8 @@ TEST_F(HardeningTest, TheServerCutsLongCallsAndSilentStreams) {
   EXPECT_EQ(ended.error_code(), grpc::StatusCode::CANCELLED) << ended.error_message();
   EXPECT_LT(silent, 10) << "cut after --idle-timeout 1";
   EXPECT_EQ(server_.Stop(), 0) << server_.log();
-  EXPECT_TRUE(absl::StrContains(server_.log(), "IndexPart part=silent CANCELLED"))
-      << server_.log();
-  EXPECT_TRUE(absl::StrContains(server_.log(), "no data from the client for 1 s"))
-      << server_.log();
+  EXPECT_TRUE(absl::StrContains(server_.log(), "IndexPart part=silent CANCELLED")) << server_.log();
+  EXPECT_TRUE(absl::StrContains(server_.log(), "no data from the client for 1 s")) << server_.log();
 }
 
 // --- 3. Authentication before the body ---
@@ -438,8 +434,8 @@ TEST_F(HardeningTest, PartsIndexedByAnotherProcessAreRanked) {
 
 TEST_F(HardeningTest, SecretFilesOthersCanReadAndPlaintextTokensAreRefused) {
   testing::WriteFile(dir_ + "/token", "s3cret-token-0123456789\n");
-  fs::permissions(dir_ + "/token", fs::perms::owner_read | fs::perms::owner_write |
-                                       fs::perms::others_read);
+  fs::permissions(dir_ + "/token",
+                  fs::perms::owner_read | fs::perms::owner_write | fs::perms::others_read);
   ServerProcess open;
   EXPECT_FALSE(open.Start(db_, {"--token-file", dir_ + "/token"}, dir_));
   EXPECT_EQ(open.exit_code(), 2);
@@ -449,16 +445,15 @@ TEST_F(HardeningTest, SecretFilesOthersCanReadAndPlaintextTokensAreRefused) {
   MakePrivate(dir_ + "/token");
 
   ServerProcess plaintext;
-  EXPECT_FALSE(plaintext.Start(db_, {"--insecure", "--token-file", dir_ + "/token"}, dir_,
-                               "0.0.0.0:0"));
+  EXPECT_FALSE(
+      plaintext.Start(db_, {"--insecure", "--token-file", dir_ + "/token"}, dir_, "0.0.0.0:0"));
   EXPECT_EQ(plaintext.exit_code(), 2);
   EXPECT_TRUE(absl::StrContains(plaintext.log(), "--allow-plaintext-token")) << plaintext.log();
 
   ServerProcess accepted;
-  ASSERT_TRUE(accepted.Start(db_,
-                             {"--insecure", "--allow-plaintext-token", "--token-file",
-                              dir_ + "/token"},
-                             dir_, "0.0.0.0:0"))
+  ASSERT_TRUE(accepted.Start(
+      db_, {"--insecure", "--allow-plaintext-token", "--token-file", dir_ + "/token"}, dir_,
+      "0.0.0.0:0"))
       << accepted.log();
   EXPECT_TRUE(absl::StrContains(accepted.log(), "bearer token checked by the handler"))
       << accepted.log();

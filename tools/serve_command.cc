@@ -73,8 +73,10 @@ absl::StatusOr<ServerOptions> GetServerOptions(const Args& args, const ServerOpt
   absl::StatusOr<double> grace = args.GetDouble("grace", defaults.grace_s, 0, 3600);
   absl::StatusOr<int64_t> workers = args.GetInt("upload-workers", defaults.upload_workers, 1, 64);
   absl::StatusOr<int64_t> queue = args.GetInt("upload-queue", defaults.upload_queue, 0, 4096);
-  absl::StatusOr<double> max_call = args.GetDouble("max-call-time", defaults.max_call_s, 0.001, 1e7);
-  absl::StatusOr<double> idle = args.GetDouble("idle-timeout", defaults.idle_timeout_s, 0.001, 1e7);
+  absl::StatusOr<double> max_call =
+      args.GetDouble("max-call-time", defaults.max_call_s, 0.001, 1e7);
+  absl::StatusOr<double> idle =
+      args.GetDouble("idle-timeout", defaults.idle_timeout_s, 0.001, 1e7);
   absl::StatusOr<double> timeout =
       args.GetDouble("timeout-per-model", defaults.limits.timeout_s, 0, 1e9);
   absl::StatusOr<int64_t> memory =
