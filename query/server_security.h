@@ -28,7 +28,7 @@ struct ServerSecrets {
 // Reads the token file and the TLS files of `options`. InvalidArgument
 // naming the option and the file when one cannot be read, when a token
 // file holds no token or one with whitespace, and when the token file or
-// the TLS key can be read or written by other users (mode & 0066: the
+// the TLS key can be read or written by other users (mode & 0006: the
 // message gives the mode and the chmod that fixes it).
 absl::StatusOr<ServerSecrets> ReadServerSecrets(const ServerOptions& options);
 

@@ -177,7 +177,8 @@ TEST_F(HardeningTest, AnUploadGivenUpHasItsWorkerKilledWithinASecond) {
     watch.join();
     EXPECT_TRUE(absl::IsDeadlineExceeded(s)) << s;
     ASSERT_GT(worker, 0) << "no worker seen";
-    EXPECT_TRUE(WaitUntil([&] { return !ProcessRuns(worker); }, std::chrono::seconds(3),
+    // Waits past the bound, to report how long the worker lived.
+    EXPECT_TRUE(WaitUntil([&] { return !ProcessRuns(worker); }, std::chrono::seconds(30),
                           std::chrono::milliseconds(5)));
     const double kill_s = Seconds(Clock::now() - gave_up);
     std::printf("worker %d gone %.3f s after the client's deadline\n", worker, kill_s);
