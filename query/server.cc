@@ -169,6 +169,25 @@ std::string LogId(const std::string& id) {
   return plain ? id : absl::StrCat("\"", absl::StrReplaceAll(LogSafe(id), {{"\"", "\\\""}}), "\"");
 }
 
+// One line on stderr for a finished call.
+void LogCall(std::string_view method, const std::string& part_id, const absl::Status& status,
+             double ms) {
+  std::string line = absl::StrFormat("isodex serve: %s part=%s %s %.3f ms", LogSafe(method),
+                                     LogId(part_id), absl::StatusCodeToString(status.code()), ms);
+  if (!status.ok())
+    absl::StrAppend(&line, ": ",
+                    LogSafe(std::string_view(status.message().data(), status.message().size())));
+  line += "\n";
+  std::fwrite(line.data(), 1, line.size(), stderr);
+}
+
+// A call the token check refused before its handler: logged like the
+// others, by method name, without a part (its message was never read).
+void LogRefused(std::string_view path, const absl::Status& status) {
+  LogCall(path.substr(path.rfind('/') == std::string_view::npos ? 0 : path.rfind('/') + 1), "",
+          status, 0.0);
+}
+
 // The server's own paths replaced in messages sent to clients: the store's
 // folder goes (file names stay), the upload folder is named as such.
 class PathRedactor {
@@ -556,20 +575,10 @@ class IsodexService final : public v1::Isodex::Service {
                                  std::chrono::duration<double>(options_.max_call_s)));
     absl::Status status = Admit(ctx, deadline);
     if (status.ok()) status = body(deadline);
-    if (options_.log_calls) Log(method, *part_id, status, start);
+    if (options_.log_calls)
+      LogCall(method, *part_id, status,
+              std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     return ToGrpcStatus(redact_(status));
-  }
-
-  void Log(const char* method, const std::string& part_id, const absl::Status& status,
-           Clock::time_point start) const {
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    std::string line = absl::StrFormat("isodex serve: %s part=%s %s %.3f ms", method,
-                                       LogId(part_id), absl::StatusCodeToString(status.code()), ms);
-    if (!status.ok())
-      absl::StrAppend(&line, ": ",
-                      LogSafe(std::string_view(status.message().data(), status.message().size())));
-    line += "\n";
-    std::fwrite(line.data(), 1, line.size(), stderr);
   }
 
   absl::Status Admit(grpc::ServerContext* ctx, SystemTime deadline) const {
@@ -677,8 +686,11 @@ absl::StatusOr<std::unique_ptr<grpc::Server>> StartGrpc(const ServerOptions& opt
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.listen,
-                           ServerCredentialsFor(options, secrets, token_checked_early), port);
+  builder.AddListeningPort(
+      options.listen,
+      ServerCredentialsFor(options, secrets, options.log_calls ? LogRefused : RefusedCall(),
+                           token_checked_early),
+      port);
   builder.RegisterService(service);
   const int64_t max_message = (options.max_upload_mb << 20) + (1 << 20);
   builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(max_message, INT32_MAX)));

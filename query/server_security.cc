@@ -71,24 +71,28 @@ bool ConstantTimeEqual(std::string_view a, std::string_view b) {
 // is read (a refused call never gets its body buffered).
 class BearerTokenProcessor final : public grpc::AuthMetadataProcessor {
  public:
-  explicit BearerTokenProcessor(std::string token) : token_(std::move(token)) {}
+  BearerTokenProcessor(std::string token, RefusedCall on_refused)
+      : token_(std::move(token)), on_refused_(std::move(on_refused)) {}
   bool IsBlocking() const override { return false; }  // no I/O: run inline
   grpc::Status Process(const InputMetadata& metadata, grpc::AuthContext*, OutputMetadata*,
                        OutputMetadata*) override {
     const auto path = metadata.find(":path");
-    if (path != metadata.end() &&
-        !NeedsToken(std::string_view(path->second.data(), path->second.size())))
-      return grpc::Status::OK;
+    const std::string_view method =
+        path != metadata.end() ? std::string_view(path->second.data(), path->second.size())
+                               : std::string_view();
+    if (path != metadata.end() && !NeedsToken(method)) return grpc::Status::OK;
     std::optional<std::string_view> authorization;
     if (const auto it = metadata.find("authorization"); it != metadata.end())
       authorization = std::string_view(it->second.data(), it->second.size());
     const absl::Status s = CheckBearerToken(authorization, token_);
     if (s.ok()) return grpc::Status::OK;
+    if (on_refused_) on_refused_(method, s);
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, std::string(s.message()));
   }
 
  private:
   const std::string token_;
+  const RefusedCall on_refused_;
 };
 
 // gRPC's local credentials accept these (LOCAL_TCP: 127.0.0.1 and ::1 only).
@@ -118,6 +122,7 @@ absl::StatusOr<ServerSecrets> ReadServerSecrets(const ServerOptions& o) {
 
 std::shared_ptr<grpc::ServerCredentials> ServerCredentialsFor(const ServerOptions& options,
                                                               const ServerSecrets& secrets,
+                                                              RefusedCall on_refused,
                                                               bool* token_checked_early) {
   std::shared_ptr<grpc::ServerCredentials> credentials;
   if (!secrets.tls_cert.empty()) {
@@ -136,7 +141,8 @@ std::shared_ptr<grpc::ServerCredentials> ServerCredentialsFor(const ServerOption
   }
   *token_checked_early = !secrets.token.empty();
   if (*token_checked_early)
-    credentials->SetAuthMetadataProcessor(std::make_shared<BearerTokenProcessor>(secrets.token));
+    credentials->SetAuthMetadataProcessor(
+        std::make_shared<BearerTokenProcessor>(secrets.token, std::move(on_refused)));
   return credentials;
 }
 

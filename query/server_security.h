@@ -9,6 +9,7 @@
 
 #include <grpcpp/security/server_credentials.h>
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,14 +33,20 @@ struct ServerSecrets {
 // message gives the mode and the chmod that fixes it).
 absl::StatusOr<ServerSecrets> ReadServerSecrets(const ServerOptions& options);
 
+// A call refused by the token check before its handler ran: the gRPC
+// method ("/isodex.v1.Isodex/GetPart") and the status.
+using RefusedCall = std::function<void(std::string_view method, const absl::Status& status)>;
+
 // The credentials the server listens with: TLS when configured; else
 // local credentials on a local address that gRPC recognises (127.0.0.1,
 // [::1], localhost, unix:), which allow the token check below; else
 // insecure (other loopback addresses, --insecure). With a token, the
-// check is installed on every credentials that takes one;
-// `token_checked_early` tells whether it was.
+// check is installed on every credentials that takes one, and calls it
+// refuses are passed to `on_refused` (when set); `token_checked_early`
+// tells whether it was installed.
 std::shared_ptr<grpc::ServerCredentials> ServerCredentialsFor(const ServerOptions& options,
                                                               const ServerSecrets& secrets,
+                                                              RefusedCall on_refused,
                                                               bool* token_checked_early);
 
 // The bearer-token rule for the value of a call's "authorization"

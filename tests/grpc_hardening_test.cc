@@ -292,6 +292,10 @@ TEST_F(HardeningTest, UnauthenticatedBodiesAreRefusedBeforeTheyAreRead) {
   right.token = "a-long-enough-bearer-token-0123456789abcdef";
   EXPECT_TRUE(Client(server_.address(), right)->GetPart("torus").ok());
   EXPECT_EQ(server_.Stop(), 0) << server_.log();
+  // Refused calls are logged, without a part: their message was never read.
+  EXPECT_TRUE(absl::StrContains(server_.log(),
+                                "FindSimilarParts part=- UNAUTHENTICATED 0.000 ms: missing"))
+      << server_.log();
 }
 
 // --- 6. Workers are not a boundary: they hold no secret ---
