@@ -4,6 +4,7 @@
 #include <type_traits>
 
 #include "absl/strings/str_cat.h"
+#include "storage/record_checks.h"
 #include "storage/record_codec.h"
 
 namespace isodex {
@@ -222,6 +223,7 @@ void WriteDetection(Writer& w, const Detection& d) {
   w.Raw(d.pairing_points);
   w.Raw(d.spacing);
   w.Raw(d.seed);
+  w.Raw<uint8_t>(d.validation_truncated);
 }
 
 bool ReadDetection(Reader& r, Detection* d) {
@@ -261,7 +263,7 @@ bool ReadDetection(Reader& r, Detection* d) {
                     &t.total_ms})
     if (!r.Raw(v)) return false;
   return r.Raw(&d->net_points) && r.Raw(&d->pairing_points) && r.Raw(&d->spacing) &&
-         r.Raw(&d->seed);
+         r.Raw(&d->seed) && r.Bool(&d->validation_truncated);
 }
 
 }  // namespace
@@ -323,6 +325,11 @@ absl::StatusOr<PartRecord> DecodeRecordWire(std::string_view bytes) {
   }
   if (!ok) return absl::DataLossError("worker message truncated or damaged");
   if (!r.done()) return absl::DataLossError("worker message has trailing bytes");
+  // A worker that read a hostile file may itself be subverted: what it
+  // sends is range-checked as a stored record is.
+  const absl::Status ranges = CheckRecordRanges(record);
+  if (!ranges.ok())
+    return absl::DataLossError(absl::StrCat("worker message: ", ranges.message()));
   return record;
 }
 

@@ -15,11 +15,13 @@
 
 namespace isodex {
 
-// Every field of `record`, doubles bit for bit.
+// Every field of `record`, doubles bit for bit (and
+// Detection::validation_truncated, which the store does not keep).
 std::string EncodeRecordWire(const PartRecord& record);
 
 // Inverse of EncodeRecordWire. DataLoss when the bytes end early, hold
-// more than one record, or a count or enum value is impossible.
+// more than one record, or a count or enum value is impossible, or when
+// the record fails CheckRecordRanges (storage/record_checks.h).
 absl::StatusOr<PartRecord> DecodeRecordWire(std::string_view bytes);
 
 }  // namespace isodex

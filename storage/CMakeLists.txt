@@ -6,6 +6,7 @@ add_library(isodex_storage
   checksum.cc
   part_record.cc
   record_codec.cc
+  record_checks.cc
   vector_rows.cc
   sqlite_db.cc
   sqlite_rows.cc

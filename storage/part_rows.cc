@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "storage/record_checks.h"
 #include "storage/record_codec.h"
 #include "storage/sqlite_rows.h"
 #include "core/status_macros.h"
@@ -509,6 +510,8 @@ absl::StatusOr<PartRecord> ReadPartRows(Database& db,
   }
   ISODEX_RETURN_IF_ERROR(ReadFaces(db, key, face_dims, &rec));
   ISODEX_RETURN_IF_ERROR(ReadDetection(db, key, &d));
+  // Everything that indexes or sizes anything later, range-checked.
+  ISODEX_RETURN_IF_ERROR(CheckRecordRanges(rec));
   return rec;
 }
 

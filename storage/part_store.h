@@ -40,13 +40,17 @@ class PartStore {
   // error the store holds exactly what it held before. The part gets a new
   // key. InvalidArgument for an empty part_id, signatures not sorted by
   // strictly increasing face or naming a face out of range, per-face
-  // descriptors not one per face or of unequal dimension, or a descriptor
-  // dimension other than the one the store already holds for that kind.
+  // descriptors not one per face or of unequal dimension, any other value
+  // out of range (CheckRecordRanges, storage/record_checks.h), or a
+  // descriptor dimension other than the one the store already holds for
+  // that kind.
   // FailedPrecondition when the store is read-only or has seen corruption.
   virtual absl::Status Put(const PartRecord& record) = 0;
 
   // The full record. NotFound when no part has that id; DataLoss when its
-  // stored data is damaged.
+  // stored data is damaged, including any value out of range
+  // (CheckRecordRanges): a damaged or edited store never hands out a
+  // surface type, face number or count that later code cannot index with.
   virtual absl::StatusOr<PartRecord> Get(const std::string& part_id) = 0;
 
   // The summary only (no faces, detection or signatures read). NotFound

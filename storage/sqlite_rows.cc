@@ -45,6 +45,13 @@ absl::StatusOr<PartSummary> ReadSummary(Reader& r) {
   s.symmetry_count = static_cast<int32_t>(r.Int());
   s.group_count = static_cast<int32_t>(r.Int());
   s.signature_count = r.Int();
+  const int format = static_cast<int>(s.format);
+  if (format < 0 || format > static_cast<int>(ModelFormat::kBrep) || s.face_count < 0 ||
+      s.symmetry_count < 0 || s.group_count < 0 || s.signature_count < 0)
+    return absl::DataLossError(absl::StrCat("part '", s.part_id, "' has format ", format,
+                                            ", counts ", s.face_count, "/", s.symmetry_count,
+                                            "/", s.group_count, "/", s.signature_count,
+                                            " (faces/symmetries/groups/signatures)"));
   return s;
 }
 

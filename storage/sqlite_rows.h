@@ -127,7 +127,8 @@ inline uint64_t IntToHash(int64_t v) { return static_cast<uint64_t>(v); }
 std::string ParamColumns(std::string_view prefix);
 // "?, ?, ..." with n placeholders.
 std::string Placeholders(int n);
-// Reads a row of kSummaryColumns. DataLoss for an unknown status.
+// Reads a row of kSummaryColumns. DataLoss for an unknown status or format
+// or a negative count.
 absl::StatusOr<PartSummary> ReadSummary(Reader& r);
 
 }  // namespace isodex

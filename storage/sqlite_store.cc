@@ -13,6 +13,7 @@
 #include "absl/strings/str_join.h"
 #include "storage/migrations.h"
 #include "storage/part_rows.h"
+#include "storage/record_checks.h"
 #include "storage/sqlite_db.h"
 #include "storage/sqlite_rows.h"
 #include "core/status_macros.h"
@@ -87,38 +88,14 @@ absl::StatusOr<std::string> DecodePageToken(const std::string& token) {
   return raw.substr(kTokenPrefix.size());
 }
 
+// What Get would refuse as DataLoss is refused here as InvalidArgument.
 absl::Status ValidateRecord(const PartRecord& r) {
   if (r.part_id.empty())
     return absl::InvalidArgumentError("part_id must not be empty");
   if (r.status != PartStatus::kIndexed && r.status != PartStatus::kFailed)
     return absl::InvalidArgumentError("unknown part status");
-  const size_t faces = r.model.faces.size();
-  for (size_t i = 0; i < faces; ++i) {
-    if (r.model.faces[i].index != static_cast<int32_t>(i))
-      return absl::InvalidArgumentError(
-          absl::StrCat("part ", r.part_id, ": model.faces[", i, "].index is ",
-                       r.model.faces[i].index));
-  }
-  int32_t previous = -1;
-  for (const FaceSignatures& f : r.signatures) {
-    if (f.face <= previous || f.face >= static_cast<int32_t>(faces))
-      return absl::InvalidArgumentError(
-          absl::StrCat("part ", r.part_id, ": signatures of face ", f.face,
-                       " out of order or out of range (", faces, " faces)"));
-    previous = f.face;
-  }
-  const auto& per_face = r.descriptors.per_face;
-  if (!per_face.empty()) {
-    if (per_face.size() != faces)
-      return absl::InvalidArgumentError(
-          absl::StrCat("part ", r.part_id, ": ", per_face.size(),
-                       " face descriptors for ", faces, " faces"));
-    for (const auto& d : per_face) {
-      if (d.empty() || d.size() != per_face.front().size())
-        return absl::InvalidArgumentError(absl::StrCat(
-            "part ", r.part_id, ": face descriptors of unequal or zero size"));
-    }
-  }
+  const absl::Status ranges = CheckRecordRanges(r);
+  if (!ranges.ok()) return absl::InvalidArgumentError(ranges.message());
   return absl::OkStatus();
 }
 

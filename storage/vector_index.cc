@@ -420,6 +420,12 @@ absl::StatusOr<VectorIndex> VectorIndex::Load(
       return absl::UnavailableError(
           absl::StrCat("cannot read index file ", path));
   }
+  return Parse(bytes, path, dims, feature_tag, options);
+}
+
+absl::StatusOr<VectorIndex> VectorIndex::Parse(
+    std::string_view bytes, const std::string& path, int32_t dims,
+    uint64_t feature_tag, const VectorIndexOptions& options) {
   auto corrupt = [&](std::string_view why) {
     return absl::DataLossError(
         absl::StrCat("index file ", path, ": ", Sv(why)));
@@ -466,6 +472,12 @@ absl::StatusOr<VectorIndex> VectorIndex::Load(
                  static_cast<int64_t>(GetU64(e + 16))};
     if (stamps[i].rows <= 0 || (i > 0 && stamps[i].key <= stamps[i - 1].key))
       return corrupt("bad chunk table");
+    // Each chunk within the rows left: the sum cannot wrap past 2^64 and
+    // come back to `count`, so every chunk below is inside the file.
+    if (static_cast<uint64_t>(stamps[i].rows) > count - total)
+      return corrupt(absl::StrCat("chunk ", stamps[i].key, " claims ",
+                                  stamps[i].rows, " rows, more than the ",
+                                  count - total, " left"));
     total += static_cast<uint64_t>(stamps[i].rows);
   }
   if (total != count) return corrupt("chunk rows do not add up");

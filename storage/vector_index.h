@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -98,6 +99,13 @@ class VectorIndex {
   static absl::StatusOr<VectorIndex> Load(
       const std::string& path, int32_t dims, uint64_t feature_tag,
       const VectorIndexOptions& options = {});
+  // Load's checks over the bytes of an index file (`path` only names it in
+  // errors): DataLoss or FailedPrecondition as Load. Every count is bounded
+  // by the bytes present before it sizes anything, so no input, however
+  // crafted, reads outside `bytes` or allocates more than it holds.
+  static absl::StatusOr<VectorIndex> Parse(
+      std::string_view bytes, const std::string& path, int32_t dims,
+      uint64_t feature_tag, const VectorIndexOptions& options = {});
 
  private:
   struct Impl;

@@ -52,7 +52,7 @@ isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc
 isodex_test(model_copies_test SOURCES model_copies_test.cc LIBS isodex_eval_models)
 
 # --- storage ---
-isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util)
+isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util SQLite::SQLite3)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
 
 # --- tools ---

@@ -280,6 +280,24 @@ TEST(RecordWireTest, EveryTruncationAndTrailingBytesAreDataLoss) {
   EXPECT_TRUE(absl::IsDataLoss(DecodeRecordWire(huge).status()));
 }
 
+// A subverted worker can send any record: its references are checked as a
+// stored record's are (issue 15 item 9).
+TEST(RecordWireTest, RecordsOutOfRangeAreDataLoss) {
+  PartRecord r = MakeRecord("p", 3, Shape(4, 3, 2));
+  r.detection.symmetries[1].patch_b.faces.push_back(4);  // faces 0..3
+  absl::Status s = DecodeRecordWire(EncodeRecordWire(r)).status();
+  EXPECT_TRUE(absl::IsDataLoss(s)) << s;
+  EXPECT_NE(s.message().find("patch face 4"), absl::string_view::npos) << s;
+  r = MakeRecord("p", 3, Shape(4, 3, 2));
+  r.signatures.back().face = -2;
+  EXPECT_TRUE(absl::IsDataLoss(DecodeRecordWire(EncodeRecordWire(r)).status()));
+  r = MakeRecord("p", 3, Shape(4, 3, 2));
+  r.detection.validation_truncated = true;  // carried, though not stored
+  absl::StatusOr<PartRecord> back = DecodeRecordWire(EncodeRecordWire(r));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->detection.validation_truncated);
+}
+
 // ------------------------------------------------------- worker processes
 
 // Runs one work function in a worker and returns its result.
@@ -408,7 +426,8 @@ TEST(WorkerProcessTest, NamesSignals) {
 // ------------------------------------------------------------------ batch
 
 // Work that reads the file: "faces N" gives a record with N faces,
-// "crash" crashes, "hang" hangs, "bad" returns a record the store refuses,
+// "crash" crashes, "hang" hangs, "bad" returns a record out of range (the
+// parent refuses its message, as the store would refuse the record),
 // anything else fails with its text.
 absl::StatusOr<PartRecord> FakeWork(const std::string& path) {
   std::ifstream in(path);
@@ -545,7 +564,7 @@ TEST_F(BatchTest, StoresResultsAndFailuresWithReasons) {
   for (const auto& [id, reason] : s.failures) reasons[id] = reason;
   EXPECT_EQ(reasons["crash"], "crashed (signal 11: SIGSEGV)");
   EXPECT_EQ(reasons["text"], dir_ / "m/text.igs" + ": not a model: hello");
-  EXPECT_TRUE(absl::StartsWith(reasons["bad"], "store refused the result: ")) << reasons["bad"];
+  EXPECT_EQ(reasons["bad"], "worker message: part 'x': face 1 says it is face 7");
   for (const auto& [id, reason] : reasons) {
     absl::StatusOr<PartSummary> stored = store_->GetSummary(id);
     ASSERT_TRUE(stored.ok()) << id;

@@ -2,6 +2,7 @@
 // stored object, atomic replacement, listing, and refusal of foreign,
 // newer or damaged files without writing to them.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "storage/migrations.h"
+#include "storage/sqlite_db.h"
 #include "storage/sqlite_store.h"
 #include "storage/vector_rows.h"
 #include "tests/util/files.h"
@@ -702,6 +704,80 @@ TEST_F(StoreTest, DamagedHeaderIsNotADatabase) {
   WriteFile(path_, bytes);
   EXPECT_TRUE(absl::IsFailedPrecondition(SqliteStore::Open(path_).status()));
   EXPECT_EQ(ReadAll(path_), bytes);
+}
+
+// --- Records edited out of range (issue 15 item 9) ---
+
+struct Edit {
+  const char* sql;       // run on the store holding MakeRecord("p", 1)
+  const char* expected;  // in the DataLoss message
+};
+
+// Each edit keeps the database well formed (SQLite finds nothing wrong)
+// but puts one value out of the range that later code indexes with.
+// Before range-checking, Get handed every one of these out as OK.
+TEST_F(StoreTest, RecordsEditedOutOfRangeAreDataLoss) {
+  const Edit edits[] = {
+      {"UPDATE faces SET surface = 99 WHERE face_index = 2", "surface type 99"},
+      {"UPDATE faces SET surface = -1 WHERE face_index = 0", "surface type -1"},
+      {"UPDATE faces SET face_index = 40 WHERE face_index = 5", "face 5 says it is face 40"},
+      {"UPDATE faces SET area = -3 WHERE face_index = 1", "face 1 has area -3"},
+      {"UPDATE parts SET format = 7", "model format 7"},
+      {"UPDATE parts SET adjacency = X'0000000063000000'", "adjacent face 99"},
+      {"UPDATE symmetry_faces SET face_index = 1000 WHERE symmetry_ordinal = 1",
+       "patch face 1000"},
+      {"UPDATE symmetries SET symmetry_id = 9 WHERE ordinal = 1", "symmetry 1 has id 9"},
+      {"UPDATE symmetries SET p_cls = 12 WHERE ordinal = 0", "symmetry class 12"},
+      {"UPDATE isometry_classes SET cls = 7", "isometry class 7"},
+      {"UPDATE clusters SET symmetry = 40 WHERE symmetry >= 0", "symmetry 40"},
+      {"UPDATE clusters SET size = -2", "cluster size -2"},
+      {"UPDATE symmetry_groups SET group_type = 6 WHERE ordinal = 0", "group type 6"},
+      {"UPDATE symmetry_groups SET group_order = -4 WHERE ordinal = 0", "group order -4"},
+      {"UPDATE group_members SET symmetry_id = 77", "group member symmetry 77"},
+      {"UPDATE group_faces SET face = -5", "group face -5"},
+      {"UPDATE parts SET net_points = -1", "net points -1"},
+  };
+  { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
+  const std::string good = ReadAll(path_);
+  for (const Edit& e : edits) {
+    SCOPED_TRACE(e.sql);
+    WriteFile(path_, good);
+    {
+      absl::StatusOr<Database> db = Database::Open(path_, SQLITE_OPEN_READWRITE);
+      ASSERT_OK(db.status());
+      ASSERT_OK(db->Exec(e.sql));
+      ASSERT_GT(sqlite3_changes(db->get()), 0);
+    }
+    auto store = OpenOrDie();
+    absl::StatusOr<PartRecord> got = store->Get("p");
+    EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
+    EXPECT_NE(got.status().message().find(e.expected), absl::string_view::npos) << got.status();
+    EXPECT_NE(got.status().message().find("part 'p'"), absl::string_view::npos) << got.status();
+  }
+  // The summary, read without the record, checks its own columns.
+  WriteFile(path_, good);
+  {
+    absl::StatusOr<Database> db = Database::Open(path_, SQLITE_OPEN_READWRITE);
+    ASSERT_OK(db.status());
+    ASSERT_OK(db->Exec("UPDATE parts SET format = 3, face_count = -1"));
+  }
+  auto store = OpenOrDie();
+  EXPECT_TRUE(absl::IsDataLoss(store->GetSummary("p").status()));
+  EXPECT_TRUE(absl::IsDataLoss(store->List({}).status()));
+}
+
+TEST_F(StoreTest, PutRefusesWhatGetWouldRefuse) {
+  auto store = OpenOrDie();
+  PartRecord r = MakeRecord("p", 1);
+  r.model.faces[3].surface = static_cast<SurfaceType>(kSurfaceTypeCount);
+  EXPECT_TRUE(absl::IsInvalidArgument(store->Put(r)));
+  r = MakeRecord("p", 1);
+  r.detection.groups[0].members.push_back(50);
+  EXPECT_TRUE(absl::IsInvalidArgument(store->Put(r)));
+  r = MakeRecord("p", 1);
+  r.signatures[0].points[0].k1 = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(absl::IsInvalidArgument(store->Put(r)));
+  EXPECT_TRUE(absl::IsNotFound(store->Get("p").status()));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -292,6 +293,60 @@ TEST_F(IndexFileTest, ForeignFilesAreRefusedBeforeUse) {
   EXPECT_TRUE(absl::IsFailedPrecondition(s)) << s;
   WriteFile(path, "ISDXIDX0" + bytes.substr(8));
   EXPECT_TRUE(absl::IsDataLoss(VectorIndex::Load(path, 3, kTag).status()));
+}
+
+// A well-formed index file (both checksums right) of `dims` whose header
+// says `count` rows and whose chunk table holds `rows` (keys 1, 2, ...),
+// followed by `payload_rows` rows of zeros.
+std::string CraftedIndexFile(int32_t dims, uint64_t count,
+                             const std::vector<int64_t>& rows,
+                             uint64_t payload_rows) {
+  auto put64 = [](uint64_t v, std::string* out) {
+    for (int i = 0; i < 8; ++i) out->push_back(static_cast<char>(v >> (8 * i)));
+  };
+  std::vector<ChunkStamp> stamps;
+  std::string payload;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    stamps.push_back({static_cast<int64_t>(i + 1), 0, rows[i]});
+    put64(i + 1, &payload);
+    put64(0, &payload);
+    put64(static_cast<uint64_t>(rows[i]), &payload);
+  }
+  payload.append(payload_rows * (8 + 4 * static_cast<uint64_t>(dims)), '\0');
+  std::string header(kIndexFileMagic, sizeof kIndexFileMagic);
+  const uint32_t words[2] = {kIndexFileVersion, static_cast<uint32_t>(dims)};
+  for (uint32_t w : words)
+    for (int i = 0; i < 4; ++i) header.push_back(static_cast<char>(w >> (8 * i)));
+  put64(count, &header);
+  put64(rows.size(), &header);
+  put64(SourceChecksum(stamps), &header);
+  put64(kTag, &header);
+  put64(Fnv1a64Of(payload.data(), payload.size()), &header);
+  put64(Fnv1a64Of(header.data(), header.size()), &header);
+  return header + payload;
+}
+
+// Issue 15 item 4: chunk row counts whose uint64 sum wraps to the header's
+// count passed every check, then sized the chunks' vectors from the file
+// (abort, or a heap over-read under AddressSanitizer).
+TEST_F(IndexFileTest, ChunkRowsWhoseSumWrapsAreDataLoss) {
+  const int64_t huge = std::numeric_limits<int64_t>::max();
+  // (2^63 - 1) + (2^63 - 1) + 3 = 2^64 + 1: wraps to the one row present.
+  const std::string path = Path("wrap.idx");
+  WriteFile(path, CraftedIndexFile(3, 1, {huge, huge, 3}, 1));
+  absl::Status s = VectorIndex::Load(path, 3, kTag).status();
+  EXPECT_TRUE(absl::IsDataLoss(s)) << s;
+  EXPECT_NE(s.message().find("rows"), absl::string_view::npos) << s;
+  // One chunk alone larger than the rows of the file.
+  WriteFile(path, CraftedIndexFile(3, 2, {1, huge}, 2));
+  s = VectorIndex::Load(path, 3, kTag).status();
+  EXPECT_TRUE(absl::IsDataLoss(s)) << s;
+  // The crafted layout itself is right: honest counts load.
+  const std::string bytes = CraftedIndexFile(3, 2, {1, 1}, 2);
+  absl::Status honest = VectorIndex::Parse(bytes, "honest", 3, kTag).status();
+  EXPECT_TRUE(absl::IsDataLoss(honest)) << honest;  // zero row ids: not of their chunk
+  EXPECT_NE(honest.message().find("do not match their hash"), absl::string_view::npos)
+      << honest;
 }
 
 // --- Indexes kept in step with a SqliteStore ---

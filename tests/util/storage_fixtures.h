@@ -92,7 +92,7 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
       s.representative = params(2 + 2 * c);
       s.size = 10 * (k + 1);
       s.spread = std::abs(u(rng)) / 1000.0;
-      s.symmetry = k == 0 ? c : -1;
+      s.symmetry = k == 0 && c < shape.symmetries ? c : -1;
       cc.clusters.push_back(s);
     }
     d.classes.push_back(cc);
@@ -124,7 +124,7 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
   d.groups.push_back(g);
   SymmetryGroup mirror;
   mirror.type = GroupType::kMirror;
-  mirror.members = {0};
+  if (shape.symmetries > 0) mirror.members = {0};
   mirror.coverage = 0.5;
   d.groups.push_back(mirror);
   SymmetryGroup revolution;  // a continuous group found from faces
