@@ -5,6 +5,7 @@ add_library(isodex_indexer
   detect_file.cc
   indexer.cc
   model_files.cc
+  model_precheck.cc
   model_work.cc
   progress.cc
   record_wire.cc

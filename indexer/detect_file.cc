@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/descriptors.h"
+#include "indexer/model_precheck.h"
 
 namespace isodex {
 namespace {
@@ -23,7 +24,7 @@ struct Sampled {
 
 absl::StatusOr<Sampled> ReadAndSample(const std::string& path, const SamplingOptions& sampling) {
   const auto t0 = Clock::now();
-  absl::StatusOr<BrepModel> model = BrepModel::Read(path);
+  absl::StatusOr<BrepModel> model = ReadModelFile(path);
   const auto t1 = Clock::now();
   if (!model.ok()) return model.status();
   absl::StatusOr<SampleNet> net = SampleModel(*model, sampling);
@@ -50,6 +51,12 @@ PartRecord RecordOf(const Sampled& s) {
 }
 
 }  // namespace
+
+absl::StatusOr<BrepModel> ReadModelFile(const std::string& path) {
+  absl::Status checked = PrecheckModelFile(path);
+  if (!checked.ok()) return checked;
+  return BrepModel::Read(path);
+}
 
 absl::StatusOr<PartRecord> DetectFile(const std::string& path, const SamplingOptions& sampling,
                                       const DetectOptions& detect,

@@ -23,7 +23,11 @@ struct DetectFileExtras {
   SampleNet* net = nullptr;                    // the net the trace indexes
 };
 
-// Reads and samples the model at `path` and detects its symmetries with
+// PrecheckModelFile (indexer/model_precheck.h), then BrepModel::Read: the
+// way every product command reads a model file (in a worker process).
+absl::StatusOr<BrepModel> ReadModelFile(const std::string& path);
+
+// Reads (ReadModelFile) and samples the model at `path` and detects its symmetries with
 // `detect` (its seed included). Fills model, detection (with read and
 // sample timings; total_ms is the sum of the stages), signatures
 // (SignaturesFromNet), descriptors (core/descriptors.h) and sets status

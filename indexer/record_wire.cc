@@ -333,4 +333,79 @@ absl::StatusOr<PartRecord> DecodeRecordWire(std::string_view bytes) {
   return record;
 }
 
+std::string EncodeMeshWire(const ModelMesh& mesh) {
+  Writer w;
+  w.Raw(mesh.empty_faces);
+  w.Count(mesh.faces.size());
+  for (const FaceMesh& f : mesh.faces) {
+    w.Raw(f.face);
+    for (const auto* points : {&f.positions, &f.normals}) {
+      w.Count(points->size());
+      for (const Eigen::Vector3f& p : *points)
+        for (int i = 0; i < 3; ++i) w.Raw(p[i]);
+    }
+    w.Count(f.triangles.size());
+    for (const auto& t : f.triangles)
+      for (uint32_t v : t) w.Raw(v);
+  }
+  return w.Take();
+}
+
+namespace {
+
+bool ReadFaceMesh(Reader& r, FaceMesh* f) {
+  size_t n = 0;
+  if (!r.Raw(&f->face)) return false;
+  for (auto* points : {&f->positions, &f->normals}) {
+    if (!r.Count(&n, 12)) return false;
+    points->resize(n);
+    for (Eigen::Vector3f& p : *points)
+      if (!r.Raw(&p[0]) || !r.Raw(&p[1]) || !r.Raw(&p[2])) return false;
+  }
+  if (!r.Count(&n, 12)) return false;
+  f->triangles.resize(n);
+  for (auto& t : f->triangles)
+    for (uint32_t& v : t)
+      if (!r.Raw(&v)) return false;
+  return true;
+}
+
+}  // namespace
+
+absl::StatusOr<ModelMesh> DecodeMeshWire(std::string_view bytes, int64_t face_count) {
+  Reader r(bytes);
+  ModelMesh mesh;
+  size_t n = 0;
+  bool ok = r.Raw(&mesh.empty_faces) && r.Count(&n, 4 + 3 * 8);
+  if (ok) {
+    mesh.faces.resize(n);
+    for (FaceMesh& f : mesh.faces)
+      if (!ReadFaceMesh(r, &f)) {
+        ok = false;
+        break;
+      }
+  }
+  if (!ok) return absl::DataLossError("worker mesh truncated or damaged");
+  if (!r.done()) return absl::DataLossError("worker mesh has trailing bytes");
+  if (static_cast<int64_t>(mesh.faces.size()) != face_count)
+    return absl::DataLossError(absl::StrCat("worker mesh has ", mesh.faces.size(),
+                                            " faces, the model ", face_count));
+  for (size_t i = 0; i < mesh.faces.size(); ++i) {
+    const FaceMesh& f = mesh.faces[i];
+    if (f.face != static_cast<int64_t>(i))
+      return absl::DataLossError(absl::StrCat("worker mesh: face ", i, " says it is face ", f.face));
+    if (f.normals.size() != f.positions.size())
+      return absl::DataLossError(absl::StrCat("worker mesh: face ", f.face, " has ",
+                                              f.normals.size(), " normals for ",
+                                              f.positions.size(), " vertices"));
+    for (const auto& t : f.triangles)
+      for (uint32_t v : t)
+        if (v >= f.positions.size())
+          return absl::DataLossError(absl::StrCat("worker mesh: face ", f.face,
+                                                  " has a triangle on vertex ", v, " of ",
+                                                  f.positions.size()));
+  }
+  return mesh;
+}
+
 }  // namespace isodex

@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "absl/status/statusor.h"
+#include "core/occt/tessellation.h"
 #include "storage/part_record.h"
 
 namespace isodex {
@@ -23,6 +24,15 @@ std::string EncodeRecordWire(const PartRecord& record);
 // more than one record, or a count or enum value is impossible, or when
 // the record fails CheckRecordRanges (storage/record_checks.h).
 absl::StatusOr<PartRecord> DecodeRecordWire(std::string_view bytes);
+
+// A model's triangle meshes (core/occt/tessellation.h), for the pictures
+// made from a model read in a worker (isodex report, export, render).
+std::string EncodeMeshWire(const ModelMesh& mesh);
+// Inverse of EncodeMeshWire. DataLoss as DecodeRecordWire, and unless the
+// mesh has one face mesh per face of the model, in order (face_count of
+// them, faces[i].face == i), each triangle on vertices of its face and one
+// normal per vertex.
+absl::StatusOr<ModelMesh> DecodeMeshWire(std::string_view bytes, int64_t face_count);
 
 }  // namespace isodex
 

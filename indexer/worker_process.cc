@@ -97,7 +97,16 @@ std::string SignalName(int signal) {
 }
 
 WorkerProcesses::WorkerProcesses(ModelWork work, WorkerLimits limits)
-    : work_(std::move(work)), limits_(limits) {}
+    : WorkerProcesses(
+          [work = std::move(work)](const std::string& path) -> absl::StatusOr<std::string> {
+            absl::StatusOr<PartRecord> record = work(path);
+            if (!record.ok()) return record.status();
+            return EncodeRecordWire(*record);
+          },
+          limits, /*records=*/true) {}
+
+WorkerProcesses::WorkerProcesses(ModelBytesWork work, WorkerLimits limits, bool records)
+    : work_(std::move(work)), records_(records), limits_(limits) {}
 
 WorkerProcesses::~WorkerProcesses() {
   for (Child& c : children_) {
@@ -183,9 +192,8 @@ void WorkerProcesses::RunChild(const std::string& path, int result_fd, int error
 
   std::string frame;
   try {
-    absl::StatusOr<PartRecord> record = work_(path);
-    frame = record.ok() ? Frame(kKindRecord, EncodeRecordWire(*record))
-                        : Frame(kKindError, ErrorPayload(record.status()));
+    absl::StatusOr<std::string> bytes = work_(path);
+    frame = bytes.ok() ? Frame(kKindRecord, *bytes) : Frame(kKindError, ErrorPayload(bytes.status()));
   } catch (const std::bad_alloc&) {
     frame = Frame(kKindError, ErrorPayload(absl::ResourceExhaustedError(absl::StrCat(
                                   "out of memory (limit ", limits_.max_memory_mb, " MB)"))));
@@ -198,54 +206,83 @@ void WorkerProcesses::RunChild(const std::string& path, int result_fd, int error
   ::_exit(WriteAll(kResultFd, frame.data(), frame.size()) ? 0 : 124);
 }
 
-WorkerResult WorkerProcesses::Finish(Child& c) {
-  WorkerResult out;
+WorkerProcesses::Ended WorkerProcesses::Finish(Child& c) {
+  Ended out;
   out.ticket = c.ticket;
   out.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - c.start).count();
   const std::string tail = LastLine(c.stderr_tail);
   const std::string said = tail.empty() ? "" : absl::StrCat(": ", tail);
   const int status = c.wait_status;
   if (c.timed_out) {
-    out.record = absl::DeadlineExceededError(absl::StrFormat("timed out after %g s", limits_.timeout_s));
+    out.payload = absl::DeadlineExceededError(absl::StrFormat("timed out after %g s", limits_.timeout_s));
     return out;
   }
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
-    out.record = absl::InternalError(
+    out.payload = absl::InternalError(
         absl::StrCat("crashed (signal ", sig, ": ", SignalName(sig), ")", said));
     return out;
   }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   const std::string& r = c.result;
   if (code != 0 || r.size() < kHeaderBytes || std::memcmp(r.data(), kMagic, 4) != 0) {
-    out.record = absl::InternalError(absl::StrCat("worker exited with code ", code,
+    out.payload = absl::InternalError(absl::StrCat("worker exited with code ", code,
                                                   code == 0 ? " without a result" : "", said));
     return out;
   }
   uint64_t size = 0;
   std::memcpy(&size, r.data() + 5, sizeof(size));
   if (r.size() - kHeaderBytes != size) {
-    out.record = absl::InternalError("worker sent an incomplete result");
+    out.payload = absl::InternalError("worker sent an incomplete result");
     return out;
   }
   const std::string_view payload = std::string_view(r).substr(kHeaderBytes);
   if (static_cast<uint8_t>(r[4]) == kKindRecord) {
-    out.record = DecodeRecordWire(payload);
+    out.payload = std::string(payload);
   } else if (payload.size() >= sizeof(int32_t)) {
     int32_t status_code = 0;
     std::memcpy(&status_code, payload.data(), sizeof(status_code));
     std::string message(payload.substr(sizeof(int32_t)));
     if (status_code == 0) status_code = static_cast<int32_t>(absl::StatusCode::kUnknown);
-    out.record = absl::Status(static_cast<absl::StatusCode>(status_code), message);
+    out.payload = absl::Status(static_cast<absl::StatusCode>(status_code), message);
   } else {
-    out.record = absl::InternalError("worker sent a damaged result");
+    out.payload = absl::InternalError("worker sent a damaged result");
   }
   return out;
 }
 
 std::vector<WorkerResult> WorkerProcesses::Wait(int max_wait_ms) {
+  std::vector<WorkerResult> results;
+  for (Ended& e : WaitEnded(max_wait_ms)) {
+    WorkerResult r;
+    r.ticket = e.ticket;
+    r.wall_ms = e.wall_ms;
+    if (!e.payload.ok()) {
+      r.record = e.payload.status();
+    } else if (records_) {
+      r.record = DecodeRecordWire(*e.payload);
+    } else {
+      r.record = absl::InternalError("worker result is not a record");
+    }
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+absl::StatusOr<std::string> RunModelWorker(const std::string& path, ModelBytesWork work,
+                                           const WorkerLimits& limits) {
+  WorkerProcesses worker(std::move(work), limits, /*records=*/false);
+  absl::Status started = worker.Start(0, path);
+  if (!started.ok()) return started;
+  while (true) {
+    std::vector<WorkerProcesses::Ended> ended = worker.WaitEnded(60'000);
+    if (!ended.empty()) return std::move(ended.front().payload);
+  }
+}
+
+std::vector<WorkerProcesses::Ended> WorkerProcesses::WaitEnded(int max_wait_ms) {
   const Clock::time_point until = Clock::now() + std::chrono::milliseconds(max_wait_ms);
-  std::vector<WorkerResult> done;
+  std::vector<Ended> done;
   while (!children_.empty()) {
     const Clock::time_point now = Clock::now();
     bool awaiting_exit = false;

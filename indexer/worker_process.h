@@ -31,6 +31,10 @@ namespace isodex {
 // failed.
 using ModelWork = std::function<absl::StatusOr<PartRecord>(const std::string& path)>;
 
+// The work of one model whose result is bytes in the caller's own
+// encoding (a record and a mesh, a summary): what RunModelWorker runs.
+using ModelBytesWork = std::function<absl::StatusOr<std::string>(const std::string& path)>;
+
 struct WorkerLimits {
   // Wall-clock limit per model; the child is killed (SIGKILL) past it.
   // 0 = none. Default 300 s.
@@ -72,6 +76,15 @@ class WorkerProcesses {
   int running() const { return static_cast<int>(children_.size()); }
 
  private:
+  friend absl::StatusOr<std::string> RunModelWorker(const std::string& path,
+                                                    ModelBytesWork work,
+                                                    const WorkerLimits& limits);
+  // A child that ended: its payload (the work's bytes) or why it failed.
+  struct Ended {
+    int64_t ticket = 0;
+    absl::StatusOr<std::string> payload;
+    double wall_ms = 0.0;
+  };
   struct Child {
     int64_t ticket = 0;
     pid_t pid = -1;
@@ -85,13 +98,24 @@ class WorkerProcesses {
     bool exited = false;
     int wait_status = 0;
   };
+  WorkerProcesses(ModelBytesWork work, WorkerLimits limits, bool records);
   [[noreturn]] void RunChild(const std::string& path, int result_fd, int error_fd);
-  WorkerResult Finish(Child& child);
+  Ended Finish(Child& child);
+  std::vector<Ended> WaitEnded(int max_wait_ms);
 
-  ModelWork work_;
+  ModelBytesWork work_;
+  bool records_ = true;  // the payloads are EncodeRecordWire (ModelWork)
   WorkerLimits limits_;
   std::vector<Child> children_;
 };
+
+// Runs `work` on `path` in one worker process under `limits` and waits for
+// it: the bytes the work returned, or why it failed (the work's own error,
+// or one of those of WorkerResult::record: "timed out after S s", a
+// crash, out of memory). For the commands that read one model; the same
+// fork safety as WorkerProcesses. Unavailable when fork or pipe fails.
+absl::StatusOr<std::string> RunModelWorker(const std::string& path, ModelBytesWork work,
+                                           const WorkerLimits& limits);
 
 // "SIGSEGV" for 11 and so on; "signal N" when unnamed.
 std::string SignalName(int signal);

@@ -14,6 +14,10 @@ target_include_directories(isodex_test_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(isodex_test_util PUBLIC ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(isodex_test_util PUBLIC absl::status absl::statusor absl::strings)
 
+# Malformed copies of real model files (plain C++).
+add_library(isodex_model_mutants STATIC model_mutants.cc)
+target_include_directories(isodex_model_mutants PUBLIC ${PROJECT_SOURCE_DIR})
+
 # Sampling a shape built in memory; a part record of it (no detection).
 add_library(isodex_test_sampling STATIC sampled_shape.cc)
 target_link_libraries(isodex_test_sampling PUBLIC isodex_occt isodex_storage)
