@@ -330,6 +330,8 @@ std::optional<std::string> StepCheck::Atom(StepValue* out) {
          !std::isspace(static_cast<unsigned char>(s_[p_])))
     ++p_;
   const absl::string_view token = s_.substr(b, p_ - b);
+  if (token.empty())  // a stray ')', '=' or ';': no progress otherwise
+    return absl::StrCat("unexpected '", s_.substr(p_, 1), "' in a STEP entity");
   if (auto e = ExtremeNumber(token)) return e;
   double v = 0;
   if (!token.empty() && (std::isdigit(static_cast<unsigned char>(token[0])) || token[0] == '-' ||

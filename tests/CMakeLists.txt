@@ -124,6 +124,9 @@ target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)
 # --- malformed models (issue 15 item 12) ---
 isodex_test(model_precheck_test SOURCES model_precheck_test.cc
   LIBS isodex_indexer isodex_eval_models isodex_test_util)
+isodex_test(model_commands_test SOURCES model_commands_test.cc
+  LIBS isodex_storage isodex_eval_models isodex_model_mutants isodex_test_util)
+add_dependencies(model_commands_test isodex)
 # Mutants of real model files for scripts/fuzz-models (not in ctest).
 add_executable(model_mutants_tool model_mutants_tool.cc)
 target_link_libraries(model_mutants_tool PRIVATE isodex_model_mutants)

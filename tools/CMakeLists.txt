@@ -9,6 +9,7 @@ add_library(isodex_cli
   gltf_export.cc
   index_command.cc
   inspect_command.cc
+  isolated_model.cc
   loadtest_command.cc
   model_input.cc
   output.cc

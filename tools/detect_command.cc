@@ -13,6 +13,7 @@
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
+#include "tools/isolated_model.h"
 #include "tools/detection_json.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
@@ -74,6 +75,7 @@ Args DetectArgs() {
   AddOrientationOption(args);
   args.Flag("no-timings", "write every timing as 0 (byte-identical JSON for the same seed)");
   AddSamplingOptions(args);
+  AddWorkerOptions(args);
   return args;
 }
 
@@ -119,8 +121,9 @@ absl::Status RunDetect(int argc, char** argv) {
   options.clustering = *clustering;
   options.votes.orientation.method = *orientation;
 
+  ISODEX_ASSIGN_OR_RETURN(const WorkerLimits limits, GetWorkerLimits(args));
   ISODEX_ASSIGN_OR_RETURN(const PartRecord record,
-                          DetectFile(args.positional()[0], *sampling, options));
+                          DetectInWorker(args.positional()[0], *sampling, options, limits));
   if (auto target = args.Get("json")) {
     const nlohmann::json j =
         DetectionJson(record.model, record.detection, !args.Has("no-timings"));

@@ -16,6 +16,7 @@
 #include "tools/model_input.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
+#include "tools/isolated_model.h"
 #include "tools/output.h"
 
 namespace isodex::cli {
@@ -32,6 +33,7 @@ Args InspectArgs() {
   args.Option("json", "FILE|-", "also write the summary as JSON to FILE, or to stdout with -"
               " (the text summary is then not printed)");
   AddSamplingOptions(args);
+  AddWorkerOptions(args);
   return args;
 }
 
@@ -151,15 +153,25 @@ absl::Status RunInspect(int argc, char** argv) {
     return UsageError("expects exactly one MODEL argument (see isodex inspect --help)");
   absl::StatusOr<SamplingOptions> options = GetSamplingOptions(args);
   if (!options.ok()) return AsUsageError(options.status());
-  ISODEX_ASSIGN_OR_RETURN(const SampledModel sampled,
-                          ReadAndSample(args.positional()[0], *options));
-  const NetSummary summary = SummariseNet(sampled.model.info(), sampled.net);
+  ISODEX_ASSIGN_OR_RETURN(const WorkerLimits limits, GetWorkerLimits(args));
+  // Read and summarised in a worker; the summary comes back.
+  const SamplingOptions sampling = *options;
+  ISODEX_ASSIGN_OR_RETURN(
+      const nlohmann::json out,
+      RunJsonInWorker(
+          args.positional()[0],
+          [&sampling](const std::string& path) -> absl::StatusOr<nlohmann::json> {
+            ISODEX_ASSIGN_OR_RETURN(const SampledModel sampled, ReadAndSample(path, sampling));
+            const NetSummary summary = SummariseNet(sampled.model.info(), sampled.net);
+            return nlohmann::json{{"json", InspectJson(sampled, summary)},
+                                  {"text", InspectSummary(sampled, summary, sampling.seed)}};
+          },
+          limits));
   if (auto target_path = args.Get("json")) {
-    ISODEX_RETURN_IF_ERROR(
-        WriteText(*target_path, InspectJson(sampled, summary).dump(2) + "\n"));
+    ISODEX_RETURN_IF_ERROR(WriteText(*target_path, out["json"].dump(2) + "\n"));
     if (*target_path == "-") return absl::OkStatus();
   }
-  std::cout << InspectSummary(sampled, summary, options->seed);
+  std::cout << out["text"].get<std::string>();
   return absl::OkStatus();
 }
 

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "indexer/detect_file.h"
+
 namespace isodex::cli {
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -41,7 +43,7 @@ absl::StatusOr<SamplingOptions> GetSamplingOptions(const Args& args) {
 absl::StatusOr<SampledModel> ReadAndSample(const std::string& path,
                                            const SamplingOptions& options) {
   const auto t0 = Clock::now();
-  absl::StatusOr<BrepModel> model = BrepModel::Read(path);
+  absl::StatusOr<BrepModel> model = ReadModelFile(path);
   const auto t1 = Clock::now();
   if (!model.ok()) return model.status();
   SamplingStats stats;

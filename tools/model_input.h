@@ -28,7 +28,8 @@ struct SampledModel {
   double sample_ms = 0.0;
 };
 
-// Reads `path` and samples it; errors name the file.
+// Reads `path` (ReadModelFile: pre-checked) and samples it; errors name
+// the file. Runs OpenCASCADE: call it in a worker (tools/isolated_model.h).
 absl::StatusOr<SampledModel> ReadAndSample(const std::string& path,
                                            const SamplingOptions& options);
 

@@ -1,6 +1,8 @@
 #include "tools/picture_input.h"
 
+#include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -8,37 +10,70 @@
 #include "core/occt/brep_model.h"
 #include "core/status_macros.h"
 #include "indexer/detect_file.h"
+#include "indexer/record_wire.h"
 #include "indexer/sha256.h"
 #include "storage/sqlite_store.h"
 #include "tools/command_status.h"
+#include "tools/isolated_model.h"
 #include "tools/model_input.h"
 #include "tools/report_html.h"
 
 namespace isodex::cli {
 namespace {
 
-absl::StatusOr<Picture> Finish(std::string name, const BrepModel& model, ModelInfo info,
-                               Detection detection, const PictureOptions& options) {
-  absl::StatusOr<ModelMesh> mesh = TessellateModel(model, options.tessellation);
-  if (!mesh.ok()) return mesh.status();
+// The picture of a model read in a worker: its description, detection and
+// mesh (the mesh decoded against the model's face count).
+Picture Assemble(std::string name, ModelInfo info, Detection detection, ModelMesh mesh) {
   Picture p;
   p.name = std::move(name);
   p.info = std::move(info);
   p.detection = std::move(detection);
-  p.mesh = *std::move(mesh);
+  p.mesh = std::move(mesh);
   p.scene = BuildScene(p.info, p.detection, p.mesh);
   return p;
+}
+
+// The worker's answer for a model file: the record's wire, then the mesh's.
+std::string RecordAndMesh(const PartRecord& record, const ModelMesh& mesh) {
+  const std::string r = EncodeRecordWire(record);
+  const uint64_t n = r.size();
+  return std::string(reinterpret_cast<const char*>(&n), sizeof n) + r + EncodeMeshWire(mesh);
+}
+
+absl::StatusOr<std::pair<PartRecord, ModelMesh>> DecodeRecordAndMesh(std::string_view bytes) {
+  uint64_t n = 0;
+  if (bytes.size() < sizeof n) return absl::DataLossError("worker picture truncated");
+  std::memcpy(&n, bytes.data(), sizeof n);
+  if (n > bytes.size() - sizeof n) return absl::DataLossError("worker picture truncated");
+  ISODEX_ASSIGN_OR_RETURN(PartRecord record, DecodeRecordWire(bytes.substr(sizeof n, n)));
+  ISODEX_ASSIGN_OR_RETURN(
+      ModelMesh mesh,
+      DecodeMeshWire(bytes.substr(sizeof n + n), static_cast<int64_t>(record.model.faces.size())));
+  return std::make_pair(std::move(record), std::move(mesh));
 }
 
 }  // namespace
 
 absl::StatusOr<Picture> LoadModelPicture(const std::string& path, const PictureOptions& options) {
-  std::optional<BrepModel> model;
-  DetectFileExtras extras;
-  extras.model = &model;
-  absl::StatusOr<PartRecord> record = DetectFile(path, options.sampling, options.detect, extras);
-  if (!record.ok()) return record.status();
-  return Finish(path, *model, std::move(record->model), std::move(record->detection), options);
+  ISODEX_ASSIGN_OR_RETURN(
+      const std::string bytes,
+      RunInWorker(
+          path,
+          [&options](const std::string& p) -> absl::StatusOr<std::string> {
+            std::optional<BrepModel> model;
+            DetectFileExtras extras;
+            extras.model = &model;
+            ISODEX_ASSIGN_OR_RETURN(const PartRecord record,
+                                    DetectFile(p, options.sampling, options.detect, extras));
+            ISODEX_ASSIGN_OR_RETURN(const ModelMesh mesh,
+                                    TessellateModel(*model, options.tessellation));
+            return RecordAndMesh(record, mesh);
+          },
+          options.limits));
+  absl::StatusOr<std::pair<PartRecord, ModelMesh>> got = DecodeRecordAndMesh(bytes);
+  if (!got.ok()) return absl::DataLossError(absl::StrCat(path, ": ", got.status().message()));
+  return Assemble(path, std::move(got->first.model), std::move(got->first.detection),
+                  std::move(got->second));
 }
 
 absl::StatusOr<Picture> LoadStoredPicture(const std::string& db, const std::string& part_id,
@@ -66,13 +101,27 @@ absl::StatusOr<Picture> LoadStoredPicture(const std::string& db, const std::stri
         "part '", part_id, "': its source file ", r.source_path,
         " changed since it was indexed (sha256 ", *sha, ", stored ", r.sha256,
         "); re-index it with isodex index"));
-  absl::StatusOr<BrepModel> model = BrepModel::Read(r.source_path);
-  if (!model.ok()) return model.status();
-  if (model->face_count() != static_cast<int>(r.model.faces.size()))
-    return absl::FailedPreconditionError(absl::StrCat(
-        "part '", part_id, "': ", r.source_path, " now reads as ", model->face_count(),
-        " faces, the stored detection has ", r.model.faces.size()));
-  return Finish(part_id, *model, r.model, r.detection, options);
+  const int64_t faces = static_cast<int64_t>(r.model.faces.size());
+  // The source file is read again, in a worker, for the mesh only.
+  ISODEX_ASSIGN_OR_RETURN(
+      const std::string bytes,
+      RunInWorker(
+          r.source_path,
+          [&](const std::string& path) -> absl::StatusOr<std::string> {
+            ISODEX_ASSIGN_OR_RETURN(const BrepModel model, ReadModelFile(path));
+            if (model.face_count() != faces)
+              return absl::FailedPreconditionError(
+                  absl::StrCat("part '", part_id, "': ", path, " now reads as ",
+                               model.face_count(), " faces, the stored detection has ", faces));
+            ISODEX_ASSIGN_OR_RETURN(const ModelMesh mesh,
+                                    TessellateModel(model, options.tessellation));
+            return EncodeMeshWire(mesh);
+          },
+          options.limits));
+  absl::StatusOr<ModelMesh> mesh = DecodeMeshWire(bytes, faces);
+  if (!mesh.ok())
+    return absl::DataLossError(absl::StrCat(r.source_path, ": ", mesh.status().message()));
+  return Assemble(part_id, r.model, r.detection, *std::move(mesh));
 }
 
 void AddSimilarOptions(Args& args) {
@@ -157,7 +206,8 @@ void AddMatch(const SimilarResult& r, const Picture& query, const std::string& d
 
 }  // namespace
 
-absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture) {
+absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture,
+                                           const WorkerLimits& limits) {
   if (!args.Has("similar")) return PictureReport(picture);
   const std::optional<std::string> db = args.Get("db");
   if (!db) return UsageError("--similar needs a stored part: PART_ID --db FILE");
@@ -169,6 +219,7 @@ absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& pict
 
   PictureOptions options;
   options.tessellation.relative_deflection = *deflection;
+  options.limits = limits;
   nlohmann::json parts = nlohmann::json::array();
   parts.push_back(ReportPartJson(picture.name, picture.info, picture.detection, picture.mesh,
                                  picture.scene));

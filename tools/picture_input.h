@@ -14,6 +14,7 @@
 #include "core/model_info.h"
 #include "core/occt/sampler.h"
 #include "core/occt/tessellation.h"
+#include "indexer/worker_process.h"
 #include "tools/args.h"
 #include "tools/report_scene.h"
 
@@ -23,6 +24,8 @@ struct PictureOptions {
   SamplingOptions sampling;
   DetectOptions detect;
   TessellationOptions tessellation;
+  // The worker that reads the model (tools/isolated_model.h).
+  WorkerLimits limits;
 };
 
 struct Picture {
@@ -33,10 +36,12 @@ struct Picture {
   ReportScene scene;
 };
 
-// Reads, samples, detects and meshes a model file. Errors name the file.
+// Reads, samples, detects and meshes a model file, in a worker process.
+// Errors name the file.
 absl::StatusOr<Picture> LoadModelPicture(const std::string& path, const PictureOptions& options);
 
-// The stored part `part_id` of the database `db`: NotFound for an unknown
+// The stored part `part_id` of the database `db` (its source file read and
+// meshed in a worker process): NotFound for an unknown
 // part; FailedPrecondition when it failed to index, when its source file
 // is gone, or when the file's sha256 differs from the stored one (the
 // stored face numbers may no longer match), or its face count does.
@@ -50,9 +55,11 @@ nlohmann::json PictureReport(const Picture& picture);
 void AddSimilarOptions(Args& args);
 
 // The isodex.report/1 JSON of `picture` (and, with --similar, of its
-// closest parts in the --db database). A usage error (IsUsageError) for
-// --similar without --db or a bad --top or --deflection.
-absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture);
+// closest parts in the --db database, each read under `limits`). A usage
+// error (IsUsageError) for --similar without --db or a bad --top or
+// --deflection.
+absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& picture,
+                                           const WorkerLimits& limits);
 
 }  // namespace isodex::cli
 

@@ -19,6 +19,7 @@
 #include "tools/command_status.h"
 #include "tools/commands.h"
 #include "tools/gltf_export.h"
+#include "tools/isolated_model.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
 #include "tools/picture_input.h"
@@ -51,7 +52,8 @@ std::optional<absl::Status> ParsePictureArgs(Args& args, int argc, char** argv,
   return std::nullopt;
 }
 
-void AddInputOptions(Args& args) {
+// `timeout_help` as AddWorkerOptions.
+void AddInputOptions(Args& args, const std::string& timeout_help = "") {
   args.Option("output", "FILE", "the file to write (also -o FILE)");
   args.Option("db", "FILE", "read PART_ID's stored detection from this database");
   args.Option("deflection", "REL", "mesh chordal deflection relative to the model's diagonal",
@@ -59,6 +61,7 @@ void AddInputOptions(Args& args) {
   args.Option("clustering", "METHOD", "as isodex detect (model files only)", "spectral");
   AddOrientationOption(args);
   AddSamplingOptions(args);
+  AddWorkerOptions(args, timeout_help);
 }
 
 // Everything after the options: the input, its detection, mesh and scene.
@@ -71,9 +74,12 @@ absl::StatusOr<Picture> LoadFromArgs(const Args& args) {
       ParseClustering(args.GetOr("clustering", "spectral"));
   absl::StatusOr<OrientationMethod> orientation =
       ParseOrientation(args.GetOr("orientation", "combined"));
-  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
-      {sampling.status(), deflection.status(), clustering.status(), orientation.status()})));
+  absl::StatusOr<WorkerLimits> limits = GetWorkerLimits(args);
+  ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({sampling.status(), deflection.status(),
+                                                  clustering.status(), orientation.status(),
+                                                  limits.status()})));
   options.sampling = *sampling;
+  options.limits = *limits;
   options.detect.seed = sampling->seed;
   options.detect.clustering = *clustering;
   options.detect.votes.orientation.method = *orientation;
@@ -116,7 +122,8 @@ absl::Status RunReport(int argc, char** argv) {
   if (std::optional<absl::Status> done = ParsePictureArgs(args, argc, av.data(), false))
     return *done;
   ISODEX_ASSIGN_OR_RETURN(const Picture picture, LoadFromArgs(args));
-  ISODEX_ASSIGN_OR_RETURN(const nlohmann::json report, BuildReport(args, picture));
+  ISODEX_ASSIGN_OR_RETURN(const WorkerLimits limits, GetWorkerLimits(args));
+  ISODEX_ASSIGN_OR_RETURN(const nlohmann::json report, BuildReport(args, picture, limits));
   const std::string html = ReportHtml(report);
   const std::string out = *args.Get("output");
   ISODEX_RETURN_IF_ERROR(WriteText(out, html));
@@ -162,14 +169,15 @@ Args RenderArgs() {
             "as isodex report does, or an existing REPORT.html), taken by headless Chromium\n"
             "(Debian's chromium package; WebGL on SwiftShader, no GPU or display needed).");
   args.Positional("MODEL|PART_ID|REPORT.html", "model file, part id or a report from isodex report");
-  AddInputOptions(args);
+  AddInputOptions(args,
+                  "give up on reading the model (in a worker process) and on the browser\n"
+                  "                          after S seconds each");
   AddSimilarOptions(args);
   args.Option("width", "W", "picture width in pixels", "1200");
   args.Option("height", "H", "picture height in pixels", "900");
   args.Flag("no-legend", "leave out the overlay naming the model and its symmetries");
   args.Option("select", "N", "highlight symmetry N instead of the overview");
   args.Option("chromium", "PATH", "the browser binary", "$ISODEX_CHROMIUM, else chromium on PATH");
-  args.Option("timeout", "S", "give up on the browser after S seconds", "120");
   return args;
 }
 
@@ -179,7 +187,7 @@ absl::StatusOr<std::pair<ChromiumOptions, int64_t>> GetRenderOptions(const Args&
   absl::StatusOr<int64_t> width = args.GetInt("width", 1200, 16, 8192);
   absl::StatusOr<int64_t> height = args.GetInt("height", 900, 16, 8192);
   absl::StatusOr<int64_t> select = args.GetInt("select", -1, -1, INT32_MAX);
-  absl::StatusOr<double> timeout = args.GetDouble("timeout", 120, 1, 3600);
+  absl::StatusOr<double> timeout = args.GetDouble("timeout", kDefaultModelTimeoutS, 1, 86400);
   ISODEX_RETURN_IF_ERROR(AsUsageError(
       FirstError({width.status(), height.status(), select.status(), timeout.status()})));
   ChromiumOptions browser;
@@ -195,7 +203,8 @@ absl::StatusOr<std::pair<ChromiumOptions, int64_t>> GetRenderOptions(const Args&
 // picture, for the browser to open; returns its path.
 absl::StatusOr<std::string> WriteRenderPage(const Args& args) {
   ISODEX_ASSIGN_OR_RETURN(const Picture picture, LoadFromArgs(args));
-  ISODEX_ASSIGN_OR_RETURN(const nlohmann::json report, BuildReport(args, picture));
+  ISODEX_ASSIGN_OR_RETURN(const WorkerLimits limits, GetWorkerLimits(args));
+  ISODEX_ASSIGN_OR_RETURN(const nlohmann::json report, BuildReport(args, picture, limits));
   const std::string page = *args.Get("output") + ".report.html";
   ISODEX_RETURN_IF_ERROR(WriteText(page, ReportHtml(report)));
   return page;

@@ -18,6 +18,7 @@
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
+#include "tools/isolated_model.h"
 #include "tools/detection_json.h"
 #include "tools/model_input.h"
 #include "tools/similar_json.h"
@@ -111,6 +112,7 @@ Args SimilarArgs() {
   args.Positional("PART_ID", "a part of the store (or --file MODEL)");
   args.Option("db", "FILE", "the store (isodex index --db FILE)");
   args.Option("file", "MODEL", "query with a model file that is not in the store");
+  AddWorkerOptions(args, "with --file: give up on reading MODEL after S seconds (a worker reads it)");
   args.Option("faces", "LIST",
               "comma-separated face indices of the query: find parts containing a patch\n"
               "                          like these faces (a feature search)");
@@ -169,7 +171,8 @@ absl::StatusOr<PartRecord> SampleQueryFile(const Args& args, PartStore& store) {
       sampling = *given;
       break;
     }
-  ISODEX_ASSIGN_OR_RETURN(PartRecord uploaded, SampleFile(*args.Get("file"), sampling));
+  ISODEX_ASSIGN_OR_RETURN(const WorkerLimits limits, GetWorkerLimits(args));
+  ISODEX_ASSIGN_OR_RETURN(PartRecord uploaded, SampleInWorker(*args.Get("file"), sampling, limits));
   uploaded.source_path = *args.Get("file");
   return uploaded;
 }

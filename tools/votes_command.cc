@@ -14,6 +14,7 @@
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
+#include "tools/isolated_model.h"
 #include "tools/model_input.h"
 #include "tools/output.h"
 
@@ -67,6 +68,7 @@ Args VotesArgs() {
   args.Option("tolerance", "X", "relative curvature tolerance of pairing", "0.05");
   args.Option("max-partners", "N", "partners per pairing point at most", "20");
   AddSamplingOptions(args);
+  AddWorkerOptions(args);
   return args;
 }
 
@@ -144,6 +146,25 @@ VotesOutput DescribeVotes(const SampledModel& sampled, const std::vector<Vote>& 
   return o;
 }
 
+// The votes of a sampled model, described: {"json": isodex.votes/1 (with
+// every vote when `all`), "text": the table}.
+nlohmann::json DescribeModelVotes(const SampledModel& sampled, const VoteOptions& options,
+                                  const std::string& orientation, bool all) {
+  const ModelInfo& info = sampled.model.info();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Vote> votes =
+      ComputeVotesWithin(sampled.net, info.centroid, info.diagonal, options);
+  const double vote_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  VotesOutput output = DescribeVotes(sampled, votes, orientation, vote_ms);
+  if (all) {
+    nlohmann::json every = nlohmann::json::array();
+    for (const Vote& v : votes) every.push_back(VoteJson(v));
+    output.json["all_votes"] = every;
+  }
+  return {{"json", output.json}, {"text", output.text}};
+}
+
 }  // namespace
 
 absl::Status RunVotes(int argc, char** argv) {
@@ -151,22 +172,21 @@ absl::Status RunVotes(int argc, char** argv) {
   if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
   if (args.positional().size() != 1) return UsageError("expects exactly one MODEL argument");
   ISODEX_ASSIGN_OR_RETURN(const VotesSettings settings, GetVotesSettings(args));
-  ISODEX_ASSIGN_OR_RETURN(const SampledModel sampled,
-                          ReadAndSample(args.positional()[0], settings.sampling));
-  const ModelInfo& info = sampled.model.info();
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Vote> votes =
-      ComputeVotesWithin(sampled.net, info.centroid, info.diagonal, settings.votes);
-  const double vote_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-
-  VotesOutput output =
-      DescribeVotes(sampled, votes, args.GetOr("orientation", "combined"), vote_ms);
-  if (args.Has("all")) {
-    nlohmann::json all = nlohmann::json::array();
-    for (const Vote& v : votes) all.push_back(VoteJson(v));
-    output.json["all_votes"] = all;
-  }
+  ISODEX_ASSIGN_OR_RETURN(const WorkerLimits limits, GetWorkerLimits(args));
+  const std::string orientation = args.GetOr("orientation", "combined");
+  const bool all = args.Has("all");
+  // Read, paired and described in a worker; the description comes back.
+  ISODEX_ASSIGN_OR_RETURN(
+      const nlohmann::json out,
+      RunJsonInWorker(
+          args.positional()[0],
+          [&](const std::string& path) -> absl::StatusOr<nlohmann::json> {
+            ISODEX_ASSIGN_OR_RETURN(const SampledModel sampled,
+                                    ReadAndSample(path, settings.sampling));
+            return DescribeModelVotes(sampled, settings.votes, orientation, all);
+          },
+          limits));
+  VotesOutput output{out["json"], out["text"].get<std::string>()};
   if (auto target = args.Get("json")) {
     ISODEX_RETURN_IF_ERROR(WriteText(*target, output.json.dump(2) + "\n"));
     if (*target == "-") return absl::OkStatus();
