@@ -43,6 +43,33 @@ add_subdirectory(proto)
 add_subdirectory(tools)
 add_subdirectory(eval)
 
+# The fuzz targets (fuzz/, libFuzzer): a project of their own, built with
+# clang when clang++ and its libFuzzer work, else left out (the inputs that
+# once crashed them are still replayed by tests/fuzz_inputs_test).
+set(ISODEX_FUZZ_TARGETS record_wire_fuzz signature_blob_fuzz index_file_fuzz model_precheck_fuzz)
+find_program(ISODEX_CLANGXX NAMES clang++ clang++-14)
+set(ISODEX_FUZZ OFF)
+if(ISODEX_CLANGXX)
+  set(probe ${CMAKE_BINARY_DIR}/fuzz-probe)
+  file(WRITE ${probe}.cc
+       "extern \"C\" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }\n")
+  execute_process(COMMAND ${ISODEX_CLANGXX} -fsanitize=fuzzer,address,undefined ${probe}.cc
+                          -o ${probe} RESULT_VARIABLE probe_rc OUTPUT_QUIET ERROR_QUIET)
+  if(probe_rc EQUAL 0)
+    set(ISODEX_FUZZ ON)
+  endif()
+endif()
+message(STATUS "isodex fuzz targets (clang + libFuzzer): ${ISODEX_FUZZ}")
+if(ISODEX_FUZZ)
+  include(ExternalProject)
+  ExternalProject_Add(isodex_fuzz
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}/fuzz
+    BINARY_DIR ${PROJECT_BINARY_DIR}/fuzz
+    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${ISODEX_CLANGXX} -DCMAKE_BUILD_TYPE=Release
+    BUILD_ALWAYS ON
+    INSTALL_COMMAND "")
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

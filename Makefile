@@ -1,9 +1,10 @@
 # isodex: the two commands a new user needs are `make demo` and `make test`.
 BUILD_DIR ?= build
+SANITIZE_DIR ?= build-asan
 JOBS      ?= 2
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test sanitize fuzz demo bench clean
 
 all: build
 
@@ -19,6 +20,15 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 1500
 
+# The data-path unit tests under AddressSanitizer and UBSan, in their own
+# build folder (scripts/sanitize; docs/security.md lists them).
+sanitize: deps
+	@JOBS=$(JOBS) scripts/sanitize $(SANITIZE_DIR)
+
+# Each fuzz target (fuzz/, clang + libFuzzer) for 60 s (FUZZ_SECONDS).
+fuzz: build
+	@scripts/fuzz $(BUILD_DIR)
+
 demo: build
 	@scripts/demo $(BUILD_DIR)
 
@@ -26,4 +36,4 @@ bench: build
 	@scripts/bench $(BUILD_DIR)
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(SANITIZE_DIR)

@@ -73,7 +73,8 @@ void CheckModel(const ModelInfo& m, Checker& c) {
     c.Expect(std::isfinite(f.area) && f.area >= 0,
              [&] { return absl::StrCat("face ", i, " has area ", f.area); });
   }
-  for (const auto& [a, b] : m.adjacency) {
+  for (const std::pair<int32_t, int32_t>& pair : m.adjacency) {
+    const int32_t a = pair.first, b = pair.second;
     if (!c.InRange(a, faces, "adjacent face") || !c.InRange(b, faces, "adjacent face")) break;
     if (!c.Expect(a != b, [&] { return absl::StrCat("face ", a, " adjacent to itself"); })) break;
   }

@@ -121,6 +121,19 @@ isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc
 add_executable(label_symmetry_tool label_tool.cc)
 target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)
 
+# --- fuzzing (issue 15): the inputs that once crashed a fuzz target, in
+# this build; and, when clang and libFuzzer work (../CMakeLists.txt), a
+# 10-second run of each fuzz target ---
+isodex_test(fuzz_inputs_test SOURCES fuzz_inputs_test.cc
+  LIBS isodex_indexer isodex_storage isodex_test_util)
+if(ISODEX_FUZZ)
+  foreach(target ${ISODEX_FUZZ_TARGETS})
+    add_test(NAME fuzz_smoke_${target}
+             COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz-run ${PROJECT_BINARY_DIR}/fuzz ${target} 10)
+    set_tests_properties(fuzz_smoke_${target} PROPERTIES TIMEOUT 120)
+  endforeach()
+endif()
+
 # --- malformed models (issue 15 item 12) ---
 isodex_test(model_precheck_test SOURCES model_precheck_test.cc
   LIBS isodex_indexer isodex_eval_models isodex_test_util)

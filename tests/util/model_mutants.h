@@ -1,5 +1,5 @@
 // Malformed copies of real model files (STEP, IGES, BREP text) for the
-// reader-isolation tests and scripts/fuzz-models: truncations, byte flips,
+// reader-isolation tests and model_mutants_tool: truncations, byte flips,
 // extreme numbers, dropped and repeated lines, absurd counts. Generated at
 // run time from a seed, never committed.
 #ifndef ISODEX_TESTS_UTIL_MODEL_MUTANTS_H_
