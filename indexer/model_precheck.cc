@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -118,7 +119,8 @@ std::optional<std::string> BrepCheck::Sections(size_t* tshapes_line) {
       return std::nullopt;
     }
   }
-  return std::string("BREP file has no TShapes section (truncated or not a BREP file)");
+  return std::string(
+      "not a readable OpenCASCADE BREP file: it has no TShapes section (truncated?)");
 }
 
 std::optional<std::string> BrepCheck::Index(absl::string_view field, absl::string_view section,
@@ -307,7 +309,7 @@ void StepCheck::Blank() {
 
 std::optional<std::string> StepCheck::Atom(StepValue* out) {
   Blank();
-  if (p_ >= s_.size()) return std::string("STEP file ends inside an entity");
+  if (p_ >= s_.size()) return std::string("truncated STEP file (it ends inside an entity)");
   const char c = s_[p_];
   if (c == '\'') {  // a string; '' inside is a quote
     for (++p_; p_ < s_.size(); ++p_)
@@ -319,7 +321,7 @@ std::optional<std::string> StepCheck::Atom(StepValue* out) {
           return std::nullopt;
         }
       }
-    return std::string("STEP file ends inside a string");
+    return std::string("truncated STEP file (it ends inside a string)");
   }
   if (c == '(') {
     ++p_;
@@ -356,7 +358,7 @@ std::optional<std::string> StepCheck::List(StepValue* out, int depth) {
   out->list = true;
   while (true) {
     Blank();
-    if (p_ >= s_.size()) return std::string("STEP file ends inside a list");
+    if (p_ >= s_.size()) return std::string("truncated STEP file (it ends inside a list)");
     if (s_[p_] == ')') {
       ++p_;
       return std::nullopt;
@@ -450,7 +452,7 @@ std::optional<std::string> StepCheck::Instance() {
   StepValue top;
   while (true) {
     Blank();
-    if (p_ >= s_.size()) return std::string("STEP file ends inside an entity");
+    if (p_ >= s_.size()) return std::string("truncated STEP file (it ends inside an entity)");
     if (s_[p_] == ';') {
       ++p_;
       break;
@@ -505,8 +507,11 @@ absl::Status PrecheckModelBytes(std::string_view bytes_in, ModelFormat format,
 absl::Status PrecheckModelFile(const std::string& path) {
   const std::optional<ModelFormat> format = FormatFromExtension(path);
   if (!format || *format == ModelFormat::kIges) return absl::OkStatus();
+  // What cannot be read as a file is left to BrepModel::Read's messages.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return absl::OkStatus();
   std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the model file"));
+  if (!in) return absl::OkStatus();
   std::ostringstream text;
   text << in.rdbuf();
   return PrecheckModelBytes(text.str(), *format, path);

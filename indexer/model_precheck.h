@@ -38,9 +38,9 @@ inline constexpr int kMaxBSplineDegree = 25;
 // IGES and BREP binary files get the number check only.
 absl::Status PrecheckModelBytes(std::string_view bytes, ModelFormat format, std::string_view name);
 
-// Reads `path` and prechecks it in the format of its extension: NotFound
-// when it cannot be opened, else as PrecheckModelBytes; OK for an unknown
-// extension (the reader refuses it).
+// Reads `path` and prechecks it in the format of its extension, as
+// PrecheckModelBytes; OK for an unknown extension and for a path that is
+// not a readable regular file (BrepModel::Read says why it refuses those).
 absl::Status PrecheckModelFile(const std::string& path);
 
 }  // namespace isodex

@@ -170,6 +170,8 @@ TEST_F(BadInputTest, TruncatedBrep) {
   absl::StatusOr<std::string> content =
       testing::ReadFile("/usr/share/opencascade/data/occ/bottle.brep");
   ASSERT_TRUE(content.ok()) << content.status();
+  // Refused by the pre-check (indexer/model_precheck.h) in the CLI, by
+  // OpenCASCADE in the library.
   ExpectRejected(Write("cut.brep", content->substr(0, content->size() / 3)),
                  "not a readable OpenCASCADE BREP file");
 }
