@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,8 @@ std::string PlateIges(const testing::TempDir& dir) {
   EXPECT_TRUE(WriteModelFile(shapes::PlateWithHole(60, 40, 5, 8), ModelFormat::kIges, path).ok());
   return testing::ReadAll(path);
 }
+
+void PrintTo(const Source& s, std::ostream* os) { *os << s.name; }
 
 class MalformedModelTest : public ::testing::TestWithParam<Source> {};
 
