@@ -58,7 +58,7 @@ isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc
 isodex_test(model_copies_test SOURCES model_copies_test.cc LIBS isodex_eval_models)
 
 # --- storage ---
-isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util)
+isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util SQLite::SQLite3)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
 
 # --- tools ---
@@ -141,3 +141,26 @@ isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc
 # Labels of model files by hand (not in ctest).
 add_executable(label_symmetry_tool label_tool.cc)
 target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)
+
+# --- fuzzing (issue 15): the inputs that once crashed a fuzz target, in
+# this build; and, when clang and libFuzzer work (../CMakeLists.txt), a
+# 10-second run of each fuzz target ---
+isodex_test(fuzz_inputs_test SOURCES fuzz_inputs_test.cc
+  LIBS isodex_indexer isodex_storage isodex_test_util)
+if(ISODEX_FUZZ)
+  foreach(target ${ISODEX_FUZZ_TARGETS})
+    add_test(NAME fuzz_smoke_${target}
+             COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz-run ${PROJECT_BINARY_DIR}/fuzz ${target} 10)
+    set_tests_properties(fuzz_smoke_${target} PROPERTIES TIMEOUT 120)
+  endforeach()
+endif()
+
+# --- malformed models (issue 15 item 12) ---
+isodex_test(model_precheck_test SOURCES model_precheck_test.cc
+  LIBS isodex_indexer isodex_eval_models isodex_test_util)
+isodex_test(model_commands_test SOURCES model_commands_test.cc
+  LIBS isodex_storage isodex_eval_models isodex_model_mutants isodex_test_util)
+add_dependencies(model_commands_test isodex)
+# Mutants of real model files for scripts/fuzz-models (not in ctest).
+add_executable(model_mutants_tool model_mutants_tool.cc)
+target_link_libraries(model_mutants_tool PRIVATE isodex_model_mutants)
