@@ -29,9 +29,15 @@ add_library(isodex_eval
   evaluate_command.cc
   evaluate_mechanical_command.cc
   evaluate_similar_command.cc
+  evaluate_real_command.cc
+  part_elements.cc
+  real_evaluation.cc
+  real_inputs.cc
+  real_scores.cc
+  real_stages.cc
 )
 target_include_directories(isodex_eval PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(isodex_eval PUBLIC isodex_eval_models isodex_cli)
+target_link_libraries(isodex_eval PUBLIC isodex_eval_models isodex_eval_label_model isodex_cli)
 target_compile_definitions(isodex_eval PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
 

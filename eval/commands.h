@@ -12,6 +12,7 @@ absl::Status RunGenerate(int argc, char** argv);
 absl::Status RunEvaluate(int argc, char** argv);
 absl::Status RunEvaluateSimilar(int argc, char** argv);
 absl::Status RunEvaluateMechanical(int argc, char** argv);
+absl::Status RunEvaluateReal(int argc, char** argv);
 
 }  // namespace isodex::cli
 

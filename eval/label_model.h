@@ -30,6 +30,27 @@ struct LabelModelStats {
   int32_t failed_faces = 0;  // faces the sampler skipped (their area is missing)
 };
 
+// What the labels are computed from: the model's description and its
+// sample net (no OpenCASCADE type). With it, SymmetryCoverages
+// (eval/symmetry_labels.h) measures other isometries by the labels' test.
+struct LabelNet {
+  ModelInfo info;
+  SampleNet net;
+};
+
+// Samples an in-memory model as LabelModel does. The error of SampleModel
+// when no face can be sampled.
+absl::StatusOr<LabelNet> SampleForLabels(const BrepModel& model,
+                                         const LabelModelOptions& options = {},
+                                         LabelModelStats* stats = nullptr);
+
+// Reads and samples a file (info.path is `path`). The errors of
+// BrepModel::Read (NotFound, InvalidArgument naming the file) and of
+// SampleForLabels.
+absl::StatusOr<LabelNet> SampleFileForLabels(const std::string& path,
+                                             const LabelModelOptions& options = {},
+                                             LabelModelStats* stats = nullptr);
+
 // Labels an in-memory model. The error of SampleModel when no face can be
 // sampled.
 absl::StatusOr<SymmetryLabels> LabelModel(const BrepModel& model,

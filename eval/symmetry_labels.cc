@@ -567,10 +567,19 @@ SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
 
 double SymmetryCoverage(const SampleNet& net, const ModelInfo& info, const RigidTransform& t,
                         const LabelOptions& options) {
-  if (net.points.empty() || !(info.diagonal > 0.0)) return 0.0;
+  return SymmetryCoverages(net, info, {t}, options)[0];
+}
+
+std::vector<double> SymmetryCoverages(const SampleNet& net, const ModelInfo& info,
+                                      const std::vector<RigidTransform>& transforms,
+                                      const LabelOptions& options) {
+  std::vector<double> out(transforms.size(), 0.0);
+  if (net.points.empty() || !(info.diagonal > 0.0)) return out;
   const SampledSurface surface(net, options.distance_tolerance * info.diagonal,
                                options.normal_tolerance_deg, options.seed);
-  return surface.Coverage(t, options.min_coverage, /*early_stop=*/false);
+  for (size_t i = 0; i < transforms.size(); ++i)
+    out[i] = surface.Coverage(transforms[i], options.min_coverage, /*early_stop=*/false);
+  return out;
 }
 
 }  // namespace isodex

@@ -148,6 +148,14 @@ SymmetryLabels LabelSymmetry(const SampleNet& net, const ModelInfo& info,
 double SymmetryCoverage(const SampleNet& net, const ModelInfo& info, const RigidTransform& t,
                         const LabelOptions& options = {});
 
+// SymmetryCoverage of each of `transforms` (mm, in the model's frame), in
+// order, over one index of the net: how much of the surface another
+// method's whole-part symmetry (the detector's) maps onto itself by the
+// labels' own test. All 0 for an empty net.
+std::vector<double> SymmetryCoverages(const SampleNet& net, const ModelInfo& info,
+                                      const std::vector<RigidTransform>& transforms,
+                                      const LabelOptions& options = {});
+
 }  // namespace isodex
 
 #endif  // ISODEX_EVAL_SYMMETRY_LABELS_H_

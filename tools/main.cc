@@ -55,6 +55,8 @@ constexpr Subcommand kSubcommands[] = {
      isodex::cli::RunEvaluateSimilar},
     {"evaluate-mechanical", "DIR", "score whole-part symmetry on generated mechanical parts",
      isodex::cli::RunEvaluateMechanical},
+    {"evaluate-real", "PATH...", "score symmetry and similarity on real model files (--out DIR)",
+     isodex::cli::RunEvaluateReal},
 };
 
 std::string Help() {

@@ -1,0 +1,73 @@
+// The counting of isodex evaluate-real (issue 14): which `mirrored` flag a
+// copy of a real part must come back with, whether a copy was found in a
+// ranked answer, and recall at k. Pure computation over values, so the
+// rules are tested on small constructed inputs (tests/evaluate_real_test.cc).
+#ifndef ISODEX_EVAL_REAL_SCORES_H_
+#define ISODEX_EVAL_REAL_SCORES_H_
+
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "eval/models/copies_truth.h"
+#include "eval/symmetry_labels.h"
+
+namespace isodex {
+
+// A part is chiral (it has a distinct opposite-hand twin) when its labels
+// have no indirect element: no mirror plane, no rotoreflection, no
+// inversion, and no continuous axis (a surface of revolution has every
+// plane through its axis as a mirror; the labels leave those implied
+// mirrors out of their list).
+bool IsChiral(const SymmetryLabels& labels);
+
+// The `mirrored` flag a copy must have: an indirect copy (det -1) of a
+// chiral part. A moved or re-exported copy is never mirrored; the mirror
+// image of a part with a mirror plane is a moved copy of it.
+bool ExpectedMirrored(bool indirect_copy, const SymmetryLabels& original);
+
+// One expectation: a copy in the answer to `similar ORIGINAL`.
+struct CopyFinding {
+  std::string original;  // part ids
+  std::string copy;
+  std::string family;
+  CopyKind kind = CopyKind::kMoved;
+  bool expected_mirrored = false;
+  int32_t rank = 0;       // 1-based rank in the answer; 0 when absent
+  bool mirrored = false;  // the flag it came back with (rank > 0)
+  // In the first `top` results with the expected flag.
+  bool Hit(int32_t top = 3) const {
+    return rank >= 1 && rank <= top && mirrored == expected_mirrored;
+  }
+};
+
+// One answer entry (the part id and flag of a SimilarResult).
+struct RankedPart {
+  std::string part_id;
+  bool mirrored = false;
+};
+
+// Finds `finding.copy` in `answer` (in rank order) and fills rank and
+// mirrored; rank 0 when it is not there.
+void LocateCopy(const std::vector<RankedPart>& answer, CopyFinding& finding);
+
+// The fraction of `relevant` among the first k of `ranked` (1 when
+// `relevant` is empty: nothing to find).
+double RecallAtK(const std::vector<std::string>& ranked, const std::set<std::string>& relevant,
+                 int32_t k);
+
+// Hits over expectations.
+struct Fraction {
+  int64_t hits = 0, total = 0;
+  void Add(bool hit) {
+    hits += hit ? 1 : 0;
+    ++total;
+  }
+  // hits / total; 1 when total is 0.
+  double Value() const { return total == 0 ? 1.0 : static_cast<double>(hits) / total; }
+};
+
+}  // namespace isodex
+
+#endif  // ISODEX_EVAL_REAL_SCORES_H_
