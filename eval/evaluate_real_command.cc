@@ -401,7 +401,43 @@ absl::Status RunLabels(RealRun& run) {
   return absl::OkStatus();
 }
 
-// `similar ORIGINAL --top 5` for each original; its copies located.
+// The answer to `similar ORIGINAL --top 5`, and beyond (kAnswer results):
+// with the 20 candidates `isodex similar` verifies, its first 5 are those
+// of --top 5, and the rest lets a copy that twins of the original push out
+// of the first 5 still be located.
+constexpr int32_t kAnswer = 20;
+constexpr double kTwinCoverage = 0.98;  // as `isodex duplicates`
+
+absl::StatusOr<std::vector<RankedPart>> SimilarAnswer(const std::string& part_id,
+                                                      const SimilarSearch& search,
+                                                      SqliteStore& store, double* ms) {
+  SimilarQuery q;
+  q.part_id = part_id;
+  q.top_k = kAnswer;
+  ISODEX_ASSIGN_OR_RETURN(const SimilarResponse r, search.Find(q, store));
+  std::vector<RankedPart> answer;
+  for (const SimilarResult& s : r.results)
+    answer.push_back({s.part_id, s.mirrored, std::min(s.coverage_query, s.coverage_candidate)});
+  *ms = r.rank_ms + r.verify_ms;
+  return answer;
+}
+
+// The copies of original i located in `answer`.
+void LocateCopies(const RealRun& run, size_t i, const std::vector<RankedPart>& answer,
+                  RealModelRow& row) {
+  std::set<std::string> own;
+  for (const ModelCopy& c : run.truths[i].copies) own.insert(CopyPartId(run.originals[i], c));
+  for (const RankedPart& p : answer)
+    if (IsTwin(p, own, kTwinCoverage)) row.twins.push_back(p.part_id);
+  for (const ModelCopy& c : run.truths[i].copies) {
+    CopyFinding f{run.originals[i].part_id, CopyPartId(run.originals[i], c),
+                  run.originals[i].family, c.kind, c.mirrored};
+    if (row.labels_error.empty()) f.expected_mirrored = c.mirrored && row.chiral;
+    LocateCopy(answer, own, kTwinCoverage, f);
+    row.copies.push_back(f);
+  }
+}
+
 absl::Status RunSimilar(RealRun& run) {
   const auto t0 = Clock::now();
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.db));
@@ -414,26 +450,17 @@ absl::Status RunSimilar(RealRun& run) {
     RealModelRow& row = run.eval.rows[i];
     std::vector<RankedPart> answer;
     if (row.index_error.empty()) {
-      SimilarQuery q;
-      q.part_id = run.originals[i].part_id;
-      q.top_k = 5;
-      absl::StatusOr<SimilarResponse> r = search->Find(q, *store);
+      absl::StatusOr<std::vector<RankedPart>> a =
+          SimilarAnswer(run.originals[i].part_id, *search, *store, &row.similar_ms);
       ++time.ran;
-      if (r.ok()) {
-        for (const SimilarResult& s : r->results) answer.push_back({s.part_id, s.mirrored});
-        row.similar_ms = r->rank_ms + r->verify_ms;
+      if (a.ok()) {
+        answer = *std::move(a);
       } else {
         ++time.failed;
-        row.index_error = absl::StrCat("similar: ", r.status().message());
+        row.index_error = absl::StrCat("similar: ", a.status().message());
       }
     }
-    for (const ModelCopy& c : run.truths[i].copies) {
-      CopyFinding f{run.originals[i].part_id, CopyPartId(run.originals[i], c),
-                    run.originals[i].family, c.kind, c.mirrored};
-      if (row.labels_error.empty()) f.expected_mirrored = c.mirrored && row.chiral;
-      LocateCopy(answer, f);
-      row.copies.push_back(f);
-    }
+    LocateCopies(run, i, answer, row);
     std::cerr << absl::StrFormat("evaluate-real: similar [%d/%d] %s (%.0f ms)\n", i + 1,
                                  run.originals.size(), run.originals[i].part_id, row.similar_ms);
   }

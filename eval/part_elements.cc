@@ -209,6 +209,39 @@ struct LineMatch {
 
 }  // namespace
 
+namespace {
+
+double AngleDeg(const Vec3& a, const Vec3& b) {
+  return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180.0 / kPi;
+}
+
+// " (nearest detected mirror: 0.4 deg, 0.8% of the diagonal)".
+std::string NearestMirror(const LabelMirror& l, const PartElements& found, double diagonal) {
+  const ElementMirror* best = nullptr;
+  for (const ElementMirror& e : found.mirrors)
+    if (!best || AngleDeg(e.normal, l.normal) < AngleDeg(best->normal, l.normal)) best = &e;
+  if (!best) return " (no detected mirror)";
+  return absl::StrFormat(" (nearest detected mirror: %.2f deg, %.2f%% of the diagonal)",
+                         AngleDeg(best->normal, l.normal),
+                         100.0 * std::abs((best->point - l.point).dot(l.normal)) / diagonal);
+}
+
+// " (nearest detected axis: order 2, 0.1 deg, 0.3% of the diagonal)".
+std::string NearestAxis(const LabelAxis& l, const PartElements& found, double diagonal) {
+  const ElementAxis* best = nullptr;
+  for (const ElementAxis& e : found.axes)
+    if (!best || AngleDeg(e.direction, l.direction) < AngleDeg(best->direction, l.direction))
+      best = &e;
+  if (!best) return " (no detected axis)";
+  return absl::StrFormat(" (nearest detected axis: order %s, %.2f deg, %.2f%% of the diagonal)",
+                         best->continuous ? "inf" : absl::StrCat(best->order),
+                         AngleDeg(best->direction, l.direction),
+                         100.0 * LineMatch::ToLine(l.point, best->point, best->direction) /
+                             diagonal);
+}
+
+}  // namespace
+
 LabelRecall MatchLabels(const SymmetryLabels& labels, const PartElements& found,
                         const ElementTolerances& tolerances) {
   const double a = Radians(tolerances.angle_deg);
@@ -222,7 +255,9 @@ LabelRecall MatchLabels(const SymmetryLabels& labels, const PartElements& found,
       hit |= e.continuous && m.InPlane(e.point, e.direction, l);
     ++out.mirrors;
     out.mirrors_found += hit;
-    if (!hit) out.missed.push_back(absl::StrCat("mirror normal ", V(l.normal)));
+    if (!hit)
+      out.missed.push_back(absl::StrCat("mirror normal ", V(l.normal),
+                                        NearestMirror(l, found, labels.diagonal)));
   }
   for (const LabelAxis& l : labels.axes) {
     const bool hit = std::any_of(found.axes.begin(), found.axes.end(), [&](const ElementAxis& e) {
@@ -233,7 +268,8 @@ LabelRecall MatchLabels(const SymmetryLabels& labels, const PartElements& found,
     out.axes_found += hit;
     if (!hit)
       out.missed.push_back(absl::StrCat("axis ", l.continuous ? "inf" : absl::StrCat(l.order),
-                                        " direction ", V(l.direction)));
+                                        " direction ", V(l.direction),
+                                        NearestAxis(l, found, labels.diagonal)));
   }
   return out;
 }

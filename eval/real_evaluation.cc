@@ -128,9 +128,13 @@ std::map<std::string, Totals> TotalsByFamily(const RealEvaluation& e) {
 }
 
 nlohmann::json CopyJson(const CopyFinding& c) {
-  return {{"copy", c.copy},     {"kind", CopyKindName(c.kind)},
-          {"rank", c.rank},     {"mirrored", c.mirrored},
-          {"expected_mirrored", c.expected_mirrored}, {"hit", c.Hit()}};
+  return {{"copy", c.copy},
+          {"kind", CopyKindName(c.kind)},
+          {"rank", c.rank},
+          {"effective_rank", c.effective_rank},
+          {"mirrored", c.mirrored},
+          {"expected_mirrored", c.expected_mirrored},
+          {"hit", c.Hit()}};
 }
 
 nlohmann::json ClaimJson(const MeasuredClaim& m, double below) {
@@ -148,7 +152,8 @@ nlohmann::json RowJson(const RealModelRow& r, double below) {
   for (const MeasuredClaim& m : r.claims) claims.push_back(ClaimJson(m, below));
   nlohmann::json j = {{"part_id", r.model.part_id}, {"path", r.model.path},
                       {"family", r.model.family},   {"faces", r.faces},
-                      {"copies", copies},           {"similar_ms", r.similar_ms}};
+                      {"copies", copies},           {"twins", r.twins},
+                      {"similar_ms", r.similar_ms}};
   for (const auto& [key, error] : {std::pair{"copies_error", &r.copies_error},
                                    std::pair{"index_error", &r.index_error},
                                    std::pair{"labels_error", &r.labels_error}})
@@ -240,15 +245,17 @@ std::string CopyMisses(const RealEvaluation& e) {
   for (const RealModelRow& r : e.rows)
     for (const CopyFinding& c : r.copies) {
       if (c.Hit()) continue;
-      const std::string where =
-          c.rank == 0 ? "MISS" : absl::StrFormat("rank %d, %s", c.rank, FlagName(c.mirrored));
+      std::string where = c.rank == 0 ? "MISS" : absl::StrFormat("rank %d", c.rank);
+      if (c.rank != c.effective_rank)
+        absl::StrAppendFormat(&where, " (%d without twins)", c.effective_rank);
+      if (c.rank > 0) absl::StrAppend(&where, ", ", FlagName(c.mirrored));
       absl::StrAppendFormat(&out, "  %s  %s: %s (expected %s)\n", r.model.part_id,
                             CopyKindName(c.kind), where, FlagName(c.expected_mirrored));
     }
   for (const RealModelRow& r : e.rows)
     for (const std::string* error : {&r.copies_error, &r.index_error})
       if (!error->empty()) absl::StrAppendFormat(&out, "  %s  failed: %s\n", r.model.part_id, *error);
-  return out.empty() ? out : "Misses (rank in the top 5 or MISS, the flag returned):\n" + out;
+  return out.empty() ? out : "Misses (rank in the answer or MISS, the flag returned):\n" + out;
 }
 
 std::string SymmetryLine(const std::string& family, const Totals& t) {

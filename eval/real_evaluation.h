@@ -33,6 +33,7 @@ struct RealModelRow {
   // Why a stage failed for this model (empty when it did not).
   std::string copies_error, index_error, labels_error;
   std::vector<CopyFinding> copies;  // one per copy written
+  std::vector<std::string> twins;   // twins of the original in its answer (IsTwin)
   // The labels against the detection (labelled: both are there).
   bool labelled = false;
   std::string label_group, detected_group;  // Schoenflies names

@@ -15,15 +15,26 @@ bool ExpectedMirrored(bool indirect_copy, const SymmetryLabels& original) {
   return indirect_copy && IsChiral(original);
 }
 
-void LocateCopy(const std::vector<RankedPart>& answer, CopyFinding& finding) {
-  finding.rank = 0;
+bool IsTwin(const RankedPart& part, const std::set<std::string>& own, double twin_coverage) {
+  return !own.count(part.part_id) && part.coverage >= twin_coverage;
+}
+
+void LocateCopy(const std::vector<RankedPart>& answer, const std::set<std::string>& own,
+                double twin_coverage, CopyFinding& finding) {
+  finding.rank = finding.effective_rank = 0;
   finding.mirrored = false;
-  for (size_t i = 0; i < answer.size(); ++i)
-    if (answer[i].part_id == finding.copy) {
-      finding.rank = static_cast<int32_t>(i) + 1;
-      finding.mirrored = answer[i].mirrored;
-      return;
+  int32_t twins = 0;
+  for (size_t i = 0; i < answer.size(); ++i) {
+    if (IsTwin(answer[i], own, twin_coverage)) {
+      ++twins;
+      continue;
     }
+    if (answer[i].part_id != finding.copy) continue;
+    finding.rank = static_cast<int32_t>(i) + 1;
+    finding.effective_rank = finding.rank - twins;
+    finding.mirrored = answer[i].mirrored;
+    return;
+  }
 }
 
 double RecallAtK(const std::vector<std::string>& ranked, const std::set<std::string>& relevant,

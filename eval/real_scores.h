@@ -35,22 +35,36 @@ struct CopyFinding {
   CopyKind kind = CopyKind::kMoved;
   bool expected_mirrored = false;
   int32_t rank = 0;       // 1-based rank in the answer; 0 when absent
+  // The rank among the answer's parts that are not twins of the original
+  // (see LocateCopy); 0 when absent.
+  int32_t effective_rank = 0;
   bool mirrored = false;  // the flag it came back with (rank > 0)
-  // In the first `top` results with the expected flag.
+  // Among the first `top` (effective rank) with the expected flag.
   bool Hit(int32_t top = 3) const {
-    return rank >= 1 && rank <= top && mirrored == expected_mirrored;
+    return effective_rank >= 1 && effective_rank <= top && mirrored == expected_mirrored;
   }
 };
 
-// One answer entry (the part id and flag of a SimilarResult).
+// One answer entry (of a SimilarResult).
 struct RankedPart {
   std::string part_id;
   bool mirrored = false;
+  double coverage = 0.0;  // the smaller of the query's and the candidate's coverage
 };
 
-// Finds `finding.copy` in `answer` (in rank order) and fills rank and
-// mirrored; rank 0 when it is not there.
-void LocateCopy(const std::vector<RankedPart>& answer, CopyFinding& finding);
+// A twin of the original in an answer: a part that is not one of its own
+// copies (`own`) and matches it as closely as a copy does, both coverages
+// at least `twin_coverage` (the `duplicates` rule, 0.98): another model of
+// the corpus that is the same part (a .stp and an .igs of it, a left- and
+// a right-hand pin header). A copy is not held back by the twins ranked
+// before it.
+bool IsTwin(const RankedPart& part, const std::set<std::string>& own, double twin_coverage);
+
+// Finds `finding.copy` in `answer` (in rank order) and fills rank,
+// effective_rank (twins skipped) and mirrored; ranks 0 when it is not
+// there.
+void LocateCopy(const std::vector<RankedPart>& answer, const std::set<std::string>& own,
+                double twin_coverage, CopyFinding& finding);
 
 // The fraction of `relevant` among the first k of `ranked` (1 when
 // `relevant` is empty: nothing to find).

@@ -119,6 +119,7 @@ set_tests_properties(grpc_python_client PROPERTIES FIXTURES_REQUIRED grpc_store)
 # --- eval: symmetry labels (issue 14) ---
 isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc
   LIBS isodex_eval_label_model isodex_eval_models)
+isodex_test(evaluate_real_test SOURCES evaluate_real_test.cc LIBS isodex_eval isodex_test_util)
 # Labels of model files by hand (not in ctest).
 add_executable(label_symmetry_tool label_tool.cc)
 target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)
