@@ -120,6 +120,19 @@ set_tests_properties(grpc_python_client PROPERTIES FIXTURES_REQUIRED grpc_store)
 isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc
   LIBS isodex_eval_label_model isodex_eval_models)
 isodex_test(evaluate_real_test SOURCES evaluate_real_test.cc LIBS isodex_eval isodex_test_util)
+isodex_test(evaluate_real_cli_test SOURCES evaluate_real_cli_test.cc
+  LIBS isodex_test_util nlohmann_json::nlohmann_json)
+add_dependencies(evaluate_real_cli_test isodex)
+# The real-parts regression slice: the longest test (a few minutes on two
+# cores, using both: it runs alone under ctest -j2).
+add_executable(evaluate_real_slice_test evaluate_real_slice_test.cc)
+target_link_libraries(evaluate_real_slice_test PRIVATE isodex_test_util
+  nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(evaluate_real_slice_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(evaluate_real_slice_test isodex)
+gtest_discover_tests(evaluate_real_slice_test DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 1800 PROCESSORS 2 LABELS real-slice)
 # Labels of model files by hand (not in ctest).
 add_executable(label_symmetry_tool label_tool.cc)
 target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)

@@ -1,0 +1,87 @@
+// isodex evaluate-real as a user runs it: bad usage and bad inputs are
+// named, and a rerun into the same folder reuses the copies, the labels
+// and the store (on two small OCCT sample models, coarse sampling).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/util/cli_process.h"
+#include "tests/util/files.h"
+
+namespace isodex {
+namespace {
+
+using ::isodex::testing::Concat;
+using ::isodex::testing::Describe;
+using ::isodex::testing::FastSampling;
+using ::isodex::testing::RunCli;
+using ::isodex::testing::TempDir;
+
+constexpr char kOcct[] = "/usr/share/opencascade/data";
+
+TEST(EvaluateRealCliTest, BadUsageAndInputsAreNamed) {
+  TempDir dir;
+  const std::vector<std::string> no_out = {"evaluate-real", std::string(kOcct) + "/step"};
+  testing::CliResult r = RunCli(no_out, dir.path());
+  EXPECT_EQ(r.exit_code, 2) << Describe(no_out, r);
+  EXPECT_NE(r.err.find("--out DIR is required"), std::string::npos) << r.err;
+
+  const std::vector<std::string> missing = {"evaluate-real", dir / "no-such-folder", "--out",
+                                            dir / "out"};
+  r = RunCli(missing, dir.path());
+  EXPECT_EQ(r.exit_code, 1) << Describe(missing, r);
+  EXPECT_NE(r.err.find("no-such-folder: no such file or folder"), std::string::npos) << r.err;
+
+  const std::vector<std::string> bad = {"evaluate-real", kOcct, "--out", dir / "out",
+                                        "--per-family", "-3"};
+  r = RunCli(bad, dir.path());
+  EXPECT_EQ(r.exit_code, 2) << Describe(bad, r);
+  EXPECT_NE(r.err.find("per-family"), std::string::npos) << r.err;
+
+  const std::vector<std::string> help = {"evaluate-real", "--help"};
+  r = RunCli(help, dir.path());
+  EXPECT_EQ(r.exit_code, 0) << Describe(help, r);
+  EXPECT_NE(r.out.find("--per-family N"), std::string::npos);
+}
+
+nlohmann::json Stage(const nlohmann::json& j, const char* stage) { return j["times"][stage]; }
+
+TEST(EvaluateRealCliTest, RerunReusesCopiesLabelsAndTheStore) {
+  TempDir dir;
+  const std::vector<std::string> args =
+      Concat({"evaluate-real", std::string(kOcct) + "/occ/wedge_ok.brep",
+              std::string(kOcct) + "/step/screw.step", "--out", dir / "out", "-j", "2",
+              "--label-points", "3000", "--json", dir / "run.json"},
+             FastSampling());
+  testing::CliResult first = RunCli(args, dir.path());
+  ASSERT_EQ(first.exit_code, 0) << Describe(args, first);
+  EXPECT_NE(first.out.find("Copies in the top 3"), std::string::npos) << first.out;
+  EXPECT_NE(first.err.find("evaluate-real: copies [2/2]"), std::string::npos) << first.err;
+  absl::StatusOr<std::string> text = testing::ReadFile(dir / "run.json");
+  ASSERT_TRUE(text.ok());
+  nlohmann::json j = nlohmann::json::parse(*text);
+  EXPECT_EQ(j["schema"], "isodex.evaluate-real/1");
+  ASSERT_EQ(j["models"].size(), 2u);
+  EXPECT_EQ(j["models"][0]["part_id"], "screw.step");
+  EXPECT_EQ(j["models"][0]["family"], "step");
+  EXPECT_EQ(j["models"][0]["copies"].size(), 3u);
+  EXPECT_TRUE(j["models"][0].contains("labels"));
+  EXPECT_EQ(j["totals"]["copies"]["total"], 6);
+  EXPECT_EQ(Stage(j, "copies")["ran"], 2);
+  EXPECT_EQ(Stage(j, "index")["ran"], 8);
+
+  testing::CliResult second = RunCli(args, dir.path());
+  ASSERT_EQ(second.exit_code, 0) << Describe(args, second);
+  j = nlohmann::json::parse(*testing::ReadFile(dir / "run.json"));
+  EXPECT_EQ(Stage(j, "copies")["cached"], 2);
+  EXPECT_EQ(Stage(j, "copies")["ran"], 0);
+  EXPECT_EQ(Stage(j, "index")["cached"], 8);
+  EXPECT_EQ(Stage(j, "labels")["cached"], 2);
+  EXPECT_EQ(Stage(j, "labels")["ran"], 0);
+  // The same scores from the reused files.
+  EXPECT_EQ(first.out.substr(0, first.out.find("Times")),
+            second.out.substr(0, second.out.find("Times")));
+}
+
+}  // namespace
+}  // namespace isodex
