@@ -91,7 +91,7 @@ struct Totals {
     return labelled == 0 ? 1.0 : static_cast<double>(group_agree) / labelled;
   }
   nlohmann::json Json() const {
-    nlohmann::json kinds;
+    nlohmann::json kinds = nlohmann::json::object();
     for (CopyKind k : kKinds) {
       const Fraction& f = by_kind[static_cast<int>(k)];
       kinds[std::string(CopyKindName(k))] = {{"hits", f.hits}, {"total", f.total},
@@ -182,7 +182,7 @@ nlohmann::json ContainsJson(const RealEvaluation& e) {
       ++by_family[key].second;
     }
   }
-  nlohmann::json families;
+  nlohmann::json families = nlohmann::json::object();
   for (const auto& [f, s] : by_family)
     families[f] = {{"queries", s.second}, {"recall_at_k", s.first / std::max<int64_t>(1, s.second)}};
   return {{"k", e.contains_k}, {"families", families}, {"queries", rows}};
@@ -191,7 +191,8 @@ nlohmann::json ContainsJson(const RealEvaluation& e) {
 }  // namespace
 
 nlohmann::json RealEvaluationJson(const RealEvaluation& e) {
-  nlohmann::json families, rows = nlohmann::json::array(), times;
+  nlohmann::json families = nlohmann::json::object(), rows = nlohmann::json::array(),
+                 times = nlohmann::json::object();
   for (const auto& [family, t] : TotalsByFamily(e)) families[family] = t.Json();
   for (const RealModelRow& r : e.rows) rows.push_back(RowJson(r, e.false_below));
   for (const auto& [stage, t] : e.times)

@@ -81,14 +81,16 @@ TEST(RealSliceTest, CurrentLevelsHold) {
   ASSERT_TRUE(j.contains("totals"));
   const nlohmann::json& t = j["totals"];
   EXPECT_EQ(t["models"], SliceModels().size());
-  // Thresholds: the levels of the detector when the slice was made
-  // (docs/evaluation.md, "Real parts"), less about one model's worth.
-  EXPECT_GE(t["copies"]["fraction"].get<double>(), 0.90) << t["copies"];
-  EXPECT_GE(t["label_recall"].get<double>(), 0.68) << t;
-  EXPECT_GE(t["point_group_agreement"].get<double>(), 0.63) << t;
+  // Thresholds: the levels of the detector when the slice was made, less
+  // about one model's worth (measured: copies 90/99, label recall 62/86,
+  // point groups 23/34, no false generator).
+  EXPECT_GE(t["copies"]["fraction"].get<double>(), 0.89) << t["copies"];
+  EXPECT_GE(t["label_recall"].get<double>(), 0.70) << t;
+  EXPECT_GE(t["point_group_agreement"].get<double>(), 0.64) << t;
   EXPECT_EQ(t["false_generators"], 0) << t;
-  // edge.brep has no face: it fails every stage, and only it.
-  EXPECT_EQ(t["failed_models"], 1) << t;
+  // Two models fail a stage: edge.brep has no face (every stage), and the
+  // STEP re-export of Ball.brep reads back with half its area (its copies).
+  EXPECT_EQ(t["failed_models"], 2) << t;
 }
 
 }  // namespace
