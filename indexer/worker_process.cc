@@ -236,7 +236,7 @@ WorkerProcesses::Ended WorkerProcesses::Finish(Child& c) {
   const std::string said = tail.empty() ? "" : absl::StrCat(": ", tail);
   const int status = c.wait_status;
   if (c.cancelled) {
-    out.record = absl::CancelledError("cancelled");
+    out.payload = absl::CancelledError("cancelled");
     return out;
   }
   if (c.timed_out) {
