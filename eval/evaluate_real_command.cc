@@ -39,40 +39,39 @@ double Since(Clock::time_point t0) {
 }
 
 Args EvaluateRealArgs(const WorkerLimits& limits) {
-  Args args(
-      "isodex evaluate-real",
-      "isodex evaluate-real PATH... --out DIR [--per-family N] [--limit N] [-j N]\n"
-      "       [--contains-queries N] [--json FILE|-] [--angle-tolerance DEG]\n"
-      "       [--distance-tolerance F] [--label-points N] [--timeout-per-model S]\n"
-      "       [--max-memory-mb M] [sampling options]",
-      "Scores symmetry and similarity on real model files (STEP, IGES, BREP; folders\n"
-      "walked recursively). For each original: writes its moved, mirrored and\n"
-      "re-exported copies with their known transforms (DIR/copies), labels its global\n"
-      "symmetry by a geometric check that does not use the detector (DIR/labels),\n"
-      "indexes originals and copies into DIR/store.db (part ids: the folder's name and\n"
-      "the path under it, extension kept), and runs `similar ORIGINAL --top 5`. Scores:\n"
-      "  copies       each copy in the top 3 with the right `mirrored` flag (mirrored\n"
-      "               exactly when the copy is a mirror image and the part is chiral:\n"
-      "               no mirror plane, rotoreflection, inversion or axis of revolution\n"
-      "               in its labels), by family and copy kind, with the misses;\n"
-      "  symmetry     label recall (each labelled mirror plane and rotation axis, with\n"
-      "               its order, among the elements of the group the detector's\n"
-      "               whole-part symmetries generate), exact point-group agreement,\n"
-      "               and false generators (a generator of the detected point group\n"
-      "               mapping less than 90% of the surface onto itself by the labels'\n"
-      "               surface test);\n"
-      "  contains     for the Connector_PinHeader_* families among the inputs: a --faces\n"
-      "               query with every face of a 1xN header must find the same\n"
-      "               variant's 1x(N+1) ... 1x(N+5) in its top 10 (R@10), in\n"
-      "               DIR/contains.db (the originals without their copies);\n"
-      "  times        per stage.\n"
-      "A subset is taken before anything runs: the first N files of each family (the\n"
-      "immediate subfolder of a PATH), then the first N of those, in part id order.\n"
-      "Copies, labels and index results are kept in DIR and reused when current, so a\n"
-      "rerun only does what changed. Each OpenCASCADE stage runs per model in a worker\n"
-      "process under the time and memory limits. Prints the tables on stdout and\n"
-      "progress on stderr. Exit 0 when the evaluation ran (models that failed are\n"
-      "counted and listed), 1 when it could not, 2 on bad usage.");
+  Args args("isodex evaluate-real",
+            "isodex evaluate-real PATH... --out DIR [--per-family N] [--limit N] [-j N]\n"
+            "       [--contains-queries N] [--json FILE|-] [--angle-tolerance DEG]\n"
+            "       [--distance-tolerance F] [--label-points N] [--timeout-per-model S]\n"
+            "       [--max-memory-mb M] [sampling options]",
+            "Scores symmetry and similarity on real model files (STEP, IGES, BREP; folders\n"
+            "walked recursively). For each original: writes its moved, mirrored and\n"
+            "re-exported copies with their known transforms (DIR/copies), labels its global\n"
+            "symmetry by a geometric check that does not use the detector (DIR/labels),\n"
+            "indexes originals and copies into DIR/store.db (part ids: the folder's name and\n"
+            "the path under it, extension kept), and runs `similar ORIGINAL --top 5`. Scores:\n"
+            "  copies       each copy in the top 3 with the right `mirrored` flag (mirrored\n"
+            "               exactly when the copy is a mirror image and the part is chiral:\n"
+            "               no mirror plane, rotoreflection, inversion or axis of revolution\n"
+            "               in its labels), by family and copy kind, with the misses;\n"
+            "  symmetry     label recall (each labelled mirror plane and rotation axis, with\n"
+            "               its order, among the elements of the group the detector's\n"
+            "               whole-part symmetries generate), exact point-group agreement,\n"
+            "               and false generators (a generator of the detected point group\n"
+            "               mapping less than 90% of the surface onto itself by the labels'\n"
+            "               surface test);\n"
+            "  contains     for the Connector_PinHeader_* families among the inputs: a --faces\n"
+            "               query with every face of a 1xN header must find the same\n"
+            "               variant's 1x(N+1) ... 1x(N+5) in its top 10 (R@10), in\n"
+            "               DIR/contains.db (the originals without their copies);\n"
+            "  times        per stage.\n"
+            "A subset is taken before anything runs: the first N files of each family (the\n"
+            "immediate subfolder of a PATH), then the first N of those, in part id order.\n"
+            "Copies, labels and index results are kept in DIR and reused when current, so a\n"
+            "rerun only does what changed. Each OpenCASCADE stage runs per model in a worker\n"
+            "process under the time and memory limits. Prints the tables on stdout and\n"
+            "progress on stderr. Exit 0 when the evaluation ran (models that failed are\n"
+            "counted and listed), 1 when it could not, 2 on bad usage.");
   args.Positional("PATH", "a model file or a folder of them (walked recursively)");
   args.Option("out", "DIR", "the work folder: copies, labels, stores (created if missing)");
   args.Option("per-family", "N", "the first N models of each family (0: all)", "0");
@@ -122,8 +121,7 @@ absl::StatusOr<RealSettings> GetRealSettings(const Args& args, const WorkerLimit
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
       {per_family.status(), limit.status(), workers.status(), contains.status(), angle.status(),
-       distance.status(), points.status(), timeout.status(), memory.status(),
-       sampling.status()})));
+       distance.status(), points.status(), timeout.status(), memory.status(), sampling.status()})));
   RealSettings s;
   s.inputs = args.positional();
   s.out = *args.Get("out");
@@ -156,13 +154,10 @@ nlohmann::json SettingsJson(const RealSettings& s, size_t originals) {
 // "evaluate-real: copies [3/65] kicad/Package_SO/SOIC-8.step (1.2 s)".
 void ReportOutcome(const char* stage, size_t done, size_t total, const std::string& id,
                    const StageOutcome& o) {
-  const std::string what =
-      o.cached ? "cached"
-      : o.status.ok()
-          ? absl::StrFormat("%.1f s", o.seconds)
-          : absl::StrCat("failed: ", o.status.message());
-  std::cerr << absl::StrFormat("evaluate-real: %s [%d/%d] %s (%s)\n", stage, done, total, id,
-                               what);
+  const std::string what = o.cached        ? "cached"
+                           : o.status.ok() ? absl::StrFormat("%.1f s", o.seconds)
+                                           : absl::StrCat("failed: ", o.status.message());
+  std::cerr << absl::StrFormat("evaluate-real: %s [%d/%d] %s (%s)\n", stage, done, total, id, what);
 }
 
 StageTime TimeOf(const std::vector<StageOutcome>& outcomes, Clock::time_point t0) {
@@ -199,23 +194,22 @@ absl::Status RunCopies(RealRun& run) {
   const auto t0 = Clock::now();
   std::vector<CopiesJob> jobs;
   for (const RealModel& m : run.originals)
-    jobs.push_back({m.path, (fs::path(run.settings.out) / "copies" /
-                             (m.part_id + ".copies")).string()});
+    jobs.push_back(
+        {m.path, (fs::path(run.settings.out) / "copies" / (m.part_id + ".copies")).string()});
   size_t done = 0;
-  ISODEX_ASSIGN_OR_RETURN(
-      const std::vector<StageOutcome> outcomes,
-      WriteCopiesInWorkers(jobs, /*seed=*/1, run.settings.stage,
-                           [&](size_t i, const StageOutcome& o) {
-                             ReportOutcome("copies", ++done, jobs.size(),
-                                           run.originals[i].part_id, o);
-                           }));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<StageOutcome> outcomes,
+                          WriteCopiesInWorkers(jobs, /*seed=*/1, run.settings.stage,
+                                               [&](size_t i, const StageOutcome& o) {
+                                                 ReportOutcome("copies", ++done, jobs.size(),
+                                                               run.originals[i].part_id, o);
+                                               }));
   run.truths.assign(jobs.size(), CopiesTruth{});
   run.truth_paths.assign(jobs.size(), "");
   for (size_t i = 0; i < jobs.size(); ++i) {
     RealModelRow& row = run.eval.rows[i];
-    absl::StatusOr<CopiesTruth> truth =
-        outcomes[i].status.ok() ? ReadCopiesTruth(CopiesTruthPath(jobs[i]))
-                                : absl::StatusOr<CopiesTruth>(outcomes[i].status);
+    absl::StatusOr<CopiesTruth> truth = outcomes[i].status.ok()
+                                            ? ReadCopiesTruth(CopiesTruthPath(jobs[i]))
+                                            : absl::StatusOr<CopiesTruth>(outcomes[i].status);
     if (!truth.ok()) {
       row.copies_error = std::string(truth.status().message());
       continue;
@@ -331,8 +325,7 @@ absl::Status RunContainsIndex(RealRun& run) {
   std::vector<ModelJob> list;
   for (const auto& [id, j] : jobs) list.push_back(j);
   {
-    ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
-                            SqliteStore::Open(run.contains_db));
+    ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.contains_db));
     ISODEX_RETURN_IF_ERROR(PruneStore(*store, list));
   }
   ISODEX_RETURN_IF_ERROR(
@@ -350,8 +343,8 @@ absl::StatusOr<std::vector<LabelJob>> LabelJobs(RealRun& run, SqliteStore& store
   std::vector<LabelJob> jobs;
   for (size_t i = 0; i < run.originals.size(); ++i) {
     const RealModel& m = run.originals[i];
-    LabelJob job{m.path, "", (fs::path(run.settings.out) / "labels" / (m.part_id + ".json")).string(),
-                 {}};
+    LabelJob job{
+        m.path, "", (fs::path(run.settings.out) / "labels" / (m.part_id + ".json")).string(), {}};
     absl::StatusOr<PartRecord> r = store.Get(m.part_id);
     if (r.ok() && r->status != PartStatus::kIndexed)
       r = absl::InternalError(absl::StrCat("not indexed: ", r->error));
@@ -377,12 +370,12 @@ absl::Status RunLabels(RealRun& run) {
   std::vector<absl::StatusOr<PartRecord>> records;
   ISODEX_ASSIGN_OR_RETURN(const std::vector<LabelJob> jobs, LabelJobs(run, *store, records));
   size_t done = 0;
-  ISODEX_ASSIGN_OR_RETURN(
-      const std::vector<StageOutcome> outcomes,
-      LabelInWorkers(jobs, run.settings.labels, run.settings.stage,
-                     [&](size_t i, const StageOutcome& o) {
-                       ReportOutcome("labels", ++done, jobs.size(), run.originals[i].part_id, o);
-                     }));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<StageOutcome> outcomes,
+                          LabelInWorkers(jobs, run.settings.labels, run.settings.stage,
+                                         [&](size_t i, const StageOutcome& o) {
+                                           ReportOutcome("labels", ++done, jobs.size(),
+                                                         run.originals[i].part_id, o);
+                                         }));
   for (size_t i = 0; i < jobs.size(); ++i) {
     RealModelRow& row = run.eval.rows[i];
     std::optional<LabelRecord> labels;
@@ -476,8 +469,8 @@ ContainsRow RunContainsQuery(const ContainsQuery& q, const SimilarSearch& search
   for (const RealModel& t : q.targets) row.targets.push_back(t.part_id);
   absl::StatusOr<PartRecord> rec = store.Get(q.query.part_id);
   if (!rec.ok() || rec->status != PartStatus::kIndexed) {
-    row.error = rec.ok() ? absl::StrCat("not indexed: ", rec->error)
-                         : std::string(rec.status().message());
+    row.error =
+        rec.ok() ? absl::StrCat("not indexed: ", rec->error) : std::string(rec.status().message());
     return row;
   }
   SimilarQuery query;
@@ -499,8 +492,7 @@ ContainsRow RunContainsQuery(const ContainsQuery& q, const SimilarSearch& search
 absl::Status RunContains(RealRun& run) {
   if (run.contains.empty()) return absl::OkStatus();
   const auto t0 = Clock::now();
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
-                          SqliteStore::Open(run.contains_db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.contains_db));
   SimilarOptions options;
   options.verify_candidates = 20;  // as `isodex similar`
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search,
@@ -564,7 +556,8 @@ absl::Status RunEvaluateReal(int argc, char** argv) {
   ISODEX_RETURN_IF_ERROR(RunContains(run));
   std::cout << RealEvaluationTables(run.eval) << std::flush;
   if (args.Has("json"))
-    ISODEX_RETURN_IF_ERROR(WriteText(*args.Get("json"), RealEvaluationJson(run.eval).dump(1) + "\n"));
+    ISODEX_RETURN_IF_ERROR(
+        WriteText(*args.Get("json"), RealEvaluationJson(run.eval).dump(1) + "\n"));
   return absl::OkStatus();
 }
 

@@ -16,8 +16,7 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
-absl::StatusOr<LabelNet> SampleForLabels(const BrepModel& model,
-                                         const LabelModelOptions& options,
+absl::StatusOr<LabelNet> SampleForLabels(const BrepModel& model, const LabelModelOptions& options,
                                          LabelModelStats* stats) {
   LabelModelStats local;
   if (!stats) stats = &local;

@@ -37,8 +37,8 @@ struct Frame {
   double Gap(const RigidTransform& a, const RigidTransform& b) const {
     double gap = 0.0;
     for (int c = 0; c < 8; ++c) {
-      const Vec3 x = centroid + 0.5 * diagonal *
-                                    Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+      const Vec3 x =
+          centroid + 0.5 * diagonal * Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
       gap = std::max(gap, (a.Apply(x) - b.Apply(x)).norm());
     }
     return gap / diagonal;
@@ -120,8 +120,8 @@ std::vector<RigidTransform> Closure(const std::vector<RigidTransform>& generator
 
 // The index in `axes` of the axis on the line (point, direction), added
 // (with its smallest angle 2 pi in `min_angles`) when new.
-size_t AxisFor(std::vector<ElementAxis>& axes, std::vector<double>& min_angles,
-               const Vec3& point, const Vec3& direction, const Frame& f, double length_tol) {
+size_t AxisFor(std::vector<ElementAxis>& axes, std::vector<double>& min_angles, const Vec3& point,
+               const Vec3& direction, const Frame& f, double length_tol) {
   for (size_t i = 0; i < axes.size(); ++i) {
     const ElementAxis& a = axes[i];
     if (std::abs(a.direction.dot(direction)) >= std::cos(f.angle_tol) &&
@@ -165,8 +165,7 @@ PartElements DetectedElements(const Detection& detection, const Vec3& centroid, 
     if (p.cls == IsometryClass::kReflection) {
       out.mirrors.push_back({p.plane_normal.normalized(), p.plane_point});
     } else if (p.cls == IsometryClass::kRotation) {
-      const size_t i =
-          AxisFor(out.axes, min_angles, p.axis_point, p.axis_direction, f, length_tol);
+      const size_t i = AxisFor(out.axes, min_angles, p.axis_point, p.axis_direction, f, length_tol);
       min_angles[i] = std::min(min_angles[i], p.angle);
     }
   }
@@ -233,11 +232,10 @@ std::string NearestAxis(const LabelAxis& l, const PartElements& found, double di
     if (!best || AngleDeg(e.direction, l.direction) < AngleDeg(best->direction, l.direction))
       best = &e;
   if (!best) return " (no detected axis)";
-  return absl::StrFormat(" (nearest detected axis: order %s, %.2f deg, %.2f%% of the diagonal)",
-                         best->continuous ? "inf" : absl::StrCat(best->order),
-                         AngleDeg(best->direction, l.direction),
-                         100.0 * LineMatch::ToLine(l.point, best->point, best->direction) /
-                             diagonal);
+  return absl::StrFormat(
+      " (nearest detected axis: order %s, %.2f deg, %.2f%% of the diagonal)",
+      best->continuous ? "inf" : absl::StrCat(best->order), AngleDeg(best->direction, l.direction),
+      100.0 * LineMatch::ToLine(l.point, best->point, best->direction) / diagonal);
 }
 
 }  // namespace
@@ -256,8 +254,8 @@ LabelRecall MatchLabels(const SymmetryLabels& labels, const PartElements& found,
     ++out.mirrors;
     out.mirrors_found += hit;
     if (!hit)
-      out.missed.push_back(absl::StrCat("mirror normal ", V(l.normal),
-                                        NearestMirror(l, found, labels.diagonal)));
+      out.missed.push_back(
+          absl::StrCat("mirror normal ", V(l.normal), NearestMirror(l, found, labels.diagonal)));
   }
   for (const LabelAxis& l : labels.axes) {
     const bool hit = std::any_of(found.axes.begin(), found.axes.end(), [&](const ElementAxis& e) {
@@ -274,14 +272,13 @@ LabelRecall MatchLabels(const SymmetryLabels& labels, const PartElements& found,
   return out;
 }
 
-std::vector<WholePartClaim> WholePartClaims(const Detection& detection,
-                                            const PartSymmetry& summary,
+std::vector<WholePartClaim> WholePartClaims(const Detection& detection, const PartSymmetry& summary,
                                             const PartSymmetryOptions& options) {
   std::vector<WholePartClaim> out;
   for (const Symmetry& s : detection.symmetries) {
     if (!IsWholePartSymmetry(s, options)) continue;
-    const bool generator = std::find(summary.generators.begin(), summary.generators.end(),
-                                     s.id) != summary.generators.end();
+    const bool generator = std::find(summary.generators.begin(), summary.generators.end(), s.id) !=
+                           summary.generators.end();
     out.push_back({s.id, s.params.cls, s.params.angle * 180.0 / kPi, s.transform, generator});
   }
   return out;

@@ -87,8 +87,7 @@ struct WholePartClaim {
   RigidTransform transform;
   bool generator = false;
 };
-std::vector<WholePartClaim> WholePartClaims(const Detection& detection,
-                                            const PartSymmetry& summary,
+std::vector<WholePartClaim> WholePartClaims(const Detection& detection, const PartSymmetry& summary,
                                             const PartSymmetryOptions& options = {});
 
 }  // namespace isodex

@@ -94,13 +94,16 @@ struct Totals {
     nlohmann::json kinds = nlohmann::json::object();
     for (CopyKind k : kKinds) {
       const Fraction& f = by_kind[static_cast<int>(k)];
-      kinds[std::string(CopyKindName(k))] = {{"hits", f.hits}, {"total", f.total},
-                                             {"fraction", f.Value()}};
+      kinds[std::string(CopyKindName(k))] = {
+          {"hits", f.hits}, {"total", f.total}, {"fraction", f.Value()}};
     }
     return {{"models", models},
             {"failed_models", failed},
-            {"copies", {{"hits", copies.hits}, {"total", copies.total},
-                        {"fraction", copies.Value()}, {"by_kind", kinds}}},
+            {"copies",
+             {{"hits", copies.hits},
+              {"total", copies.total},
+              {"fraction", copies.Value()},
+              {"by_kind", kinds}}},
             {"labelled", labelled},
             {"chiral", chiral},
             {"mirrors", mirrors},
@@ -128,22 +131,16 @@ std::map<std::string, Totals> TotalsByFamily(const RealEvaluation& e) {
 }
 
 nlohmann::json CopyJson(const CopyFinding& c) {
-  return {{"copy", c.copy},
-          {"kind", CopyKindName(c.kind)},
-          {"rank", c.rank},
-          {"effective_rank", c.effective_rank},
-          {"mirrored", c.mirrored},
-          {"expected_mirrored", c.expected_mirrored},
+  return {{"copy", c.copy},         {"kind", CopyKindName(c.kind)},
+          {"rank", c.rank},         {"effective_rank", c.effective_rank},
+          {"mirrored", c.mirrored}, {"expected_mirrored", c.expected_mirrored},
           {"hit", c.Hit()}};
 }
 
 nlohmann::json ClaimJson(const MeasuredClaim& m, double below) {
-  return {{"symmetry", m.claim.symmetry_id},
-          {"class", IsometryClassName(m.claim.cls)},
-          {"angle_deg", m.claim.angle_deg},
-          {"generator", m.claim.generator},
-          {"coverage", m.coverage},
-          {"false", m.coverage < below}};
+  return {{"symmetry", m.claim.symmetry_id}, {"class", IsometryClassName(m.claim.cls)},
+          {"angle_deg", m.claim.angle_deg},  {"generator", m.claim.generator},
+          {"coverage", m.coverage},          {"false", m.coverage < below}};
 }
 
 nlohmann::json RowJson(const RealModelRow& r, double below) {
@@ -154,9 +151,9 @@ nlohmann::json RowJson(const RealModelRow& r, double below) {
                       {"family", r.model.family},   {"faces", r.faces},
                       {"copies", copies},           {"twins", r.twins},
                       {"similar_ms", r.similar_ms}};
-  for (const auto& [key, error] : {std::pair{"copies_error", &r.copies_error},
-                                   std::pair{"index_error", &r.index_error},
-                                   std::pair{"labels_error", &r.labels_error}})
+  for (const auto& [key, error] :
+       {std::pair{"copies_error", &r.copies_error}, std::pair{"index_error", &r.index_error},
+        std::pair{"labels_error", &r.labels_error}})
     if (!error->empty()) j[key] = *error;
   if (!r.labelled) return j;
   j["labels"] = {{"point_group", r.label_group}, {"chiral", r.chiral},
@@ -174,8 +171,11 @@ nlohmann::json ContainsJson(const RealEvaluation& e) {
   nlohmann::json rows = nlohmann::json::array();
   std::map<std::string, std::pair<double, int64_t>> by_family;  // recall sum, queries
   for (const ContainsRow& c : e.contains) {
-    rows.push_back({{"query", c.query}, {"family", c.family}, {"targets", c.targets},
-                    {"found", c.found}, {"recall", c.Recall()}});
+    rows.push_back({{"query", c.query},
+                    {"family", c.family},
+                    {"targets", c.targets},
+                    {"found", c.found},
+                    {"recall", c.Recall()}});
     if (!c.error.empty()) rows.back()["error"] = c.error;
     for (const std::string& key : {c.family, std::string("all")}) {
       by_family[key].first += c.Recall();
@@ -184,7 +184,8 @@ nlohmann::json ContainsJson(const RealEvaluation& e) {
   }
   nlohmann::json families = nlohmann::json::object();
   for (const auto& [f, s] : by_family)
-    families[f] = {{"queries", s.second}, {"recall_at_k", s.first / std::max<int64_t>(1, s.second)}};
+    families[f] = {{"queries", s.second},
+                   {"recall_at_k", s.first / std::max<int64_t>(1, s.second)}};
   return {{"k", e.contains_k}, {"families", families}, {"queries", rows}};
 }
 
@@ -196,16 +197,20 @@ nlohmann::json RealEvaluationJson(const RealEvaluation& e) {
   for (const auto& [family, t] : TotalsByFamily(e)) families[family] = t.Json();
   for (const RealModelRow& r : e.rows) rows.push_back(RowJson(r, e.false_below));
   for (const auto& [stage, t] : e.times)
-    times[stage] = {{"wall_s", t.wall_s}, {"worker_s", t.worker_s}, {"ran", t.ran},
-                    {"cached", t.cached}, {"failed", t.failed}};
+    times[stage] = {{"wall_s", t.wall_s},
+                    {"worker_s", t.worker_s},
+                    {"ran", t.ran},
+                    {"cached", t.cached},
+                    {"failed", t.failed}};
   nlohmann::json all = families.contains("all") ? families["all"] : nlohmann::json::object();
   families.erase("all");
   return {{"schema", "isodex.evaluate-real/1"},
           {"settings", e.settings},
-          {"tolerances", {{"angle_deg", e.tolerances.angle_deg},
-                          {"distance", e.tolerances.distance},
-                          {"false_generator_below", e.false_below},
-                          {"copy_top", 3}}},
+          {"tolerances",
+           {{"angle_deg", e.tolerances.angle_deg},
+            {"distance", e.tolerances.distance},
+            {"false_generator_below", e.false_below},
+            {"copy_top", 3}}},
           {"totals", all},
           {"families", families},
           {"contains", ContainsJson(e)},
@@ -255,7 +260,8 @@ std::string CopyMisses(const RealEvaluation& e) {
     }
   for (const RealModelRow& r : e.rows)
     for (const std::string* error : {&r.copies_error, &r.index_error})
-      if (!error->empty()) absl::StrAppendFormat(&out, "  %s  failed: %s\n", r.model.part_id, *error);
+      if (!error->empty())
+        absl::StrAppendFormat(&out, "  %s  failed: %s\n", r.model.part_id, *error);
   return out.empty() ? out : "Misses (rank in the answer or MISS, the flag returned):\n" + out;
 }
 
@@ -327,13 +333,13 @@ std::string ContainsTable(const RealEvaluation& e) {
 }
 
 std::string TimesTable(const RealEvaluation& e) {
-  std::string out = absl::StrFormat("Times\n%-10s %9s %11s %6s %7s %7s\n", "stage", "wall s",
+  std::string out = absl::StrFormat("Times\n%-14s %9s %11s %6s %7s %7s\n", "stage", "wall s",
                                     "workers s", "ran", "cached", "failed");
-  for (const char* stage : {"copies", "index", "labels", "similar", "contains"}) {
+  for (const char* stage : {"copies", "index", "contains-index", "labels", "similar", "contains"}) {
     auto it = e.times.find(stage);
     if (it == e.times.end()) continue;
     const StageTime& t = it->second;
-    absl::StrAppendFormat(&out, "%-10s %9.1f %11.1f %6d %7d %7d\n", stage, t.wall_s, t.worker_s,
+    absl::StrAppendFormat(&out, "%-14s %9.1f %11.1f %6d %7d %7d\n", stage, t.wall_s, t.worker_s,
                           t.ran, t.cached, t.failed);
   }
   return out;
@@ -343,8 +349,8 @@ std::string TimesTable(const RealEvaluation& e) {
 
 std::string RealEvaluationTables(const RealEvaluation& e) {
   const std::map<std::string, Totals> totals = TotalsByFamily(e);
-  std::string out = CopyTable(totals) + CopyMisses(e) + "\n" + SymmetryTable(e, totals) +
-                    SymmetryMisses(e);
+  std::string out =
+      CopyTable(totals) + CopyMisses(e) + "\n" + SymmetryTable(e, totals) + SymmetryMisses(e);
   const std::string contains = ContainsTable(e);
   if (!contains.empty()) out += "\n" + contains;
   return out + "\n" + TimesTable(e);

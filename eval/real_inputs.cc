@@ -54,8 +54,8 @@ absl::StatusOr<std::vector<RealModel>> FindRealModels(const std::vector<std::str
     } else if (IsModelFileName(root.filename().string())) {
       out.push_back({root.string(), NameOf(root), NameOf(root.parent_path())});
     } else {
-      return absl::InvalidArgumentError(absl::StrCat(
-          input, ": not a model file (.step .stp .iges .igs .brep .brp) or a folder"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(input, ": not a model file (.step .stp .iges .igs .brep .brp) or a folder"));
     }
   }
   std::sort(out.begin(), out.end(),

@@ -34,7 +34,7 @@ struct CopyFinding {
   std::string family;
   CopyKind kind = CopyKind::kMoved;
   bool expected_mirrored = false;
-  int32_t rank = 0;       // 1-based rank in the answer; 0 when absent
+  int32_t rank = 0;  // 1-based rank in the answer; 0 when absent
   // The rank among the answer's parts that are not twins of the original
   // (see LocateCopy); 0 when absent.
   int32_t effective_rank = 0;

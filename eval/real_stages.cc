@@ -42,8 +42,7 @@ absl::StatusOr<std::vector<StageOutcome>> RunInWorkers(
     const StageObserver& observer) {
   std::vector<StageOutcome> out(count);
   WorkerProcesses workers(
-      [&work](const std::string& key) { return AsRecord(work(std::stoul(key))); },
-      options.limits);
+      [&work](const std::string& key) { return AsRecord(work(std::stoul(key))); }, options.limits);
   size_t next = 0, done = 0;
   while (done < count) {
     while (next < count && workers.running() < std::max(1, options.workers)) {
@@ -235,8 +234,7 @@ absl::Status LabelOne(const LabelJob& job, const LabelSettings& settings) {
   options.labels = settings.labels;
   options.target_points = settings.target_points;
   LabelModelStats stats;
-  ISODEX_ASSIGN_OR_RETURN(const LabelNet sampled,
-                          SampleFileForLabels(job.model, options, &stats));
+  ISODEX_ASSIGN_OR_RETURN(const LabelNet sampled, SampleFileForLabels(job.model, options, &stats));
   LabelRecord r;
   r.sha256 = job.sha256;
   r.settings = settings;

@@ -32,9 +32,9 @@ struct StageOptions {
 
 // What a stage did with one model.
 struct StageOutcome {
-  absl::Status status;  // the work's error, or the worker's ("timed out after ...")
-  bool cached = false;  // its files were current: nothing ran
-  double seconds = 0.0; // in the worker
+  absl::Status status;   // the work's error, or the worker's ("timed out after ...")
+  bool cached = false;   // its files were current: nothing ran
+  double seconds = 0.0;  // in the worker
 };
 
 // Called in the evaluating process after each model (index into the jobs).
@@ -44,10 +44,9 @@ using StageObserver = std::function<void(size_t index, const StageOutcome& outco
 // options.workers at once. The caller must be single-threaded and must
 // not have run OpenCASCADE (WorkerProcesses' rule). Fails only when a
 // worker cannot be started.
-absl::StatusOr<std::vector<StageOutcome>> RunInWorkers(size_t count,
-                                                       const std::function<absl::Status(size_t)>& work,
-                                                       const StageOptions& options,
-                                                       const StageObserver& observer = nullptr);
+absl::StatusOr<std::vector<StageOutcome>> RunInWorkers(
+    size_t count, const std::function<absl::Status(size_t)>& work, const StageOptions& options,
+    const StageObserver& observer = nullptr);
 
 // --- Copies ---
 

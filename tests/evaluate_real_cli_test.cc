@@ -32,8 +32,8 @@ TEST(EvaluateRealCliTest, BadUsageAndInputsAreNamed) {
   EXPECT_EQ(r.exit_code, 1) << Describe(missing, r);
   EXPECT_NE(r.err.find("no-such-folder: no such file or folder"), std::string::npos) << r.err;
 
-  const std::vector<std::string> bad = {"evaluate-real", kOcct, "--out", dir / "out",
-                                        "--per-family", "-3"};
+  const std::vector<std::string> bad = {"evaluate-real", kOcct,          "--out",
+                                        dir / "out",     "--per-family", "-3"};
   r = RunCli(bad, dir.path());
   EXPECT_EQ(r.exit_code, 2) << Describe(bad, r);
   EXPECT_NE(r.err.find("per-family"), std::string::npos) << r.err;

@@ -28,22 +28,35 @@ constexpr char kCorpus[] = ISODEX_SOURCE_DIR "/../shared/corpus";
 const std::vector<std::string>& SliceModels() {
   static const std::vector<std::string> models = [] {
     std::vector<std::string> m;
-    for (const char* f :
-         {"occ/Room.brep", "occ/face.brep", "occ/face1.brep", "occ/face2.brep", "occ/fuse.brep",
-          "occ/mal_ecrou.brep", "occ/mal_tige.brep", "occ/mal_vis.brep", "occ/MAT.brep",
-          "occ/MODERN_Cooker_1_opened.brep", "occ/MODERN_MVCooker_1.brep",
-          "occ/MODERN_Refrigerator_1.brep", "occ/MODERN_Sink_1_opened.brep", "occ/Pump_Nut.brep",
-          "occ/solid.brep", "occ/wedge_ok.brep", "occ/terrain.brep", "occ/Ball.brep",
-          "occ/edge.brep", "occ/CrankArm.brep", "step/screw.step"})
+    for (const char* f : {"occ/Room.brep",
+                          "occ/face.brep",
+                          "occ/face1.brep",
+                          "occ/face2.brep",
+                          "occ/fuse.brep",
+                          "occ/mal_ecrou.brep",
+                          "occ/mal_tige.brep",
+                          "occ/mal_vis.brep",
+                          "occ/MAT.brep",
+                          "occ/MODERN_Cooker_1_opened.brep",
+                          "occ/MODERN_MVCooker_1.brep",
+                          "occ/MODERN_Refrigerator_1.brep",
+                          "occ/MODERN_Sink_1_opened.brep",
+                          "occ/Pump_Nut.brep",
+                          "occ/solid.brep",
+                          "occ/wedge_ok.brep",
+                          "occ/terrain.brep",
+                          "occ/Ball.brep",
+                          "occ/edge.brep",
+                          "occ/CrankArm.brep",
+                          "step/screw.step"})
       m.push_back(std::string(kOcct) + "/" + f);
-    for (const char* f :
-         {"axom-revolved-sphere.step", "axom-sliced-cylinder.step",
-          "cadquery-red-cube-blue-cylinder.step", "foxtrot-cube-hole.step",
-          "pyocct-shape-names.step", "pythonocc-io1-ug-214-flange.stp",
-          "pythonocc-multiple-shapes-at-root.stp", "occt-cylinder-head.brep",
-          "occt-engine-block.brep", "occt-piston.brep", "o3dv-as1-pe-203-assembly.brep",
-          "pythonocc-eight-cyl.stp", "ocpviewer-profile-4040.step",
-          "pythonocc-sunglasses-lens.igs"})
+    for (const char* f : {"axom-revolved-sphere.step", "axom-sliced-cylinder.step",
+                          "cadquery-red-cube-blue-cylinder.step", "foxtrot-cube-hole.step",
+                          "pyocct-shape-names.step", "pythonocc-io1-ug-214-flange.stp",
+                          "pythonocc-multiple-shapes-at-root.stp", "occt-cylinder-head.brep",
+                          "occt-engine-block.brep", "occt-piston.brep",
+                          "o3dv-as1-pe-203-assembly.brep", "pythonocc-eight-cyl.stp",
+                          "ocpviewer-profile-4040.step", "pythonocc-sunglasses-lens.igs"})
       m.push_back(std::string(kCorpus) + "/" + f);
     return m;
   }();
@@ -74,8 +87,9 @@ nlohmann::json RunSlice(const std::string& dir) {
 TEST(RealSliceTest, CurrentLevelsHold) {
   for (const char* root : {kOcct, kCorpus})
     ASSERT_TRUE(std::filesystem::is_directory(root))
-        << root << ": the slice's models are missing (the OCCT samples, libocct-data-dev, and "
-                   "../shared/corpus beside the clone)";
+        << root
+        << ": the slice's models are missing (the OCCT samples, libocct-data-dev, and "
+           "../shared/corpus beside the clone)";
   testing::TempDir dir("real-slice");
   const nlohmann::json j = RunSlice(dir.path());
   ASSERT_TRUE(j.contains("totals"));

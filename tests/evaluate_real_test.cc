@@ -79,9 +79,10 @@ CopyFinding Finding(const std::string& copy, bool expected_mirrored) {
 
 TEST(RealScoresTest, LocatesCopiesAndChecksTheirFlag) {
   const std::set<std::string> own = {"o.moved", "o.mirrored", "o.reexport"};
-  const std::vector<RankedPart> answer = {
-      {"o.reexport", false, 1.0}, {"o.moved", false, 1.0}, {"other", false, 0.3},
-      {"o.mirrored", true, 1.0}};
+  const std::vector<RankedPart> answer = {{"o.reexport", false, 1.0},
+                                          {"o.moved", false, 1.0},
+                                          {"other", false, 0.3},
+                                          {"o.mirrored", true, 1.0}};
   CopyFinding moved = Finding("o.moved", false);
   LocateCopy(answer, own, 0.98, moved);
   EXPECT_EQ(moved.rank, 2);
@@ -107,9 +108,9 @@ TEST(RealScoresTest, LocatesCopiesAndChecksTheirFlag) {
 // part) does not push a copy out of the top 3; a merely similar part does.
 TEST(RealScoresTest, TwinsOfTheOriginalAreSkipped) {
   const std::set<std::string> own = {"o.moved", "o.mirrored", "o.reexport"};
-  const std::vector<RankedPart> answer = {
-      {"o.reexport", false, 1.0}, {"twin.stp", false, 0.995}, {"twin.moved", false, 0.99},
-      {"o.moved", false, 1.0},    {"similar", false, 0.97},   {"o.mirrored", true, 0.99}};
+  const std::vector<RankedPart> answer = {{"o.reexport", false, 1.0},  {"twin.stp", false, 0.995},
+                                          {"twin.moved", false, 0.99}, {"o.moved", false, 1.0},
+                                          {"similar", false, 0.97},    {"o.mirrored", true, 0.99}};
   EXPECT_TRUE(IsTwin(answer[1], own, 0.98));
   EXPECT_FALSE(IsTwin(answer[0], own, 0.98));  // its own copy
   EXPECT_FALSE(IsTwin(answer[4], own, 0.98));
@@ -150,15 +151,13 @@ TEST(RealInputsTest, PartIdsKeepTheFolderAndTheExtension) {
   WriteFile(root + "/Package_SO/deep/TSSOP.stp", "x");
   WriteFile(root + "/loose.brep", "x");
   WriteFile(dir / "single.iges", "x");
-  absl::StatusOr<std::vector<RealModel>> models =
-      FindRealModels({root, dir / "single.iges"});
+  absl::StatusOr<std::vector<RealModel>> models = FindRealModels({root, dir / "single.iges"});
   ASSERT_TRUE(models.ok()) << models.status();
   std::vector<std::string> ids, families;
   for (const RealModel& m : *models) ids.push_back(m.part_id), families.push_back(m.family);
-  EXPECT_EQ(ids, (std::vector<std::string>{"kicad/Package_SO/SOIC-8.igs",
-                                           "kicad/Package_SO/SOIC-8.step",
-                                           "kicad/Package_SO/deep/TSSOP.stp", "kicad/loose.brep",
-                                           "single.iges"}));
+  EXPECT_EQ(ids, (std::vector<std::string>{
+                     "kicad/Package_SO/SOIC-8.igs", "kicad/Package_SO/SOIC-8.step",
+                     "kicad/Package_SO/deep/TSSOP.stp", "kicad/loose.brep", "single.iges"}));
   EXPECT_EQ(families, (std::vector<std::string>{"Package_SO", "Package_SO", "Package_SO", "kicad",
                                                 dir.path().substr(dir.path().rfind('/') + 1)}));
   EXPECT_TRUE(std::filesystem::path((*models)[0].path).is_absolute());
@@ -221,10 +220,9 @@ std::vector<RealModel> Headers(const std::string& family, const std::string& var
 }
 
 TEST(RealInputsTest, PinHeaderQueriesFindTheNextFiveOfTheSameVariant) {
-  std::vector<RealModel> models = Headers("Connector_PinHeader_2.54mm", "_P2.54mm_Vertical",
-                                          {1, 2, 3, 4, 5, 6, 7, 9, 12});
-  for (const RealModel& m :
-       Headers("Connector_PinHeader_2.54mm", "_P2.54mm_Horizontal", {1, 2}))
+  std::vector<RealModel> models =
+      Headers("Connector_PinHeader_2.54mm", "_P2.54mm_Vertical", {1, 2, 3, 4, 5, 6, 7, 9, 12});
+  for (const RealModel& m : Headers("Connector_PinHeader_2.54mm", "_P2.54mm_Horizontal", {1, 2}))
     models.push_back(m);
   // Not a pin-header family: never queried.
   for (const RealModel& m : Headers("Connector_JST", "_P2.50mm_Vertical", {1, 2, 3}))
@@ -232,16 +230,18 @@ TEST(RealInputsTest, PinHeaderQueriesFindTheNextFiveOfTheSameVariant) {
   const std::vector<ContainsQuery> all = PinHeaderQueries(models, 100);
   // Horizontal 1x01; vertical 1x01 ... 1x07 and 1x09 (1x12 has no target).
   ASSERT_EQ(all.size(), 9u);
-  EXPECT_EQ(all[0].query.part_id, "k/Connector_PinHeader_2.54mm/PinHeader_1x01_P2.54mm_Horizontal.step");
+  EXPECT_EQ(all[0].query.part_id,
+            "k/Connector_PinHeader_2.54mm/PinHeader_1x01_P2.54mm_Horizontal.step");
   ASSERT_EQ(all[0].targets.size(), 1u);
   const ContainsQuery& v4 = all[4];  // vertical 1x04
   EXPECT_NE(v4.query.part_id.find("1x04_P2.54mm_Vertical"), std::string::npos);
   std::vector<std::string> targets;
-  for (const RealModel& t : v4.targets) targets.push_back(t.part_id.substr(t.part_id.rfind('/') + 1));
-  EXPECT_EQ(targets, (std::vector<std::string>{"PinHeader_1x05_P2.54mm_Vertical.step",
-                                               "PinHeader_1x06_P2.54mm_Vertical.step",
-                                               "PinHeader_1x07_P2.54mm_Vertical.step",
-                                               "PinHeader_1x09_P2.54mm_Vertical.step"}));
+  for (const RealModel& t : v4.targets)
+    targets.push_back(t.part_id.substr(t.part_id.rfind('/') + 1));
+  EXPECT_EQ(targets,
+            (std::vector<std::string>{
+                "PinHeader_1x05_P2.54mm_Vertical.step", "PinHeader_1x06_P2.54mm_Vertical.step",
+                "PinHeader_1x07_P2.54mm_Vertical.step", "PinHeader_1x09_P2.54mm_Vertical.step"}));
   // Bounded and evenly spread: 3 of the 9.
   const std::vector<ContainsQuery> three = PinHeaderQueries(models, 3);
   ASSERT_EQ(three.size(), 3u);
@@ -277,10 +277,10 @@ const ElementAxis* AxisAlong(const PartElements& e, const Vec3& d) {
 }
 
 TEST(PartElementsTest, TwoMirrorsImplyTheirHalfTurn) {
-  const PartElements e = DetectedElements(
-      DetectionOf({RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()),
-                   RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero())}),
-      Vec3::Zero(), 1.0);
+  const PartElements e =
+      DetectedElements(DetectionOf({RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero()),
+                                    RigidTransform::Mirror(Vec3::UnitY(), Vec3::Zero())}),
+                       Vec3::Zero(), 1.0);
   EXPECT_TRUE(e.closed);
   EXPECT_EQ(e.mirrors.size(), 2u);
   ASSERT_EQ(e.axes.size(), 1u);
@@ -291,10 +291,10 @@ TEST(PartElementsTest, TwoMirrorsImplyTheirHalfTurn) {
 // A 4-fold turn detected 0.4 degrees off and one mirror: the group C_4v,
 // with the three mirrors the detection did not list.
 TEST(PartElementsTest, ClosureSnapsNoisyAnglesAndAddsImpliedMirrors) {
-  const PartElements e = DetectedElements(
-      DetectionOf({RigidTransform::Rotation(Vec3::UnitZ(), Radians(90.4)),
-                   RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero())}),
-      Vec3::Zero(), 1.0);
+  const PartElements e =
+      DetectedElements(DetectionOf({RigidTransform::Rotation(Vec3::UnitZ(), Radians(90.4)),
+                                    RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero())}),
+                       Vec3::Zero(), 1.0);
   EXPECT_TRUE(e.closed);
   EXPECT_EQ(e.mirrors.size(), 4u);
   const ElementAxis* z = AxisAlong(e, Vec3::UnitZ());
@@ -317,11 +317,11 @@ TEST(PartElementsTest, PartialCoverageAndTranslationsAreNotWholePart) {
 // the elements.
 TEST(PartElementsTest, AnInfiniteGroupStopsTheClosure) {
   const Vec3 tilted(std::sin(Radians(30)), 0, std::cos(Radians(30)));
-  const PartElements e = DetectedElements(
-      DetectionOf({RigidTransform::Rotation(Vec3::UnitZ(), kPi / 2),
-                   RigidTransform::Rotation(tilted, kPi / 2),
-                   RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero())}),
-      Vec3::Zero(), 1.0);
+  const PartElements e =
+      DetectedElements(DetectionOf({RigidTransform::Rotation(Vec3::UnitZ(), kPi / 2),
+                                    RigidTransform::Rotation(tilted, kPi / 2),
+                                    RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero())}),
+                       Vec3::Zero(), 1.0);
   EXPECT_FALSE(e.closed);
   EXPECT_FALSE(e.mirrors.empty());
   EXPECT_NE(AxisAlong(e, Vec3::UnitZ()), nullptr);

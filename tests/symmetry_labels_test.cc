@@ -219,6 +219,14 @@ TEST(SymmetryLabelsTest, CoverageSeparatesSymmetriesFromNearMisses) {
   EXPECT_LT(SymmetryCoverage(*net, info, RigidTransform::Rotation(axis, M_PI / 2, info.centroid)),
             0.5);
   EXPECT_EQ(SymmetryCoverage(SampleNet{}, info, RigidTransform()), 0.0);
+  // Several at once over one index of the net: the same values, in order.
+  const std::vector<RigidTransform> both = {RigidTransform::Mirror(tilted, m.point),
+                                            RigidTransform::Mirror(m.normal, m.point)};
+  const std::vector<double> coverages = SymmetryCoverages(*net, info, both);
+  ASSERT_EQ(coverages.size(), 2u);
+  EXPECT_EQ(coverages[0], SymmetryCoverage(*net, info, both[0]));
+  EXPECT_EQ(coverages[1], SymmetryCoverage(*net, info, both[1]));
+  EXPECT_EQ(SymmetryCoverages(SampleNet{}, info, both), std::vector<double>(2, 0.0));
 }
 
 // Through the centroid, a feature below 1 - min_coverage of the area still
