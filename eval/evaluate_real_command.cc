@@ -338,8 +338,8 @@ absl::Status RunContainsIndex(RealRun& run) {
 
 // The label jobs of the originals, with the whole-part symmetries of those
 // indexed to measure; `records` gets each original's record (or error).
-absl::StatusOr<std::vector<LabelJob>> LabelJobs(RealRun& run, SqliteStore& store,
-                                                std::vector<absl::StatusOr<PartRecord>>& records) {
+std::vector<LabelJob> LabelJobs(RealRun& run, SqliteStore& store,
+                                std::vector<absl::StatusOr<PartRecord>>& records) {
   std::vector<LabelJob> jobs;
   for (size_t i = 0; i < run.originals.size(); ++i) {
     const RealModel& m = run.originals[i];
@@ -355,7 +355,9 @@ absl::StatusOr<std::vector<LabelJob>> LabelJobs(RealRun& run, SqliteStore& store
       for (const WholePartClaim& c : WholePartClaims(r->detection, summary))
         job.measure.push_back(c.transform);
     } else {
-      ISODEX_ASSIGN_OR_RETURN(job.sha256, Sha256OfFile(m.path));
+      // Not indexed: labelled all the same (its copies need the labels);
+      // a file that cannot be read fails in the labelling, named there.
+      job.sha256 = Sha256OfFile(m.path).value_or("");
       run.eval.rows[i].index_error = std::string(r.status().message());
     }
     records.push_back(std::move(r));
@@ -368,7 +370,7 @@ absl::Status RunLabels(RealRun& run) {
   const auto t0 = Clock::now();
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.db));
   std::vector<absl::StatusOr<PartRecord>> records;
-  ISODEX_ASSIGN_OR_RETURN(const std::vector<LabelJob> jobs, LabelJobs(run, *store, records));
+  const std::vector<LabelJob> jobs = LabelJobs(run, *store, records);
   size_t done = 0;
   ISODEX_ASSIGN_OR_RETURN(const std::vector<StageOutcome> outcomes,
                           LabelInWorkers(jobs, run.settings.labels, run.settings.stage,
