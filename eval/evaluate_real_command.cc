@@ -131,6 +131,8 @@ absl::StatusOr<RealSettings> GetRealSettings(const Args& args, const WorkerLimit
   s.stage.workers = static_cast<int32_t>(*workers);
   s.stage.limits.timeout_s = *timeout;
   s.stage.limits.max_memory_mb = *memory;
+  // The copies and labels stages write files from their workers.
+  s.stage.limits.max_file_bytes = -1;
   s.sampling = *sampling;
   s.labels.target_points = static_cast<int32_t>(*points);
   s.tolerances.angle_deg = *angle;
