@@ -127,10 +127,14 @@ target_link_libraries(label_symmetry_tool PRIVATE isodex_eval_label_model)
 isodex_test(fuzz_inputs_test SOURCES fuzz_inputs_test.cc
   LIBS isodex_indexer isodex_storage isodex_test_util)
 if(ISODEX_FUZZ)
+  # The starting corpus, written once before the runs.
+  add_test(NAME fuzz_seeds
+           COMMAND ${PROJECT_BINARY_DIR}/fuzz/fuzz_seeds ${PROJECT_BINARY_DIR}/fuzz/seeds)
+  set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds)
   foreach(target ${ISODEX_FUZZ_TARGETS})
     add_test(NAME fuzz_smoke_${target}
              COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz-run ${PROJECT_BINARY_DIR}/fuzz ${target} 10)
-    set_tests_properties(fuzz_smoke_${target} PROPERTIES TIMEOUT 120)
+    set_tests_properties(fuzz_smoke_${target} PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED fuzz_seeds)
   endforeach()
 endif()
 
