@@ -90,10 +90,9 @@ class BrepCheck {
   int64_t shapes_ = 0;
 };
 
-constexpr const char* kBrepSections[] = {"Locations", "Curve2ds",
-                                         "Curves",    "Polygon3D",
-                                         "PolygonOnTriangulations", "Surfaces",
-                                         "Triangulations", "TShapes"};
+constexpr const char* kBrepSections[] = {
+    "Locations", "Curve2ds",       "Curves", "Polygon3D", "PolygonOnTriangulations",
+    "Surfaces",  "Triangulations", "TShapes"};
 
 std::optional<std::string> BrepCheck::Sections(size_t* tshapes_line) {
   size_t next = 0;  // the section expected next
@@ -176,8 +175,8 @@ std::optional<std::string> BrepCheck::Geometry(absl::string_view type,
           !(e = Index(f[4], "Surfaces", "surface")))
         e = Index(f[5], "Locations", "location");
     } else if (!vertex && code == "4" && need(f, 6)) {
-      if (!(e = Index(f[2], "Surfaces", "surface")) && !(e = Index(f[3], "Locations", "location")) &&
-          !(e = Index(f[4], "Surfaces", "surface")))
+      if (!(e = Index(f[2], "Surfaces", "surface")) &&
+          !(e = Index(f[3], "Locations", "location")) && !(e = Index(f[4], "Surfaces", "surface")))
         e = Index(f[5], "Locations", "location");
     } else if (!vertex && code == "5" && need(f, 3)) {
       if (!(e = Index(f[1], "Polygon3D", "polygon"))) e = Index(f[2], "Locations", "location");
@@ -213,8 +212,8 @@ std::optional<std::string> BrepCheck::SubShapes(const Fields& refs) {
 }
 
 bool IsShapeType(absl::string_view s) {
-  return s == "Ve" || s == "Ed" || s == "Wi" || s == "Fa" || s == "Sh" || s == "So" ||
-         s == "CS" || s == "Co";
+  return s == "Ve" || s == "Ed" || s == "Wi" || s == "Fa" || s == "Sh" || s == "So" || s == "CS" ||
+         s == "Co";
 }
 
 bool IsFlags(absl::string_view s) {
@@ -228,8 +227,8 @@ std::optional<std::string> BrepCheck::Shapes(size_t i) {
     const absl::string_view type = absl::StripAsciiWhitespace(lines_[i++]);
     if (type.empty()) continue;
     if (!IsShapeType(type))
-      return absl::StrCat("BREP file declares ", shapes_, " shapes and holds ", found,
-                          " before '", type.substr(0, 40), "'");
+      return absl::StrCat("BREP file declares ", shapes_, " shapes and holds ", found, " before '",
+                          type.substr(0, 40), "'");
     ++found;
     std::vector<Fields> geometry;
     while (i < lines_.size() && !IsFlags(absl::StripAsciiWhitespace(lines_[i]))) {
@@ -336,8 +335,8 @@ std::optional<std::string> StepCheck::Atom(StepValue* out) {
     return absl::StrCat("unexpected '", s_.substr(p_, 1), "' in a STEP entity");
   if (auto e = ExtremeNumber(token)) return e;
   double v = 0;
-  if (!token.empty() && (std::isdigit(static_cast<unsigned char>(token[0])) || token[0] == '-' ||
-                         token[0] == '+') &&
+  if (!token.empty() &&
+      (std::isdigit(static_cast<unsigned char>(token[0])) || token[0] == '-' || token[0] == '+') &&
       absl::SimpleAtod(token, &v)) {
     out->number = true;
     out->value = v;
@@ -387,8 +386,8 @@ int64_t Whole(const StepValue& v) {
   return v.number && std::abs(v.value) < 1e18 ? static_cast<int64_t>(v.value) : -1;
 }
 
-std::optional<std::string> KnotsOk(absl::string_view what, const StepValue& degree,
-                                   int64_t poles, const StepValue& mults, const StepValue& knots) {
+std::optional<std::string> KnotsOk(absl::string_view what, const StepValue& degree, int64_t poles,
+                                   const StepValue& mults, const StepValue& knots) {
   if (!degree.number || degree.value < 1 || degree.value > kMaxBSplineDegree ||
       degree.value != std::floor(degree.value))
     return absl::StrCat(what, " of degree ", Whole(degree), " (OpenCASCADE reads 1 to ",
@@ -437,7 +436,8 @@ std::optional<std::string> StepCheck::CheckRecord(absl::string_view name, const 
     const int64_t rows = Count(grid);
     const int64_t columns = rows > 0 ? Count(grid.items[0]) : -1;
     for (const StepValue& row : grid.items)
-      if (Count(row) != columns) return std::string("a STEP B-spline surface's control points are not a grid");
+      if (Count(row) != columns)
+        return std::string("a STEP B-spline surface's control points are not a grid");
     if (auto e = KnotsOk("a STEP B-spline surface (u)", surface->items[base], rows, a[k], a[k + 2]))
       return e;
     return KnotsOk("a STEP B-spline surface (v)", surface->items[base + 1], columns, a[k + 1],

@@ -84,8 +84,7 @@ void CheckSignatures(const PartRecord& r, Checker& c) {
   const int64_t faces = static_cast<int64_t>(r.model.faces.size());
   int64_t previous = -1;
   for (const FaceSignatures& f : r.signatures) {
-    if (!c.InRange(f.face, faces, "signatures of face") ||
-        !c.Expect(f.face > previous, [&] {
+    if (!c.InRange(f.face, faces, "signatures of face") || !c.Expect(f.face > previous, [&] {
           return absl::StrCat("signatures of face ", f.face, " after face ", previous);
         }))
       return;

@@ -38,7 +38,8 @@ TEST(FuzzInputsTest, IndexFiles) {
   for (const std::string& path : inputs) {
     const std::string bytes = testing::ReadAll(path);
     const uint32_t dims = bytes.size() >= 16 ? static_cast<uint8_t>(bytes[12]) : 3;
-    const absl::Status s = VectorIndex::Parse(bytes, path, static_cast<int32_t>(dims), 0x1234).status();
+    const absl::Status s =
+        VectorIndex::Parse(bytes, path, static_cast<int32_t>(dims), 0x1234).status();
     EXPECT_TRUE(Refused(s)) << path << ": " << s;
   }
 }

@@ -104,8 +104,8 @@ TEST(ModelCommandsTest, MemoryLimitEndsTheCommandClearly) {
 TEST(ModelCommandsTest, GoodModelReadsInTheWorker) {
   const testing::TempDir dir("model-commands");
   const std::string model = std::string(kOcct) + "occ/Room.brep";
-  const Finished f = RunWithin(Concat({"detect", model, "--json", dir / "d.json"}, FastSampling()),
-                               dir, 300);
+  const Finished f =
+      RunWithin(Concat({"detect", model, "--json", dir / "d.json"}, FastSampling()), dir, 300);
   EXPECT_EQ(f.exit_code, 0) << f.err;
   EXPECT_NE(testing::ReadAll(dir / "d.json").find("\"schema\": \"isodex.detect/1\""),
             std::string::npos);
@@ -163,14 +163,11 @@ TEST_P(MalformedModelTest, NeverCrashesOrHangsTheCommand) {
   EXPECT_GT(refused, 0);  // the mutants are malformed enough to be noticed
 }
 
-INSTANTIATE_TEST_SUITE_P(Sources, MalformedModelTest,
-                         ::testing::Values(Source{"room", RoomBrep, ".brep"},
-                                           Source{"nut", NutBrep, ".brep"},
-                                           Source{"screw", ScrewStep, ".step"},
-                                           Source{"plate", PlateIges, ".igs"}),
-                         [](const ::testing::TestParamInfo<Source>& info) {
-                           return std::string(info.param.name);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Sources, MalformedModelTest,
+    ::testing::Values(Source{"room", RoomBrep, ".brep"}, Source{"nut", NutBrep, ".brep"},
+                      Source{"screw", ScrewStep, ".step"}, Source{"plate", PlateIges, ".igs"}),
+    [](const ::testing::TestParamInfo<Source>& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace isodex

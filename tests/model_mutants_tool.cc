@@ -1,6 +1,7 @@
 // model_mutants_tool OUT_DIR COUNT SEED FILE...: writes COUNT malformed
-// copies of each FILE (drawn from SEED, as MalformedModelTest draws them) (tests/util/model_mutants.h) into OUT_DIR, named
-// STEM.NNN.KIND.EXT, for running isodex commands on them by hand.
+// copies of each FILE (drawn from SEED, as MalformedModelTest draws them)
+// (tests/util/model_mutants.h) into OUT_DIR, named STEM.NNN.KIND.EXT, for running isodex commands
+// on them by hand.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>

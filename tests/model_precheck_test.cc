@@ -111,8 +111,8 @@ TEST(ModelPrecheckTest, EveryTruncatedBrepIsRefused) {
   const size_t end = good.find_last_not_of(" \n");
   for (size_t n = 0; n < end; n += 7) {
     const absl::Status s = PrecheckModelBytes(good.substr(0, n), ModelFormat::kBrep, "m");
-    EXPECT_TRUE(n < good.find("CASCADE Topology") + 18 || !s.ok()) << n << ": ..."
-                                                                    << good.substr(n - 30, 30);
+    EXPECT_TRUE(n < good.find("CASCADE Topology") + 18 || !s.ok())
+        << n << ": ..." << good.substr(n - 30, 30);
   }
 }
 
@@ -139,8 +139,8 @@ TEST(ModelPrecheckTest, StepBSplineCountsTheFileCannotHold) {
     EXPECT_TRUE(s.ok()) << ok << ": " << s;
   }
   const std::string curve = kCurve, complex = kComplexCurve, surface = kSurface;
-  ExpectRefused(Step(absl::StrReplaceAll(curve, {{"(4,4)", "(4,2147483647)"}})),
-                ModelFormat::kStep, "a knot multiplicity of 2147483647 for degree 3");
+  ExpectRefused(Step(absl::StrReplaceAll(curve, {{"(4,4)", "(4,2147483647)"}})), ModelFormat::kStep,
+                "a knot multiplicity of 2147483647 for degree 3");
   ExpectRefused(Step(absl::StrReplaceAll(curve, {{"'',3,", "'',99,"}})), ModelFormat::kStep,
                 "B-spline curve of degree 99");
   ExpectRefused(Step(absl::StrReplaceAll(curve, {{"(4,4),(0.,1.)", "(4,4),(0.,0.5,1.)"}})),
@@ -149,16 +149,16 @@ TEST(ModelPrecheckTest, StepBSplineCountsTheFileCannotHold) {
                 ModelFormat::kStep, "add up to 9 for 4 control points of degree 3");
   ExpectRefused(Step(absl::StrReplaceAll(complex, {{"(3,3)", "(3,3000)"}})), ModelFormat::kStep,
                 "a knot multiplicity of 3000");
-  ExpectRefused(Step(absl::StrReplaceAll(surface, {{"(#5,#6,#7)", "(#5,#6)"}})),
-                ModelFormat::kStep, "not a grid");
+  ExpectRefused(Step(absl::StrReplaceAll(surface, {{"(#5,#6,#7)", "(#5,#6)"}})), ModelFormat::kStep,
+                "not a grid");
   ExpectRefused(Step(absl::StrReplaceAll(surface, {{"(3),(0.)", "(65536),(0.)"}})),
                 ModelFormat::kStep, "surface (v): a knot multiplicity of 65536");
   ExpectRefused(Step("#1=CARTESIAN_POINT('',(1.E+308,0.,0.));"), ModelFormat::kStep,
                 "the number 1.E+308");
   // Strings and comments are not numbers.
-  EXPECT_TRUE(PrecheckModelBytes(Step("#1=PRODUCT('1e999','/* 1e999 */',$);"),
-                                 ModelFormat::kStep, "m")
-                  .ok());
+  EXPECT_TRUE(
+      PrecheckModelBytes(Step("#1=PRODUCT('1e999','/* 1e999 */',$);"), ModelFormat::kStep, "m")
+          .ok());
   ExpectRefused(Step("#1=CARTESIAN_POINT('',(1.,"), ModelFormat::kStep, "not closed");
   ExpectRefused("ISO-10303-21;\nDATA;\n#1=CARTESIAN_POINT('',(1.,", ModelFormat::kStep,
                 "ends inside");

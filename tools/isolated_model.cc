@@ -18,7 +18,8 @@ void AddWorkerOptions(Args& args, const std::string& timeout_help) {
                   ? "give up on reading the model after S seconds (it is read in a worker process)"
                   : timeout_help,
               absl::StrCat(kDefaultModelTimeoutS));
-  args.Option("max-memory-mb", "M", "address space limit of the worker reading the model, MiB (0: none)",
+  args.Option("max-memory-mb", "M",
+              "address space limit of the worker reading the model, MiB (0: none)",
               absl::StrCat(defaults.max_memory_mb));
 }
 
@@ -54,7 +55,8 @@ absl::StatusOr<nlohmann::json> RunJsonInWorker(const std::string& path, JsonWork
           },
           limits));
   nlohmann::json j = nlohmann::json::from_cbor(bytes, /*strict=*/true, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return absl::DataLossError(absl::StrCat(path, ": worker sent damaged JSON"));
+  if (j.is_discarded())
+    return absl::DataLossError(absl::StrCat(path, ": worker sent damaged JSON"));
   return j;
 }
 
@@ -73,8 +75,7 @@ absl::StatusOr<PartRecord> RecordInWorker(const std::string& path,
           },
           limits));
   absl::StatusOr<PartRecord> record = DecodeRecordWire(bytes);
-  if (!record.ok())
-    return absl::DataLossError(absl::StrCat(path, ": ", record.status().message()));
+  if (!record.ok()) return absl::DataLossError(absl::StrCat(path, ": ", record.status().message()));
   return record;
 }
 

@@ -30,9 +30,10 @@ std::vector<std::pair<size_t, size_t>> Numbers(const std::string& s, bool intege
     size_t b = i > 0 && s[i - 1] == '-' ? i - 1 : i;
     size_t e = i;
     bool integer = true;
-    while (e < s.size() && (std::isdigit(static_cast<unsigned char>(s[e])) || s[e] == '.' ||
-                            s[e] == 'e' || s[e] == 'E' ||
-                            ((s[e] == '-' || s[e] == '+') && (s[e - 1] == 'e' || s[e - 1] == 'E')))) {
+    while (e < s.size() &&
+           (std::isdigit(static_cast<unsigned char>(s[e])) || s[e] == '.' || s[e] == 'e' ||
+            s[e] == 'E' ||
+            ((s[e] == '-' || s[e] == '+') && (s[e - 1] == 'e' || s[e - 1] == 'E')))) {
       if (!std::isdigit(static_cast<unsigned char>(s[e]))) integer = false;
       ++e;
     }
@@ -80,7 +81,7 @@ std::string Extreme(const std::string& s, Rng& rng) {
 
 std::string Count(const std::string& s, Rng& rng) {
   static const std::vector<std::string> kValues = {"2147483647", "1000000000", "99999999",
-                                                   "-1", "4294967296", "65536"};
+                                                   "-1",         "4294967296", "65536"};
   return Replace(s, Numbers(s, true), kValues, 1 + Uniform(rng, 2), rng);
 }
 
