@@ -30,6 +30,7 @@ add_library(isodex_core
   descriptors.cc
   part_alignment.cc
   model_match.cc
+  face_votes.cc
 )
 target_include_directories(isodex_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(isodex_core SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})

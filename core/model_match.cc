@@ -583,10 +583,22 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   const RigidTransform shift = QueryShift(diag);
   const SampleNet qs = Moved(q, shift);
 
-  // Parts without a pairing point (all planes, or flat B-splines) give no
-  // votes; whole-part queries still try the alignments.
+  // Votes from pairing points, and from planar faces without one; a part
+  // with neither gives no votes, and whole-part queries still try the
+  // alignments.
   std::vector<Vote> votes;
   if (!q.pairing.empty()) votes = VotesBetween(qs, c, c_info, diag, options);
+  if (options.face_votes) {
+    const std::vector<PlanarFaceFrame> fq =
+        PlanarFaceFrames(qs, /*umbilic_only=*/true, options.face_vote_options);
+    if (!fq.empty()) {
+      const std::vector<PlanarFaceFrame> fc =
+          PlanarFaceFrames(c, /*umbilic_only=*/true, options.face_vote_options);
+      const std::vector<Vote> fv =
+          FaceVotesBetween(qs, fq, c, fc, c_info.centroid, diag, options.face_vote_options);
+      votes.insert(votes.end(), fv.begin(), fv.end());
+    }
+  }
   result.vote_count = static_cast<int32_t>(votes.size());
   if (votes.empty() && !options.alignment) return result;
   const Consensus con = ConsensusOf(qs, votes, diag_q, options);

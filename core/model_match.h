@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/face_votes.h"
 #include "core/isometry.h"
 #include "core/model_info.h"
 #include "core/sample_net.h"
@@ -63,6 +64,11 @@ struct ModelMatchOptions {
   // for feature queries: a patch's frame is not the part's.
   bool alignment = false;
   int32_t alignment_seeds = 24;
+  // Votes from pairs of planar faces of equal shape (core/face_votes.h),
+  // from the faces of Q that hold no non-umbilic point: planes give the
+  // pairing no point, so without them a part of planes gets no vote.
+  bool face_votes = true;
+  FaceVoteOptions face_vote_options;
   VoteOptions votes;
   ValidationOptions validation;
   uint64_t seed = 1;
