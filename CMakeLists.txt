@@ -33,7 +33,7 @@ find_package(SQLite3 REQUIRED)
 
 # Version of the detection pipeline; stored results of another version are
 # stale and get recomputed.
-set(ISODEX_DETECTOR_VERSION "isodex-detect-0.6")
+set(ISODEX_DETECTOR_VERSION "isodex-detect-0.7")
 
 add_subdirectory(core)
 add_subdirectory(storage)

@@ -172,6 +172,9 @@ absl::StatusOr<Detection> DetectSymmetries(const SampleNet& net, const ModelInfo
   ValidationResult validated = ValidateClustersWithin(net, votes, candidates, info.centroid,
                                                       info.bbox, options.validation);
   detection.validation_truncated = validated.budget_exhausted;
+  if (options.complete_symmetries)
+    CompleteSymmetries(net, info.centroid, info.bbox, options.validation, &validated,
+                       options.completion);
 
   std::array<int32_t, kIsometryClassCount> clustered{};
   for (size_t k = 0; k < found->size(); ++k) {

@@ -15,6 +15,7 @@
 #include "core/model_info.h"
 #include "core/sample_net.h"
 #include "core/spectral_clustering.h"
+#include "core/symmetry_completion.h"
 #include "core/symmetry_groups.h"
 #include "core/validation.h"
 #include "core/votes.h"
@@ -51,6 +52,10 @@ struct DetectOptions {
   // Clusters validated per class at most, largest first.
   int32_t max_clusters_per_class = 24;
   ValidationOptions validation;
+  // Near-whole-part symmetries grown again over the faces their growth
+  // missed (core/symmetry_completion.h; ours).
+  bool complete_symmetries = true;
+  CompletionOptions completion;
   // A symmetry must move its patch: the mean displacement |T(q) - q| of the
   // points of patch_a must be at least min_motion times their RMS distance
   // from their centroid. A smooth patch maps onto itself within the

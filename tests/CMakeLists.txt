@@ -46,6 +46,8 @@ isodex_test(orientation_test SOURCES orientation_test.cc
   LIBS isodex_search isodex_eval_models isodex_test_sampling isodex_test_util)
 isodex_test(face_votes_test SOURCES face_votes_test.cc
   LIBS isodex_search isodex_eval_models isodex_test_sampling isodex_test_util)
+isodex_test(symmetry_completion_test SOURCES symmetry_completion_test.cc
+  LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
 isodex_test(part_alignment_test SOURCES part_alignment_test.cc
   LIBS isodex_eval_models isodex_test_sampling isodex_test_util)
 isodex_test(votes_truth_test SOURCES votes_truth_test.cc
