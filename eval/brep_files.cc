@@ -15,9 +15,10 @@ absl::StatusOr<std::vector<std::filesystem::path>> BrepFiles(const std::filesyst
   std::vector<std::filesystem::path> files;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
-    if (e.path().extension() == ".brep") files.push_back(e.path());
+    if (e.path().extension() == ".brep" || e.path().extension() == ".step")
+      files.push_back(e.path());
   if (ec || files.empty())
-    return absl::InvalidArgumentError(absl::StrCat(dir.string(), ": no .brep ", Sv(what),
+    return absl::InvalidArgumentError(absl::StrCat(dir.string(), ": no .brep or .step ", Sv(what),
                                                    " (run isodex generate ", dir.string(),
                                                    " --family ", Sv(family), ")"));
   std::sort(files.begin(), files.end());

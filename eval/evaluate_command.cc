@@ -45,7 +45,7 @@ absl::StatusOr<std::vector<Truth>> ReadTruth(const std::string& path, std::strin
   try {
     in >> j;
     *family = j.at("family").get<std::string>();
-    *variant = j.value("flipped", false)               ? "flipped"
+    *variant = j.value("flipped", false)   ? (j.value("step", false) ? "flipped-step" : "flipped")
                : j.at("approximate").get<bool>() ? "approx"
                                                  : "exact";
     std::vector<Truth> out;
@@ -132,7 +132,8 @@ absl::StatusOr<EvaluateSettings> GetEvaluateSettings(const Args& args) {
 
 // The scores summed over the scenes.
 struct Tally {
-  // counts[variant][class]; variant "exact" / "approx" / "flipped".
+  // counts[variant][class]; variant "exact" / "approx" / "flipped" /
+  // "flipped-step".
   std::map<std::string, std::map<std::string, Counts>> counts;
   int negatives = 0, negative_reports = 0, truncated = 0;
   double ari_sum = 0, ari_true_sum = 0;

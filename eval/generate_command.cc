@@ -12,6 +12,7 @@
 #include "core/status_macros.h"
 #include "eval/models/mechanical_parts.h"
 #include "eval/models/model_copies.h"
+#include "eval/models/model_writer.h"
 #include "eval/models/part_families.h"
 #include "eval/models/shapes.h"
 #include "eval/models/truth_scenes.h"
@@ -29,6 +30,7 @@ struct NamedShape {
   std::string name;
   std::string what;
   TopoDS_Shape shape;
+  bool step = false;  // written as NAME.step instead of NAME.brep
 };
 
 std::vector<NamedShape> DemoModels() {
@@ -128,8 +130,9 @@ Family TruthFamily(uint64_t seed) {
   for (const TruthScene& scene : MakeTruthScenes(options)) {
     f.models.push_back({scene.name,
                         absl::StrCat(scene.family, scene.approximate ? " (approximate)" : "",
-                                     ", ", scene.symmetries.size(), " true symmetries"),
-                        scene.shape});
+                                     scene.step ? " (STEP)" : "", ", ",
+                                     scene.symmetries.size(), " true symmetries"),
+                        scene.shape, scene.step});
     f.truths.push_back(TruthJson(scene));
   }
   return f;
@@ -139,9 +142,12 @@ Family TruthFamily(uint64_t seed) {
 absl::Status WriteFamily(const Family& f, const std::filesystem::path& dir) {
   for (size_t i = 0; i < f.models.size(); ++i) {
     const NamedShape& m = f.models[i];
-    const std::string path = (dir / (m.name + ".brep")).string();
-    if (!BRepTools::Write(m.shape, path.c_str()))
+    const std::string path = (dir / (m.name + (m.step ? ".step" : ".brep"))).string();
+    if (m.step) {
+      ISODEX_RETURN_IF_ERROR(WriteModelFile(m.shape, ModelFormat::kStep, path));
+    } else if (!BRepTools::Write(m.shape, path.c_str())) {
       return absl::InvalidArgumentError(absl::StrCat(path, ": cannot write"));
+    }
     if (i < f.truths.size())
       ISODEX_RETURN_IF_ERROR(WriteText((dir / (m.name + ".truth.json")).string(), f.truths[i]));
     std::cout << path << "  " << m.what << "\n";

@@ -8,7 +8,9 @@
 
 #include "core/occt/brep_model.h"
 #include "core/occt/sampler.h"
+#include "eval/models/model_writer.h"
 #include "eval/models/truth_scenes.h"
+#include "tests/util/files.h"
 #include "core/votes.h"
 #include "tests/util/sampled_shape.h"
 
@@ -56,6 +58,7 @@ TEST(VotesTruthTest, TruePairsGetTheTrueClassAndOrientation) {
   options.approximate = false;
   options.negatives = false;
   options.flipped = false;
+  options.flipped_step = false;
   const OrientationMethod methods[] = {OrientationMethod::kCombined,
                                        OrientationMethod::kCurvatureRing,
                                        OrientationMethod::kGeometric};
@@ -94,12 +97,35 @@ TEST(VotesTruthTest, TruePairsGetTheTrueClassAndOrientation) {
 // point with its true image still vote, with the true class and linear
 // part, on every true transform. (Before pairing tried flipped
 // signatures, a mirrored copy turned over gave no such votes.)
+// How many votes land on each true transform of `scene` (right class and
+// linear part), from its net.
+std::vector<int> VotesOnTruth(const TruthScene& scene, const SampleNet& net,
+                              const ModelInfo& info) {
+  const std::vector<Vote> votes = ComputeVotesWithin(net, info.centroid, info.diagonal, {});
+  std::vector<int> out;
+  for (const TrueSymmetry& t : scene.symmetries) {
+    int on_truth = 0;
+    for (const Vote& v : votes) {
+      const Vec3& pa = net.points[v.a].position;
+      const Vec3& pb = net.points[v.b].position;
+      const bool forward = (t.transform.Apply(pa) - pb).norm() <= net.spacing;
+      const bool backward = (t.transform.Apply(pb) - pa).norm() <= net.spacing;
+      if (!forward && !backward) continue;
+      const Mat3 truth = forward ? t.transform.rotation : Mat3(t.transform.rotation.transpose());
+      on_truth += v.params.cls == t.cls && (v.transform.rotation - truth).norm() < 0.2;
+    }
+    out.push_back(on_truth);
+  }
+  return out;
+}
+
 TEST(VotesTruthTest, FlippedCopiesVoteOnEveryTrueTransform) {
   SceneOptions options;
   options.exact = false;
   options.approximate = false;
   options.negatives = false;
   options.flipped = true;
+  options.flipped_step = false;
   int scenes = 0;
   for (const TruthScene& scene : MakeTruthScenes(options)) {
     ASSERT_TRUE(scene.flipped) << scene.name;
@@ -107,25 +133,40 @@ TEST(VotesTruthTest, FlippedCopiesVoteOnEveryTrueTransform) {
     absl::StatusOr<testing::SampledShape> s =
         testing::SampleShape(scene.shape, testing::WithTargetPoints(20000, 3000), scene.name);
     ASSERT_TRUE(s.ok()) << s.status();
-    const SampleNet& net = s->net;
-    for (const SamplePoint& p : net.points) ASSERT_FALSE(p.oriented) << scene.name;
-    const ModelInfo& info = s->model.info();
-    const std::vector<Vote> votes = ComputeVotesWithin(net, info.centroid, info.diagonal, {});
-    for (size_t k = 0; k < scene.symmetries.size(); ++k) {
-      const TrueSymmetry& t = scene.symmetries[k];
-      int on_truth = 0;
-      for (const Vote& v : votes) {
-        const Vec3& pa = net.points[v.a].position;
-        const Vec3& pb = net.points[v.b].position;
-        const bool forward = (t.transform.Apply(pa) - pb).norm() <= net.spacing;
-        const bool backward = (t.transform.Apply(pb) - pa).norm() <= net.spacing;
-        if (!forward && !backward) continue;
-        const Mat3 truth =
-            forward ? t.transform.rotation : Mat3(t.transform.rotation.transpose());
-        on_truth += v.params.cls == t.cls && (v.transform.rotation - truth).norm() < 0.2;
-      }
-      EXPECT_GT(on_truth, 20) << scene.name << " symmetry " << k;
-    }
+    for (const SamplePoint& p : s->net.points) ASSERT_FALSE(p.oriented) << scene.name;
+    const std::vector<int> on_truth = VotesOnTruth(scene, s->net, s->model.info());
+    for (size_t k = 0; k < on_truth.size(); ++k)
+      EXPECT_GT(on_truth[k], 20) << scene.name << " symmetry " << k;
+  }
+  EXPECT_EQ(scenes, 16);
+}
+
+// The same through a STEP round trip (issue 14, item 3): the flipped
+// scenes of their own patches written as STEP by OpenCASCADE's writer and
+// read back as a user's file would be, their faces still unoriented
+// sheets, vote on every true transform.
+TEST(VotesTruthTest, FlippedCopiesReadBackFromStepVoteOnEveryTrueTransform) {
+  SceneOptions options;
+  options.exact = false;
+  options.approximate = false;
+  options.negatives = false;
+  options.flipped = false;
+  options.flipped_step = true;
+  testing::TempDir dir("flipstep");
+  int scenes = 0;
+  for (const TruthScene& scene : MakeTruthScenes(options)) {
+    ASSERT_TRUE(scene.flipped && scene.step) << scene.name;
+    ++scenes;
+    const std::string path = dir.path() + "/" + scene.name + ".step";
+    ASSERT_TRUE(WriteModelFile(scene.shape, ModelFormat::kStep, path).ok()) << path;
+    absl::StatusOr<BrepModel> model = BrepModel::Read(path);
+    ASSERT_TRUE(model.ok()) << model.status();
+    absl::StatusOr<SampleNet> net = SampleModel(*model, testing::WithTargetPoints(20000, 3000));
+    ASSERT_TRUE(net.ok()) << net.status();
+    for (const SamplePoint& p : net->points) ASSERT_FALSE(p.oriented) << scene.name;
+    const std::vector<int> on_truth = VotesOnTruth(scene, *net, model->info());
+    for (size_t k = 0; k < on_truth.size(); ++k)
+      EXPECT_GT(on_truth[k], 20) << scene.name << " symmetry " << k;
   }
   EXPECT_EQ(scenes, 16);
 }

@@ -208,17 +208,20 @@ TruthScene Assemble(const std::string& name, const std::string& family,
 std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
   std::vector<TruthScene> scenes;
   std::mt19937_64 rng(options.seed);
-  // (tag, approximate, flipped)
-  std::vector<std::tuple<std::string, bool, bool>> variants;
-  if (options.exact) variants.push_back({"exact", false, false});
-  if (options.approximate) variants.push_back({"approx", true, false});
-  if (options.flipped) variants.push_back({"flipped", false, true});
+  // (tag, approximate, flipped, step)
+  std::vector<std::tuple<std::string, bool, bool, bool>> variants;
+  if (options.exact) variants.push_back({"exact", false, false, false});
+  if (options.approximate) variants.push_back({"approx", true, false, false});
+  if (options.flipped) variants.push_back({"flipped", false, true, false});
+  if (options.flipped_step) variants.push_back({"flipstep", false, true, true});
   const RigidTransform id;
-  // The flipped scenes draw from their own generator, so that adding them
-  // left the other scenes as they were.
+  // The flipped scenes (and those written as STEP) draw from their own
+  // generators, so that adding them left the other scenes as they were.
   std::mt19937_64 flipped_rng(options.seed + 0x9E3779B97F4A7C15ull);
-  for (const auto& [tag, approx, flip] : variants) {
-    std::mt19937_64& gen = flip ? flipped_rng : rng;
+  std::mt19937_64 step_rng(options.seed + 2 * 0x9E3779B97F4A7C15ull);
+  for (const auto& [tag, approx, flip, step] : variants) {
+    std::mt19937_64& gen = step ? step_rng : flip ? flipped_rng : rng;
+    const size_t variant_start = scenes.size();
     for (bool three : {false, true}) {
       const std::string faces = three ? "3face" : "1face";
       const uint64_t patch_seed = gen();
@@ -288,6 +291,7 @@ std::vector<TruthScene> MakeTruthScenes(const SceneOptions& options) {
                                   {{r, {{0, 1}}}}, gen, options.perturbation, style));
       }
     }
+    for (size_t k = variant_start; k < scenes.size(); ++k) scenes[k].step = step;
   }
   if (options.negatives) {
     for (int k = 0; k < 4; ++k) {
@@ -315,6 +319,7 @@ std::string TruthJson(const TruthScene& scene) {
   j["family"] = scene.family;
   j["approximate"] = scene.approximate;
   j["flipped"] = scene.flipped;
+  j["step"] = scene.step;
   nlohmann::json list = nlohmann::json::array();
   for (const TrueSymmetry& t : scene.symmetries) {
     nlohmann::json m = nlohmann::json::array();

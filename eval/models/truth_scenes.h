@@ -32,6 +32,10 @@ struct TruthScene {
                         // rotoreflection, negative
   bool approximate = false;  // copies perturbed by a fraction of a percent
   bool flipped = false;      // copies with their normals the other way
+  // Written as STEP (and so read back through OpenCASCADE's STEP
+  // translator) instead of BREP: the flipped copies through a STEP round
+  // trip (issue 14, item 3).
+  bool step = false;
   TopoDS_Shape shape;
   std::vector<TrueSymmetry> symmetries;
 };
@@ -46,6 +50,9 @@ struct SceneOptions {
   // single faces, every other copy has its surface's u reversed instead
   // (Geom UReverse without reversing the face). Named "-flipped".
   bool flipped = true;
+  // Include flipped scenes of their own patches written as STEP: named
+  // "-flipstep".
+  bool flipped_step = true;
   // Amplitude of the smooth deformation of approximate copies (a sine field
   // along the patch's height axis), as a fraction of the patch size.
   // Default 0.002 (0.2 %).
