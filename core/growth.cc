@@ -24,17 +24,150 @@ LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x) {
   return s;
 }
 
-// Points bucketed in cubic cells of side 2 r: a ball of radius r meets at
-// most two cells per axis, 8 in all (PointGrid's cells of side r need 27
-// lookups per query, and the lookups dominate the growth's cost).
+// The points within radius r of a position, listed in one fixed order:
+// bucketed in cubic cells of side 2 r (the layout this index had first),
+// cells in lexicographic (x, y, z) order, ids increasing within a cell. The
+// order matters only to ties between equally near points (SurfaceTest), and
+// keeping it keeps every growth as it was.
+//
+// Two layouts give that order. A dense grid of cells of side r over the
+// points' box, when it has at most kDenseCellsPerPoint cells per point (the
+// net of a surface has a few per point): the ball meets 27 cells at most,
+// three consecutive ones per (x, y) row, so a query reads 9 ranges and
+// tests about half the points that the 8 cells of side 2 r hold; its few
+// hits are then sorted by their cell of side 2 r and id. Otherwise (points
+// scattered in a large box) a hash map of the cells of side 2 r, 8 lookups
+// per query.
 class BallIndex {
  public:
   BallIndex(const std::vector<Vec3>& points, double radius)
       : points_(points), radius_(radius), cell_(2.0 * radius) {
+    if (points.empty()) return;
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = hi[a] = Fine(points[0](a));
+      for (const Vec3& p : points) {
+        lo[a] = std::min(lo[a], Fine(p(a)));
+        hi[a] = std::max(hi[a], Fine(p(a)));
+      }
+      lo_[a] = lo[a];
+      hi_[a] = hi[a];
+      size_[a] = hi[a] - lo[a] + 1;
+    }
+    const double cells = static_cast<double>(size_[0]) *
+                         static_cast<double>(size_[1]) *
+                         static_cast<double>(size_[2]);
+    dense_ = cells <= kDenseCellsPerPoint * static_cast<double>(points.size()) +
+                          4096.0;
+    if (dense_) {
+      BuildDense();
+    } else {
+      BuildHashed();
+    }
+  }
+
+  // The ids of the points within the radius of x, in the order above.
+  void Within(const Vec3& x, std::vector<int32_t>* out) const {
+    out->clear();
+    if (points_.empty()) return;
+    const double r2 = radius_ * radius_;
+    // Positions in cell order (sorted_), read in sequence.
+    auto scan = [&](int32_t begin, int32_t end) {
+      for (int32_t n = begin; n < end; ++n)
+        if ((sorted_[n] - x).squaredNorm() <= r2) out->push_back(order_[n]);
+    };
+    int64_t lo[3], hi[3];
+    if (dense_) {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(Fine(x(a) - radius_), lo_[a]);
+        hi[a] = std::min(Fine(x(a) + radius_), hi_[a]);
+        if (lo[a] > hi[a]) return;
+      }
+      for (int64_t i = lo[0]; i <= hi[0]; ++i)
+        for (int64_t j = lo[1]; j <= hi[1]; ++j) {
+          const int64_t row =
+              ((i - lo_[0]) * size_[1] + (j - lo_[1])) * size_[2] - lo_[2];
+          scan(start_[static_cast<size_t>(row + lo[2])],
+               start_[static_cast<size_t>(row + hi[2] + 1)]);
+        }
+      if (out->size() > 1)
+        std::sort(out->begin(), out->end(), [&](int32_t p, int32_t q) {
+          return coarse_[p] != coarse_[q] ? coarse_[p] < coarse_[q] : p < q;
+        });
+      return;
+    }
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = Cell(x(a) - radius_);
+      hi[a] = Cell(x(a) + radius_);
+    }
+    for (int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (int64_t k = lo[2]; k <= hi[2]; ++k) {
+          const auto it = cells_.find(Key(i, j, k));
+          if (it != cells_.end()) scan(it->second.first, it->second.second);
+        }
+  }
+
+ private:
+  static constexpr double kDenseCellsPerPoint = 64.0;
+
+  // Cell of side 2 r (the order's) and of side r (the dense grid's).
+  int64_t Cell(double c) const {
+    return static_cast<int64_t>(std::floor(c / cell_));
+  }
+  int64_t Fine(double c) const {
+    return static_cast<int64_t>(std::floor(c / radius_));
+  }
+  // 21 bits per axis; a collision only costs distance checks.
+  static int64_t Key(int64_t x, int64_t y, int64_t z) {
+    constexpr int64_t kMask = (int64_t{1} << 21) - 1;
+    return ((x & kMask) << 42) | ((y & kMask) << 21) | (z & kMask);
+  }
+  // Counting sort by fine cell; per point the rank of its cell of side 2 r
+  // in (x, y, z) order.
+  void BuildDense() {
+    const size_t cells = static_cast<size_t>(size_[0] * size_[1] * size_[2]);
+    start_.assign(cells + 1, 0);
+    std::vector<size_t> cell_of(points_.size());
+    int64_t coarse_lo[3], coarse_size[3];
+    for (int a = 0; a < 3; ++a) {
+      coarse_lo[a] = Cell(points_[0](a));
+      int64_t coarse_hi = coarse_lo[a];
+      for (const Vec3& p : points_) {
+        coarse_lo[a] = std::min(coarse_lo[a], Cell(p(a)));
+        coarse_hi = std::max(coarse_hi, Cell(p(a)));
+      }
+      coarse_size[a] = coarse_hi - coarse_lo[a] + 1;
+    }
+    coarse_.resize(points_.size());
+    for (size_t i = 0; i < points_.size(); ++i) {
+      const Vec3& p = points_[i];
+      cell_of[i] = static_cast<size_t>(
+          ((Fine(p.x()) - lo_[0]) * size_[1] + (Fine(p.y()) - lo_[1])) *
+              size_[2] +
+          (Fine(p.z()) - lo_[2]));
+      ++start_[cell_of[i] + 1];
+      coarse_[i] = ((Cell(p.x()) - coarse_lo[0]) * coarse_size[1] +
+                    (Cell(p.y()) - coarse_lo[1])) *
+                       coarse_size[2] +
+                   (Cell(p.z()) - coarse_lo[2]);
+    }
+    for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+    order_.resize(points_.size());
+    std::vector<int32_t> fill(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < points_.size(); ++i)
+      order_[fill[cell_of[i]]++] = static_cast<int32_t>(i);
+    Sort();
+  }
+  void Sort() {
+    sorted_.reserve(order_.size());
+    for (int32_t id : order_) sorted_.push_back(points_[id]);
+  }
+  void BuildHashed() {
     std::vector<std::pair<int64_t, int32_t>> keyed;
-    keyed.reserve(points.size());
-    for (int32_t i = 0; i < static_cast<int32_t>(points.size()); ++i) {
-      const Vec3& p = points[i];
+    keyed.reserve(points_.size());
+    for (int32_t i = 0; i < static_cast<int32_t>(points_.size()); ++i) {
+      const Vec3& p = points_[i];
       keyed.push_back({Key(Cell(p.x()), Cell(p.y()), Cell(p.z())), i});
     }
     std::sort(keyed.begin(), keyed.end());
@@ -47,44 +180,22 @@ class BallIndex {
       cells_[keyed[k].first].second = static_cast<int32_t>(k) + 1;
       order_.push_back(keyed[k].second);
     }
-  }
-
-  // The ids of the points within the radius of x, in no particular order.
-  void Within(const Vec3& x, std::vector<int32_t>* out) const {
-    out->clear();
-    int64_t lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = Cell(x(a) - radius_);
-      hi[a] = Cell(x(a) + radius_);
-    }
-    const double r2 = radius_ * radius_;
-    for (int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (int64_t k = lo[2]; k <= hi[2]; ++k) {
-          const auto it = cells_.find(Key(i, j, k));
-          if (it == cells_.end()) continue;
-          for (int32_t n = it->second.first; n < it->second.second; ++n) {
-            const int32_t id = order_[n];
-            if ((points_[id] - x).squaredNorm() <= r2) out->push_back(id);
-          }
-        }
-  }
-
- private:
-  int64_t Cell(double c) const {
-    return static_cast<int64_t>(std::floor(c / cell_));
-  }
-  // 21 bits per axis; a collision only costs distance checks.
-  static int64_t Key(int64_t x, int64_t y, int64_t z) {
-    constexpr int64_t kMask = (int64_t{1} << 21) - 1;
-    return ((x & kMask) << 42) | ((y & kMask) << 21) | (z & kMask);
+    Sort();
   }
 
   const std::vector<Vec3>& points_;
   double radius_;
   double cell_;
+  bool dense_ = false;
+  // Dense: the fine cells' range, and cell c holds order_[start_[c],
+  // start_[c + 1]); coarse_ ranks each point's cell of side 2 r.
+  int64_t lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, size_[3] = {0, 0, 0};
+  std::vector<int32_t> start_;
+  std::vector<int64_t> coarse_;
+  // Hashed: cells of side 2 r.
   std::unordered_map<int64_t, std::pair<int32_t, int32_t>> cells_;
   std::vector<int32_t> order_;  // point ids, cell by cell
+  std::vector<Vec3> sorted_;    // their positions
 };
 
 SurfaceTest::SurfaceTest(const SampleNet& a, const SampleNet& b,
@@ -113,12 +224,14 @@ Match SurfaceTest::Test(const RigidTransform& t, int32_t q,
   Match best;
   best.rejection = Rejection::kOffSurface;
   double best_d = 0.0;
+  bool tie = false;
   for (int32_t p : near_) {
     const double d = (positions_[p] - x).norm();
     if (best.b >= 0 && d > best_d + tie_) continue;
-    if (best.b >= 0 && d >= best_d - tie_ &&
-        !Preferred(p, best.b, preferred_face))
-      continue;
+    if (best.b >= 0 && d >= best_d - tie_) {
+      tie = true;
+      if (!Preferred(p, best.b, preferred_face)) continue;
+    }
     const LocalSurface s = SurfaceBelow(b_.points[p], x);
     // A normal of arbitrary sign (SamplePoint::oriented) agrees either way.
     const double cos_raw = n.dot(s.normal);
@@ -135,6 +248,7 @@ Match SurfaceTest::Test(const RigidTransform& t, int32_t q,
     best = {p, std::abs(s.height), Rejection::kNone};
     best_d = d;
   }
+  best.tie = best.b >= 0 && tie;
   return best;
 }
 

@@ -43,6 +43,10 @@ struct Match {
   int32_t b = -1;
   double deviation = 0.0;  // |height of T(q) above b's osculating quadric|
   Rejection rejection = Rejection::kNone;  // when b == -1
+  // Whether two points of B were equally near (a tie, decided by
+  // SurfaceTest::Test's preferred face). Without one, the test of q under
+  // the same T gives the same match whatever face is preferred.
+  bool tie = false;
 };
 
 // The surface of B near net point p, to second order: in p's frame

@@ -85,7 +85,8 @@ struct PairGrowth {
   const double identity_tolerance;
   const size_t min_points;
   bool involution = false;
-  std::optional<SurfaceTest> test;
+  SurfaceTest* test = nullptr;  // shared, or owned_test
+  std::optional<SurfaceTest> owned_test;
   std::vector<OrientedSeed> oriented;
 };
 
@@ -191,6 +192,8 @@ void ResolveTiesByMajorityFace(PairGrowth& pg, Fit* fit) {
     if (count > best.first) best = {count, faces.second};
   }
   for (size_t k = 0; k < growth.points.size(); ++k) {
+    // Without a tie the preferred face changes nothing (Match::tie).
+    if (!growth.matches[k].tie) continue;
     const int32_t q = growth.points[k];
     const Match m =
         pg.test->Test(fit->transform, q, majority[a.points[q].face].second);
@@ -247,7 +250,8 @@ int32_t SeedSupport(const PairGrowth& pg, const std::vector<Vote>& seeds,
 std::optional<GrownPatchPair> GrowPatchPairCounted(
     const SampleNet& a, const SampleNet& b, const RigidTransform& t,
     IsometryClass cls, const std::vector<Vote>& seeds, const Vec3& reference,
-    double diagonal, const ValidationOptions& options, int64_t* work) {
+    double diagonal, const ValidationOptions& options, int64_t* work,
+    SurfaceTest* test) {
   assert(diagonal > 0.0);
   int64_t local_work = 0;
   PairGrowth pg(a, b, cls, reference, diagonal, options,
@@ -257,7 +261,12 @@ std::optional<GrownPatchPair> GrowPatchPairCounted(
     return std::nullopt;
   pg.involution = pg.same && TransformDiscrepancy(t.Compose(t), RigidTransform{},
                                                   pg.box) <= pg.identity_tolerance;
-  pg.test.emplace(a, b, options);
+  if (test != nullptr) {
+    pg.test = test;
+  } else {
+    pg.owned_test.emplace(a, b, options);
+    pg.test = &*pg.owned_test;
+  }
   pg.oriented = OrientSeeds(a, b, t, seeds, options.seed_radius * pg.h);
   if (pg.oriented.empty()) return std::nullopt;
 

@@ -86,7 +86,10 @@ double NeighborsAndMaxDistance(const ClusterProblem& p, int knn, bool dense,
   std::vector<std::pair<double, int>> row(n);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) row[j] = {j == i ? -1.0 : d(j, i), j};
-    std::partial_sort(row.begin(), row.begin() + knn + 1, row.end());
+    // The knn + 1 smallest (distance, index) pairs in order: a selection,
+    // then a sort of those only (as std::partial_sort, in O(n)).
+    std::nth_element(row.begin(), row.begin() + knn, row.end());
+    std::sort(row.begin(), row.begin() + knn + 1);
     for (int r = 1; r <= knn; ++r) {
       (*neighbors)[i].emplace_back(row[r].second, row[r].first);
     }
@@ -108,11 +111,16 @@ SparseMatrix AffinityGraph(const NeighborLists& neighbors,
     const double reach2 = -std::log(kAffinityCutoff) / inv_s2;
     affinity.reserve(static_cast<Eigen::Index>(
         (distances.array().square() <= reach2).count()));
+    // exp() only near the cutoff's reach or inside it: beyond 1.01 times
+    // reach2 the affinity is far below the cutoff (and was never kept).
+    const double skip2 = 1.01 * reach2;
     for (int j = 0; j < n; ++j) {
       affinity.startVec(j);
       for (int i = 0; i < n; ++i) {
-        const double a = std::exp(-distances(i, j) * distances(i, j) * inv_s2);
-        if (i != j && a >= kAffinityCutoff) affinity.insertBack(i, j) = a;
+        const double d2 = distances(i, j) * distances(i, j);
+        if (i == j || d2 > skip2) continue;
+        const double a = std::exp(-d2 * inv_s2);
+        if (a >= kAffinityCutoff) affinity.insertBack(i, j) = a;
       }
     }
     affinity.finalize();

@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "core/growth.h"
 #include "core/patch_pair.h"
 
 namespace isodex {
@@ -74,6 +75,7 @@ class GroupBuilder {
         options_(options), diagonal_(box.Diagonal()),
         seed_radius_(options.seed_radius * net.spacing),
         tolerance_(options.merge_tolerance * diagonal_),
+        test_(net, net, options),
         budget_(options.max_tests_per_point > 0
                     ? static_cast<int64_t>(
                           options.max_tests_per_point *
@@ -134,6 +136,7 @@ class GroupBuilder {
   const double diagonal_;
   const double seed_radius_;
   const double tolerance_;
+  SurfaceTest test_;  // shared by every growth (its index is built once)
   const int64_t budget_;
   int64_t work_ = 0;
   bool budget_exhausted_ = false;
@@ -176,7 +179,7 @@ int32_t GroupBuilder::Validate(int32_t representative,
     const IsometryClass cls = votes_[representative].params.cls;
     std::optional<GrownPatchPair> pair = GrowPatchPairCounted(
         net_, net_, votes_[representative].transform, cls, SeedsOf(members),
-        reference_, diagonal_, options_, &work_);
+        reference_, diagonal_, options_, &work_, &test_);
     if (!pair) return -1;
     g = Agreeing(pair->transform);
     if (g < 0) {
@@ -234,7 +237,7 @@ GrownPatchPair GroupBuilder::TakeFinalPair(size_t gi) {
   if (g.contributions > 1 && !OverBudget()) {
     std::optional<GrownPatchPair> merged = GrowPatchPairCounted(
         net_, net_, pair.transform, g.cls, SeedsOf(Distinct(g.seeds)),
-        reference_, diagonal_, options_, &work_);
+        reference_, diagonal_, options_, &work_, &test_);
     if (merged && merged->matches.a.size() >= pair.matches.a.size())
       pair = std::move(*merged);
   }
