@@ -182,6 +182,10 @@ bool StillTheClusters(const PairGrowth& pg, const RigidTransform& t,
 void ResolveTiesByMajorityFace(PairGrowth& pg, Fit* fit) {
   const SampleNet& a = pg.a;
   Growth& growth = fit->growth;
+  // Without a tie the preferred face changes nothing (Match::tie).
+  if (std::none_of(growth.matches.begin(), growth.matches.end(),
+                   [](const Match& m) { return m.tie; }))
+    return;
   std::map<std::pair<int32_t, int32_t>, int32_t> face_pairs;
   for (size_t k = 0; k < growth.points.size(); ++k)
     ++face_pairs[{a.points[growth.points[k]].face,
@@ -192,7 +196,6 @@ void ResolveTiesByMajorityFace(PairGrowth& pg, Fit* fit) {
     if (count > best.first) best = {count, faces.second};
   }
   for (size_t k = 0; k < growth.points.size(); ++k) {
-    // Without a tie the preferred face changes nothing (Match::tie).
     if (!growth.matches[k].tie) continue;
     const int32_t q = growth.points[k];
     const Match m =

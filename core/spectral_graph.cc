@@ -75,13 +75,21 @@ double NeighborsAndMaxDistance(const ClusterProblem& p, int knn, bool dense,
   double d_max = 0.0;
   Eigen::MatrixXd& d = *distances;
   d.resize(n, n);
+  // The lower triangle column by column (in memory order), then the upper
+  // one mirrored in tiles (a strided copy of a large matrix misses the
+  // cache on every element).
   for (int j = 0; j < n; ++j) {
     d(j, j) = 0.0;
     for (int i = j + 1; i < n; ++i) {
-      d(i, j) = d(j, i) = p.distance(i, j);
+      d(i, j) = p.distance(i, j);
       d_max = std::max(d_max, d(i, j));
     }
   }
+  constexpr int kTile = 64;
+  for (int j0 = 0; j0 < n; j0 += kTile)
+    for (int i0 = 0; i0 <= j0; i0 += kTile)
+      for (int j = j0; j < std::min(n, j0 + kTile); ++j)
+        for (int i = i0; i < std::min(j, i0 + kTile); ++i) d(i, j) = d(j, i);
   neighbors->assign(n, {});
   std::vector<std::pair<double, int>> row(n);
   for (int i = 0; i < n; ++i) {

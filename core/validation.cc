@@ -35,16 +35,35 @@ SupportCount CountSupport(const SampleNet& net, const std::vector<Vote>& votes,
   return c;
 }
 
+// The distinct values of ids, sorted. When all are in [0, bound) (bound
+// >= 0) and there are many (a patch is thousands of points; sorting it cost
+// more than its growth's bookkeeping), by marks; otherwise by a sort.
+std::vector<int32_t> DistinctBelow(std::vector<int32_t> ids, int32_t bound) {
+  if (bound < 0 || ids.size() < 64 ||
+      static_cast<int64_t>(ids.size()) * 8 < bound) {
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    return ids;
+  }
+  std::vector<uint8_t> seen(static_cast<size_t>(bound), 0);
+  for (int32_t id : ids) seen[id] = 1;
+  ids.clear();
+  for (int32_t i = 0; i < bound; ++i)
+    if (seen[i]) ids.push_back(i);
+  return ids;
+}
+
 // Faces, area and count of a set of distinct net points.
 Patch PatchOf(const SampleNet& net, const std::vector<int32_t>& points) {
   Patch patch;
+  int32_t faces = 0;  // a bound on the face ids, -1 when one is negative
   for (int32_t p : points) {
-    patch.faces.push_back(net.points[p].face);
+    const int32_t face = net.points[p].face;
+    patch.faces.push_back(face);
     patch.area += net.points[p].area;
+    faces = faces < 0 || face < 0 ? -1 : std::max(faces, face + 1);
   }
-  std::sort(patch.faces.begin(), patch.faces.end());
-  patch.faces.erase(std::unique(patch.faces.begin(), patch.faces.end()),
-                    patch.faces.end());
+  patch.faces = DistinctBelow(std::move(patch.faces), faces);
   patch.points = static_cast<int32_t>(points.size());
   return patch;
 }
@@ -359,8 +378,8 @@ Symmetry SymmetryFromPatchPair(const SampleNet& a, const SampleNet& b,
   Symmetry s;
   s.params = pair.params;
   s.transform = pair.transform;
-  const std::vector<int32_t> side_a = Distinct(pair.matches.a);
-  const std::vector<int32_t> side_b = Distinct(pair.matches.b);
+  const std::vector<int32_t> side_a = DistinctBelow(pair.matches.a, a.size());
+  const std::vector<int32_t> side_b = DistinctBelow(pair.matches.b, b.size());
   s.patch_a = PatchOf(a, side_a);
   s.patch_b = PatchOf(b, side_b);
   s.support = pair.support;
