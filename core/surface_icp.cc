@@ -21,15 +21,17 @@ struct SurfaceHeights {
   Vec3 centre = Vec3::Zero();
 };
 
-// Every stride-th accepted point of the growth, matched again under t.
+// Every stride-th accepted point of the growth, matched again under t (or,
+// with `grown_under_t`, the growth's own match).
 SurfaceHeights HeightsUnder(const SampleNet& a, const SampleNet& b,
                             SurfaceTest& test, const RigidTransform& t,
-                            const Growth& growth, size_t stride) {
+                            const Growth& growth, size_t stride,
+                            bool grown_under_t) {
   SurfaceHeights s;
   const size_t n = growth.points.size();
   for (size_t k = 0; k < n; k += stride) {
     const int32_t q = growth.points[k];
-    const Match m = test.Test(t, q);
+    const Match m = grown_under_t ? growth.matches[k] : test.Test(t, q);
     if (m.b < 0) continue;
     const Vec3 x = t.Apply(a.points[q].position);
     const LocalSurface surface = SurfaceBelow(b.points[m.b], x);
@@ -78,7 +80,8 @@ RigidTransform RefineOnSurface(const SampleNet& a, const SampleNet& b,
   RigidTransform t = start;
   double previous_change = std::numeric_limits<double>::infinity();
   for (int32_t it = 0; it < options.refine_iterations; ++it) {
-    const SurfaceHeights s = HeightsUnder(a, b, test, t, growth, stride);
+    const SurfaceHeights s =
+        HeightsUnder(a, b, test, t, growth, stride, /*grown_under_t=*/it == 0);
     if (s.src.size() < 6) break;
     Vec3 centre = s.centre;
     centre /= static_cast<double>(s.src.size());

@@ -21,7 +21,9 @@ namespace isodex {
 // keeps such undetermined motions at zero. At most options.refine_iterations
 // steps; stops when no point moves by more than 1e-6 h, and keeps the last
 // T when a step moves the points more than the one before (not converging).
-// `start` itself when fewer than 6 points match.
+// `start` itself when fewer than 6 points match. `growth` must be the
+// growth under `start` by `test` (Grow): the first step takes its matches
+// instead of testing the points again (the same test under the same T).
 RigidTransform RefineOnSurface(const SampleNet& a, const SampleNet& b,
                                SurfaceTest& test, const RigidTransform& start,
                                IsometryClass cls, const Growth& growth,
