@@ -24,179 +24,136 @@ LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x) {
   return s;
 }
 
-// The points within radius r of a position, listed in one fixed order:
-// bucketed in cubic cells of side 2 r (the layout this index had first),
-// cells in lexicographic (x, y, z) order, ids increasing within a cell. The
-// order matters only to ties between equally near points (SurfaceTest), and
-// keeping it keeps every growth as it was.
-//
-// Two layouts give that order. A dense grid of cells of side r over the
-// points' box, when it has at most kDenseCellsPerPoint cells per point (the
-// net of a surface has a few per point): the ball meets 27 cells at most,
-// three consecutive ones per (x, y) row, so a query reads 9 ranges and
-// tests about half the points that the 8 cells of side 2 r hold; its few
-// hits are then sorted by their cell of side 2 r and id. Otherwise (points
-// scattered in a large box) a hash map of the cells of side 2 r, 8 lookups
-// per query.
-class BallIndex {
- public:
-  BallIndex(const std::vector<Vec3>& points, double radius)
-      : points_(points), radius_(radius), cell_(2.0 * radius) {
-    if (points.empty()) return;
-    int64_t lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = hi[a] = Fine(points[0](a));
-      for (const Vec3& p : points) {
-        lo[a] = std::min(lo[a], Fine(p(a)));
-        hi[a] = std::max(hi[a], Fine(p(a)));
-      }
-      lo_[a] = lo[a];
-      hi_[a] = hi[a];
-      size_[a] = hi[a] - lo[a] + 1;
+BallIndex::BallIndex(const std::vector<Vec3>& points, double radius,
+                     double max_dense_cells_per_point)
+    : points_(points), radius_(radius), cell_(2.0 * radius) {
+  if (points.empty()) return;
+  for (int a = 0; a < 3; ++a) {
+    lo_[a] = hi_[a] = Fine(points[0](a));
+    for (const Vec3& p : points) {
+      lo_[a] = std::min(lo_[a], Fine(p(a)));
+      hi_[a] = std::max(hi_[a], Fine(p(a)));
     }
-    const double cells = static_cast<double>(size_[0]) *
-                         static_cast<double>(size_[1]) *
-                         static_cast<double>(size_[2]);
-    dense_ = cells <= kDenseCellsPerPoint * static_cast<double>(points.size()) +
-                          4096.0;
-    if (dense_) {
-      BuildDense();
-    } else {
-      BuildHashed();
-    }
+    size_[a] = hi_[a] - lo_[a] + 1;
   }
+  const double cells = static_cast<double>(size_[0]) *
+                       static_cast<double>(size_[1]) *
+                       static_cast<double>(size_[2]);
+  dense_ = max_dense_cells_per_point > 0.0 &&
+           cells <= max_dense_cells_per_point *
+                            static_cast<double>(points.size()) +
+                        4096.0;
+  if (dense_) {
+    BuildDense();
+  } else {
+    BuildHashed();
+  }
+  KeepSortedPositions();
+}
 
-  // The ids of the points within the radius of x, in the order above.
-  void Within(const Vec3& x, std::vector<int32_t>* out) const {
-    out->clear();
-    if (points_.empty()) return;
-    const double r2 = radius_ * radius_;
-    // Positions in cell order (sorted_), read in sequence.
-    auto scan = [&](int32_t begin, int32_t end) {
-      for (int32_t n = begin; n < end; ++n)
-        if ((sorted_[n] - x).squaredNorm() <= r2) out->push_back(order_[n]);
-    };
-    int64_t lo[3], hi[3];
-    if (dense_) {
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::max(Fine(x(a) - radius_), lo_[a]);
-        hi[a] = std::min(Fine(x(a) + radius_), hi_[a]);
-        if (lo[a] > hi[a]) return;
-      }
-      for (int64_t i = lo[0]; i <= hi[0]; ++i)
-        for (int64_t j = lo[1]; j <= hi[1]; ++j) {
-          const int64_t row =
-              ((i - lo_[0]) * size_[1] + (j - lo_[1])) * size_[2] - lo_[2];
-          scan(start_[static_cast<size_t>(row + lo[2])],
-               start_[static_cast<size_t>(row + hi[2] + 1)]);
-        }
-      if (out->size() > 1)
-        std::sort(out->begin(), out->end(), [&](int32_t p, int32_t q) {
-          return coarse_[p] != coarse_[q] ? coarse_[p] < coarse_[q] : p < q;
-        });
-      return;
-    }
+void BallIndex::Scan(int32_t begin, int32_t end, const Vec3& x,
+                     std::vector<int32_t>* out) const {
+  const double r2 = radius_ * radius_;
+  for (int32_t n = begin; n < end; ++n)
+    if ((sorted_[n] - x).squaredNorm() <= r2) out->push_back(order_[n]);
+}
+
+void BallIndex::Within(const Vec3& x, std::vector<int32_t>* out) const {
+  out->clear();
+  if (points_.empty()) return;
+  int64_t lo[3], hi[3];
+  if (dense_) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = Cell(x(a) - radius_);
-      hi[a] = Cell(x(a) + radius_);
+      lo[a] = std::max(Fine(x(a) - radius_), lo_[a]);
+      hi[a] = std::min(Fine(x(a) + radius_), hi_[a]);
+      if (lo[a] > hi[a]) return;
     }
+    // Three consecutive cells of an (x, y) row are one range.
     for (int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (int64_t k = lo[2]; k <= hi[2]; ++k) {
-          const auto it = cells_.find(Key(i, j, k));
-          if (it != cells_.end()) scan(it->second.first, it->second.second);
-        }
-  }
-
- private:
-  static constexpr double kDenseCellsPerPoint = 64.0;
-
-  // Cell of side 2 r (the order's) and of side r (the dense grid's).
-  int64_t Cell(double c) const {
-    return static_cast<int64_t>(std::floor(c / cell_));
-  }
-  int64_t Fine(double c) const {
-    return static_cast<int64_t>(std::floor(c / radius_));
-  }
-  // 21 bits per axis; a collision only costs distance checks.
-  static int64_t Key(int64_t x, int64_t y, int64_t z) {
-    constexpr int64_t kMask = (int64_t{1} << 21) - 1;
-    return ((x & kMask) << 42) | ((y & kMask) << 21) | (z & kMask);
-  }
-  // Counting sort by fine cell; per point the rank of its cell of side 2 r
-  // in (x, y, z) order.
-  void BuildDense() {
-    const size_t cells = static_cast<size_t>(size_[0] * size_[1] * size_[2]);
-    start_.assign(cells + 1, 0);
-    std::vector<size_t> cell_of(points_.size());
-    int64_t coarse_lo[3], coarse_size[3];
-    for (int a = 0; a < 3; ++a) {
-      coarse_lo[a] = Cell(points_[0](a));
-      int64_t coarse_hi = coarse_lo[a];
-      for (const Vec3& p : points_) {
-        coarse_lo[a] = std::min(coarse_lo[a], Cell(p(a)));
-        coarse_hi = std::max(coarse_hi, Cell(p(a)));
+      for (int64_t j = lo[1]; j <= hi[1]; ++j) {
+        const int64_t row =
+            ((i - lo_[0]) * size_[1] + (j - lo_[1])) * size_[2] - lo_[2];
+        Scan(start_[static_cast<size_t>(row + lo[2])],
+             start_[static_cast<size_t>(row + hi[2] + 1)], x, out);
       }
-      coarse_size[a] = coarse_hi - coarse_lo[a] + 1;
-    }
-    coarse_.resize(points_.size());
-    for (size_t i = 0; i < points_.size(); ++i) {
-      const Vec3& p = points_[i];
-      cell_of[i] = static_cast<size_t>(
-          ((Fine(p.x()) - lo_[0]) * size_[1] + (Fine(p.y()) - lo_[1])) *
-              size_[2] +
-          (Fine(p.z()) - lo_[2]));
-      ++start_[cell_of[i] + 1];
-      coarse_[i] = ((Cell(p.x()) - coarse_lo[0]) * coarse_size[1] +
-                    (Cell(p.y()) - coarse_lo[1])) *
-                       coarse_size[2] +
-                   (Cell(p.z()) - coarse_lo[2]);
-    }
-    for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
-    order_.resize(points_.size());
-    std::vector<int32_t> fill(start_.begin(), start_.end() - 1);
-    for (size_t i = 0; i < points_.size(); ++i)
-      order_[fill[cell_of[i]]++] = static_cast<int32_t>(i);
-    Sort();
+    if (out->size() > 1)
+      std::sort(out->begin(), out->end(), [&](int32_t p, int32_t q) {
+        return coarse_[p] != coarse_[q] ? coarse_[p] < coarse_[q] : p < q;
+      });
+    return;
   }
-  void Sort() {
-    sorted_.reserve(order_.size());
-    for (int32_t id : order_) sorted_.push_back(points_[id]);
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = Cell(x(a) - radius_);
+    hi[a] = Cell(x(a) + radius_);
   }
-  void BuildHashed() {
-    std::vector<std::pair<int64_t, int32_t>> keyed;
-    keyed.reserve(points_.size());
-    for (int32_t i = 0; i < static_cast<int32_t>(points_.size()); ++i) {
-      const Vec3& p = points_[i];
-      keyed.push_back({Key(Cell(p.x()), Cell(p.y()), Cell(p.z())), i});
-    }
-    std::sort(keyed.begin(), keyed.end());
-    order_.reserve(keyed.size());
-    cells_.reserve(keyed.size() / 4 + 1);
-    for (size_t k = 0; k < keyed.size(); ++k) {
-      if (k == 0 || keyed[k].first != keyed[k - 1].first)
-        cells_[keyed[k].first] = {static_cast<int32_t>(k),
-                                  static_cast<int32_t>(k)};
-      cells_[keyed[k].first].second = static_cast<int32_t>(k) + 1;
-      order_.push_back(keyed[k].second);
-    }
-    Sort();
-  }
+  for (int64_t i = lo[0]; i <= hi[0]; ++i)
+    for (int64_t j = lo[1]; j <= hi[1]; ++j)
+      for (int64_t k = lo[2]; k <= hi[2]; ++k) {
+        const auto it = cells_.find(Key(i, j, k));
+        if (it != cells_.end())
+          Scan(it->second.first, it->second.second, x, out);
+      }
+}
 
-  const std::vector<Vec3>& points_;
-  double radius_;
-  double cell_;
-  bool dense_ = false;
-  // Dense: the fine cells' range, and cell c holds order_[start_[c],
-  // start_[c + 1]); coarse_ ranks each point's cell of side 2 r.
-  int64_t lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, size_[3] = {0, 0, 0};
-  std::vector<int32_t> start_;
-  std::vector<int64_t> coarse_;
-  // Hashed: cells of side 2 r.
-  std::unordered_map<int64_t, std::pair<int32_t, int32_t>> cells_;
-  std::vector<int32_t> order_;  // point ids, cell by cell
-  std::vector<Vec3> sorted_;    // their positions
-};
+// Counting sort by fine cell (ids increasing within a cell); per point the
+// rank of its cell of side 2 r in (x, y, z) order.
+void BallIndex::BuildDense() {
+  const size_t cells = static_cast<size_t>(size_[0] * size_[1] * size_[2]);
+  start_.assign(cells + 1, 0);
+  int64_t coarse_lo[3], coarse_size[3];
+  for (int a = 0; a < 3; ++a) {
+    coarse_lo[a] = Cell(points_[0](a));
+    int64_t coarse_hi = coarse_lo[a];
+    for (const Vec3& p : points_) {
+      coarse_lo[a] = std::min(coarse_lo[a], Cell(p(a)));
+      coarse_hi = std::max(coarse_hi, Cell(p(a)));
+    }
+    coarse_size[a] = coarse_hi - coarse_lo[a] + 1;
+  }
+  std::vector<size_t> cell_of(points_.size());
+  coarse_.resize(points_.size());
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const Vec3& p = points_[i];
+    cell_of[i] = static_cast<size_t>(
+        ((Fine(p.x()) - lo_[0]) * size_[1] + (Fine(p.y()) - lo_[1])) *
+            size_[2] +
+        (Fine(p.z()) - lo_[2]));
+    ++start_[cell_of[i] + 1];
+    coarse_[i] = ((Cell(p.x()) - coarse_lo[0]) * coarse_size[1] +
+                  (Cell(p.y()) - coarse_lo[1])) *
+                     coarse_size[2] +
+                 (Cell(p.z()) - coarse_lo[2]);
+  }
+  for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+  order_.resize(points_.size());
+  std::vector<int32_t> fill(start_.begin(), start_.end() - 1);
+  for (size_t i = 0; i < points_.size(); ++i)
+    order_[fill[cell_of[i]]++] = static_cast<int32_t>(i);
+}
+
+void BallIndex::BuildHashed() {
+  std::vector<std::pair<int64_t, int32_t>> keyed;
+  keyed.reserve(points_.size());
+  for (int32_t i = 0; i < static_cast<int32_t>(points_.size()); ++i) {
+    const Vec3& p = points_[i];
+    keyed.push_back({Key(Cell(p.x()), Cell(p.y()), Cell(p.z())), i});
+  }
+  std::sort(keyed.begin(), keyed.end());
+  order_.reserve(keyed.size());
+  cells_.reserve(keyed.size() / 4 + 1);
+  for (size_t k = 0; k < keyed.size(); ++k) {
+    if (k == 0 || keyed[k].first != keyed[k - 1].first)
+      cells_[keyed[k].first] = {static_cast<int32_t>(k),
+                                static_cast<int32_t>(k)};
+    cells_[keyed[k].first].second = static_cast<int32_t>(k) + 1;
+    order_.push_back(keyed[k].second);
+  }
+}
+
+void BallIndex::KeepSortedPositions() {
+  sorted_.reserve(order_.size());
+  for (int32_t id : order_) sorted_.push_back(points_[id]);
+}
 
 SurfaceTest::SurfaceTest(const SampleNet& a, const SampleNet& b,
                          const ValidationOptions& options)

@@ -6,8 +6,11 @@
 #ifndef ISODEX_CORE_GROWTH_H_
 #define ISODEX_CORE_GROWTH_H_
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "core/geometry.h"
@@ -60,7 +63,68 @@ struct LocalSurface {
 
 LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x);
 
-class BallIndex;
+// The points within radius r of a position, listed in one fixed order:
+// bucketed in cubic cells of side 2 r (the layout this index had first),
+// cells in lexicographic (x, y, z) order, ids increasing within a cell. The
+// order matters only to ties between equally near points (SurfaceTest), and
+// keeping it keeps every growth as it was.
+//
+// Two layouts give that order. A dense grid of cells of side r over the
+// points' box, when it has at most kDenseCellsPerPoint cells per point (the
+// net of a surface has a few per point): the ball meets 27 cells at most,
+// three consecutive ones per (x, y) row, so a query reads 9 ranges and
+// tests about half the points that the 8 cells of side 2 r hold; its few
+// hits are then sorted by their cell of side 2 r and id. Otherwise (points
+// scattered in a large box) a hash map of the cells of side 2 r, 8 lookups
+// per query.
+class BallIndex {
+ public:
+  static constexpr double kDenseCellsPerPoint = 64.0;
+
+  // Keeps a reference to `points`. `max_dense_cells_per_point` bounds the
+  // dense grid's size (0: always the hash map).
+  BallIndex(const std::vector<Vec3>& points, double radius,
+            double max_dense_cells_per_point = kDenseCellsPerPoint);
+
+  // Whether the dense grid is used.
+  bool dense() const { return dense_; }
+
+  // The ids of the points within the radius of x, in the order above.
+  void Within(const Vec3& x, std::vector<int32_t>* out) const;
+
+ private:
+  // Cell of side 2 r (the order's) and of side r (the dense grid's).
+  int64_t Cell(double c) const {
+    return static_cast<int64_t>(std::floor(c / cell_));
+  }
+  int64_t Fine(double c) const {
+    return static_cast<int64_t>(std::floor(c / radius_));
+  }
+  // 21 bits per axis; a collision only costs distance checks.
+  static int64_t Key(int64_t x, int64_t y, int64_t z) {
+    constexpr int64_t kMask = (int64_t{1} << 21) - 1;
+    return ((x & kMask) << 42) | ((y & kMask) << 21) | (z & kMask);
+  }
+  void BuildDense();
+  void BuildHashed();
+  void KeepSortedPositions();
+  void Scan(int32_t begin, int32_t end, const Vec3& x,
+            std::vector<int32_t>* out) const;
+
+  const std::vector<Vec3>& points_;
+  double radius_;
+  double cell_;
+  bool dense_ = false;
+  // Dense: the fine cells' range, and cell c holds order_[start_[c],
+  // start_[c + 1]); coarse_ ranks each point's cell of side 2 r.
+  int64_t lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, size_[3] = {0, 0, 0};
+  std::vector<int32_t> start_;
+  std::vector<int64_t> coarse_;
+  // Hashed: cells of side 2 r.
+  std::unordered_map<int64_t, std::pair<int32_t, int32_t>> cells_;
+  std::vector<int32_t> order_;  // point ids, cell by cell
+  std::vector<Vec3> sorted_;    // their positions, in that order
+};
 
 // The acceptance test of ValidationOptions against net B, through a grid
 // index over B's positions. Keeps references to both nets.

@@ -30,6 +30,7 @@ isodex_test(clustering_test SOURCES clustering_test.cc LIBS isodex_planted_clust
 isodex_test(pairing_test SOURCES pairing_test.cc LIBS isodex_synthetic)
 isodex_test(isometry_test SOURCES isometry_test.cc LIBS isodex_core)
 isodex_test(validation_test SOURCES validation_test.cc LIBS isodex_synthetic)
+isodex_test(growth_test SOURCES growth_test.cc LIBS isodex_synthetic)
 isodex_test(groups_test SOURCES groups_test.cc LIBS isodex_core)
 isodex_test(part_symmetry_test SOURCES part_symmetry_test.cc LIBS isodex_core)
 
