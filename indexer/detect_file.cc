@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/descriptors.h"
 #include "indexer/model_precheck.h"
+#include "query/similar_search.h"
 
 namespace isodex {
 namespace {
@@ -38,15 +39,21 @@ absl::StatusOr<Sampled> ReadAndSample(const std::string& path, const SamplingOpt
   return out;
 }
 
-// Model, signatures and descriptors of a sampled model.
+// Model, signatures and descriptors of a sampled model. The descriptors
+// come from the whole net; the signatures kept are the net verification
+// uses (ThinRecordSignatures to kStoredNetPoints), which is all a stored
+// part's signatures serve.
 PartRecord RecordOf(const Sampled& s) {
   PartRecord record;
   record.status = PartStatus::kIndexed;
   record.model = s.model->info();
+  record.detection.spacing = s.net.spacing;
+  record.detection.net_points = s.net.size();
   record.signatures = SignaturesFromNet(s.net);
   Descriptors descriptors = ComputeDescriptors(s.net, record.model);
   record.descriptors.global = std::move(descriptors.global);
   record.descriptors.per_face = std::move(descriptors.per_face);
+  ThinRecordSignatures(&record, kStoredNetPoints);
   return record;
 }
 
@@ -84,9 +91,7 @@ absl::StatusOr<PartRecord> DetectFile(const std::string& path, const SamplingOpt
 absl::StatusOr<PartRecord> SampleFile(const std::string& path, const SamplingOptions& sampling) {
   absl::StatusOr<Sampled> sampled = ReadAndSample(path, sampling);
   if (!sampled.ok()) return sampled.status();
-  PartRecord record = RecordOf(*sampled);
-  record.detection.spacing = sampled->net.spacing;
-  return record;
+  return RecordOf(*sampled);
 }
 
 }  // namespace isodex

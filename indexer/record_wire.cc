@@ -284,6 +284,7 @@ std::string EncodeRecordWire(const PartRecord& record) {
     w.Raw(f.face);
     w.Bytes(EncodeSignatures(f.points));
   }
+  w.Raw(record.signature_spacing);
   w.Floats(record.descriptors.global);
   w.Count(record.descriptors.per_face.size());
   for (const std::vector<float>& d : record.descriptors.per_face) w.Floats(d);
@@ -314,7 +315,8 @@ absl::StatusOr<PartRecord> DecodeRecordWire(std::string_view bytes) {
       f.points = *std::move(points);
     }
   }
-  ok = ok && r.Floats(&record.descriptors.global) && r.Count(&n, 8);
+  ok = ok && r.Raw(&record.signature_spacing) && r.Floats(&record.descriptors.global) &&
+       r.Count(&n, 8);
   if (ok) {
     record.descriptors.per_face.resize(n);
     for (std::vector<float>& d : record.descriptors.per_face)

@@ -16,6 +16,7 @@ namespace isodex {
 namespace {
 
 double SpacingOf(const PartRecord& r) {
+  if (r.signature_spacing > 0) return r.signature_spacing;  // stored thinned
   if (r.detection.spacing > 0) return r.detection.spacing;
   int64_t n = 0;
   for (const FaceSignatures& f : r.signatures) n += static_cast<int64_t>(f.points.size());
@@ -161,6 +162,15 @@ SampleNet ThinnedNetFromRecord(const PartRecord& record, const std::vector<int32
   std::vector<SamplePoint> points =
       ThinPoints(PointsFromRecord(record, faces), max_points, seed, &scale);
   return NetFromPoints(std::move(points), SpacingOf(record) * scale, pairing_points);
+}
+
+void ThinRecordSignatures(PartRecord* record, int32_t max_points, uint64_t seed) {
+  const SampleNet net = ThinnedNetFromRecord(*record, {}, 0, max_points, seed);
+  int64_t stored = 0;
+  for (const FaceSignatures& f : record->signatures) stored += static_cast<int64_t>(f.points.size());
+  if (static_cast<int64_t>(net.points.size()) == stored) return;  // kept as they are
+  record->signatures = SignaturesFromNet(net);
+  record->signature_spacing = net.spacing;
 }
 
 PartDescriptors DescriptorsFromRecord(const PartRecord& record) {

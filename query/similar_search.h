@@ -87,6 +87,11 @@ struct SimilarResponse {
   std::vector<double> ranked_distances;
 };
 
+// The verification net's size (SimilarOptions::max_verify_points) and
+// what the indexer stores of each part's net (ThinRecordSignatures): a
+// larger max_verify_points finds no more points than these in the store.
+inline constexpr int32_t kStoredNetPoints = 3000;
+
 struct SimilarOptions {
   // Candidates ranked by descriptor and then verified when the query does
   // not say (SimilarQuery::candidates): max(top_k, verify_candidates).
@@ -99,7 +104,7 @@ struct SimilarOptions {
   // Nets used in verification have at most about this many points (0: all
   // the stored points): a part stored with more than 1.1 times as many is
   // thinned (ThinnedNetFromRecord).
-  int32_t max_verify_points = 3000;
+  int32_t max_verify_points = kStoredNetPoints;
   // Candidates verified at once (threads of one Find call; 1: in the
   // calling thread).
   int32_t verify_threads = 2;
@@ -148,6 +153,13 @@ SampleNet NetFromRecord(const PartRecord& record, const std::vector<int32_t>& fa
 // sqrt(stored points / kept points). Every face keeps at least one point.
 SampleNet ThinnedNetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
                                int32_t pairing_points, int32_t max_points, uint64_t seed = 1);
+
+// Replaces the record's signatures by the net ThinnedNetFromRecord(record,
+// {}, 0, max_points, seed) verifies with, and sets signature_spacing to its
+// spacing, so that the thinned net rebuilt from the stored record is that
+// net (what the indexer stores: kStoredNetPoints). A record of at most 1.1
+// max_points is left as it is.
+void ThinRecordSignatures(PartRecord* record, int32_t max_points, uint64_t seed = 1);
 
 // The descriptors of a record computed from its stored signatures
 // (core/descriptors.h); the same as the indexer stores.

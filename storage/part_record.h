@@ -67,7 +67,14 @@ struct PartRecord {
   ModelInfo model;
   Detection detection;
   // Sorted by strictly increasing face, each face in [0, model.faces.size()).
+  // The indexer stores the net verification uses (thinned, see
+  // query/similar_search.h ThinRecordSignatures); the store keeps them
+  // quantised (storage/record_codec.h, layout 2).
   std::vector<FaceSignatures> signatures;
+  // The sample spacing (mm) of the net `signatures` hold when they were
+  // thinned from the detected net; 0: they are the detected net
+  // (detection.spacing).
+  double signature_spacing = 0.0;
   PartDescriptors descriptors;
 };
 

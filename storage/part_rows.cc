@@ -12,7 +12,8 @@
 namespace isodex {
 namespace {
 
-absl::Status InsertPart(Database& db, const PartRecord& r,
+// `signatures`: the part's signature blob (layout 2), empty for none.
+absl::Status InsertPart(Database& db, const PartRecord& r, const std::string& signatures,
                         const ChunkStamp& sig, const ChunkStamp& global,
                         const ChunkStamp& face_desc, int32_t face_dims,
                         int64_t* key) {
@@ -26,8 +27,9 @@ absl::Status InsertPart(Database& db, const PartRecord& r,
       "pair_ms, cluster_ms, validate_ms, total_ms, adjacency, "
       "signature_count, signature_rows, signature_hash, global_dims, "
       "global_hash, face_descriptor_dims, face_descriptor_rows, "
-      "face_descriptor_hash, global_descriptor) VALUES (",
-      Placeholders(45), ")");
+      "face_descriptor_hash, global_descriptor, signature_spacing, signatures) "
+      "VALUES (",
+      Placeholders(47), ")");
   ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
   const ModelInfo& m = r.model;
   const Detection& d = r.detection;
@@ -77,6 +79,12 @@ absl::Status InsertPart(Database& db, const PartRecord& r,
   } else {
     b.Blob(EncodeFloats(r.descriptors.global));
   }
+  b.Double(r.signature_spacing);
+  if (signatures.empty()) {
+    b.Null();
+  } else {
+    b.Blob(signatures);
+  }
   ISODEX_RETURN_IF_ERROR(b.status());
   ISODEX_RETURN_IF_ERROR(stmt.Run());
   *key = db.LastInsertRowId();
@@ -112,11 +120,7 @@ absl::Status InsertFaces(Database& db, const PartRecord& r, int64_t key) {
     } else {
       b.Blob(EncodeFloats(r.descriptors.per_face[i]));
     }
-    if (sig == nullptr) {
-      b.Null();
-    } else {
-      b.Blob(EncodeSignatures(sig->points));
-    }
+    b.Null();  // schema v3: the signatures are in parts.signatures
     ISODEX_RETURN_IF_ERROR(b.status());
     ISODEX_RETURN_IF_ERROR(stmt.Run());
     ISODEX_RETURN_IF_ERROR(stmt.Reset());
@@ -271,8 +275,9 @@ absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
   return InsertGroups(db, d, key);
 }
 
+// Also returns each face row's signature_count in *counts.
 absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
-                       PartRecord* rec) {
+                       PartRecord* rec, std::vector<int64_t>* counts) {
   static const std::string kSql = absl::StrCat(
       "SELECT face_index, surface, reversed, area, ", kBoxColumns,
       ", signature_count, descriptor, signatures FROM faces WHERE part = ? "
@@ -290,6 +295,7 @@ absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
     f.area = r.Double();
     f.bbox = r.Box();
     const int64_t signature_count = r.Int();
+    counts->push_back(signature_count);
     if (face_dims > 0) {
       if (r.IsNull())
         return absl::DataLossError(absl::StrCat(
@@ -303,7 +309,7 @@ absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
     } else {
       r.Skip();
     }
-    if (!r.IsNull()) {
+    if (!r.IsNull()) {  // a row of schema version 2: layout 1
       ISODEX_ASSIGN_OR_RETURN(std::vector<StoredSignature> points,
                               DecodeSignatures(r.Blob()));
       if (static_cast<int64_t>(points.size()) != signature_count)
@@ -314,6 +320,30 @@ absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
     }
     rec->model.faces.push_back(f);
   }
+  return absl::OkStatus();
+}
+
+// The signatures of a part blob (layout 2), checked against the faces'
+// signature counts (`counts`, by face row) and against per-face blobs.
+absl::Status ReadPartSignatures(std::string_view blob, int64_t key,
+                                const std::vector<int64_t>& counts, PartRecord* rec) {
+  if (!rec->signatures.empty())
+    return absl::DataLossError(absl::StrCat(
+        "part key ", key, ": signatures stored both per face and per part"));
+  ISODEX_ASSIGN_OR_RETURN(rec->signatures, DecodePartSignatures(blob));
+  std::vector<int64_t> held(counts.size(), 0);
+  for (const FaceSignatures& f : rec->signatures) {
+    if (f.face < 0 || static_cast<size_t>(f.face) >= counts.size())
+      return absl::DataLossError(absl::StrCat("part key ", key, ": signatures of face ",
+                                              f.face, ", the part has ", counts.size(),
+                                              " faces"));
+    held[f.face] = static_cast<int64_t>(f.points.size());
+  }
+  for (size_t i = 0; i < counts.size(); ++i)
+    if (held[i] != counts[i])
+      return absl::DataLossError(absl::StrCat("part key ", key, ": face ", i, " holds ",
+                                              held[i], " signatures, its row says ",
+                                              counts[i]));
   return absl::OkStatus();
 }
 
@@ -437,14 +467,21 @@ absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
 
 absl::Status InsertPartRows(Database& db, const PartRecord& record,
                             int64_t* key) {
-  // Stamps do not depend on the key.
-  const ChunkStamp sig = StampOf(SignatureChunk(0, record.signatures));
+  // Stamps do not depend on the key. The signature rows are those of the
+  // quantised signatures, as Get reads them back.
+  std::string blob;
+  std::vector<FaceSignatures> quantised;
+  if (!record.signatures.empty()) {
+    blob = EncodePartSignatures(record.signatures);
+    ISODEX_ASSIGN_OR_RETURN(quantised, DecodePartSignatures(blob));
+  }
+  const ChunkStamp sig = StampOf(SignatureChunk(0, quantised));
   const ChunkStamp global =
       StampOf(GlobalDescriptorChunk(0, record.descriptors));
   const VectorChunk face_chunk = FaceDescriptorChunk(0, record.descriptors);
   const ChunkStamp face_desc = StampOf(face_chunk);
   ISODEX_RETURN_IF_ERROR(
-      InsertPart(db, record, sig, global, face_desc, face_chunk.dims, key));
+      InsertPart(db, record, blob, sig, global, face_desc, face_chunk.dims, key));
   ISODEX_RETURN_IF_ERROR(InsertFaces(db, record, *key));
   return InsertDetection(db, record.detection, *key);
 }
@@ -461,7 +498,8 @@ absl::StatusOr<PartRecord> ReadPartRows(Database& db,
           "detector_version, indexed_at, status, error, net_points, "
           "pairing_points, spacing, seed, read_ms, sample_ms, pair_ms, "
           "cluster_ms, validate_ms, total_ms, adjacency, face_descriptor_dims, "
-          "global_dims, global_descriptor FROM parts WHERE part_id = ?")));
+          "global_dims, global_descriptor, signature_spacing, signatures FROM parts "
+          "WHERE part_id = ?")));
   ISODEX_RETURN_IF_ERROR(stmt.BindText(1, part_id));
   ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return absl::NotFoundError(absl::StrCat("no part '", part_id, "'"));
@@ -507,8 +545,15 @@ absl::StatusOr<PartRecord> ReadPartRows(Database& db,
       return absl::DataLossError(absl::StrCat(
           "part '", part_id, "': global descriptor of dimension ",
           rec.descriptors.global.size(), ", its row says ", global_dims));
+  } else {
+    r.Skip();
   }
-  ISODEX_RETURN_IF_ERROR(ReadFaces(db, key, face_dims, &rec));
+  rec.signature_spacing = r.Double();
+  std::vector<int64_t> counts;
+  const bool part_blob = !r.IsNull();
+  const std::string_view signatures = part_blob ? r.Blob() : std::string_view();
+  ISODEX_RETURN_IF_ERROR(ReadFaces(db, key, face_dims, &rec, &counts));
+  if (part_blob) ISODEX_RETURN_IF_ERROR(ReadPartSignatures(signatures, key, counts, &rec));
   ISODEX_RETURN_IF_ERROR(ReadDetection(db, key, &d));
   // Everything that indexes or sizes anything later, range-checked.
   ISODEX_RETURN_IF_ERROR(CheckRecordRanges(rec));
@@ -521,7 +566,7 @@ absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
       Statement part,
       db.Prepare("SELECT signature_rows, signature_hash, global_dims, "
                  "global_hash, face_descriptor_rows, face_descriptor_hash, "
-                 "global_descriptor FROM parts WHERE id = ?"));
+                 "global_descriptor, signatures FROM parts WHERE id = ?"));
   ISODEX_RETURN_IF_ERROR(part.BindInt(1, key));
   ISODEX_ASSIGN_OR_RETURN(bool row, part.Step());
   if (!row) return absl::NotFoundError(absl::StrCat("no part with key ", key));
@@ -538,6 +583,9 @@ absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
                      "AND signatures IS NOT NULL ORDER BY face_index"));
       ISODEX_RETURN_IF_ERROR(faces.BindInt(1, key));
       std::vector<FaceSignatures> signatures;
+      if (!part.ColumnIsNull(7)) {
+        ISODEX_ASSIGN_OR_RETURN(signatures, DecodePartSignatures(part.ColumnBlob(7)));
+      }
       while (true) {
         ISODEX_ASSIGN_OR_RETURN(bool face_row, faces.Step());
         if (!face_row) break;

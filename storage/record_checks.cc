@@ -81,6 +81,9 @@ void CheckModel(const ModelInfo& m, Checker& c) {
 }
 
 void CheckSignatures(const PartRecord& r, Checker& c) {
+  c.Expect(std::isfinite(r.signature_spacing) && r.signature_spacing >= 0, [&] {
+    return absl::StrCat("signature spacing ", r.signature_spacing, " is not a number >= 0");
+  });
   const int64_t faces = static_cast<int64_t>(r.model.faces.size());
   int64_t previous = -1;
   for (const FaceSignatures& f : r.signatures) {

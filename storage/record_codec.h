@@ -26,6 +26,35 @@ std::string EncodeSignatures(const std::vector<StoredSignature>& points);
 absl::StatusOr<std::vector<StoredSignature>> DecodeSignatures(
     std::string_view blob);
 
+// Signature blob, layout 2: all the signatures of one part in one blob,
+// quantised (docs/schema.md). Header: u32 layout (= 2), u32 face entries,
+// u32 points, u32 stored payload bytes, u8 compression (0 none, 1 LZ4
+// block), 7 zero bytes, f64 x 3 position origin, f64 x 3 position step,
+// u64 FNV-1a 64 of the header's first 72 bytes and the stored payload. Raw
+// payload, column by column: per face entry u32 face and u32 count; per
+// point u16 x, y, z (origin + q step), u16 x 2 octahedral normal, u16 t1
+// angle around the normal, u16 x 2 asinh-quantised k1, k2, and u8 flags
+// (bit 0 umbilic, bit 1 unoriented); every u16 column stored as its high
+// bytes, then its low bytes.
+inline constexpr uint32_t kPartSignatureBlobLayout = 2;
+inline constexpr size_t kPartSignatureHeaderBytes = 80;
+inline constexpr size_t kPartSignaturePointBytes = 17;  // raw payload per point
+inline constexpr size_t kPartSignatureFaceBytes = 8;    // raw payload per face entry
+// Quantisation errors of layout 2, at most: position half a step per axis
+// (step = extent of the part's points on that axis / 65535); normal and t1
+// 1e-4 rad; curvatures 2.5e-4 relative, or 2.5e-7 / mm near 0, their
+// magnitude clamped to 4,400 / mm.
+inline constexpr double kSignatureAngleError = 1e-4;
+inline constexpr double kSignatureCurvatureRelativeError = 2.5e-4;
+inline constexpr double kSignatureCurvatureAbsoluteError = 2.5e-7;
+inline constexpr double kSignatureCurvatureMax = 4400.0;
+std::string EncodePartSignatures(const std::vector<FaceSignatures>& faces);
+// DataLoss on a wrong layout, size, checksum, compression, flag byte, or
+// face entries not strictly increasing or not adding up to the points.
+absl::StatusOr<std::vector<FaceSignatures>> DecodePartSignatures(std::string_view blob);
+// What layout 2 stores of `faces`: DecodePartSignatures(EncodePartSignatures(faces)).
+std::vector<FaceSignatures> QuantisedSignatures(const std::vector<FaceSignatures>& faces);
+
 // Float vector blob: the values as f32, no header (count = bytes / 4).
 std::string EncodeFloats(const std::vector<float>& values);
 // DataLoss when the size is not a multiple of 4.

@@ -510,6 +510,13 @@ absl::Status SqliteStore::CheckIntegrity() {
   return impl_->Note(run());
 }
 
+absl::Status SqliteStore::Vacuum() {
+  ISODEX_RETURN_IF_ERROR(impl_->CheckWritable());
+  absl::Status s = impl_->db.Exec("VACUUM");
+  if (s.ok()) s = impl_->db.Exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  return impl_->Note(s);
+}
+
 const std::string& SqliteStore::path() const { return impl_->path; }
 int32_t SqliteStore::schema_version() const { return impl_->schema_version; }
 

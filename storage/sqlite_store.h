@@ -79,6 +79,10 @@ class SqliteStore : public PartStore {
   // PRAGMA integrity_check and foreign_key_check: OK, or DataLoss listing
   // the first problems. Reports only; repairs nothing. O(file size).
   absl::Status CheckIntegrity();
+  // Rebuilds the file without its free pages (VACUUM) and truncates the
+  // write-ahead log: after many replacements (isodex compact). Needs no
+  // other connection in a transaction.
+  absl::Status Vacuum();
 
   const std::string& path() const;
   int32_t schema_version() const;

@@ -60,6 +60,7 @@ isodex_test(model_copies_test SOURCES model_copies_test.cc LIBS isodex_eval_mode
 # --- storage ---
 isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util SQLite::SQLite3)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
+isodex_test(record_codec_test SOURCES record_codec_test.cc LIBS isodex_storage)
 
 # --- tools ---
 isodex_test(indexer_test SOURCES indexer_test.cc

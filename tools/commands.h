@@ -23,6 +23,7 @@ absl::Status RunIndex(int argc, char** argv);
 absl::Status RunParts(int argc, char** argv);
 absl::Status RunShow(int argc, char** argv);
 absl::Status RunRm(int argc, char** argv);
+absl::Status RunCompact(int argc, char** argv);
 absl::Status RunServe(int argc, char** argv);
 absl::Status RunQuery(int argc, char** argv);
 absl::Status RunLoadTest(int argc, char** argv);

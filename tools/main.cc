@@ -37,6 +37,8 @@ constexpr Subcommand kSubcommands[] = {
     {"parts", "", "list the parts of a database (--db FILE)", isodex::cli::RunParts},
     {"show", "PART_ID", "the stored detection of a part (--db FILE)", isodex::cli::RunShow},
     {"rm", "PART_ID...", "remove parts from a database (--db FILE)", isodex::cli::RunRm},
+    {"compact", "", "rewrite a database's parts in the compact form (--db FILE)",
+     isodex::cli::RunCompact},
     {"serve", "", "serve a database over gRPC (--db FILE; docs/api.md)", isodex::cli::RunServe},
     {"query", "SUBCOMMAND", "call a running server: symmetries, similar, index, parts...",
      isodex::cli::RunQuery},

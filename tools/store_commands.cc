@@ -1,8 +1,9 @@
-// isodex parts, show, rm: reading and editing the store that `isodex
-// index` fills. parts and show open it read-only, so they work while an
-// indexer writes.
+// isodex parts, show, rm, compact: reading and editing the store that
+// `isodex index` fills. parts and show open it read-only, so they work
+// while an indexer writes.
 #include <algorithm>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
+#include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
@@ -179,6 +181,53 @@ absl::Status RunRm(int argc, char** argv) {
     std::cout << "removed " << id << "\n";
   }
   return failed ? ShownFailure() : absl::OkStatus();
+}
+
+// The bytes of the database file and its write-ahead log.
+int64_t StoreBytes(const std::string& db) {
+  int64_t bytes = 0;
+  for (const std::string& path : {db, db + "-wal"}) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec) bytes += static_cast<int64_t>(size);
+  }
+  return bytes;
+}
+
+absl::Status RunCompact(int argc, char** argv) {
+  Args args("isodex compact", "isodex compact --db FILE",
+            "Rewrites every indexed part of a database in the compact form that\n"
+            "isodex index stores (docs/schema.md): its net thinned to what\n"
+            "verification uses and its signatures quantised into one blob; then\n"
+            "vacuums the file. For databases indexed by builds before schema\n"
+            "version 3, without detecting anything again (isodex index --reindex\n"
+            "does the same by detecting every part again). Stop servers and\n"
+            "indexers on the database first.");
+  args.Option("db", "FILE", "the database (written by isodex index)");
+  if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 0, 0)) return *done;
+  const std::string db = *args.Get("db");
+  const int64_t before = StoreBytes(db);
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+                          OpenStore(args, /*read_only=*/false));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<PartSummary> parts,
+                          ListAllParts(*store, /*failed_only=*/false));
+  int64_t rewritten = 0, points_before = 0, points_after = 0;
+  for (const PartSummary& p : parts) {
+    if (p.status != PartStatus::kIndexed) continue;
+    ISODEX_ASSIGN_OR_RETURN(PartRecord r, store->Get(p.part_id));
+    points_before += p.signature_count;
+    ThinRecordSignatures(&r, kStoredNetPoints);
+    for (const FaceSignatures& f : r.signatures) points_after += static_cast<int64_t>(f.points.size());
+    ISODEX_RETURN_IF_ERROR(store->Put(r));
+    ++rewritten;
+  }
+  ISODEX_RETURN_IF_ERROR(store->Vacuum());
+  store.reset();
+  const int64_t after = StoreBytes(db);
+  std::cout << absl::StrFormat(
+      "compacted %d parts (%d net points -> %d): %.1f MB -> %.1f MB\n", rewritten,
+      points_before, points_after, before / 1e6, after / 1e6);
+  return absl::OkStatus();
 }
 
 }  // namespace isodex::cli

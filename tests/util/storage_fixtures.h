@@ -8,6 +8,7 @@
 #include <string>
 
 #include "storage/part_record.h"
+#include "storage/record_codec.h"
 
 namespace isodex::testing {
 
@@ -159,6 +160,9 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
     }
     r.signatures.push_back(fs);
   }
+  // As the store keeps them (layout 2), so that Get returns them exactly.
+  r.signatures = QuantisedSignatures(r.signatures);
+  r.signature_spacing = 2.25;
   std::uniform_real_distribution<float> dd(0.0f, 1.0f);
   for (int32_t i = 0; i < shape.global_dims; ++i)
     r.descriptors.global.push_back(dd(rng));
