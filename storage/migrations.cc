@@ -179,18 +179,21 @@ CREATE TABLE group_faces (
 )sql";
 
 // Version 3: the part's signatures in one quantised blob (layout 2,
-// storage/record_codec.h), and the spacing of that stored net when the
-// indexer thinned it (0: as detected). Rows of version 2 keep their
-// per-face blobs of layout 1 (parts.signatures NULL) and read as before.
+// storage/record_codec.h), the spacing of that stored net when the
+// indexer thinned it (0: as detected), and each symmetry's patch faces in
+// one varint blob instead of a row per face. Rows of version 2 keep their
+// per-face blobs of layout 1 (parts.signatures NULL) and their
+// symmetry_faces rows (patch_faces NULL), and read as before.
 constexpr std::string_view kSchemaV3 = R"sql(
 ALTER TABLE parts ADD COLUMN signature_spacing REAL NOT NULL DEFAULT 0;
 ALTER TABLE parts ADD COLUMN signatures BLOB;
+ALTER TABLE symmetries ADD COLUMN patch_faces BLOB;
 )sql";
 
 constexpr Migration kMigrations[] = {
     {1, "parts, faces, signatures, detection, descriptors", kSchemaV1},
     {2, "group faces and coverage", kSchemaV2},
-    {3, "compact signatures: one quantised blob per part", kSchemaV3},
+    {3, "compact signatures and patch faces", kSchemaV3},
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion,
               "one migration per schema version");

@@ -174,13 +174,9 @@ absl::Status InsertSymmetries(Database& db, const Detection& d, int64_t key) {
       "INSERT INTO symmetries (part, ordinal, symmetry_id, ",
       ParamColumns("p_"), ", ", kTransformColumns,
       ", support, rms_deviation, coverage, a_area, a_points, b_area, "
-      "b_points) VALUES (",
-      Placeholders(3 + kParamColumnCount + kTransformColumnCount + 7), ")");
+      "b_points, patch_faces) VALUES (",
+      Placeholders(3 + kParamColumnCount + kTransformColumnCount + 8), ")");
   ISODEX_ASSIGN_OR_RETURN(Statement sym, db.Prepare(kSymmetrySql));
-  ISODEX_ASSIGN_OR_RETURN(
-      Statement face,
-      db.Prepare("INSERT INTO symmetry_faces (part, symmetry_ordinal, side, "
-                 "position, face_index) VALUES (?, ?, ?, ?, ?)"));
   for (size_t s = 0; s < d.symmetries.size(); ++s) {
     const Symmetry& y = d.symmetries[s];
     Binder b(sym);
@@ -195,24 +191,11 @@ absl::Status InsertSymmetries(Database& db, const Detection& d, int64_t key) {
         .Double(y.patch_a.area)
         .Int(y.patch_a.points)
         .Double(y.patch_b.area)
-        .Int(y.patch_b.points);
+        .Int(y.patch_b.points)
+        .Blob(EncodePatchFaces(y.patch_a.faces, y.patch_b.faces));
     ISODEX_RETURN_IF_ERROR(b.status());
     ISODEX_RETURN_IF_ERROR(sym.Run());
     ISODEX_RETURN_IF_ERROR(sym.Reset());
-    const Patch* sides[2] = {&y.patch_a, &y.patch_b};
-    for (int side = 0; side < 2; ++side) {
-      for (size_t p = 0; p < sides[side]->faces.size(); ++p) {
-        Binder bf(face);
-        bf.Int(key)
-            .Int(static_cast<int64_t>(s))
-            .Int(side)
-            .Int(static_cast<int64_t>(p))
-            .Int(sides[side]->faces[p]);
-        ISODEX_RETURN_IF_ERROR(bf.status());
-        ISODEX_RETURN_IF_ERROR(face.Run());
-        ISODEX_RETURN_IF_ERROR(face.Reset());
-      }
-    }
   }
   return absl::OkStatus();
 }
@@ -330,7 +313,10 @@ absl::Status ReadPartSignatures(std::string_view blob, int64_t key,
   if (!rec->signatures.empty())
     return absl::DataLossError(absl::StrCat(
         "part key ", key, ": signatures stored both per face and per part"));
-  ISODEX_ASSIGN_OR_RETURN(rec->signatures, DecodePartSignatures(blob));
+  absl::StatusOr<std::vector<FaceSignatures>> decoded = DecodePartSignatures(blob);
+  if (!decoded.ok())
+    return absl::DataLossError(absl::StrCat("part key ", key, ": ", decoded.status().message()));
+  rec->signatures = *std::move(decoded);
   std::vector<int64_t> held(counts.size(), 0);
   for (const FaceSignatures& f : rec->signatures) {
     if (f.face < 0 || static_cast<size_t>(f.face) >= counts.size())
@@ -398,8 +384,9 @@ absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
   static const std::string kSymmetrySql = absl::StrCat(
       "SELECT symmetry_id, ", ParamColumns("p_"), ", ", kTransformColumns,
       ", support, rms_deviation, coverage, a_area, a_points, b_area, "
-      "b_points FROM symmetries WHERE part = ? ORDER BY ordinal");
-  ISODEX_RETURN_IF_ERROR(ForEachRow(db, kSymmetrySql, key, [&](Reader& r) {
+      "b_points, patch_faces FROM symmetries WHERE part = ? ORDER BY ordinal");
+  std::vector<bool> in_blob;  // by ordinal: patch faces read from the blob
+  ISODEX_RETURN_IF_ERROR(ForEachRow(db, kSymmetrySql, key, [&](Reader& r) -> absl::Status {
     Symmetry y;
     y.id = static_cast<int32_t>(r.Int());
     y.params = r.Params();
@@ -411,6 +398,13 @@ absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
     y.patch_a.points = static_cast<int32_t>(r.Int());
     y.patch_b.area = r.Double();
     y.patch_b.points = static_cast<int32_t>(r.Int());
+    in_blob.push_back(!r.IsNull());
+    if (in_blob.back()) {  // schema v3; NULL: rows of symmetry_faces (v2)
+      if (absl::Status s = DecodePatchFaces(r.Blob(), &y.patch_a.faces, &y.patch_b.faces);
+          !s.ok())
+        return absl::DataLossError(absl::StrCat("part key ", key, ": symmetry ",
+                                                d->symmetries.size(), ": ", s.message()));
+    }
     d->symmetries.push_back(std::move(y));
     return absl::OkStatus();
   }));
@@ -419,8 +413,12 @@ absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
       "SELECT symmetry_ordinal, side, face_index FROM symmetry_faces WHERE part = ? "
       "ORDER BY symmetry_ordinal, side, position",
       key, [&](Reader& r) -> absl::Status {
+        const int64_t ordinal = r.Int();
         ISODEX_ASSIGN_OR_RETURN(
-            Symmetry * y, Owner(d->symmetries, r.Int(), key, "patch face of missing symmetry"));
+            Symmetry * y, Owner(d->symmetries, ordinal, key, "patch face of missing symmetry"));
+        if (in_blob[ordinal])
+          return absl::DataLossError(absl::StrCat(
+              "part key ", key, ": symmetry ", ordinal, " has patch faces in rows and a blob"));
         Patch& patch = r.Int() == 0 ? y->patch_a : y->patch_b;
         patch.faces.push_back(static_cast<int32_t>(r.Int()));
         return absl::OkStatus();

@@ -383,6 +383,74 @@ absl::StatusOr<std::vector<StoredSignature>> DecodeSignatures(
   return points;
 }
 
+namespace {
+
+void PutVarint(uint64_t v, std::string* out) {
+  while (v >= 0x80) {
+    out->push_back(static_cast<char>((v & 0x7F) | 0x80));
+    v >>= 7;
+  }
+  out->push_back(static_cast<char>(v));
+}
+
+// False on an unterminated or overlong (more than 10 bytes) varint.
+bool GetVarint(std::string_view* in, uint64_t* v) {
+  *v = 0;
+  for (int shift = 0; shift < 70 && !in->empty(); shift += 7) {
+    const unsigned char b = static_cast<unsigned char>(in->front());
+    in->remove_prefix(1);
+    if (shift == 63 && b > 1) return false;
+    *v |= static_cast<uint64_t>(b & 0x7F) << shift;
+    if ((b & 0x80) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string EncodePatchFaces(const std::vector<int32_t>& a, const std::vector<int32_t>& b) {
+  std::string out;
+  PutVarint(a.size(), &out);
+  PutVarint(b.size(), &out);
+  for (const std::vector<int32_t>* faces : {&a, &b}) {
+    int64_t previous = 0;
+    for (int32_t f : *faces) {
+      const int64_t d = static_cast<int64_t>(f) - previous;
+      PutVarint((static_cast<uint64_t>(d) << 1) ^ static_cast<uint64_t>(d >> 63), &out);
+      previous = f;
+    }
+  }
+  return out;
+}
+
+absl::Status DecodePatchFaces(std::string_view blob, std::vector<int32_t>* a,
+                              std::vector<int32_t>* b) {
+  uint64_t na = 0, nb = 0;
+  if (!GetVarint(&blob, &na) || !GetVarint(&blob, &nb))
+    return absl::DataLossError("patch faces blob: damaged counts");
+  if (na > blob.size() || nb > blob.size() - na)
+    return absl::DataLossError(absl::StrCat("patch faces blob: ", blob.size(),
+                                            " bytes cannot hold ", na, " + ", nb, " faces"));
+  a->clear();
+  b->clear();
+  for (auto [faces, n] : {std::pair{a, na}, std::pair{b, nb}}) {
+    int64_t previous = 0;
+    for (uint64_t i = 0; i < n; ++i) {
+      uint64_t z = 0;
+      if (!GetVarint(&blob, &z)) return absl::DataLossError("patch faces blob: damaged face");
+      const int64_t d = static_cast<int64_t>(z >> 1) ^ -static_cast<int64_t>(z & 1);
+      if (d < INT32_MIN - previous || d > INT32_MAX - previous)
+        return absl::DataLossError("patch faces blob: face outside int32");
+      previous += d;
+      faces->push_back(static_cast<int32_t>(previous));
+    }
+  }
+  if (!blob.empty())
+    return absl::DataLossError(
+        absl::StrCat("patch faces blob has ", blob.size(), " trailing bytes"));
+  return absl::OkStatus();
+}
+
 std::string EncodeFloats(const std::vector<float>& values) {
   std::string out;
   out.reserve(values.size() * 4);

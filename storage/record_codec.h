@@ -60,6 +60,16 @@ std::string EncodeFloats(const std::vector<float>& values);
 // DataLoss when the size is not a multiple of 4.
 absl::StatusOr<std::vector<float>> DecodeFloats(std::string_view blob);
 
+// Patch faces blob (symmetries.patch_faces, schema v3): the faces of a
+// symmetry's two patches as LEB128 varints: count a, count b, then each
+// face as the zigzag-encoded difference from the previous one (from 0).
+// About one byte a face for sorted lists.
+std::string EncodePatchFaces(const std::vector<int32_t>& a, const std::vector<int32_t>& b);
+// DataLoss on an overlong or unterminated varint, a face outside int32,
+// counts the bytes cannot hold, or trailing bytes.
+absl::Status DecodePatchFaces(std::string_view blob, std::vector<int32_t>* a,
+                              std::vector<int32_t>* b);
+
 // Face adjacency blob: pairs as 2 x i32 each.
 std::string EncodeAdjacency(
     const std::vector<std::pair<int32_t, int32_t>>& pairs);

@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "storage/migrations.h"
+#include "storage/record_codec.h"
 #include "storage/sqlite_db.h"
 #include "storage/sqlite_store.h"
 #include "storage/vector_rows.h"
@@ -167,8 +169,10 @@ void ExpectRecordEq(const PartRecord& a, const PartRecord& b) {
       EXPECT_EQ(x.k1, y.k1);
       EXPECT_EQ(x.k2, y.k2);
       EXPECT_EQ(x.umbilic, y.umbilic);
+      EXPECT_EQ(x.oriented, y.oriented);
     }
   }
+  EXPECT_EQ(a.signature_spacing, b.signature_spacing);
   EXPECT_EQ(a.descriptors.global, b.descriptors.global);
   EXPECT_EQ(a.descriptors.per_face, b.descriptors.per_face);
 }
@@ -352,6 +356,88 @@ TEST_F(StoreTest, OpensAndMigratesFromEveryEarlierSchemaVersion) {
     }
     EXPECT_EQ(DumpSchema(old).value(), fresh_schema);
   }
+}
+
+// The column names of `table` in `db`, comma-separated.
+std::string ColumnList(Database& db, const std::string& table) {
+  Statement stmt = db.Prepare("PRAGMA main.table_info(" + table + ")").value();
+  std::string out;
+  while (stmt.Step().value()) out += (out.empty() ? "" : ", ") + stmt.ColumnText(1);
+  return out;
+}
+
+// A database of schema version 2 holding `record` as version 2 stored it
+// (signatures as per-face blobs of layout 1, patch faces as rows of
+// symmetry_faces): the tables of a current store's copy of it, less the
+// columns version 3 added.
+void WriteVersion2Database(const std::string& path, const std::string& scratch,
+                           const PartRecord& record) {
+  { ASSERT_OK(SqliteStore::Open(scratch).value()->Put(record)); }
+  ASSERT_OK(MigrateFile(path, SchemaMigrations(), 2));
+  Database db = Database::Open(path, SQLITE_OPEN_READWRITE).value();
+  ASSERT_OK(db.Exec("ATTACH DATABASE '" + scratch + "' AS src"));
+  ASSERT_OK(db.Exec("BEGIN"));
+  for (const std::string table : {"parts", "faces", "isometry_classes", "clusters", "symmetries",
+                                  "symmetry_groups", "group_members", "group_faces"}) {
+    const std::string columns = ColumnList(db, table);
+    ASSERT_OK(db.Exec("INSERT INTO main." + table + " (" + columns + ") SELECT " + columns +
+                      " FROM src." + table));
+  }
+  const int64_t key = db.QueryInt("SELECT id FROM main.parts").value();
+  for (const FaceSignatures& f : record.signatures) {
+    Statement up = db.Prepare("UPDATE main.faces SET signatures = ? WHERE face_index = ?").value();
+    ASSERT_OK(up.BindBlob(1, EncodeSignatures(f.points)));
+    ASSERT_OK(up.BindInt(2, f.face));
+    ASSERT_OK(up.Run());
+  }
+  const ChunkStamp stamp = StampOf(SignatureChunk(0, record.signatures));
+  ASSERT_OK(db.Exec(absl::StrCat("UPDATE main.parts SET signature_hash = ",
+                                 static_cast<int64_t>(stamp.hash))));
+  for (size_t s = 0; s < record.detection.symmetries.size(); ++s) {
+    const Symmetry& y = record.detection.symmetries[s];
+    const std::vector<int32_t>* sides[2] = {&y.patch_a.faces, &y.patch_b.faces};
+    for (int side = 0; side < 2; ++side)
+      for (size_t p = 0; p < sides[side]->size(); ++p)
+        ASSERT_OK(db.Exec(absl::StrCat(
+            "INSERT INTO main.symmetry_faces (part, symmetry_ordinal, side, position, "
+            "face_index) VALUES (", key, ", ", s, ", ", side, ", ", p, ", ", (*sides[side])[p],
+            ")")));
+  }
+  ASSERT_OK(db.Exec("COMMIT"));
+  ASSERT_OK(db.Exec("DETACH DATABASE src"));
+}
+
+TEST_F(StoreTest, Version2DatabaseIsMigratedAndReadsAsItWasStored) {
+  const std::string v2 = (dir_ / "v2-only.db").string();
+  ASSERT_OK(MigrateFile(v2, SchemaMigrations(), 2));
+  const std::string v2_schema = DumpSchema(v2).value();
+  // Signatures version 2 stored exactly (f32, not on layout 2's grid).
+  PartRecord old = MakeRecord("old", 7);
+  old.signature_spacing = 0.0;  // no such column in version 2
+  for (FaceSignatures& f : old.signatures)
+    for (StoredSignature& s : f.points) s.position += Eigen::Vector3f(1e-4f, -3e-5f, 7e-6f);
+  WriteVersion2Database(path_, (dir_ / "scratch.db").string(), old);
+  ASSERT_EQ(DumpSchema(path_).value(), v2_schema);
+  const std::string fresh = (dir_ / "fresh.db").string();
+  { ASSERT_NE(SqliteStore::Open(fresh).value(), nullptr); }
+
+  auto store = OpenOrDie();  // migrates to version 3
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->schema_version(), kSchemaVersion);
+  ExpectRecordEq(old, store->Get("old").value());
+  const int64_t key = store->GetSummary("old").value().key;
+  const VectorChunk chunk = store->ReadVectorChunk(VectorKind::kSignature, key).value();
+  EXPECT_EQ(chunk.values, SignatureChunk(key, old.signatures).values);
+  // Stored again (isodex compact), it takes the compact form.
+  ASSERT_OK(store->Put(store->Get("old").value()));
+  PartRecord compact = old;
+  compact.signatures = QuantisedSignatures(old.signatures);
+  ExpectRecordEq(compact, store->Get("old").value());
+  ASSERT_OK(store->Put(MakeRecord("new", 8)));
+  ExpectRecordEq(MakeRecord("new", 8), store->Get("new").value());
+  EXPECT_OK(store->CheckIntegrity());
+  store.reset();
+  EXPECT_EQ(DumpSchema(path_).value(), DumpSchema(fresh).value());
 }
 
 TEST_F(StoreTest, ReadOnlyOpenOfAnOlderSchemaAsksForMigration) {
@@ -744,8 +830,9 @@ TEST_F(StoreTest, RecordsEditedOutOfRangeAreDataLoss) {
       {"UPDATE faces SET area = -3 WHERE face_index = 1", "face 1 has area -3"},
       {"UPDATE parts SET format = 7", "model format 7"},
       {"UPDATE parts SET adjacency = X'0000000063000000'", "adjacent face 99"},
-      {"UPDATE symmetry_faces SET face_index = 1000 WHERE symmetry_ordinal = 1",
+      {"UPDATE symmetries SET patch_faces = X'0100D00F' WHERE ordinal = 1",  // face 1000
        "patch face 1000"},
+
       {"UPDATE symmetries SET symmetry_id = 9 WHERE ordinal = 1", "symmetry 1 has id 9"},
       {"UPDATE symmetries SET p_cls = 12 WHERE ordinal = 0", "symmetry class 12"},
       {"UPDATE isometry_classes SET cls = 7", "isometry class 7"},
@@ -784,6 +871,36 @@ TEST_F(StoreTest, RecordsEditedOutOfRangeAreDataLoss) {
   auto store = OpenOrDie();
   EXPECT_TRUE(absl::IsDataLoss(store->GetSummary("p").status()));
   EXPECT_TRUE(absl::IsDataLoss(store->List({}).status()));
+}
+
+// The blobs of schema v3, damaged: DataLoss naming the part's key.
+TEST_F(StoreTest, DamagedCompactBlobsAreDataLoss) {
+  const Edit edits[] = {
+      {"UPDATE symmetries SET patch_faces = X'0500D00F' WHERE ordinal = 1",
+       "cannot hold 5 + 0 faces"},
+      {"UPDATE symmetries SET patch_faces = X'0200D00F' WHERE ordinal = 1", "damaged face"},
+      {"UPDATE symmetries SET patch_faces = X'01000000' WHERE ordinal = 0", "trailing bytes"},
+      {"UPDATE parts SET signatures = substr(signatures, 1, 100)", "signature blob"},
+      {"UPDATE parts SET signatures = X'01000000' || substr(signatures, 5)", "unknown layout 1"},
+      {"UPDATE faces SET signature_count = 7 WHERE face_index = 0", "its row says 7"},
+  };
+  { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
+  const std::string good = ReadAll(path_);
+  for (const Edit& e : edits) {
+    SCOPED_TRACE(e.sql);
+    WriteFile(path_, good);
+    {
+      absl::StatusOr<Database> db = Database::Open(path_, SQLITE_OPEN_READWRITE);
+      ASSERT_OK(db.status());
+      ASSERT_OK(db->Exec(e.sql));
+      ASSERT_GT(sqlite3_changes(db->get()), 0);
+    }
+    auto store = OpenOrDie();
+    absl::StatusOr<PartRecord> got = store->Get("p");
+    EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
+    EXPECT_NE(got.status().message().find(e.expected), absl::string_view::npos) << got.status();
+    EXPECT_NE(got.status().message().find("part key"), absl::string_view::npos) << got.status();
+  }
 }
 
 TEST_F(StoreTest, PutRefusesWhatGetWouldRefuse) {
