@@ -164,6 +164,64 @@ TEST_F(SimilarTest, ThinnedNetsKeepAreaFacesAndTheMotion) {
   }
 }
 
+std::vector<int32_t> NonPlanarFaces(const PartRecord& r) {
+  std::vector<int32_t> out;
+  for (const FaceInfo& f : r.model.faces)
+    if (f.surface != SurfaceType::kPlane) out.push_back(f.index);
+  return out;
+}
+
+// What the indexer stores (the thinned verification net, quantised by
+// the store) rebuilds the net verification would thin from the whole
+// stored net: the same points of the same faces, within the quantisation,
+// the same spacing and areas, and verification answers alike, for whole
+// parts and for a --faces query of the part's curved faces.
+TEST_F(SimilarTest, StoredCompactNetIsTheVerificationNet) {
+  const TempDir dir("similar-compact");
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store =
+      SqliteStore::Open(dir.path() + "/parts.db");
+  ASSERT_TRUE(store.ok()) << store.status();
+  for (const PartRecord* r : {base_, moved_}) {
+    PartRecord compact = *r;
+    ThinRecordSignatures(&compact, 1200);
+    EXPECT_GT(compact.signature_spacing, r->detection.spacing);
+    ASSERT_TRUE((*store)->Put(compact).ok());
+  }
+  const PartRecord base = (*store)->Get("base").value(), moved = (*store)->Get("moved").value();
+  const SampleNet want = ThinnedNetFromRecord(*base_, {}, 0, 1200);
+  const SampleNet got = ThinnedNetFromRecord(base, {}, 0, 1200);
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_NEAR(got.spacing, want.spacing, 1e-12 * want.spacing);
+  const double tolerance = 1e-4 * base_->model.diagonal;
+  for (int32_t i = 0; i < want.size(); ++i) {
+    const SamplePoint &a = want.points[i], &b = got.points[i];
+    ASSERT_EQ(a.face, b.face) << i;
+    EXPECT_LE((a.position - b.position).norm(), tolerance) << i;
+    EXPECT_GT(a.normal.dot(b.normal), std::cos(2e-4)) << i;
+    EXPECT_NEAR(a.area, b.area, 1e-9 * a.area) << i;
+    EXPECT_EQ(a.umbilic, b.umbilic) << i;
+  }
+  SimilarOptions options;
+  options.max_verify_points = 1200;
+  for (const std::vector<int32_t>& faces : {std::vector<int32_t>{}, NonPlanarFaces(*base_)}) {
+    SCOPED_TRACE(faces.size());
+    absl::StatusOr<std::optional<SimilarResult>> a =
+        VerifyCandidate(*base_, faces, *moved_, MirroredMode::kInclude, options);
+    absl::StatusOr<std::optional<SimilarResult>> b =
+        VerifyCandidate(base, faces, moved, MirroredMode::kInclude, options);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_TRUE(a->has_value()) << "main";
+    ASSERT_TRUE(b->has_value()) << "compact";
+    EXPECT_EQ((*a)->cls, (*b)->cls);
+    EXPECT_EQ((*a)->mirrored, (*b)->mirrored);
+    EXPECT_NEAR((*a)->score, (*b)->score, 2e-3);
+    EXPECT_NEAR((*a)->coverage_query, (*b)->coverage_query, 0.01);
+    EXPECT_NEAR((*a)->coverage_candidate, (*b)->coverage_candidate, 0.01);
+    EXPECT_LE(Discrepancy((*a)->transform, (*b)->transform, base_->model.bbox),
+              1e-3 * base_->model.diagonal);
+  }
+}
+
 TEST_F(SimilarTest, SamePoseIsIdentityAndScoresHighest) {
   const PartRecord same = SampledRecord(BuildFamilyPart(BaseParams()), "same");
   absl::StatusOr<std::optional<SimilarResult>> id =
@@ -273,12 +331,6 @@ TEST(SimilarPlanarTest, CopiesOfAPartOfPlanesAreFoundWithTheirHandedness) {
   }
 }
 
-std::vector<int32_t> NonPlanarFaces(const PartRecord& r) {
-  std::vector<int32_t> out;
-  for (const FaceInfo& f : r.model.faces)
-    if (f.surface != SurfaceType::kPlane) out.push_back(f.index);
-  return out;
-}
 
 int32_t OnlyFaceOfType(const PartRecord& r, SurfaceType t) {
   int32_t found = -1, count = 0;
