@@ -104,6 +104,9 @@ int main(int argc, char** argv) {
   s.k1 = 0.5f;
   Write(out / "signature_blob_fuzz", "signatures", EncodeSignatures({s, s}));
   Write(out / "signature_blob_fuzz", "adjacency", EncodeAdjacency({{0, 1}, {2, 3}}));
+  Write(out / "signature_blob_fuzz", "part_signatures",
+        EncodePartSignatures({{0, {s, s}}, {2, {}}, {3, {s}}}));
+  Write(out / "signature_blob_fuzz", "patch_faces", EncodePatchFaces({0, 1, 2, 7}, {3, 1}));
   Write(out / "index_file_fuzz", "index", IndexFile(out));
   const struct {
     const char* file;

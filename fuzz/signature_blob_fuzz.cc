@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "storage/record_codec.h"
 
@@ -11,6 +12,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view blob(reinterpret_cast<const char*>(data), size);
   auto signatures = isodex::DecodeSignatures(blob);
   if (signatures.ok() && isodex::EncodeSignatures(*signatures) != blob) std::abort();
+  // Layout 2 is lossy: a blob that decodes encodes to one that decodes to
+  // as many points of the same faces.
+  auto part = isodex::DecodePartSignatures(blob);
+  if (part.ok()) {
+    auto again = isodex::DecodePartSignatures(isodex::EncodePartSignatures(*part));
+    if (!again.ok() || again->size() != part->size()) std::abort();
+    for (size_t f = 0; f < part->size(); ++f)
+      if ((*again)[f].face != (*part)[f].face ||
+          (*again)[f].points.size() != (*part)[f].points.size())
+        std::abort();
+  }
+  std::vector<int32_t> a, b;
+  if (isodex::DecodePatchFaces(blob, &a, &b).ok() && isodex::EncodePatchFaces(a, b) != blob)
+    std::abort();
   auto floats = isodex::DecodeFloats(blob);
   if (floats.ok() && isodex::EncodeFloats(*floats) != blob) std::abort();
   auto adjacency = isodex::DecodeAdjacency(blob);

@@ -64,6 +64,7 @@ TEST(FuzzInputsTest, WireAndBlobs) {
   for (const std::string& path : Inputs("signature_blob_fuzz")) {
     const std::string bytes = testing::ReadAll(path);
     EXPECT_TRUE(Refused(DecodeSignatures(bytes).status())) << path;
+    EXPECT_TRUE(Refused(DecodePartSignatures(bytes).status())) << path;
   }
 }
 

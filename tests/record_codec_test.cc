@@ -146,5 +146,22 @@ TEST(PartSignatureBlobTest, EveryTruncationAndBitFlipIsDataLoss) {
   EXPECT_TRUE(absl::IsDataLoss(DecodeSignatures(EncodePartSignatures(MakeSignatures(2, 2, 5))).status()));
 }
 
+TEST(PatchFacesBlobTest, RoundTripsAndRefusesTruncationsAndTrailingBytes) {
+  const std::vector<int32_t> a = {0, 1, 2, 3, 40, 41, 7, 2147483647, -2147483647 - 1, 5};
+  const std::vector<int32_t> b = {};
+  const std::string blob = EncodePatchFaces(a, b);
+  std::vector<int32_t> ga, gb;
+  ASSERT_TRUE(DecodePatchFaces(blob, &ga, &gb).ok());
+  EXPECT_EQ(ga, a);
+  EXPECT_EQ(gb, b);
+  EXPECT_LT(EncodePatchFaces({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {10, 11}).size(), 15u);
+  for (size_t n = 0; n < blob.size(); ++n)
+    EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(blob.substr(0, n), &ga, &gb))) << n;
+  EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(blob + '\0', &ga, &gb)));
+  // A difference past int32, and a varint of 11 bytes.
+  EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string("\x02\x00\xfe\xff\xff\xff\x0f\x02", 8), &ga, &gb)));
+  EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string(11, '\x80') + '\x01', &ga, &gb)));
+}
+
 }  // namespace
 }  // namespace isodex
