@@ -393,13 +393,15 @@ void PutVarint(uint64_t v, std::string* out) {
   out->push_back(static_cast<char>(v));
 }
 
-// False on an unterminated or overlong (more than 10 bytes) varint.
+// False on an unterminated, overlong (more than 10 bytes, or past 64
+// bits) or non-canonical (ending in a 0 byte after the first) varint, so
+// that each value has one encoding.
 bool GetVarint(std::string_view* in, uint64_t* v) {
   *v = 0;
   for (int shift = 0; shift < 70 && !in->empty(); shift += 7) {
     const unsigned char b = static_cast<unsigned char>(in->front());
     in->remove_prefix(1);
-    if (shift == 63 && b > 1) return false;
+    if ((shift == 63 && b > 1) || (shift > 0 && b == 0)) return false;
     *v |= static_cast<uint64_t>(b & 0x7F) << shift;
     if ((b & 0x80) == 0) return true;
   }

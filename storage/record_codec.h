@@ -65,7 +65,8 @@ absl::StatusOr<std::vector<float>> DecodeFloats(std::string_view blob);
 // face as the zigzag-encoded difference from the previous one (from 0).
 // About one byte a face for sorted lists.
 std::string EncodePatchFaces(const std::vector<int32_t>& a, const std::vector<int32_t>& b);
-// DataLoss on an overlong or unterminated varint, a face outside int32,
+// DataLoss on an overlong, non-canonical or unterminated varint (so a
+// blob that decodes encodes to the same bytes), a face outside int32,
 // counts the bytes cannot hold, or trailing bytes.
 absl::Status DecodePatchFaces(std::string_view blob, std::vector<int32_t>* a,
                               std::vector<int32_t>* b);

@@ -161,6 +161,9 @@ TEST(PatchFacesBlobTest, RoundTripsAndRefusesTruncationsAndTrailingBytes) {
   // A difference past int32, and a varint of 11 bytes.
   EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string("\x02\x00\xfe\xff\xff\xff\x0f\x02", 8), &ga, &gb)));
   EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string(11, '\x80') + '\x01', &ga, &gb)));
+  // A 0 written in two bytes: each value has one encoding (the fuzzer's
+  // round trip).
+  EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string("\x01\x00\x80\x00", 4), &ga, &gb)));
 }
 
 }  // namespace
