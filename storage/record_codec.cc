@@ -66,24 +66,6 @@ std::vector<uint16_t> GetColumn(const char* p, size_t n) {
   return column;
 }
 
-// A u24 column (positions): its high bytes, its middle bytes, then its
-// low bytes.
-constexpr double kPositionSteps = 16777215.0;  // 2^24 - 1
-
-void PutColumn24(const std::vector<uint32_t>& column, std::string* out) {
-  for (int shift : {16, 8, 0})
-    for (uint32_t v : column) out->push_back(static_cast<char>((v >> shift) & 0xFF));
-}
-
-std::vector<uint32_t> GetColumn24(const char* p, size_t n) {
-  std::vector<uint32_t> column(n);
-  for (size_t i = 0; i < n; ++i)
-    column[i] = static_cast<uint32_t>(static_cast<unsigned char>(p[i])) << 16 |
-                static_cast<uint32_t>(static_cast<unsigned char>(p[n + i])) << 8 |
-                static_cast<uint32_t>(static_cast<unsigned char>(p[2 * n + i]));
-  return column;
-}
-
 uint16_t Quantise(double x, double lo, double hi, double steps) {
   if (!(hi > lo)) return 0;
   const double q = std::round((x - lo) / (hi - lo) * steps);
@@ -165,7 +147,7 @@ void PositionFrame(const std::vector<FaceSignatures>& faces, Eigen::Vector3d* or
       any = true;
     }
   *origin = lo;
-  *step = (hi - lo) / kPositionSteps;
+  *step = (hi - lo) / 65535.0;
 }
 
 uint64_t PayloadChecksum(std::string_view header72, std::string_view raw) {
@@ -183,7 +165,6 @@ std::string RawPayload(const std::vector<FaceSignatures>& faces, const Eigen::Ve
     PutU32(static_cast<uint32_t>(f.face), &raw);
     PutU32(static_cast<uint32_t>(f.points.size()), &raw);
   }
-  std::vector<std::vector<uint32_t>> positions(3);
   std::vector<std::vector<uint16_t>> columns(8);
   for (auto& c : columns) c.reserve(n);
   std::string flags;
@@ -192,7 +173,7 @@ std::string RawPayload(const std::vector<FaceSignatures>& faces, const Eigen::Ve
     for (const StoredSignature& s : f.points) {
       for (int k = 0; k < 3; ++k) {
         const double q = step[k] > 0 ? std::round((s.position[k] - origin[k]) / step[k]) : 0.0;
-        positions[k].push_back(static_cast<uint32_t>(std::clamp(q, 0.0, kPositionSteps)));
+        columns[k].push_back(static_cast<uint16_t>(std::clamp(q, 0.0, 65535.0)));
       }
       const auto [u, v] = EncodeNormal(s.normal.cast<double>());
       columns[3].push_back(u);
@@ -202,8 +183,7 @@ std::string RawPayload(const std::vector<FaceSignatures>& faces, const Eigen::Ve
       columns[7].push_back(EncodeCurvature(s.k2));
       flags.push_back(static_cast<char>((s.umbilic ? 1 : 0) | (s.oriented ? 0 : 2)));
     }
-  for (const auto& c : positions) PutColumn24(c, &raw);
-  for (int k = 3; k < 8; ++k) PutColumn(columns[k], &raw);
+  for (const auto& c : columns) PutColumn(c, &raw);
   raw += flags;
   return raw;
 }
@@ -322,15 +302,13 @@ absl::StatusOr<std::vector<FaceSignatures>> DecodePartSignatures(std::string_vie
   std::vector<FaceSignatures> out;
   if (absl::Status s = ReadFaceEntries(raw->data(), faces, n, &out); !s.ok()) return s;
   const char* p = raw->data() + faces * kPartSignatureFaceBytes;
-  std::vector<std::vector<uint32_t>> x;
-  for (int k = 0; k < 3; ++k, p += 3 * n) x.push_back(GetColumn24(p, n));
-  std::vector<std::vector<uint16_t>> c(3);
-  for (int k = 3; k < 8; ++k, p += 2 * n) c.push_back(GetColumn(p, n));
+  std::vector<std::vector<uint16_t>> c;
+  for (int k = 0; k < 8; ++k, p += 2 * n) c.push_back(GetColumn(p, n));
   size_t i = 0;
   for (FaceSignatures& f : out)
     for (StoredSignature& s : f.points) {
       for (int k = 0; k < 3; ++k)
-        s.position[k] = static_cast<float>(origin[k] + x[k][i] * step[k]);
+        s.position[k] = static_cast<float>(origin[k] + c[k][i] * step[k]);
       const Eigen::Vector3d normal = DecodeNormal(c[3][i], c[4][i]);
       s.normal = normal.cast<float>();
       s.t1 = DecodeAngle(c[5][i], normal).cast<float>();

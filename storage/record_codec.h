@@ -32,17 +32,16 @@ absl::StatusOr<std::vector<StoredSignature>> DecodeSignatures(
 // block), 7 zero bytes, f64 x 3 position origin, f64 x 3 position step,
 // u64 FNV-1a 64 of the header's first 72 bytes and the stored payload. Raw
 // payload, column by column: per face entry u32 face and u32 count; per
-// point u24 x, y, z (origin + q step), u16 x 2 octahedral normal, u16 t1
+// point u16 x, y, z (origin + q step), u16 x 2 octahedral normal, u16 t1
 // angle around the normal, u16 x 2 asinh-quantised k1, k2, and u8 flags
-// (bit 0 umbilic, bit 1 unoriented); every u24 column stored as its high,
-// middle and low bytes, every u16 column as its high bytes, then its low
-// bytes.
+// (bit 0 umbilic, bit 1 unoriented); every u16 column stored as its high
+// bytes, then its low bytes.
 inline constexpr uint32_t kPartSignatureBlobLayout = 2;
 inline constexpr size_t kPartSignatureHeaderBytes = 80;
-inline constexpr size_t kPartSignaturePointBytes = 20;  // raw payload per point
+inline constexpr size_t kPartSignaturePointBytes = 17;  // raw payload per point
 inline constexpr size_t kPartSignatureFaceBytes = 8;    // raw payload per face entry
 // Quantisation errors of layout 2, at most: position half a step per axis
-// (step = extent of the part's points on that axis / 16777215); normal and t1
+// (step = extent of the part's points on that axis / 65535); normal and t1
 // 1e-4 rad; curvatures 2.5e-4 relative, or 2.5e-7 / mm near 0, their
 // magnitude clamped to 4,400 / mm.
 inline constexpr double kSignatureAngleError = 1e-4;

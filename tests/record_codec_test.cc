@@ -63,7 +63,7 @@ TEST(PartSignatureBlobTest, RoundTripsWithinTheQuantisationErrors) {
   ASSERT_TRUE(out.ok()) << out.status();
   ASSERT_EQ(out->size(), in.size());
   // Half a step of the points' extent per axis (and the f32 rounding).
-  const Eigen::Vector3d half_step = Eigen::Vector3d(100, 12, 0.5) / 16777215.0 / 2 * 1.01;
+  const Eigen::Vector3d half_step = Eigen::Vector3d(100, 12, 0.5) / 65535.0 / 2 * 1.01;
   for (size_t f = 0; f < in.size(); ++f) {
     EXPECT_EQ((*out)[f].face, in[f].face);
     ASSERT_EQ((*out)[f].points.size(), in[f].points.size());
