@@ -67,6 +67,7 @@ struct ModelMatchOptions {
   // Votes from pairs of planar faces of equal shape (core/face_votes.h),
   // from the faces of Q that hold no non-umbilic point: planes give the
   // pairing no point, so without them a part of planes gets no vote.
+  // query/verification.cc turns them on for feature queries only.
   bool face_votes = true;
   FaceVoteOptions face_vote_options;
   VoteOptions votes;

@@ -125,6 +125,12 @@ std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& q
   // A direct copy outscores any mirror image of no more coverage.
   mo.stop_at_full = mode != MirroredMode::kOnly;
   mo.alignment = !feature_query;
+  // Feature queries have no whole-part frame to align: their planar faces
+  // vote instead (core/face_votes.h). Whole-part queries keep the pairing
+  // and the alignments: with face votes too, the mirrored copies of two
+  // parts with a mirror plane (CrankArm, a Wuerth standoff) lost their
+  // direct match.
+  mo.face_votes = feature_query;
   const ModelMatchResult mr = MatchModels(qnet, qinfo, cnet, cinfo, mo);
   const double h = std::max(qnet.spacing, cnet.spacing);
   double direct_coverage = -1.0;
