@@ -31,6 +31,7 @@ add_library(isodex_core
   part_alignment.cc
   model_match.cc
   face_votes.cc
+  face_seeds.cc
   symmetry_completion.cc
 )
 target_include_directories(isodex_core PUBLIC ${PROJECT_SOURCE_DIR})

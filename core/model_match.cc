@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "core/face_seeds.h"
 #include "core/pairing.h"
 #include "core/part_alignment.h"
 #include "core/point_grid.h"
@@ -331,33 +332,18 @@ std::optional<GrownPatchPair> RegrownOverAll(MatchNets& nets,
   const double h = std::max(qs.spacing, nets.c.spacing);
   const PointGrid& c_grid = nets.CGrid(h);
   const RigidTransform refined = RefineByIcp(qs, nets.c, c_grid, fwd.transform, h);
-  std::vector<int32_t> matched_in_face(qs.face_count.size(), 0);
   std::vector<bool> is_matched(qs.size(), false);
-  for (int32_t a : Distinct(fwd.matches.a)) {
-    is_matched[a] = true;
-    if (qs.points[a].face >= 0) matched_in_face[qs.points[a].face]++;
-  }
+  for (int32_t a : fwd.matches.a) is_matched[a] = true;
   std::vector<Vote> reseeded;
   for (const Vote& v : members) {
     Vote w = v;
     w.transform = refined;
     reseeded.push_back(w);
   }
-  int32_t added = 0;
-  for (size_t f = 0; f < qs.face_count.size(); ++f) {
-    const int32_t n = qs.face_count[f];
-    if (n == 0 || 2 * matched_in_face[f] >= n) continue;
-    int32_t tried = 0;
-    for (int32_t k = 0; k < n && tried < 3; k += std::max(1, n / 3)) {
-      const int32_t i = qs.face_first[f] + k;
-      if (is_matched[i]) continue;
-      ++tried;
-      if (std::optional<Vote> v = SeedAt(nets, c_grid, refined, i, h)) {
-        reseeded.push_back(*v);
-        ++added;
-      }
-    }
-  }
+  const std::vector<Vote> added_seeds = SeedsOnUnmatchedFaces(
+      qs, is_matched, c_grid, refined, nets.options.validation.seed_radius * h, 3);
+  reseeded.insert(reseeded.end(), added_seeds.begin(), added_seeds.end());
+  const int32_t added = static_cast<int32_t>(added_seeds.size());
   ValidationOptions vo = nets.options.validation;
   vo.max_seeds += added;
   std::optional<GrownPatchPair> again =

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <optional>
 
+#include "core/face_seeds.h"
 #include "core/point_grid.h"
 
 namespace isodex {
@@ -18,7 +19,8 @@ bool CanBeWholePart(IsometryClass c) {
 }
 
 // The seeds of one completion: spread correspondences, then points of the
-// faces left mostly unmatched paired with their images' nearest points.
+// faces left mostly unmatched paired with their images' nearest points
+// (other than themselves).
 std::vector<Vote> CompletionSeeds(const SampleNet& net, const PointGrid& grid,
                                   const RigidTransform& t, const PatchCorrespondence& c,
                                   double radius, const CompletionOptions& options) {
@@ -32,32 +34,12 @@ std::vector<Vote> CompletionSeeds(const SampleNet& net, const PointGrid& grid,
     v.transform = t;
     seeds.push_back(v);
   }
-  std::vector<int32_t> matched_in_face(net.face_count.size(), 0);
   std::vector<bool> matched(net.size(), false);
   for (const std::vector<int32_t>* side : {&c.a, &c.b})
     for (int32_t i : *side) matched[i] = true;
-  for (int32_t i = 0; i < net.size(); ++i) {
-    const int32_t f = net.points[i].face;
-    if (matched[i] && f >= 0 && f < static_cast<int32_t>(matched_in_face.size()))
-      matched_in_face[f]++;
-  }
-  for (size_t f = 0; f < net.face_count.size(); ++f) {
-    const int32_t n = net.face_count[f];
-    if (n == 0 || 2 * matched_in_face[f] >= n) continue;
-    int32_t tried = 0;
-    for (int32_t k = 0; k < n && tried < options.seeds_per_face; k += std::max(1, n / 3)) {
-      const int32_t i = net.face_first[f] + k;
-      if (matched[i]) continue;
-      ++tried;
-      const int32_t j = grid.Nearest(t.Apply(net.points[i].position), radius);
-      if (j < 0 || j == i) continue;
-      Vote v;
-      v.a = i;
-      v.b = j;
-      v.transform = t;
-      seeds.push_back(v);
-    }
-  }
+  for (const Vote& v :
+       SeedsOnUnmatchedFaces(net, matched, grid, t, radius, options.seeds_per_face))
+    if (v.b != v.a) seeds.push_back(v);
   return seeds;
 }
 

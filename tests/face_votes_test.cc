@@ -18,16 +18,6 @@
 namespace isodex {
 namespace {
 
-double Discrepancy(const RigidTransform& a, const RigidTransform& b, const Box3& box) {
-  double worst = 0.0;
-  for (int k = 0; k < 8; ++k) {
-    const Vec3 x((k & 1) ? box.max.x() : box.min.x(), (k & 2) ? box.max.y() : box.min.y(),
-                 (k & 4) ? box.max.z() : box.min.z());
-    worst = std::max(worst, (a.Apply(x) - b.Apply(x)).norm());
-  }
-  return worst;
-}
-
 absl::StatusOr<testing::SampledShape> Sampled(const TopoDS_Shape& shape) {
   return testing::SampleShape(shape, testing::WithTargetPoints(4000, 1000));
 }
@@ -86,7 +76,7 @@ TEST(FaceVotesTest, VotesBetweenAPartOfPlanesAndItsMovedCopyHoldTheMotion) {
       FaceVotesBetween(a->net, fa, b->net, fb, b->model.info().centroid, b->model.info().diagonal);
   int near_truth = 0;
   for (const Vote& v : votes)
-    if (Discrepancy(v.transform, motion, a->model.info().bbox) < 0.1) ++near_truth;
+    if (TransformDiscrepancy(v.transform, motion, a->model.info().bbox) < 0.1) ++near_truth;
   // Each face's image is among its partners, and one of the maps of that
   // pair is the motion.
   EXPECT_GE(near_truth, static_cast<int>(fa.size()));
