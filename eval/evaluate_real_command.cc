@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "core/status_macros.h"
 #include "eval/commands.h"
 #include "eval/real_evaluation.h"
@@ -82,6 +83,10 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
               "                          query and up to 5 targets",
               "10");
   args.Option("json", "FILE", "also write the scores and every row as JSON (- for stdout)");
+  args.Flag("no-reexport", "write only the moved and mirrored copies of each original");
+  args.Flag("copies-only",
+            "write the copies and DIR/copies.csv (part_id,file_path,kind of every\n"
+            "                          original and copy, an `isodex index --part-id` manifest), then stop");
   args.Option("angle-tolerance", "DEG", "a detected element matches a label within this angle",
               "2");
   args.Option("distance-tolerance", "F",
@@ -99,6 +104,7 @@ struct RealSettings {
   std::vector<std::string> inputs;
   std::string out;
   int32_t per_family = 0, limit = 0, contains_queries = 10;
+  bool copies_only = false, reexport = true;
   StageOptions stage;
   SamplingOptions sampling;
   LabelSettings labels;
@@ -128,6 +134,8 @@ absl::StatusOr<RealSettings> GetRealSettings(const Args& args, const WorkerLimit
   s.per_family = static_cast<int32_t>(*per_family);
   s.limit = static_cast<int32_t>(*limit);
   s.contains_queries = static_cast<int32_t>(*contains);
+  s.copies_only = args.Has("copies-only");
+  s.reexport = !args.Has("no-reexport");
   s.stage.workers = static_cast<int32_t>(*workers);
   s.stage.limits.timeout_s = *timeout;
   s.stage.limits.max_memory_mb = *memory;
@@ -200,7 +208,8 @@ absl::Status RunCopies(RealRun& run) {
         {m.path, (fs::path(run.settings.out) / "copies" / (m.part_id + ".copies")).string()});
   size_t done = 0;
   ISODEX_ASSIGN_OR_RETURN(const std::vector<StageOutcome> outcomes,
-                          WriteCopiesInWorkers(jobs, /*seed=*/1, run.settings.stage,
+                          WriteCopiesInWorkers(jobs, /*seed=*/1, run.settings.reexport,
+                                               run.settings.stage,
                                                [&](size_t i, const StageOutcome& o) {
                                                  ReportOutcome("copies", ++done, jobs.size(),
                                                                run.originals[i].part_id, o);
@@ -221,6 +230,39 @@ absl::Status RunCopies(RealRun& run) {
     row.faces = run.truths[i].face_count;
   }
   run.eval.times["copies"] = TimeOf(outcomes, t0);
+  return absl::OkStatus();
+}
+
+// DIR/copies.csv: the originals and their copies under the part ids the
+// evaluation indexes them by, so a store indexed from it is the one the
+// evaluation reuses. Prints how many copies were written and which
+// originals failed.
+absl::Status WriteCopiesManifest(const RealRun& run) {
+  std::string csv = "part_id,file_path,kind\n";
+  const auto field = [](const std::string& v) {
+    return absl::StrCat("\"", absl::StrReplaceAll(v, {{"\"", "\"\""}}), "\"");
+  };
+  size_t copies = 0, failed = 0;
+  for (size_t i = 0; i < run.originals.size(); ++i) {
+    const RealModel& m = run.originals[i];
+    csv += absl::StrCat(field(m.part_id), ",", field(fs::absolute(m.path).string()),
+                        ",original\n");
+    if (!run.eval.rows[i].copies_error.empty()) {
+      ++failed;
+      std::cout << "copies failed: " << m.part_id << ": " << run.eval.rows[i].copies_error << "\n";
+      continue;
+    }
+    for (const ModelCopy& c : run.truths[i].copies) {
+      csv += absl::StrCat(field(CopyPartId(m, c)), ",",
+                          field(fs::absolute(CopyFilePath(run.truth_paths[i], c)).string()), ",",
+                          std::string(CopyKindName(c.kind)), "\n");
+      ++copies;
+    }
+  }
+  const std::string path = (fs::path(run.settings.out) / "copies.csv").string();
+  ISODEX_RETURN_IF_ERROR(WriteText(path, csv));
+  std::cout << absl::StrFormat("%d originals, %d copies, %d originals without copies: %s\n",
+                               run.originals.size(), copies, failed, path);
   return absl::OkStatus();
 }
 
@@ -553,6 +595,7 @@ absl::Status RunEvaluateReal(int argc, char** argv) {
   // Every fork (copies, indexing, labels) before the first query: the
   // similarity search starts threads.
   ISODEX_RETURN_IF_ERROR(RunCopies(run));
+  if (settings.copies_only) return WriteCopiesManifest(run);
   ISODEX_RETURN_IF_ERROR(RunIndex(run));
   ISODEX_RETURN_IF_ERROR(RunContainsIndex(run));
   ISODEX_RETURN_IF_ERROR(RunLabels(run));

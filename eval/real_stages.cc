@@ -1,5 +1,6 @@
 #include "eval/real_stages.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -66,12 +67,16 @@ std::string CopiesTruthPath(const CopiesJob& job) {
   return (fs::path(job.out_dir) / (fs::path(job.model).stem().string() + ".copies.json")).string();
 }
 
-bool CopiesAreCurrent(const CopiesJob& job, uint64_t seed) {
+bool CopiesAreCurrent(const CopiesJob& job, uint64_t seed, bool reexport) {
   const std::string truth_path = CopiesTruthPath(job);
   absl::StatusOr<CopiesTruth> truth = ReadCopiesTruth(truth_path);
   if (!truth.ok() || truth->seed != ModelSeed(seed, job.model)) return false;
   absl::StatusOr<std::string> sha = Sha256OfFile(job.model);
   if (!sha.ok() || *sha != truth->source_sha256 || truth->copies.empty()) return false;
+  const bool has_reexport =
+      std::any_of(truth->copies.begin(), truth->copies.end(),
+                  [](const ModelCopy& c) { return c.kind == CopyKind::kReexported; });
+  if (reexport && !has_reexport) return false;
   for (const ModelCopy& c : truth->copies) {
     absl::StatusOr<std::string> copy_sha = Sha256OfFile(CopyFilePath(truth_path, c));
     if (!copy_sha.ok() || *copy_sha != c.sha256) return false;
@@ -80,13 +85,13 @@ bool CopiesAreCurrent(const CopiesJob& job, uint64_t seed) {
 }
 
 absl::StatusOr<std::vector<StageOutcome>> WriteCopiesInWorkers(const std::vector<CopiesJob>& jobs,
-                                                               uint64_t seed,
+                                                               uint64_t seed, bool reexport,
                                                                const StageOptions& options,
                                                                const StageObserver& observer) {
   std::vector<StageOutcome> out(jobs.size());
   std::vector<size_t> todo;
   for (size_t i = 0; i < jobs.size(); ++i) {
-    if (!CopiesAreCurrent(jobs[i], seed)) {
+    if (!CopiesAreCurrent(jobs[i], seed, reexport)) {
       todo.push_back(i);
       continue;
     }
@@ -95,6 +100,7 @@ absl::StatusOr<std::vector<StageOutcome>> WriteCopiesInWorkers(const std::vector
   }
   CopyOptions copy_options;
   copy_options.seed = seed;
+  copy_options.reexport = reexport;
   auto work = [&](size_t k) -> absl::Status {
     const CopiesJob& job = jobs[todo[k]];
     std::error_code ec;

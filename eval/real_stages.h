@@ -59,14 +59,16 @@ struct CopiesJob {
 std::string CopiesTruthPath(const CopiesJob& job);
 
 // The copies of `job` are current: the truth reads, names the original's
-// content (sha256) and model seed (ModelSeed(seed, model)), and every copy
-// file has the sha256 it records.
-bool CopiesAreCurrent(const CopiesJob& job, uint64_t seed);
+// content (sha256) and model seed (ModelSeed(seed, model)), holds a
+// re-exported copy when `reexport` asks for one, and every copy file has
+// the sha256 it records.
+bool CopiesAreCurrent(const CopiesJob& job, uint64_t seed, bool reexport = true);
 
 // WriteCopiesOfModel for the jobs whose copies are not current (out_dir
 // created), in workers; outcomes in job order (cached for the current ones).
+// `reexport`: CopyOptions::reexport.
 absl::StatusOr<std::vector<StageOutcome>> WriteCopiesInWorkers(
-    const std::vector<CopiesJob>& jobs, uint64_t seed, const StageOptions& options,
+    const std::vector<CopiesJob>& jobs, uint64_t seed, bool reexport, const StageOptions& options,
     const StageObserver& observer = nullptr);
 
 // --- Labels and the coverage of the detector's symmetries ---

@@ -81,6 +81,11 @@ absl::StatusOr<LoadReport> RunLoad(const LoadOptions& o) {
     } while (!list.page_token.empty());
     if (parts.empty()) return absl::FailedPreconditionError("the server holds no indexed part");
   }
+  if (o.sample_parts > 0 && parts.size() > static_cast<size_t>(o.sample_parts)) {
+    std::mt19937_64 rng(o.seed);
+    std::shuffle(parts.begin(), parts.end(), rng);
+    parts.resize(static_cast<size_t>(o.sample_parts));
+  }
 
   std::vector<ClientLog> logs(static_cast<size_t>(o.clients));
   std::vector<std::thread> threads;

@@ -24,6 +24,9 @@ struct LoadOptions {
          w_unknown = 0.0;
   // Parts to query; empty: every indexed part the server lists.
   std::vector<std::string> part_ids;
+  // When > 0 and there are more parts: that many of them, drawn at random
+  // (seeded by `seed`), so that a large store is queried on a fixed sample.
+  int32_t sample_parts = 0;
   // Model files uploaded by IndexPart calls (required when w_index > 0),
   // under part ids "loadtest/<client>/<file stem>", detected again each time.
   std::vector<std::string> upload_files;

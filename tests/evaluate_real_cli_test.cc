@@ -3,6 +3,8 @@
 // and the store (on two small OCCT sample models, coarse sampling).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <nlohmann/json.hpp>
 
 #include "tests/util/cli_process.h"
@@ -16,6 +18,8 @@ using ::isodex::testing::Describe;
 using ::isodex::testing::FastSampling;
 using ::isodex::testing::RunCli;
 using ::isodex::testing::TempDir;
+
+namespace fs = std::filesystem;
 
 constexpr char kOcct[] = "/usr/share/opencascade/data";
 
@@ -81,6 +85,43 @@ TEST(EvaluateRealCliTest, RerunReusesCopiesLabelsAndTheStore) {
   // The same scores from the reused files.
   EXPECT_EQ(first.out.substr(0, first.out.find("Times")),
             second.out.substr(0, second.out.find("Times")));
+}
+
+// --copies-only --no-reexport: the vault of scripts/bench-vault. Each
+// original gets its moved and mirrored copies only, and copies.csv lists
+// them as an `isodex index --part-id` manifest; nothing is indexed. A later
+// full run writes the re-exported copies it lacks.
+TEST(EvaluateRealCliTest, CopiesOnlyWritesTheManifestAndNoStore) {
+  TempDir dir;
+  const std::vector<std::string> args = {"evaluate-real", std::string(kOcct) + "/occ/wedge_ok.brep",
+                                         "--out",         dir / "out",
+                                         "--copies-only", "--no-reexport"};
+  testing::CliResult r = RunCli(args, dir.path());
+  ASSERT_EQ(r.exit_code, 0) << Describe(args, r);
+  EXPECT_NE(r.out.find("1 originals, 2 copies, 0 originals without copies"), std::string::npos)
+      << r.out;
+  const fs::path out = dir / "out";
+  EXPECT_FALSE(fs::exists(out / "store.db"));
+  absl::StatusOr<std::string> csv = testing::ReadFile(out / "copies.csv");
+  ASSERT_TRUE(csv.ok()) << csv.status();
+  EXPECT_EQ(csv->rfind("part_id,file_path,kind\n", 0), 0u) << *csv;
+  EXPECT_NE(csv->find("\"wedge_ok.brep\","), std::string::npos) << *csv;
+  EXPECT_NE(csv->find(".moved.brep\",moved\n"), std::string::npos) << *csv;
+  EXPECT_NE(csv->find(".mirrored.brep\",mirrored\n"), std::string::npos) << *csv;
+  EXPECT_EQ(csv->find("reexport"), std::string::npos) << *csv;
+  // Every copy named in the manifest exists.
+  for (const char* kind : {"moved", "mirrored"})
+    EXPECT_TRUE(fs::exists(out / "copies" / "wedge_ok.brep.copies" /
+                           (std::string("wedge_ok.") + kind + ".brep")));
+
+  // Asked for re-exported copies, the same folder is not current any more.
+  const std::vector<std::string> full = {"evaluate-real", std::string(kOcct) + "/occ/wedge_ok.brep",
+                                         "--out", dir / "out", "--copies-only"};
+  r = RunCli(full, dir.path());
+  ASSERT_EQ(r.exit_code, 0) << Describe(full, r);
+  EXPECT_NE(r.out.find("1 originals, 3 copies"), std::string::npos) << r.out;
+  EXPECT_NE(testing::ReadFile(out / "copies.csv")->find(".reexport.step\",reexported"),
+            std::string::npos);
 }
 
 }  // namespace

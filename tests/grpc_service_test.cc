@@ -496,5 +496,26 @@ TEST_F(GrpcTest, ShutdownUnderLoadDrainsAndExitsCleanly) {
   EXPECT_TRUE((*store)->CheckIntegrity().ok());
 }
 
+TEST_F(GrpcTest, LoadQueriesASampleOfThePartsWhenAsked) {
+  StartServer({"--quiet"});
+  LoadOptions o;
+  o.client.server = server_.address();
+  o.clients = 1;
+  o.duration_s = 0.5;
+  auto all = RunLoad(o);
+  ASSERT_TRUE(all.ok()) << all.status();
+  ASSERT_GT(all->parts, 2) << "the fixture store holds more than two parts";
+  o.sample_parts = 2;
+  auto sample = RunLoad(o);
+  ASSERT_TRUE(sample.ok()) << sample.status();
+  EXPECT_EQ(sample->parts, 2);
+  EXPECT_EQ(sample->failed, 0);
+  o.sample_parts = static_cast<int32_t>(all->parts) + 5;  // more than there are: all of them
+  auto more = RunLoad(o);
+  ASSERT_TRUE(more.ok()) << more.status();
+  EXPECT_EQ(more->parts, all->parts);
+  EXPECT_EQ(server_.Stop(), 0) << server_.log();
+}
+
 }  // namespace
 }  // namespace isodex

@@ -14,10 +14,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <random>
+
+#include <unistd.h>
 
 #include "core/descriptors.h"
 #include "core/occt/brep_model.h"
@@ -81,7 +85,17 @@ struct BenchStore {
   std::unique_ptr<SqliteStore> store;
   std::unique_ptr<SimilarSearch> search;
   int n = 0;
+  double fill_s = 0.0;        // the Puts
+  double snapshot_bytes = 0;  // resident memory the search's snapshot added
 };
+
+// Resident set size of this process, bytes (0 when /proc cannot be read).
+double ResidentBytes() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, resident = 0;
+  in >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
 
 BenchStore& StoreOf(int n) {
   static std::map<int, std::unique_ptr<BenchStore>> stores;
@@ -93,11 +107,17 @@ BenchStore& StoreOf(int n) {
   s->db = (s->dir / "parts.db").string();
   s->store = *SqliteStore::Open(s->db);
   std::mt19937_64 rng(n);
+  const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < n; ++i) {
     absl::Status st = s->store->Put(GeneratedRecord(i, rng));
     if (!st.ok()) std::abort();
+    if (n >= 100000 && (i + 1) % 100000 == 0)
+      std::fprintf(stderr, "bench_similar: %d/%d records stored\n", i + 1, n);
   }
+  s->fill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double before = ResidentBytes();
   s->search = *OpenSimilarSearch(*s->store, s->db);
+  s->snapshot_bytes = ResidentBytes() - before;
   return *s;
 }
 
@@ -126,6 +146,10 @@ void BM_RankCandidates(benchmark::State& state) {
   state.counters["p50_ms"] = Percentile(ms, 0.5);
   state.counters["p99_ms"] = Percentile(ms, 0.99);
   state.counters["parts"] = s.n;
+  state.counters["snapshot_B_per_part"] = s.snapshot_bytes / s.n;
+  state.counters["db_B_per_part"] =
+      static_cast<double>(fs::file_size(s.db)) / static_cast<double>(s.n);
+  state.counters["fill_s"] = s.fill_s;
 }
 BENCHMARK(BM_RankCandidates)
     ->Args({1000, 0})
@@ -204,4 +228,30 @@ BENCHMARK(BM_VerifyPair)->Iterations(5)->Unit(benchmark::kMillisecond);
 }  // namespace
 }  // namespace isodex
 
-BENCHMARK_MAIN();
+// --large also ranks at 100,000 and 1,000,000 parts (issue 16's vault
+// sizes). Filling those stores takes minutes and a few GiB, so they are
+// not part of the default run (`make bench`); scripts/bench-vault runs them.
+int main(int argc, char** argv) {
+  bool large = false;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--large")
+      large = true;
+    else
+      argv[kept++] = argv[i];
+  }
+  argc = kept;
+  if (large)
+    benchmark::RegisterBenchmark("BM_RankCandidatesLarge", isodex::BM_RankCandidates)
+        ->Args({100000, 0})
+        ->Args({100000, 1})
+        ->Args({1000000, 0})
+        ->Args({1000000, 1})
+        ->Iterations(400)
+        ->Unit(benchmark::kMillisecond);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

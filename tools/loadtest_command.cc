@@ -67,12 +67,13 @@ Args LoadTestArgs(const LoadOptions& d) {
   Args args("isodex loadtest",
             "isodex loadtest [--server HOST:PORT] [--clients N] [--duration S]\n"
             "       [--mix symmetries=1,part=0,list=0,similar=0,index=0,unknown=0]\n"
-            "       [--upload FILE]... [--json]\n"
+            "       [--upload FILE]... [--sample-parts N] [--json]\n"
             "       isodex loadtest --fill-db FILE --parts N",
             "Calls a running `isodex serve` from N client threads (each with its own\n"
             "channel) for S seconds with a weighted mix of calls, and reports per method the\n"
             "calls, failures by status code, QPS and latency percentiles (successful calls).\n"
-            "The parts queried are every indexed part the server lists. 'unknown' is a\n"
+            "The parts queried are every indexed part the server lists (or --sample-parts\n"
+            "of them, drawn at random). 'unknown' is a\n"
             "GetSymmetries of a missing part (NOT_FOUND is its success). 'index' uploads the\n"
             "--upload files under ids loadtest/<client>/<stem>, detected again each time.\n"
             "Exit 0 when no call failed, 1 otherwise.\n"
@@ -87,6 +88,7 @@ Args LoadTestArgs(const LoadOptions& d) {
   args.Option("mix", "LIST", "call weights", "symmetries=1");
   args.Option("upload", "FILE", "a model for IndexPart calls (repeatable, comma-separated)");
   args.Option("top", "K", "top_k of FindSimilarParts", absl::StrCat(d.similar_top_k));
+  args.Option("sample-parts", "N", "query N parts drawn at random from those listed (0: all)", "0");
   args.Option("pause-ms", "MS", "pause of each client between calls", "0");
   args.Option("seed", "S", "seed of the call mix", "1");
   args.Flag("json", "print the report as JSON");
@@ -134,10 +136,13 @@ absl::StatusOr<LoadOptions> GetLoadOptions(const Args& args) {
   absl::StatusOr<double> duration = args.GetDouble("duration", o.duration_s, 0.01, 1e6);
   absl::StatusOr<int64_t> top = args.GetInt("top", o.similar_top_k, 1, 1000);
   absl::StatusOr<double> pause = args.GetDouble("pause-ms", 0, 0, 1e6);
+  absl::StatusOr<int64_t> sample = args.GetInt("sample-parts", 0, 0, 100'000'000);
   absl::StatusOr<int64_t> seed = args.GetInt("seed", 1, 0, INT64_MAX);
   ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({deadline.status(), clients.status(),
                                                   duration.status(), top.status(),
-                                                  pause.status(), seed.status()})));
+                                                  pause.status(), seed.status(),
+                                                  sample.status()})));
+  o.sample_parts = static_cast<int32_t>(*sample);
   o.client.deadline_s = *deadline;
   o.clients = static_cast<int32_t>(*clients);
   o.duration_s = *duration;

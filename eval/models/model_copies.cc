@@ -115,13 +115,16 @@ struct PlannedCopy {
 };
 
 std::vector<PlannedCopy> PlanCopies(const std::string& stem, ModelFormat format,
-                                    const CopyMotions& motions) {
+                                    const CopyMotions& motions, bool reexport) {
   const std::string ext(FormatExtension(format));
   const ModelFormat other = ReexportFormat(format);
-  return {{CopyKind::kMoved, format, motions.moved, absl::StrCat(stem, ".moved", ext)},
-          {CopyKind::kMirrored, format, motions.mirrored, absl::StrCat(stem, ".mirrored", ext)},
-          {CopyKind::kReexported, other, RigidTransform{},
-           absl::StrCat(stem, ".reexport", Sv(FormatExtension(other)))}};
+  std::vector<PlannedCopy> plans = {
+      {CopyKind::kMoved, format, motions.moved, absl::StrCat(stem, ".moved", ext)},
+      {CopyKind::kMirrored, format, motions.mirrored, absl::StrCat(stem, ".mirrored", ext)}};
+  if (reexport)
+    plans.push_back({CopyKind::kReexported, other, RigidTransform{},
+                     absl::StrCat(stem, ".reexport", Sv(FormatExtension(other)))});
+  return plans;
 }
 
 absl::StatusOr<TopoDS_Shape> MovedShape(const BrepModel& original, const RigidTransform& t,
@@ -295,7 +298,7 @@ absl::StatusOr<CopiesTruth> WriteCopiesOfModel(const std::string& model,
                                                 options.translation_scale);
   const fs::path dir(out_dir);
   // Each copy in turn; on the first failure, remove what this model wrote.
-  for (const PlannedCopy& plan : PlanCopies(stem, info.format, motions)) {
+  for (const PlannedCopy& plan : PlanCopies(stem, info.format, motions, options.reexport)) {
     absl::StatusOr<ModelCopy> copy = WriteCopy(original, plan, dir, options);
     if (!copy.ok()) {
       std::error_code ec;

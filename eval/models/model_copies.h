@@ -45,6 +45,9 @@ struct CopyOptions {
   // IGES copies as IGES BRep entities (true, default) or as trimmed
   // surfaces (false); see ModelWriteOptions.
   bool iges_brep = true;
+  // Write the re-exported copy (true, default); false: the moved and
+  // mirrored copies only (a vault of motions, scripts/bench-vault).
+  bool reexport = true;
 };
 
 // The model's own seed (see CopyOptions::seed): a hash of the batch seed
