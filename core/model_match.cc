@@ -206,13 +206,15 @@ struct Consensus {
   std::vector<bool> indirect;              // per vote
   double tau = 0.0;                        // agreement distance
 
-  double Gap(int32_t i, int32_t j) const {
-    double g = 0.0;
-    for (int k = 0; k < 4; ++k) g = std::max(g, (image[i][k] - image[j][k]).norm());
-    return g;
+  // Every anchor's images by votes i and j within `limit` of each other
+  // (stops at the first that is not).
+  bool GapWithin(int32_t i, int32_t j, double limit) const {
+    for (int k = 0; k < 4; ++k)
+      if ((image[i][k] - image[j][k]).norm() > limit) return false;
+    return true;
   }
   bool Agree(int32_t i, int32_t j) const {
-    return indirect[j] == indirect[i] && Gap(i, j) <= tau;
+    return indirect[j] == indirect[i] && GapWithin(i, j, tau);
   }
 };
 
@@ -250,7 +252,7 @@ std::vector<int32_t> ChosenHypotheses(const Consensus& con,
     const int32_t vi = std::min(i, nv - 1);
     int32_t count = 0;
     for (int32_t j = 0; j < nv; ++j)
-      if (con.indirect[j] == con.indirect[vi] && con.Gap(vi, j) <= con.tau) ++count;
+      if (con.Agree(vi, j)) ++count;
     scored.push_back({-count, vi});
   }
   std::sort(scored.begin(), scored.end());
@@ -265,7 +267,7 @@ std::vector<int32_t> ChosenHypotheses(const Consensus& con,
     if (taken[con.indirect[vi] ? 1 : 0] >= options.max_transforms) continue;
     bool dup = false;
     for (int32_t cv : chosen)
-      if (con.indirect[cv] == con.indirect[vi] && con.Gap(cv, vi) <= 2 * con.tau) dup = true;
+      if (con.indirect[cv] == con.indirect[vi] && con.GapWithin(cv, vi, 2 * con.tau)) dup = true;
     if (!dup) {
       chosen.push_back(vi);
       ++taken[con.indirect[vi] ? 1 : 0];
