@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 find_library(LZ4_LIBRARY lz4 REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(PostgreSQL REQUIRED)  # libpq (Debian libpq-dev)
 
 # Version of the detection pipeline; stored results of another version are
 # stale and get recomputed.

@@ -1,19 +1,20 @@
 #include "storage/part_rows.h"
 
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "storage/record_checks.h"
 #include "storage/record_codec.h"
-#include "storage/sqlite_rows.h"
+#include "storage/sql_rows.h"
 #include "core/status_macros.h"
 
 namespace isodex {
 namespace {
 
 // `signatures`: the part's signature blob (layout 2), empty for none.
-absl::Status InsertPart(Database& db, const PartRecord& r, const std::string& signatures,
+absl::Status InsertPart(SqlConnection& db, const PartRecord& r, const std::string& signatures,
                         const ChunkStamp& sig, const ChunkStamp& global,
                         const ChunkStamp& face_desc, int32_t face_dims,
                         int64_t* key) {
@@ -29,8 +30,9 @@ absl::Status InsertPart(Database& db, const PartRecord& r, const std::string& si
       "global_hash, face_descriptor_dims, face_descriptor_rows, "
       "face_descriptor_hash, global_descriptor, signature_spacing, signatures) "
       "VALUES (",
-      Placeholders(47), ")");
-  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+      Placeholders(47), ") RETURNING id");
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(kSql));
+  SqlStatement& stmt = *stmt_rows;
   const ModelInfo& m = r.model;
   const Detection& d = r.detection;
   int64_t signature_count = 0;
@@ -86,20 +88,24 @@ absl::Status InsertPart(Database& db, const PartRecord& r, const std::string& si
     b.Blob(signatures);
   }
   ISODEX_RETURN_IF_ERROR(b.status());
-  ISODEX_RETURN_IF_ERROR(stmt.Run());
-  *key = db.LastInsertRowId();
+  ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return absl::InternalError("INSERT INTO parts returned no key");
+  *key = stmt.ColumnInt(0);
+  ISODEX_ASSIGN_OR_RETURN(bool more, stmt.Step());  // completes the statement
+  if (more) return absl::InternalError("INSERT INTO parts returned two keys");
   if (*key > kMaxPartKey)
     return absl::ResourceExhaustedError(
         absl::StrCat("part keys exhausted (", *key, ")"));
   return absl::OkStatus();
 }
 
-absl::Status InsertFaces(Database& db, const PartRecord& r, int64_t key) {
+absl::Status InsertFaces(SqlConnection& db, const PartRecord& r, int64_t key) {
   static const std::string kSql = absl::StrCat(
       "INSERT INTO faces (part, face_index, surface, reversed, area, ",
       kBoxColumns, ", signature_count, descriptor, signatures) VALUES (",
       Placeholders(14), ")");
-  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(kSql));
+  SqlStatement& stmt = *stmt_rows;
   size_t next_signatures = 0;
   for (size_t i = 0; i < r.model.faces.size(); ++i) {
     const FaceInfo& f = r.model.faces[i];
@@ -129,16 +135,18 @@ absl::Status InsertFaces(Database& db, const PartRecord& r, int64_t key) {
 }
 
 // The isometry classes of a detection and their clusters.
-absl::Status InsertClasses(Database& db, const Detection& d, int64_t key) {
+absl::Status InsertClasses(SqlConnection& db, const Detection& d, int64_t key) {
   ISODEX_ASSIGN_OR_RETURN(
-      Statement cls,
-      db.Prepare("INSERT INTO isometry_classes (part, ordinal, cls, votes, "
+      std::unique_ptr<SqlStatement> cls_rows,
+      db.PrepareRows("INSERT INTO isometry_classes (part, ordinal, cls, votes, "
                  "noise) VALUES (?, ?, ?, ?, ?)"));
+  SqlStatement& cls = *cls_rows;
   static const std::string kClusterSql =
       absl::StrCat("INSERT INTO clusters (part, class_ordinal, ordinal, ",
                    ParamColumns("r_"), ", size, spread, symmetry) VALUES (",
                    Placeholders(3 + kParamColumnCount + 3), ")");
-  ISODEX_ASSIGN_OR_RETURN(Statement cluster, db.Prepare(kClusterSql));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> cluster_rows, db.PrepareRows(kClusterSql));
+  SqlStatement& cluster = *cluster_rows;
   for (size_t c = 0; c < d.classes.size(); ++c) {
     const ClassClusters& cc = d.classes[c];
     Binder b(cls);
@@ -169,14 +177,15 @@ absl::Status InsertClasses(Database& db, const Detection& d, int64_t key) {
 }
 
 // The symmetries and the faces of their patches.
-absl::Status InsertSymmetries(Database& db, const Detection& d, int64_t key) {
+absl::Status InsertSymmetries(SqlConnection& db, const Detection& d, int64_t key) {
   static const std::string kSymmetrySql = absl::StrCat(
       "INSERT INTO symmetries (part, ordinal, symmetry_id, ",
       ParamColumns("p_"), ", ", kTransformColumns,
       ", support, rms_deviation, coverage, a_area, a_points, b_area, "
       "b_points, patch_faces) VALUES (",
       Placeholders(3 + kParamColumnCount + kTransformColumnCount + 8), ")");
-  ISODEX_ASSIGN_OR_RETURN(Statement sym, db.Prepare(kSymmetrySql));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> sym_rows, db.PrepareRows(kSymmetrySql));
+  SqlStatement& sym = *sym_rows;
   for (size_t s = 0; s < d.symmetries.size(); ++s) {
     const Symmetry& y = d.symmetries[s];
     Binder b(sym);
@@ -201,22 +210,25 @@ absl::Status InsertSymmetries(Database& db, const Detection& d, int64_t key) {
 }
 
 // The symmetry groups, their members and their faces.
-absl::Status InsertGroups(Database& db, const Detection& d, int64_t key) {
+absl::Status InsertGroups(SqlConnection& db, const Detection& d, int64_t key) {
   ISODEX_ASSIGN_OR_RETURN(
-      Statement group,
-      db.Prepare("INSERT INTO symmetry_groups (part, ordinal, group_type, "
+      std::unique_ptr<SqlStatement> group_rows,
+      db.PrepareRows("INSERT INTO symmetry_groups (part, ordinal, group_type, "
                  "group_order, axis_point_x, axis_point_y, axis_point_z, "
                  "axis_direction_x, axis_direction_y, axis_direction_z, "
                  "step_x, step_y, step_z, coverage) VALUES (" +
                  Placeholders(14) + ")"));
+  SqlStatement& group = *group_rows;
   ISODEX_ASSIGN_OR_RETURN(
-      Statement member,
-      db.Prepare("INSERT INTO group_members (part, group_ordinal, position, "
+      std::unique_ptr<SqlStatement> member_rows,
+      db.PrepareRows("INSERT INTO group_members (part, group_ordinal, position, "
                  "symmetry_id) VALUES (?, ?, ?, ?)"));
+  SqlStatement& member = *member_rows;
   ISODEX_ASSIGN_OR_RETURN(
-      Statement group_face,
-      db.Prepare("INSERT INTO group_faces (part, group_ordinal, position, face) "
+      std::unique_ptr<SqlStatement> group_face_rows,
+      db.PrepareRows("INSERT INTO group_faces (part, group_ordinal, position, face) "
                  "VALUES (?, ?, ?, ?)"));
+  SqlStatement& group_face = *group_face_rows;
   for (size_t g = 0; g < d.groups.size(); ++g) {
     const SymmetryGroup& sg = d.groups[g];
     Binder b(group);
@@ -252,20 +264,21 @@ absl::Status InsertGroups(Database& db, const Detection& d, int64_t key) {
   return absl::OkStatus();
 }
 
-absl::Status InsertDetection(Database& db, const Detection& d, int64_t key) {
+absl::Status InsertDetection(SqlConnection& db, const Detection& d, int64_t key) {
   ISODEX_RETURN_IF_ERROR(InsertClasses(db, d, key));
   ISODEX_RETURN_IF_ERROR(InsertSymmetries(db, d, key));
   return InsertGroups(db, d, key);
 }
 
 // Also returns each face row's signature_count in *counts.
-absl::Status ReadFaces(Database& db, int64_t key, int32_t face_dims,
+absl::Status ReadFaces(SqlConnection& db, int64_t key, int32_t face_dims,
                        PartRecord* rec, std::vector<int64_t>* counts) {
   static const std::string kSql = absl::StrCat(
       "SELECT face_index, surface, reversed, area, ", kBoxColumns,
       ", signature_count, descriptor, signatures FROM faces WHERE part = ? "
       "ORDER BY face_index");
-  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(kSql));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(kSql));
+  SqlStatement& stmt = *stmt_rows;
   ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
   while (true) {
     ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
@@ -336,8 +349,9 @@ absl::Status ReadPartSignatures(std::string_view blob, int64_t key,
 // Runs `sql`, whose one parameter is the part key, and hands each row to
 // `row` (a Reader at its first column); stops at the first error.
 template <typename RowFn>
-absl::Status ForEachRow(Database& db, const std::string& sql, int64_t key, RowFn&& row) {
-  ISODEX_ASSIGN_OR_RETURN(Statement stmt, db.Prepare(sql));
+absl::Status ForEachRow(SqlConnection& db, const std::string& sql, int64_t key, RowFn&& row) {
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(sql));
+  SqlStatement& stmt = *stmt_rows;
   ISODEX_RETURN_IF_ERROR(stmt.BindInt(1, key));
   while (true) {
     ISODEX_ASSIGN_OR_RETURN(bool more, stmt.Step());
@@ -355,7 +369,7 @@ absl::StatusOr<T*> Owner(std::vector<T>& items, int64_t i, int64_t key, const ch
   return &items[i];
 }
 
-absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
+absl::Status ReadDetection(SqlConnection& db, int64_t key, Detection* d) {
   ISODEX_RETURN_IF_ERROR(ForEachRow(
       db, "SELECT cls, votes, noise FROM isometry_classes WHERE part = ? ORDER BY ordinal", key,
       [&](Reader& r) {
@@ -463,7 +477,7 @@ absl::Status ReadDetection(Database& db, int64_t key, Detection* d) {
 
 }  // namespace
 
-absl::Status InsertPartRows(Database& db, const PartRecord& record,
+absl::Status InsertPartRows(SqlConnection& db, const PartRecord& record,
                             int64_t* key) {
   // Stamps do not depend on the key. The signature rows are those of the
   // quantised signatures, as Get reads them back.
@@ -484,11 +498,11 @@ absl::Status InsertPartRows(Database& db, const PartRecord& record,
   return InsertDetection(db, record.detection, *key);
 }
 
-absl::StatusOr<PartRecord> ReadPartRows(Database& db,
+absl::StatusOr<PartRecord> ReadPartRows(SqlConnection& db,
                                         const std::string& part_id) {
   ISODEX_ASSIGN_OR_RETURN(
-      Statement stmt,
-      db.Prepare(absl::StrCat(
+      std::unique_ptr<SqlStatement> stmt_rows,
+      db.PrepareRows(absl::StrCat(
           "SELECT id, source_path, model_path, sha256, format, source_unit, "
           "unit_to_mm, ",
           kBoxColumns,
@@ -498,6 +512,7 @@ absl::StatusOr<PartRecord> ReadPartRows(Database& db,
           "cluster_ms, validate_ms, total_ms, adjacency, face_descriptor_dims, "
           "global_dims, global_descriptor, signature_spacing, signatures FROM parts "
           "WHERE part_id = ?")));
+  SqlStatement& stmt = *stmt_rows;
   ISODEX_RETURN_IF_ERROR(stmt.BindText(1, part_id));
   ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return absl::NotFoundError(absl::StrCat("no part '", part_id, "'"));
@@ -558,13 +573,14 @@ absl::StatusOr<PartRecord> ReadPartRows(Database& db,
   return rec;
 }
 
-absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
+absl::StatusOr<VectorChunk> ReadChunkRows(SqlConnection& db, VectorKind kind,
                                           int64_t key) {
   ISODEX_ASSIGN_OR_RETURN(
-      Statement part,
-      db.Prepare("SELECT signature_rows, signature_hash, global_dims, "
+      std::unique_ptr<SqlStatement> part_rows,
+      db.PrepareRows("SELECT signature_rows, signature_hash, global_dims, "
                  "global_hash, face_descriptor_rows, face_descriptor_hash, "
                  "global_descriptor, signatures FROM parts WHERE id = ?"));
+  SqlStatement& part = *part_rows;
   ISODEX_RETURN_IF_ERROR(part.BindInt(1, key));
   ISODEX_ASSIGN_OR_RETURN(bool row, part.Step());
   if (!row) return absl::NotFoundError(absl::StrCat("no part with key ", key));
@@ -576,9 +592,10 @@ absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
       expected.rows = part.ColumnInt(0);
       expected.hash = IntToHash(part.ColumnInt(1));
       ISODEX_ASSIGN_OR_RETURN(
-          Statement faces,
-          db.Prepare("SELECT face_index, signatures FROM faces WHERE part = ? "
+          std::unique_ptr<SqlStatement> faces_rows,
+          db.PrepareRows("SELECT face_index, signatures FROM faces WHERE part = ? "
                      "AND signatures IS NOT NULL ORDER BY face_index"));
+      SqlStatement& faces = *faces_rows;
       ISODEX_RETURN_IF_ERROR(faces.BindInt(1, key));
       std::vector<FaceSignatures> signatures;
       if (!part.ColumnIsNull(7)) {
@@ -612,9 +629,10 @@ absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
       PartDescriptors d;
       if (expected.rows > 0) {
         ISODEX_ASSIGN_OR_RETURN(
-            Statement faces,
-            db.Prepare("SELECT descriptor FROM faces WHERE part = ? ORDER BY "
+            std::unique_ptr<SqlStatement> faces_rows,
+            db.PrepareRows("SELECT descriptor FROM faces WHERE part = ? ORDER BY "
                        "face_index"));
+        SqlStatement& faces = *faces_rows;
         ISODEX_RETURN_IF_ERROR(faces.BindInt(1, key));
         while (true) {
           ISODEX_ASSIGN_OR_RETURN(bool face_row, faces.Step());

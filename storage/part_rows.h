@@ -1,6 +1,6 @@
-// The rows of one part in the SQLite schema (docs/schema.md): inserting a
+// The rows of one part in the schema (docs/schema.md), for either backend: inserting a
 // record, reading it back, reading its vector chunk. Internal to storage/;
-// the caller owns the transaction (SqliteStore: one per Put or Get).
+// the caller owns the transaction (one per Put or Get).
 #ifndef ISODEX_STORAGE_PART_ROWS_H_
 #define ISODEX_STORAGE_PART_ROWS_H_
 
@@ -10,7 +10,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "storage/part_record.h"
-#include "storage/sqlite_db.h"
+#include "storage/sql_statement.h"
 #include "storage/vector_rows.h"
 
 namespace isodex {
@@ -18,17 +18,17 @@ namespace isodex {
 // Inserts `record` (validated by the caller; no row of its part_id may
 // exist) and sets *key to its new store key. ResourceExhausted when keys
 // reach kMaxPartKey; constraint violations are InvalidArgument.
-absl::Status InsertPartRows(Database& db, const PartRecord& record,
+absl::Status InsertPartRows(SqlConnection& db, const PartRecord& record,
                             int64_t* key);
 
 // The record stored under part_id. NotFound when absent, DataLoss when a
 // row or blob does not decode or contradicts another.
-absl::StatusOr<PartRecord> ReadPartRows(Database& db,
+absl::StatusOr<PartRecord> ReadPartRows(SqlConnection& db,
                                         const std::string& part_id);
 
 // The chunk of `kind` of the part stored under `key`, checked against its
 // stamp. NotFound when no part has that key; DataLoss on a mismatch.
-absl::StatusOr<VectorChunk> ReadChunkRows(Database& db, VectorKind kind,
+absl::StatusOr<VectorChunk> ReadChunkRows(SqlConnection& db, VectorKind kind,
                                           int64_t key);
 
 }  // namespace isodex

@@ -122,6 +122,12 @@ absl::StatusOr<std::string> Database::QueryText(std::string_view sql) {
   return stmt->ColumnText(0);
 }
 
+absl::StatusOr<std::unique_ptr<SqlStatement>> Database::PrepareRows(
+    std::string_view sql) {
+  ISODEX_ASSIGN_OR_RETURN(Statement stmt, Prepare(sql));
+  return std::unique_ptr<SqlStatement>(new Statement(std::move(stmt)));
+}
+
 int64_t Database::LastInsertRowId() const {
   return sqlite3_last_insert_rowid(db_);
 }

@@ -8,11 +8,13 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "storage/sql_statement.h"
 
 namespace isodex {
 
@@ -25,7 +27,7 @@ absl::Status SqliteStatus(int rc, sqlite3* db, std::string_view context);
 
 class Statement;
 
-class Database {
+class Database : public SqlConnection {
  public:
   // Opens `path` with sqlite3_open_v2 `flags`, extended result codes on.
   static absl::StatusOr<Database> Open(const std::string& path, int flags);
@@ -34,12 +36,14 @@ class Database {
   Database& operator=(Database&& other) noexcept;
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
-  ~Database();
+  ~Database() override;
 
   sqlite3* get() const { return db_; }
   // Runs one or more statements without results.
   absl::Status Exec(std::string_view sql);
   absl::StatusOr<Statement> Prepare(std::string_view sql);
+  absl::StatusOr<std::unique_ptr<SqlStatement>> PrepareRows(
+      std::string_view sql) override;
   // The single integer result of `sql` (e.g. a PRAGMA).
   absl::StatusOr<int64_t> QueryInt(std::string_view sql);
   absl::StatusOr<std::string> QueryText(std::string_view sql);
@@ -52,37 +56,37 @@ class Database {
   sqlite3* db_ = nullptr;
 };
 
-class Statement {
+class Statement : public SqlStatement {
  public:
   Statement(Statement&& other) noexcept;
   Statement& operator=(Statement&& other) noexcept;
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
-  ~Statement();
+  ~Statement() override;
 
   // Parameters are 1-based. Text and blobs are copied (SQLITE_TRANSIENT).
   // A NaN double binds as NULL (SQLite stores no NaN); ColumnDouble reads
   // NULL back as NaN.
-  absl::Status BindInt(int index, int64_t value);
-  absl::Status BindDouble(int index, double value);
-  absl::Status BindText(int index, std::string_view value);
-  absl::Status BindBlob(int index, std::string_view value);
-  absl::Status BindNull(int index);
+  absl::Status BindInt(int index, int64_t value) override;
+  absl::Status BindDouble(int index, double value) override;
+  absl::Status BindText(int index, std::string_view value) override;
+  absl::Status BindBlob(int index, std::string_view value) override;
+  absl::Status BindNull(int index) override;
 
   // Steps once: true when a row is available, false when done.
-  absl::StatusOr<bool> Step();
+  absl::StatusOr<bool> Step() override;
   // Steps a statement that must return no row.
-  absl::Status Run();
+  absl::Status Run() override;
   // Resets for re-execution and clears the bindings.
-  absl::Status Reset();
+  absl::Status Reset() override;
 
   // Columns are 0-based.
-  int64_t ColumnInt(int column) const;
-  double ColumnDouble(int column) const;
-  std::string ColumnText(int column) const;
+  int64_t ColumnInt(int column) const override;
+  double ColumnDouble(int column) const override;
+  std::string ColumnText(int column) const override;
   // A view valid until the next Step/Reset.
-  std::string_view ColumnBlob(int column) const;
-  bool ColumnIsNull(int column) const;
+  std::string_view ColumnBlob(int column) const override;
+  bool ColumnIsNull(int column) const override;
 
  private:
   friend class Database;

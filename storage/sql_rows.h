@@ -1,9 +1,9 @@
 // Helpers to bind and read the column groups of the schema
 // (docs/schema.md, "Conventions"): Vec3, Box3, IsometryParams and
 // RigidTransform spread over several columns, and the summary columns of
-// `parts`. Internal to storage/.
-#ifndef ISODEX_STORAGE_SQLITE_ROWS_H_
-#define ISODEX_STORAGE_SQLITE_ROWS_H_
+// `parts`, for either backend (sql_statement.h). Internal to storage/.
+#ifndef ISODEX_STORAGE_SQL_ROWS_H_
+#define ISODEX_STORAGE_SQL_ROWS_H_
 
 #include <cstdint>
 #include <string>
@@ -16,14 +16,14 @@
 #include "core/geometry.h"
 #include "core/isometry.h"
 #include "storage/part_record.h"
-#include "storage/sqlite_db.h"
+#include "storage/sql_statement.h"
 
 namespace isodex {
 
 // Binds consecutive parameters, keeping the first error.
 class Binder {
  public:
-  explicit Binder(Statement& stmt) : stmt_(stmt) {}
+  explicit Binder(SqlStatement& stmt) : stmt_(stmt) {}
   Binder& Int(int64_t v) { return Keep(stmt_.BindInt(next_++, v)); }
   Binder& Double(double v) { return Keep(stmt_.BindDouble(next_++, v)); }
   Binder& Text(std::string_view v) { return Keep(stmt_.BindText(next_++, v)); }
@@ -54,7 +54,7 @@ class Binder {
     if (status_.ok() && !s.ok()) status_ = std::move(s);
     return *this;
   }
-  Statement& stmt_;
+  SqlStatement& stmt_;
   int next_ = 1;
   absl::Status status_;
 };
@@ -62,7 +62,7 @@ class Binder {
 // Reads consecutive columns of the current row.
 class Reader {
  public:
-  explicit Reader(const Statement& stmt, int first = 0)
+  explicit Reader(const SqlStatement& stmt, int first = 0)
       : stmt_(stmt), next_(first) {}
   int64_t Int() { return stmt_.ColumnInt(next_++); }
   double Double() { return stmt_.ColumnDouble(next_++); }
@@ -100,11 +100,11 @@ class Reader {
   }
 
  private:
-  const Statement& stmt_;
+  const SqlStatement& stmt_;
   int next_;
 };
 
-// Column lists that must match the schema (migrations.cc).
+// Column lists that must match the schemas (migrations.cc, pg_schema.cc).
 inline constexpr int kParamColumnCount = 17;
 inline constexpr absl::string_view kTransformColumns =
     "m_r00, m_r01, m_r02, m_r10, m_r11, m_r12, m_r20, m_r21, m_r22, "
@@ -133,4 +133,4 @@ absl::StatusOr<PartSummary> ReadSummary(Reader& r);
 
 }  // namespace isodex
 
-#endif  // ISODEX_STORAGE_SQLITE_ROWS_H_
+#endif  // ISODEX_STORAGE_SQL_ROWS_H_

@@ -1,4 +1,4 @@
-#include "storage/sqlite_rows.h"
+#include "storage/sql_rows.h"
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
