@@ -227,6 +227,17 @@ constexpr PgMigration kPgMigrations[] = {
 static_assert(sizeof(kPgMigrations) / sizeof(kPgMigrations[0]) == kPgSchemaVersion,
               "one migration per schema version");
 
+// Whether the schema that CREATE TABLE writes to (current_schema()) has
+// `table`. Reads pg_class with a fresh snapshot, which sees a table that
+// another process committed while this one waited for the migration lock
+// (to_regclass may not).
+std::string HasTableSql(std::string_view table) {
+  return absl::StrCat(
+      "SELECT count(*) FROM pg_catalog.pg_class c JOIN pg_catalog.pg_namespace n "
+      "ON n.oid = c.relnamespace WHERE n.nspname = current_schema() AND c.relname = '",
+      Sv(table), "'");
+}
+
 absl::StatusOr<int64_t> QueryInt(PgConnection& conn, std::string_view sql) {
   PgStatement stmt(&conn, sql);
   ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
@@ -238,10 +249,10 @@ absl::StatusOr<int64_t> QueryInt(PgConnection& conn, std::string_view sql) {
 
 absl::StatusOr<int> PgSchemaVersion(PgConnection& conn) {
   ISODEX_ASSIGN_OR_RETURN(int64_t has_versions,
-                          QueryInt(conn, "SELECT (to_regclass('schema_version') IS NOT NULL)::int"));
+                          QueryInt(conn, HasTableSql("schema_version")));
   if (has_versions == 0) {
     ISODEX_ASSIGN_OR_RETURN(int64_t has_parts,
-                            QueryInt(conn, "SELECT (to_regclass('parts') IS NOT NULL)::int"));
+                            QueryInt(conn, HasTableSql("parts")));
     if (has_parts != 0)
       return absl::FailedPreconditionError(
           "database has a table 'parts' but no isodex schema_version: not an isodex store");

@@ -63,7 +63,23 @@ isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc
 isodex_test(model_copies_test SOURCES model_copies_test.cc LIBS isodex_eval_models)
 
 # --- storage ---
-isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util SQLite::SQLite3)
+# The throwaway PostgreSQL cluster of the PostgreSQL tests (fixture
+# pg_cluster): started before the first test that needs it, stopped after
+# the last, also when tests fail.
+add_test(NAME pg_cluster_start
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/pg-test-cluster start ${PROJECT_BINARY_DIR}/pgtest)
+set_tests_properties(pg_cluster_start PROPERTIES FIXTURES_SETUP pg_cluster)
+add_test(NAME pg_cluster_stop
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/pg-test-cluster stop ${PROJECT_BINARY_DIR}/pgtest)
+set_tests_properties(pg_cluster_stop PROPERTIES FIXTURES_CLEANUP pg_cluster)
+
+add_executable(storage_test storage_test.cc)
+target_link_libraries(storage_test PRIVATE isodex_storage isodex_test_util isodex_test_store
+  SQLite::SQLite3 PostgreSQL::PostgreSQL GTest::gtest GTest::gtest_main)
+target_compile_definitions(storage_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+gtest_discover_tests(storage_test DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED pg_cluster)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
 isodex_test(record_codec_test SOURCES record_codec_test.cc LIBS isodex_storage)
 

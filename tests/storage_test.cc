@@ -1,6 +1,8 @@
-// Tests of the SQLite store: schema and migrations, round trips of every
-// stored object, atomic replacement, listing, and refusal of foreign,
-// newer or damaged files without writing to them.
+// Tests of the stores: the PartStore conformance suite (round trips of
+// every stored object, atomic replacement, listing, change counter, values
+// edited out of range) on SQLite and PostgreSQL; then each backend's own
+// opening rules: schema and migrations, refusal of foreign, newer or
+// damaged files or databases without writing to them.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -9,12 +11,17 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "storage/migrations.h"
+#include "storage/open_store.h"
+#include "storage/pg_schema.h"
+#include "storage/pg_store.h"
 #include "storage/record_codec.h"
 #include "storage/sqlite_db.h"
 #include "storage/sqlite_store.h"
@@ -22,6 +29,7 @@
 #include "tests/util/files.h"
 #include "tests/util/status_matchers.h"
 #include "tests/util/storage_fixtures.h"
+#include "tests/util/store_backends.h"
 
 namespace isodex {
 namespace {
@@ -30,9 +38,33 @@ namespace fs = std::filesystem;
 using ::isodex::testing::MakeRecord;
 using ::isodex::testing::ReadAll;
 using ::isodex::testing::RecordShape;
+using ::isodex::testing::ScratchStore;
 using ::isodex::testing::Shape;
+using ::isodex::testing::StoreBackend;
+using ::isodex::testing::BackendName;
 using ::isodex::testing::WriteFile;
 
+// The conformance suite of PartStore, run on both backends.
+class PartStoreTest : public ::testing::TestWithParam<StoreBackend> {
+ protected:
+  void SetUp() override { ASSERT_OK(scratch_.status()); }
+
+  std::unique_ptr<PartStore> OpenOrDie(const OpenStoreOptions& o = {}) {
+    absl::StatusOr<std::unique_ptr<PartStore>> store = OpenPartStore(scratch_.db(), o);
+    EXPECT_TRUE(store.ok()) << store.status();
+    return store.ok() ? std::move(*store) : nullptr;
+  }
+
+  ScratchStore scratch_{GetParam(), "storage-test"};
+};
+
+INSTANTIATE_TEST_SUITE_P(Backends, PartStoreTest,
+                         ::testing::Values(StoreBackend::kSqlite, StoreBackend::kPostgres),
+                         [](const ::testing::TestParamInfo<StoreBackend>& info) {
+                           return BackendName(info.param);
+                         });
+
+// The SQLite file itself: header, WAL, migrations of its history, damage.
 class StoreTest : public ::testing::Test {
  protected:
   void SetUp() override { path_ = (dir_ / "parts.db").string(); }
@@ -450,7 +482,7 @@ TEST_F(StoreTest, ReadOnlyOpenOfAnOlderSchemaAsksForMigration) {
 
 // --- Round trips ---
 
-TEST_F(StoreTest, RoundTripsEveryStoredObject) {
+TEST_P(PartStoreTest, RoundTripsEveryStoredObject) {
   auto store = OpenOrDie();
   const PartRecord record = MakeRecord("bracket-17", 42);
   ASSERT_OK(store->Put(record));
@@ -482,7 +514,7 @@ TEST_F(StoreTest, RoundTripsEveryStoredObject) {
   EXPECT_EQ(by_key->part_id, "bracket-17");
 }
 
-TEST_F(StoreTest, RoundTripsFailedPartsAndSpecialValues) {
+TEST_P(PartStoreTest, RoundTripsFailedPartsAndSpecialValues) {
   auto store = OpenOrDie();
   PartRecord failed;
   failed.part_id = "broken";
@@ -536,7 +568,7 @@ TEST_F(StoreTest, SignaturesFromNetGroupsByFace) {
 
 // --- Replacement, validation, deletion ---
 
-TEST_F(StoreTest, PutReplacesAtomically) {
+TEST_P(PartStoreTest, PutReplacesAtomically) {
   auto store = OpenOrDie();
   ASSERT_OK(store->Put(MakeRecord("p", 1)));
   const int64_t first_key = store->GetSummary("p").value().key;
@@ -557,7 +589,7 @@ TEST_F(StoreTest, PutReplacesAtomically) {
   ExpectRecordEq(second, store->Get("p").value());
 }
 
-TEST_F(StoreTest, PutRejectsInconsistentRecords) {
+TEST_P(PartStoreTest, PutRejectsInconsistentRecords) {
   auto store = OpenOrDie();
   const PartRecord good = MakeRecord("p", 1);
   ASSERT_OK(store->Put(good));
@@ -575,7 +607,7 @@ TEST_F(StoreTest, PutRejectsInconsistentRecords) {
   ExpectRecordEq(good, store->Get("p").value());
 }
 
-TEST_F(StoreTest, DescriptorDimensionIsFixedPerStore) {
+TEST_P(PartStoreTest, DescriptorDimensionIsFixedPerStore) {
   auto store = OpenOrDie();
   ASSERT_OK(store->Put(MakeRecord("a", 1, Shape(6, 20, 3, 8, 4))));
   EXPECT_EQ(*store->VectorDims(VectorKind::kGlobalDescriptor), 8);
@@ -592,7 +624,7 @@ TEST_F(StoreTest, DescriptorDimensionIsFixedPerStore) {
   EXPECT_EQ(*store->VectorDims(VectorKind::kGlobalDescriptor), 5);
 }
 
-TEST_F(StoreTest, DeleteRemovesEverythingOfThePart) {
+TEST_P(PartStoreTest, DeleteRemovesEverythingOfThePart) {
   auto store = OpenOrDie();
   ASSERT_OK(store->Put(MakeRecord("keep", 1)));
   ASSERT_OK(store->Put(MakeRecord("drop", 2)));
@@ -605,13 +637,13 @@ TEST_F(StoreTest, DeleteRemovesEverythingOfThePart) {
       store->ReadVectorChunk(VectorKind::kSignature, key).status()));
   EXPECT_EQ(*store->Count(), 1);
   // The cascade left no orphans behind.
-  EXPECT_OK(store->CheckIntegrity());
+  EXPECT_OK(CheckStoreIntegrity(*store));
   ExpectRecordEq(MakeRecord("keep", 1), store->Get("keep").value());
 }
 
 // --- Listing and lookups ---
 
-TEST_F(StoreTest, ListsInPagesWithOpaqueTokens) {
+TEST_P(PartStoreTest, ListsInPagesWithOpaqueTokens) {
   auto store = OpenOrDie();
   std::vector<std::string> ids, failed_ids;
   const RecordShape tiny = Shape(1, 1, 0);
@@ -662,7 +694,7 @@ TEST_F(StoreTest, ListsInPagesWithOpaqueTokens) {
   EXPECT_TRUE(absl::IsInvalidArgument(store->List(bad).status()));
 }
 
-TEST_F(StoreTest, FindsPartsBySha256) {
+TEST_P(PartStoreTest, FindsPartsBySha256) {
   auto store = OpenOrDie();
   // MakeRecord's sha256 is "sha-" + seed % 7.
   ASSERT_OK(store->Put(MakeRecord("b", 8)));
@@ -675,7 +707,7 @@ TEST_F(StoreTest, FindsPartsBySha256) {
   EXPECT_TRUE(store->FindBySha256("sha-3").value().empty());
 }
 
-TEST_F(StoreTest, SecondConnectionSeesCommittedParts) {
+TEST_P(PartStoreTest, SecondConnectionSeesCommittedParts) {
   auto writer = OpenOrDie();
   auto reader = OpenOrDie();
   ASSERT_NE(reader, nullptr);
@@ -684,7 +716,7 @@ TEST_F(StoreTest, SecondConnectionSeesCommittedParts) {
   ExpectRecordEq(MakeRecord("p", 1), reader->Get("p").value());
 }
 
-TEST_F(StoreTest, ChangeCounterMovesWithOtherConnectionsChanges) {
+TEST_P(PartStoreTest, ChangeCounterMovesWithOtherConnectionsChanges) {
   auto writer = OpenOrDie();
   auto reader = OpenOrDie();
   ASSERT_NE(reader, nullptr);
@@ -706,7 +738,7 @@ TEST_F(StoreTest, ChangeCounterMovesWithOtherConnectionsChanges) {
 
 // --- Vector sources ---
 
-TEST_F(StoreTest, VectorChunksAreTheRowsOfTheStoredRecord) {
+TEST_P(PartStoreTest, VectorChunksAreTheRowsOfTheStoredRecord) {
   auto store = OpenOrDie();
   const PartRecord a = MakeRecord("a", 1), b = MakeRecord("b", 2);
   ASSERT_OK(store->Put(a));
@@ -822,7 +854,7 @@ struct Edit {
 // Each edit keeps the database well formed (SQLite finds nothing wrong)
 // but puts one value out of the range that later code indexes with.
 // Before range-checking, Get handed every one of these out as OK.
-TEST_F(StoreTest, RecordsEditedOutOfRangeAreDataLoss) {
+TEST_P(PartStoreTest, RecordsEditedOutOfRangeAreDataLoss) {
   const Edit edits[] = {
       {"UPDATE faces SET surface = 99 WHERE face_index = 2", "surface type 99"},
       {"UPDATE faces SET surface = -1 WHERE face_index = 0", "surface type -1"},
@@ -844,17 +876,12 @@ TEST_F(StoreTest, RecordsEditedOutOfRangeAreDataLoss) {
       {"UPDATE group_faces SET face = -5", "group face -5"},
       {"UPDATE parts SET net_points = -1", "net points -1"},
   };
-  { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
-  const std::string good = ReadAll(path_);
   for (const Edit& e : edits) {
     SCOPED_TRACE(e.sql);
-    WriteFile(path_, good);
-    {
-      absl::StatusOr<Database> db = Database::Open(path_, SQLITE_OPEN_READWRITE);
-      ASSERT_OK(db.status());
-      ASSERT_OK(db->Exec(e.sql));
-      ASSERT_GT(sqlite3_changes(db->get()), 0);
-    }
+    { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }  // replaces the edited one
+    absl::StatusOr<int64_t> changed = scratch_.Exec(e.sql);
+    ASSERT_OK(changed.status());
+    ASSERT_GT(*changed, 0);
     auto store = OpenOrDie();
     absl::StatusOr<PartRecord> got = store->Get("p");
     EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
@@ -862,19 +889,15 @@ TEST_F(StoreTest, RecordsEditedOutOfRangeAreDataLoss) {
     EXPECT_NE(got.status().message().find("part 'p'"), absl::string_view::npos) << got.status();
   }
   // The summary, read without the record, checks its own columns.
-  WriteFile(path_, good);
-  {
-    absl::StatusOr<Database> db = Database::Open(path_, SQLITE_OPEN_READWRITE);
-    ASSERT_OK(db.status());
-    ASSERT_OK(db->Exec("UPDATE parts SET format = 3, face_count = -1"));
-  }
+  { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
+  ASSERT_OK(scratch_.Exec("UPDATE parts SET format = 3, face_count = -1").status());
   auto store = OpenOrDie();
   EXPECT_TRUE(absl::IsDataLoss(store->GetSummary("p").status()));
   EXPECT_TRUE(absl::IsDataLoss(store->List({}).status()));
 }
 
 // The blobs of schema v3, damaged: DataLoss naming the part's key.
-TEST_F(StoreTest, DamagedCompactBlobsAreDataLoss) {
+TEST_P(PartStoreTest, DamagedCompactBlobsAreDataLoss) {
   const Edit edits[] = {
       {"UPDATE symmetries SET patch_faces = X'0500D00F' WHERE ordinal = 1",
        "cannot hold 5 + 0 faces"},
@@ -884,17 +907,12 @@ TEST_F(StoreTest, DamagedCompactBlobsAreDataLoss) {
       {"UPDATE parts SET signatures = X'01000000' || substr(signatures, 5)", "unknown layout 1"},
       {"UPDATE faces SET signature_count = 7 WHERE face_index = 0", "its row says 7"},
   };
-  { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
-  const std::string good = ReadAll(path_);
   for (const Edit& e : edits) {
     SCOPED_TRACE(e.sql);
-    WriteFile(path_, good);
-    {
-      absl::StatusOr<Database> db = Database::Open(path_, SQLITE_OPEN_READWRITE);
-      ASSERT_OK(db.status());
-      ASSERT_OK(db->Exec(e.sql));
-      ASSERT_GT(sqlite3_changes(db->get()), 0);
-    }
+    { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }  // replaces the edited one
+    absl::StatusOr<int64_t> changed = scratch_.Exec(e.sql);
+    ASSERT_OK(changed.status());
+    ASSERT_GT(*changed, 0);
     auto store = OpenOrDie();
     absl::StatusOr<PartRecord> got = store->Get("p");
     EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
@@ -903,7 +921,7 @@ TEST_F(StoreTest, DamagedCompactBlobsAreDataLoss) {
   }
 }
 
-TEST_F(StoreTest, PutRefusesWhatGetWouldRefuse) {
+TEST_P(PartStoreTest, PutRefusesWhatGetWouldRefuse) {
   auto store = OpenOrDie();
   PartRecord r = MakeRecord("p", 1);
   r.model.faces[3].surface = static_cast<SurfaceType>(kSurfaceTypeCount);
@@ -915,6 +933,98 @@ TEST_F(StoreTest, PutRefusesWhatGetWouldRefuse) {
   r.signatures[0].points[0].k1 = std::numeric_limits<float>::quiet_NaN();
   EXPECT_TRUE(absl::IsInvalidArgument(store->Put(r)));
   EXPECT_TRUE(absl::IsNotFound(store->Get("p").status()));
+}
+
+// --- PostgreSQL: opening, migrations, connection errors ---
+
+class PgStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_OK(scratch_.status()); }
+  absl::Status OpenStatus(bool read_only) {
+    PgStoreOptions o;
+    o.read_only = read_only;
+    return PgStore::Open(scratch_.db(), o).status();
+  }
+  // The rows of schema_version (an UPDATE that changes nothing counts them).
+  int64_t AppliedVersions() {
+    return scratch_.Exec("UPDATE schema_version SET description = description").value();
+  }
+  ScratchStore scratch_{StoreBackend::kPostgres, "pg-store-test"};
+};
+
+TEST_F(PgStoreTest, OpenCreatesTheSchemaAndRecordsEachVersion) {
+  EXPECT_TRUE(absl::IsNotFound(OpenStatus(/*read_only=*/true))) << OpenStatus(true);
+  ASSERT_OK(OpenStatus(false));
+  EXPECT_EQ(AppliedVersions(), kPgSchemaVersion);
+  ASSERT_OK(OpenStatus(false));  // nothing left to apply
+  EXPECT_EQ(AppliedVersions(), kPgSchemaVersion);
+  ASSERT_OK(OpenStatus(true));
+}
+
+TEST_F(PgStoreTest, ConcurrentFirstOpensApplyEachMigrationOnce) {
+  std::vector<absl::Status> results(4);
+  std::vector<std::thread> threads;
+  for (absl::Status& r : results)
+    threads.emplace_back([&] { r = PgStore::Open(scratch_.db()).status(); });
+  for (std::thread& t : threads) t.join();
+  for (const absl::Status& r : results) EXPECT_OK(r);
+  EXPECT_EQ(AppliedVersions(), kPgSchemaVersion);
+}
+
+TEST_F(PgStoreTest, RefusesNewerSchemaAndLeavesItUntouched) {
+  ASSERT_OK(OpenStatus(false));
+  ASSERT_OK(scratch_.Exec("INSERT INTO schema_version (version, description) "
+                          "VALUES (99, 'from the future')").status());
+  for (bool read_only : {false, true}) {
+    const absl::Status s = OpenStatus(read_only);
+    EXPECT_TRUE(absl::IsFailedPrecondition(s)) << s;
+    EXPECT_NE(s.message().find("newer"), absl::string_view::npos) << s;
+  }
+  EXPECT_EQ(AppliedVersions(), kPgSchemaVersion + 1);
+}
+
+TEST_F(PgStoreTest, RefusesTablesOfAnotherApplication) {
+  ASSERT_OK(scratch_.Exec("CREATE TABLE parts (x INTEGER)").status());
+  const absl::Status s = OpenStatus(false);
+  EXPECT_TRUE(absl::IsFailedPrecondition(s)) << s;
+  EXPECT_NE(s.message().find("not an isodex store"), absl::string_view::npos) << s;
+}
+
+TEST_F(PgStoreTest, ReadOnlyStoreRefusesWrites) {
+  { ASSERT_OK(PgStore::Open(scratch_.db()).value()->Put(MakeRecord("p", 1))); }
+  PgStoreOptions o;
+  o.read_only = true;
+  auto store = PgStore::Open(scratch_.db(), o).value();
+  ExpectRecordEq(MakeRecord("p", 1), store->Get("p").value());
+  EXPECT_TRUE(absl::IsFailedPrecondition(store->Put(MakeRecord("q", 2))));
+  EXPECT_TRUE(absl::IsFailedPrecondition(store->Delete("p")));
+  EXPECT_EQ(*store->Count(), 1);
+}
+
+TEST_F(PgStoreTest, ConnectionErrorsNameTheDatabaseWithoutItsPassword) {
+  const absl::Status unreachable =
+      PgStore::Open("postgresql://isodex:s3cret@/db?host=/nonexistent-socket-dir").status();
+  EXPECT_TRUE(absl::IsUnavailable(unreachable)) << unreachable;
+  EXPECT_EQ(unreachable.message().find("s3cret"), absl::string_view::npos) << unreachable;
+  EXPECT_NE(unreachable.message().find("postgresql://isodex:***@/db"), absl::string_view::npos)
+      << unreachable;
+  const absl::Status bad = PgStore::Open("postgresql://[::1").status();
+  EXPECT_TRUE(absl::IsInvalidArgument(bad)) << bad;
+  const std::string base = testing::TestClusterUri().value();
+  const std::string no_db = std::regex_replace(base, std::regex("/isodex\\?"), "/no_such_db?");
+  const absl::Status missing = PgStore::Open(no_db).status();
+  EXPECT_TRUE(absl::IsNotFound(missing)) << missing;
+  EXPECT_NE(missing.message().find("no_such_db"), absl::string_view::npos) << missing;
+}
+
+TEST(OpenPartStoreTest, PicksTheBackendByTheShapeOfTheName) {
+  EXPECT_TRUE(IsPostgresUri("postgresql://u@h/db"));
+  EXPECT_TRUE(IsPostgresUri("postgres:///db?host=/tmp"));
+  EXPECT_FALSE(IsPostgresUri("parts.db"));
+  EXPECT_FALSE(IsPostgresUri("./postgresql://x"));
+  EXPECT_EQ(StoreDisplayName("postgresql://u:pw@h/db?password=pw2&sslmode=require"),
+            "postgresql://u:***@h/db?password=***&sslmode=require");
+  EXPECT_EQ(StoreDisplayName("/data/parts.db"), "/data/parts.db");
 }
 
 }  // namespace

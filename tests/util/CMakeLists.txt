@@ -46,3 +46,9 @@ target_link_libraries(isodex_png_reader PUBLIC isodex_test_util absl::status abs
 # Header-only: storage_fixtures.h (PartRecords for the storage tests),
 # report_fixtures.h (models for the report tests), surface_probe.h
 # (points on an OpenCASCADE surface).
+
+# A store of either backend for parameterised tests (SQLite file or a
+# schema of the test PostgreSQL cluster).
+add_library(isodex_test_store STATIC store_backends.cc)
+target_link_libraries(isodex_test_store PUBLIC isodex_test_util isodex_storage
+  PRIVATE SQLite::SQLite3 PostgreSQL::PostgreSQL)
