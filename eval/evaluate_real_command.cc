@@ -22,7 +22,7 @@
 #include "indexer/progress.h"
 #include "indexer/sha256.h"
 #include "query/similar_search.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/model_input.h"
@@ -226,7 +226,7 @@ absl::Status RunCopies(RealRun& run) {
 
 // Removes the parts of `store` that are not among `jobs` (an earlier run
 // on another subset), so the store holds exactly this run's parts.
-absl::Status PruneStore(SqliteStore& store, const std::vector<ModelJob>& jobs) {
+absl::Status PruneStore(PartStore& store, const std::vector<ModelJob>& jobs) {
   std::set<std::string> keep;
   for (const ModelJob& j : jobs) keep.insert(j.part_id);
   std::vector<std::string> stale;
@@ -244,7 +244,7 @@ absl::Status PruneStore(SqliteStore& store, const std::vector<ModelJob>& jobs) {
 
 absl::StatusOr<IndexSummary> IndexInto(const std::string& db, const std::vector<ModelJob>& jobs,
                                        const RealSettings& s) {
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(db));
   ISODEX_RETURN_IF_ERROR(PruneStore(*store, jobs));
   IndexOptions options;
   options.workers = s.stage.workers;
@@ -288,7 +288,7 @@ absl::Status RunIndex(RealRun& run) {
 
 // The part of `store` stored current for `sha256` (detector version and
 // content), or nullopt.
-std::optional<PartSummary> CurrentPart(SqliteStore& store, const std::string& id,
+std::optional<PartSummary> CurrentPart(PartStore& store, const std::string& id,
                                        const std::string& sha256, const std::string& version) {
   absl::StatusOr<PartSummary> p = store.GetSummary(id);
   if (!p.ok() || !StoredResultIsCurrent(*p, sha256, version, /*retry_failed=*/false))
@@ -300,8 +300,8 @@ std::optional<PartSummary> CurrentPart(SqliteStore& store, const std::string& id
 // so a part is detected once for both stores.
 absl::Status CopyCurrentRecords(const std::string& from_db, const std::string& to_db,
                                 const std::vector<ModelJob>& jobs, const std::string& version) {
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> from, SqliteStore::Open(from_db));
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> to, SqliteStore::Open(to_db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> from, OpenPartStore(from_db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> to, OpenPartStore(to_db));
   for (const ModelJob& j : jobs) {
     absl::StatusOr<PartSummary> p = from->GetSummary(j.part_id);
     if (!p.ok() || p->source_path != j.path) continue;
@@ -327,7 +327,7 @@ absl::Status RunContainsIndex(RealRun& run) {
   std::vector<ModelJob> list;
   for (const auto& [id, j] : jobs) list.push_back(j);
   {
-    ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.contains_db));
+    ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(run.contains_db));
     ISODEX_RETURN_IF_ERROR(PruneStore(*store, list));
   }
   ISODEX_RETURN_IF_ERROR(
@@ -340,7 +340,7 @@ absl::Status RunContainsIndex(RealRun& run) {
 
 // The label jobs of the originals, with the whole-part symmetries of those
 // indexed to measure; `records` gets each original's record (or error).
-std::vector<LabelJob> LabelJobs(RealRun& run, SqliteStore& store,
+std::vector<LabelJob> LabelJobs(RealRun& run, PartStore& store,
                                 std::vector<absl::StatusOr<PartRecord>>& records) {
   std::vector<LabelJob> jobs;
   for (size_t i = 0; i < run.originals.size(); ++i) {
@@ -370,7 +370,7 @@ std::vector<LabelJob> LabelJobs(RealRun& run, SqliteStore& store,
 
 absl::Status RunLabels(RealRun& run) {
   const auto t0 = Clock::now();
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(run.db));
   std::vector<absl::StatusOr<PartRecord>> records;
   const std::vector<LabelJob> jobs = LabelJobs(run, *store, records);
   size_t done = 0;
@@ -407,7 +407,7 @@ constexpr double kTwinCoverage = 0.98;  // as `isodex duplicates`
 
 absl::StatusOr<std::vector<RankedPart>> SimilarAnswer(const std::string& part_id,
                                                       const SimilarSearch& search,
-                                                      SqliteStore& store, double* ms) {
+                                                      PartStore& store, double* ms) {
   SimilarQuery q;
   q.part_id = part_id;
   q.top_k = kAnswer;
@@ -437,7 +437,7 @@ void LocateCopies(const RealRun& run, size_t i, const std::vector<RankedPart>& a
 
 absl::Status RunSimilar(RealRun& run) {
   const auto t0 = Clock::now();
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(run.db));
   SimilarOptions options;
   options.verify_candidates = 20;  // as `isodex similar`
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search,
@@ -468,7 +468,7 @@ absl::Status RunSimilar(RealRun& run) {
 
 // One contains query: every face of the query part, the top k.
 ContainsRow RunContainsQuery(const ContainsQuery& q, const SimilarSearch& search,
-                             SqliteStore& store, int32_t k) {
+                             PartStore& store, int32_t k) {
   ContainsRow row{q.query.part_id, q.query.family, {}, {}, ""};
   for (const RealModel& t : q.targets) row.targets.push_back(t.part_id);
   absl::StatusOr<PartRecord> rec = store.Get(q.query.part_id);
@@ -496,7 +496,7 @@ ContainsRow RunContainsQuery(const ContainsQuery& q, const SimilarSearch& search
 absl::Status RunContains(RealRun& run) {
   if (run.contains.empty()) return absl::OkStatus();
   const auto t0 = Clock::now();
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(run.contains_db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(run.contains_db));
   SimilarOptions options;
   options.verify_candidates = 20;  // as `isodex similar`
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search,

@@ -16,7 +16,7 @@
 #include "absl/strings/str_format.h"
 #include "core/status_macros.h"
 #include "query/similar_search.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/args.h"
 #include "eval/commands.h"
 #include "tools/command_status.h"
@@ -121,7 +121,7 @@ constexpr std::pair<const char*, const char*> kQueryKinds[] = {
 // The queries run so far and their scores.
 class SimilarScorer {
  public:
-  SimilarScorer(SqliteStore& store, std::unique_ptr<SimilarSearch> search,
+  SimilarScorer(PartStore& store, std::unique_ptr<SimilarSearch> search,
                 std::unique_ptr<SimilarSearch> search5)
       : store_(store), search_(std::move(search)), search5_(std::move(search5)) {
     for (const auto& [k, what] : kQueryKinds)
@@ -153,7 +153,7 @@ class SimilarScorer {
   nlohmann::json PrintTable();
 
  private:
-  SqliteStore& store_;
+  PartStore& store_;
   std::unique_ptr<SimilarSearch> search_, search5_;
   // Rows: [0] ranking alone, [1] verified.
   std::map<std::string, std::array<Row, 2>> rows_;
@@ -237,13 +237,13 @@ nlohmann::json SimilarScorer::PrintTable() {
 }
 
 // The store (read-only), checked to hold every part of the family set.
-absl::StatusOr<std::unique_ptr<SqliteStore>> OpenFamilyStore(const std::string& db,
+absl::StatusOr<std::unique_ptr<PartStore>> OpenFamilyStore(const std::string& db,
                                                              const FamilySet& set,
                                                              const std::string& truth_path) {
-  SqliteStoreOptions so;
+  OpenStoreOptions so;
   so.read_only = true;
   so.create = false;
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(db, so));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(db, so));
   for (const auto& [id, t] : set.parts)
     if (!store->GetSummary(id).ok())
       return absl::NotFoundError(absl::StrCat("part '", id, "' of ", truth_path, " is not in ",
@@ -263,7 +263,7 @@ absl::Status RunEvaluateSimilar(int argc, char** argv) {
   const std::string truth_path = args.positional()[0] + "/similar.truth.json";
   ISODEX_ASSIGN_OR_RETURN(const FamilySet set, ReadFamilySet(truth_path));
   const std::string db = *args.Get("db");
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store,
                           OpenFamilyStore(db, set, truth_path));
   SimilarOptions options;
   options.verify_candidates = static_cast<int32_t>(*candidates);

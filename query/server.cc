@@ -37,7 +37,7 @@
 #include "query/server_store.h"
 #include "query/similar_search.h"
 #include "query/upload_dir.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 
 namespace isodex {
 namespace {
@@ -188,17 +188,30 @@ void LogRefused(std::string_view path, const absl::Status& status) {
           status, 0.0);
 }
 
+// The database queries read: the replica when one is given.
+const std::string& ReadDb(const ServerOptions& o) {
+  return o.read_db_path.empty() ? o.db_path : o.read_db_path;
+}
+
 // The server's own paths replaced in messages sent to clients: the store's
-// folder goes (file names stay), the upload folder is named as such.
+// folder goes (file names stay), a database URI (as given and redacted)
+// becomes "the database", the upload folder is named as such.
 class PathRedactor {
  public:
-  PathRedactor(const std::string& db_path, const std::string& upload_dir) {
+  PathRedactor(const ServerOptions& options, const std::string& upload_dir) {
     Add(upload_dir, "the upload directory");
+    for (const std::string& uri : {options.db_path, options.read_db_path})
+      if (IsPostgresUri(uri)) {
+        Add(uri, "the database");
+        Add(StoreDisplayName(uri), "the database");
+      }
+    const std::string& db_path = options.db_path;
     std::error_code ec;
     const fs::path db(db_path);
-    for (const fs::path& dir : {fs::weakly_canonical(db, ec).parent_path(),
-                                fs::absolute(db, ec).parent_path(), db.parent_path()})
-      if (!dir.empty()) Add(dir.string() + "/", "");
+    if (!IsPostgresUri(db_path))
+      for (const fs::path& dir : {fs::weakly_canonical(db, ec).parent_path(),
+                                  fs::absolute(db, ec).parent_path(), db.parent_path()})
+        if (!dir.empty()) Add(dir.string() + "/", "");
     // Longest first: a folder inside another is replaced whole.
     std::sort(pairs_.begin(), pairs_.end(),
               [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
@@ -325,17 +338,17 @@ absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader
 class IsodexService final : public v1::Isodex::Service {
  public:
   IsodexService(const ServerOptions& options, std::string token,
-                std::unique_ptr<SqliteStore> writer, DetectorProcess* detector, UploadDir* uploads)
+                std::unique_ptr<PartStore> writer, DetectorProcess* detector, UploadDir* uploads)
       : options_(options),
         token_(std::move(token)),
-        pool_(options.db_path),
+        pool_(ReadDb(options)),
         writer_(std::move(writer)),
         detector_(detector),
         uploads_(uploads),
         gate_(options.upload_workers, options.upload_queue),
-        redact_(options.db_path, uploads->path()),
+        redact_(options, uploads->path()),
         max_upload_bytes_(options.max_upload_mb << 20),
-        search_(options.db_path, std::chrono::duration<double>(options.refresh_s)) {}
+        search_(ReadDb(options), std::chrono::duration<double>(options.refresh_s)) {}
 
   void Start() { search_.Start(); }
   void BeginShutdown() { shutting_down_ = true; }
@@ -601,7 +614,7 @@ class IsodexService final : public v1::Isodex::Service {
   const std::string token_;
   StorePool pool_;
   std::mutex writer_mutex_;
-  std::unique_ptr<SqliteStore> writer_;
+  std::unique_ptr<PartStore> writer_;
   DetectorProcess* detector_;
   UploadDir* uploads_;
   UploadGate gate_;
@@ -772,7 +785,7 @@ absl::Status RunServer(const ServerOptions& options) {
       DetectorProcess::Start(options.work, options.limits, options.upload_workers));
   ISODEX_ASSIGN_OR_RETURN(const ServerSecrets secrets, ReadServerSecrets(options));
   // The writer connection; also creates and migrates the store.
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> writer, SqliteStore::Open(options.db_path));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> writer, OpenPartStore(options.db_path));
   ISODEX_ASSIGN_OR_RETURN(const int64_t parts, writer->Count());
   ISODEX_ASSIGN_OR_RETURN(const std::unique_ptr<UploadDir> uploads,
                           UploadDir::Create(options.upload_root));

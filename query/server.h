@@ -13,8 +13,14 @@
 namespace isodex {
 
 struct ServerOptions {
-  // The SQLite store (created when missing). Required.
+  // The store: a SQLite file or a postgresql:// URI (created when
+  // missing). Uploads and deletions are written to it. Required.
   std::string db_path;
+  // Where queries read (the similarity snapshot, GetPart, ListParts...):
+  // a read-only replica of db_path (a PostgreSQL hot standby), opened
+  // read-only. Empty: db_path. Parts written through this server show in
+  // queries once the replica has replayed them.
+  std::string read_db_path;
   // host:port to listen on; port 0 picks a free one (see port_file). Only
   // loopback (127.x.x.x, localhost, [::1]) or unix: addresses without TLS,
   // unless `insecure`.
@@ -55,8 +61,9 @@ struct ServerOptions {
   int32_t max_top_k = 100;
   int32_t max_query_faces = 64;
   // How often the store is polled for changes made by other processes
-  // (isodex index on the same file); a change rebuilds the similarity
-  // snapshot. Seconds, > 0.
+  // (isodex index, other servers on the same database); a change rebuilds
+  // the similarity snapshot, so a query sees a change at most refresh_s
+  // plus one rebuild after its commit. Seconds, > 0.
   double refresh_s = 1.0;
   // Where the private upload directory is made; empty: $TMPDIR, else /tmp.
   std::string upload_root;

@@ -10,20 +10,20 @@ absl::StatusOr<StorePool::Lease> StorePool::Acquire() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!free_.empty()) {
-      std::unique_ptr<SqliteStore> s = std::move(free_.back());
+      std::unique_ptr<PartStore> s = std::move(free_.back());
       free_.pop_back();
       return Lease(this, std::move(s));
     }
   }
-  SqliteStoreOptions options;
+  OpenStoreOptions options;
   options.read_only = true;
   options.create = false;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_, options);
+  absl::StatusOr<std::unique_ptr<PartStore>> s = OpenPartStore(path_, options);
   if (!s.ok()) return s.status();
   return Lease(this, *std::move(s));
 }
 
-void StorePool::Release(std::unique_ptr<SqliteStore> s) {
+void StorePool::Release(std::unique_ptr<PartStore> s) {
   std::lock_guard<std::mutex> lock(mutex_);
   free_.push_back(std::move(s));
 }
@@ -32,10 +32,10 @@ SearchHolder::SearchHolder(std::string db_path, std::chrono::duration<double> re
     : db_path_(std::move(db_path)), refresh_(refresh) {}
 
 void SearchHolder::Start() {
-  SqliteStoreOptions options;
+  OpenStoreOptions options;
   options.read_only = true;
   options.create = false;
-  if (absl::StatusOr<std::unique_ptr<SqliteStore>> w = SqliteStore::Open(db_path_, options); w.ok())
+  if (absl::StatusOr<std::unique_ptr<PartStore>> w = OpenPartStore(db_path_, options); w.ok())
     watch_ = *std::move(w);
   StoreChanged();  // the counter the first snapshot is built at
   Rebuild();
@@ -79,7 +79,12 @@ bool SearchHolder::StoreChanged() {
 void SearchHolder::Rebuild() {
   absl::Status error;
   std::shared_ptr<const SimilarSearch> fresh;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db_path_);
+  // A database server: read-only (it may be a replica); a SQLite file as
+  // before, read-write (its index files are written beside it).
+  OpenStoreOptions options;
+  options.read_only = IsPostgresUri(db_path_);
+  options.create = false;
+  absl::StatusOr<std::unique_ptr<PartStore>> store = OpenPartStore(db_path_, options);
   if (store.ok()) {
     absl::StatusOr<std::unique_ptr<SimilarSearch>> s = OpenSimilarSearch(**store, db_path_);
     if (s.ok())

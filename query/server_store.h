@@ -15,12 +15,12 @@
 
 #include "absl/status/statusor.h"
 #include "query/similar_search.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 
 namespace isodex {
 
-// Read connections, one per concurrent call (SqliteStore is not
-// thread-safe), reused.
+// Read connections, one per concurrent call (a PartStore is one
+// connection, not thread-safe), reused.
 class StorePool {
  public:
   explicit StorePool(std::string path) : path_(std::move(path)) {}
@@ -28,28 +28,28 @@ class StorePool {
   // A connection, given back to the pool on destruction.
   class Lease {
    public:
-    Lease(StorePool* pool, std::unique_ptr<SqliteStore> store)
+    Lease(StorePool* pool, std::unique_ptr<PartStore> store)
         : pool_(pool), store_(std::move(store)) {}
     Lease(Lease&&) = default;
     ~Lease() {
       if (store_) pool_->Release(std::move(store_));
     }
-    SqliteStore& operator*() { return *store_; }
-    SqliteStore* operator->() { return store_.get(); }
+    PartStore& operator*() { return *store_; }
+    PartStore* operator->() { return store_.get(); }
 
    private:
     StorePool* pool_;
-    std::unique_ptr<SqliteStore> store_;
+    std::unique_ptr<PartStore> store_;
   };
 
   // A free connection, or a new read-only one; the store's open errors.
   absl::StatusOr<Lease> Acquire();
 
  private:
-  void Release(std::unique_ptr<SqliteStore> s);
+  void Release(std::unique_ptr<PartStore> s);
   std::string path_;
   std::mutex mutex_;
-  std::vector<std::unique_ptr<SqliteStore>> free_;
+  std::vector<std::unique_ptr<PartStore>> free_;
 };
 
 // The current snapshot of the descriptor indexes, swapped in atomically;
@@ -78,7 +78,7 @@ class SearchHolder {
 
   const std::string db_path_;
   const std::chrono::duration<double> refresh_;
-  std::unique_ptr<SqliteStore> watch_;  // the connection polled for changes
+  std::unique_ptr<PartStore> watch_;  // the connection polled for changes
   int64_t seen_ = -1;                   // its last change counter
   std::mutex mutex_;
   std::condition_variable cv_;

@@ -115,7 +115,7 @@ struct SimilarOptions {
 
 // A snapshot of the store's descriptor indexes. Find is const and safe to
 // call from many threads at once, each passing its own store connection
-// (SqliteStore is one connection, not thread-safe) for reading the query
+// (a PartStore is one connection, not thread-safe) for reading the query
 // and candidate records. After the store changes, Open a new snapshot and
 // swap it in (the server holds a shared_ptr<const SimilarSearch>).
 class SimilarSearch {

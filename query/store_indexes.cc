@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "storage/open_store.h"
 #include "storage/stored_index.h"
 
 namespace isodex {
@@ -11,6 +12,12 @@ absl::StatusOr<VectorIndex> OpenIndexOfKind(PartStore& store, const std::string&
   absl::StatusOr<int32_t> dims = store.VectorDims(kind);
   if (!dims.ok()) return dims.status();
   if (*dims == 0) return VectorIndex(0, VectorFeatureTag(kind));
+  if (IsPostgresUri(db_path)) {
+    VectorIndex index(*dims, VectorFeatureTag(kind));
+    if (absl::StatusOr<StoredIndexReport> r = SyncIndex(store, kind, index); !r.ok())
+      return r.status();
+    return index;
+  }
   absl::StatusOr<OpenedIndex> opened = OpenStoredIndex(store, kind, IndexPathFor(db_path, kind));
   if (!opened.ok()) return opened.status();
   return std::move(opened->index);

@@ -13,9 +13,12 @@
 
 namespace isodex {
 
-// The index of `kind` beside the store at `db_path`, brought in step
-// (OpenStoredIndex); an empty index when the store has no vectors of that
-// kind. Store and index errors are passed on.
+// The index of `kind` of the store `db_path`: for a SQLite file, the index
+// file beside it, brought in step (OpenStoredIndex); for a PostgreSQL
+// database, built in memory from the store's vector rows (no file: the
+// database may be on another host, and every server builds its own). An
+// empty index when the store has no vectors of that kind. Store and index
+// errors are passed on.
 absl::StatusOr<VectorIndex> OpenIndexOfKind(PartStore& store, const std::string& db_path,
                                             VectorKind kind);
 

@@ -8,6 +8,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/strip.h"
 #include "core/status_macros.h"
 
@@ -53,6 +54,7 @@ std::string NumberPlaceholders(std::string_view sql, int* count) {
 
 absl::Status ConnectError(const std::string& uri, std::string message) {
   absl::StripTrailingAsciiWhitespace(&message);
+  message = absl::StrReplaceAll(message, {{"\n\t", " "}, {"\n", " "}});
   const std::string text =
       absl::StrCat("postgresql: cannot connect to ", RedactPgUri(uri), ": ", message);
   if (absl::StrContains(message, "database \"") && absl::StrContains(message, "does not exist"))

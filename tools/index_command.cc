@@ -13,7 +13,7 @@
 #include "indexer/model_files.h"
 #include "indexer/model_work.h"
 #include "indexer/progress.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
@@ -132,7 +132,7 @@ absl::Status RunIndex(int argc, char** argv) {
   if (!db || db->empty()) return UsageError("--db FILE is required");
   ISODEX_ASSIGN_OR_RETURN(const IndexSettings settings, GetIndexSettings(args, limits));
   ISODEX_ASSIGN_OR_RETURN(const std::vector<ModelJob> jobs, IndexJobs(args));
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(*db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(*db));
   // The same detection options as `isodex detect` with these sampling options.
   DetectOptions detect;
   detect.seed = settings.sampling.seed;

@@ -12,7 +12,7 @@
 #include "absl/strings/str_split.h"
 #include "core/status_macros.h"
 #include "query/loadtest.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
@@ -21,7 +21,7 @@ namespace isodex::cli {
 namespace {
 
 // The indexed parts of `store` that are not copies themselves.
-absl::StatusOr<std::vector<std::string>> OriginalParts(SqliteStore& store) {
+absl::StatusOr<std::vector<std::string>> OriginalParts(PartStore& store) {
   std::vector<std::string> originals;
   ListOptions list;
   list.page_size = kMaxPageSize;
@@ -39,7 +39,7 @@ absl::StatusOr<std::vector<std::string>> OriginalParts(SqliteStore& store) {
 // Copies the indexed parts of `db` (not copies themselves) under ids
 // "copy-K/ID" until it holds `parts` parts.
 absl::Status FillDb(const std::string& db, int64_t parts) {
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(db));
   ISODEX_ASSIGN_OR_RETURN(const std::vector<std::string> originals, OriginalParts(*store));
   if (originals.empty())
     return absl::FailedPreconditionError(

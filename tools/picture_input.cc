@@ -12,7 +12,7 @@
 #include "indexer/detect_file.h"
 #include "indexer/record_wire.h"
 #include "indexer/sha256.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/command_status.h"
 #include "tools/isolated_model.h"
 #include "tools/model_input.h"
@@ -80,10 +80,10 @@ absl::StatusOr<Picture> LoadModelPicture(const std::string& path, const PictureO
 
 absl::StatusOr<Picture> LoadStoredPicture(const std::string& db, const std::string& part_id,
                                           const PictureOptions& options) {
-  SqliteStoreOptions store_options;
+  OpenStoreOptions store_options;
   store_options.read_only = true;
   store_options.create = false;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db, store_options);
+  absl::StatusOr<std::unique_ptr<PartStore>> store = OpenPartStore(db, store_options);
   if (!store.ok()) return store.status();
   absl::StatusOr<PartRecord> record = (*store)->Get(part_id);
   if (!record.ok()) return record.status();
@@ -145,11 +145,11 @@ namespace {
 // The parts of the store `db` similar to its part `part_id`.
 absl::StatusOr<SimilarResponse> FindSimilarParts(const std::string& db, const std::string& part_id,
                                                  int32_t top) {
-  SqliteStoreOptions store_options;
+  OpenStoreOptions store_options;
   store_options.read_only = true;
   store_options.create = false;
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
-                          SqliteStore::Open(db, store_options));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store,
+                          OpenPartStore(db, store_options));
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search, OpenSimilarSearch(*store, db));
   SimilarQuery query;
   query.part_id = part_id;

@@ -16,10 +16,10 @@ namespace {
 
 Args ServeArgs(const ServerOptions& defaults) {
   Args args("isodex serve",
-            "isodex serve --db FILE [--listen HOST:PORT] [--tls-cert PEM --tls-key PEM\n"
+            "isodex serve --db DB [--read-db DB] [--listen HOST:PORT] [--tls-cert PEM --tls-key PEM\n"
             "       [--tls-client-ca PEM]] [--insecure [--allow-plaintext-token]]\n"
             "       [--token-file FILE] [--max-upload-mb M]",
-            "Serves the store FILE over gRPC (proto/isodex/v1/isodex.proto, docs/api.md):\n"
+            "Serves the store DB (a SQLite file or a postgresql:// URI) over gRPC (proto/isodex/v1/isodex.proto, docs/api.md):\n"
             "parts, symmetries, similar parts, uploads to index, deletion; plus the\n"
             "grpc.health.v1 health service and server reflection. Listens on loopback by\n"
             "default; any other address needs TLS (--tls-cert, --tls-key) unless --insecure\n"
@@ -30,12 +30,17 @@ Args ServeArgs(const ServerOptions& defaults) {
             "processes with the sampling options below; give the ones the store was indexed\n"
             "with, so that an unchanged upload is recognised. Uploads beyond --upload-workers\n"
             "+ --upload-queue are refused (RESOURCE_EXHAUSTED); a call given up by its client\n"
-            "has its worker killed. Parts written by other processes are ranked within about\n"
-            "a second. SIGINT or SIGTERM: health turns NOT_SERVING, calls in flight get\n"
+            "has its worker killed. Parts written by other processes (indexers, other servers\n"
+            "on the same database) are ranked within --refresh seconds plus one rebuild of the\n"
+            "similarity snapshot. With --read-db (a read-only PostgreSQL replica), queries read\n"
+            "there and uploads and deletions still go to --db. SIGINT or SIGTERM: health turns NOT_SERVING, calls in flight get\n"
             "--grace seconds, then exit 0; health turns NOT_SERVING too if the detector\n"
             "process dies. One log line per call on stderr. Exit 1 when the store cannot be\n"
             "opened or the address cannot be bound, 2 on bad usage.");
-  args.Option("db", "FILE", "the store (SQLite; created if missing)");
+  args.Option("db", "DB", "the store: SQLite file or postgresql:// URI (created if missing)");
+  args.Option("read-db", "DB", "a read-only replica of --db that queries read (default: --db)");
+  args.Option("refresh", "S", "seconds between polls of the store for others' changes",
+              absl::StrCat(defaults.refresh_s));
   args.Option("listen", "HOST:PORT", "address to listen on (port 0: any free port)",
               defaults.listen);
   args.Option("tls-cert", "PEM", "server certificate chain (enables TLS)");
@@ -82,13 +87,16 @@ absl::StatusOr<ServerOptions> GetServerOptions(const Args& args, const ServerOpt
   absl::StatusOr<int64_t> memory =
       args.GetInt("max-memory-mb", defaults.limits.max_memory_mb, 0, 1 << 30);
   absl::StatusOr<int64_t> threads = args.GetInt("max-threads", defaults.max_threads, 4, 4096);
+  absl::StatusOr<double> refresh = args.GetDouble("refresh", defaults.refresh_s, 0.01, 3600);
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   ISODEX_RETURN_IF_ERROR(AsUsageError(
       FirstError({upload_mb.status(), grace.status(), workers.status(), queue.status(),
                   max_call.status(), idle.status(), timeout.status(), memory.status(),
-                  threads.status(), sampling.status()})));
+                  threads.status(), sampling.status(), refresh.status()})));
   ServerOptions o;
   o.db_path = args.GetOr("db", "");
+  o.read_db_path = args.GetOr("read-db", "");
+  o.refresh_s = *refresh;
   o.listen = args.GetOr("listen", defaults.listen);
   o.tls_cert_file = args.GetOr("tls-cert", "");
   o.tls_key_file = args.GetOr("tls-key", "");

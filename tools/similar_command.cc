@@ -14,7 +14,7 @@
 #include "core/status_macros.h"
 #include "indexer/detect_file.h"
 #include "query/similar_search.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
@@ -149,11 +149,11 @@ absl::StatusOr<std::pair<SimilarQuery, SimilarOptions>> GetSimilarQuery(const Ar
 }
 
 // The store, read-only; errors name the database.
-absl::StatusOr<std::unique_ptr<SqliteStore>> OpenReadOnly(const std::string& db) {
-  SqliteStoreOptions so;
+absl::StatusOr<std::unique_ptr<PartStore>> OpenReadOnly(const std::string& db) {
+  OpenStoreOptions so;
   so.read_only = true;
   so.create = false;
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db, so);
+  absl::StatusOr<std::unique_ptr<PartStore>> store = OpenPartStore(db, so);
   if (!store.ok())
     return absl::Status(store.status().code(),
                         absl::StrCat(db, ": ", store.status().message()));
@@ -224,7 +224,7 @@ absl::Status RunSimilar(int argc, char** argv) {
   ISODEX_ASSIGN_OR_RETURN(auto settings, GetSimilarQuery(args));
   auto& [query, options] = settings;
   const std::string db = *args.Get("db");
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, OpenReadOnly(db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenReadOnly(db));
   PartRecord uploaded;
   if (by_file) {
     ISODEX_ASSIGN_OR_RETURN(uploaded, SampleQueryFile(args, *store));
@@ -262,7 +262,7 @@ absl::Status RunDuplicates(int argc, char** argv) {
   absl::StatusOr<double> cov = args.GetDouble("min-coverage", 0.98, 0.0, 1.0);
   if (!cov.ok()) return AsUsageError(cov.status());
   const std::string db = *args.Get("db");
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, OpenReadOnly(db));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenReadOnly(db));
   DuplicateOptions options;
   options.min_coverage = *cov;
   ISODEX_ASSIGN_OR_RETURN(const std::vector<DuplicateGroup> groups,

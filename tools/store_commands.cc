@@ -13,7 +13,7 @@
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
 #include "query/similar_search.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/commands.h"
@@ -23,6 +23,9 @@
 
 namespace isodex::cli {
 namespace {
+
+constexpr char kDbHelp[] =
+    "the database written by isodex index: a SQLite file or a postgresql:// URI";
 
 std::string UtcTime(int64_t unix_seconds) {
   const std::time_t t = static_cast<std::time_t>(unix_seconds);
@@ -43,19 +46,19 @@ std::optional<absl::Status> ParseStoreArgs(Args& args, int argc, char** argv,
     return UsageError(min_positional == 0   ? "takes no positional argument"
                       : max_positional == 1 ? "expects exactly one PART_ID"
                                             : "expects at least one PART_ID");
-  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db FILE is required");
+  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db DB is required");
   return std::nullopt;
 }
 
-absl::StatusOr<std::unique_ptr<SqliteStore>> OpenStore(const Args& args, bool read_only) {
-  SqliteStoreOptions options;
+absl::StatusOr<std::unique_ptr<PartStore>> OpenStore(const Args& args, bool read_only) {
+  OpenStoreOptions options;
   options.read_only = read_only;
   options.create = false;
-  return SqliteStore::Open(*args.Get("db"), options);
+  return OpenPartStore(*args.Get("db"), options);
 }
 
 // Every part of the store, in part id order (--failed: the failed ones).
-absl::StatusOr<std::vector<PartSummary>> ListAllParts(SqliteStore& store, bool failed_only) {
+absl::StatusOr<std::vector<PartSummary>> ListAllParts(PartStore& store, bool failed_only) {
   ListOptions list;
   list.page_size = kMaxPageSize;
   if (failed_only) list.status = PartStatus::kFailed;
@@ -116,14 +119,14 @@ std::string ShowSummary(const PartRecord& r) {
 }  // namespace
 
 absl::Status RunParts(int argc, char** argv) {
-  Args args("isodex parts", "isodex parts --db FILE [--failed] [--json]",
+  Args args("isodex parts", "isodex parts --db DB [--failed] [--json]",
             "Lists the parts of the database, in part id order: status, faces,\n"
             "symmetries and groups, or the reason a part failed.");
-  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Option("db", "DB", kDbHelp);
   args.Flag("failed", "only the parts that failed, with their reasons");
   args.Flag("json", "write isodex.parts/1 JSON to stdout");
   if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 0, 0)) return *done;
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store,
                           OpenStore(args, /*read_only=*/true));
   ISODEX_ASSIGN_OR_RETURN(const std::vector<PartSummary> parts,
                           ListAllParts(*store, args.Has("failed")));
@@ -138,15 +141,15 @@ absl::Status RunParts(int argc, char** argv) {
 }
 
 absl::Status RunShow(int argc, char** argv) {
-  Args args("isodex show", "isodex show PART_ID --db FILE [--json] [--no-timings]",
+  Args args("isodex show", "isodex show PART_ID --db DB [--json] [--no-timings]",
             "The stored detection of one part: a summary, or with --json the\n"
             "isodex.detect/1 JSON that `isodex detect --json` writes for its file.");
   args.Positional("PART_ID", "the part (see isodex parts)");
-  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Option("db", "DB", kDbHelp);
   args.Flag("json", "write isodex.detect/1 JSON to stdout");
   args.Flag("no-timings", "write every timing as 0 (as isodex detect --no-timings)");
   if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 1, 1)) return *done;
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store,
                           OpenStore(args, /*read_only=*/true));
   const std::string& id = args.positional()[0];
   ISODEX_ASSIGN_OR_RETURN(const PartRecord r, store->Get(id));
@@ -162,13 +165,13 @@ absl::Status RunShow(int argc, char** argv) {
 }
 
 absl::Status RunRm(int argc, char** argv) {
-  Args args("isodex rm", "isodex rm PART_ID... --db FILE",
+  Args args("isodex rm", "isodex rm PART_ID... --db DB",
             "Removes parts and everything stored with them.");
   args.Positional("PART_ID", "a part to remove (several may be given)");
-  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Option("db", "DB", kDbHelp);
   if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 1, SIZE_MAX))
     return *done;
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store,
                           OpenStore(args, /*read_only=*/false));
   // A part that cannot be removed is reported and the others still are.
   bool failed = false;
@@ -183,9 +186,11 @@ absl::Status RunRm(int argc, char** argv) {
   return failed ? ShownFailure() : absl::OkStatus();
 }
 
-// The bytes of the database file and its write-ahead log.
+// The bytes of the database file and its write-ahead log (0 for a
+// PostgreSQL database, whose files are the server's).
 int64_t StoreBytes(const std::string& db) {
   int64_t bytes = 0;
+  if (IsPostgresUri(db)) return 0;
   for (const std::string& path : {db, db + "-wal"}) {
     std::error_code ec;
     const auto size = std::filesystem::file_size(path, ec);
@@ -195,7 +200,7 @@ int64_t StoreBytes(const std::string& db) {
 }
 
 absl::Status RunCompact(int argc, char** argv) {
-  Args args("isodex compact", "isodex compact --db FILE",
+  Args args("isodex compact", "isodex compact --db DB",
             "Rewrites every indexed part of a database in the compact form that\n"
             "isodex index stores (docs/schema.md): its net thinned to what\n"
             "verification uses and its signatures quantised into one blob; then\n"
@@ -203,11 +208,11 @@ absl::Status RunCompact(int argc, char** argv) {
             "version 3, without detecting anything again (isodex index --reindex\n"
             "does the same by detecting every part again). Stop servers and\n"
             "indexers on the database first.");
-  args.Option("db", "FILE", "the database (written by isodex index)");
+  args.Option("db", "DB", kDbHelp);
   if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 0, 0)) return *done;
   const std::string db = *args.Get("db");
   const int64_t before = StoreBytes(db);
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store,
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store,
                           OpenStore(args, /*read_only=*/false));
   ISODEX_ASSIGN_OR_RETURN(const std::vector<PartSummary> parts,
                           ListAllParts(*store, /*failed_only=*/false));
@@ -221,12 +226,16 @@ absl::Status RunCompact(int argc, char** argv) {
     ISODEX_RETURN_IF_ERROR(store->Put(r));
     ++rewritten;
   }
-  ISODEX_RETURN_IF_ERROR(store->Vacuum());
+  ISODEX_RETURN_IF_ERROR(CompactStore(*store));
   store.reset();
   const int64_t after = StoreBytes(db);
-  std::cout << absl::StrFormat(
-      "compacted %d parts (%d net points -> %d): %.1f MB -> %.1f MB\n", rewritten,
-      points_before, points_after, before / 1e6, after / 1e6);
+  std::cout << absl::StrFormat("compacted %d parts (%d net points -> %d)", rewritten,
+                               points_before, points_after);
+  if (IsPostgresUri(db)) {
+    std::cout << ", vacuumed\n";
+  } else {
+    std::cout << absl::StrFormat(": %.1f MB -> %.1f MB\n", before / 1e6, after / 1e6);
+  }
   return absl::OkStatus();
 }
 
