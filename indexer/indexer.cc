@@ -7,7 +7,9 @@
 #include <chrono>
 #include <ctime>
 #include <map>
+#include <optional>
 #include <set>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -24,6 +26,18 @@ absl::Status CollisionError(const ModelJob& job) {
       job.path, " and ", absl::StrJoin(job.also_given_by, " and "),
       "; none is indexed (give them distinct ids, e.g. --part-id "
       "relative-path-with-extension, or a manifest)"));
+}
+
+// The id of a shared batch: a digest of its part ids and detector
+// version, so that indexers given the same folder or manifest (under any
+// paths) join the same batch.
+std::string BatchDigest(const std::vector<ModelJob>& jobs, const IndexOptions& options) {
+  std::vector<std::string> ids;
+  for (const ModelJob& job : jobs) ids.push_back(job.part_id);
+  std::sort(ids.begin(), ids.end());
+  std::string text = options.detector_version;
+  for (const std::string& id : ids) absl::StrAppend(&text, "\n", id);
+  return Sha256Hex(text);
 }
 
 using Clock = std::chrono::steady_clock;
@@ -57,12 +71,12 @@ class Batch {
                                  options_.retry_failed);
   }
 
-  void Skipped(const ModelJob& job) {
+  absl::Status Skipped(const ModelJob& job) {
     JobReport report;
     report.part_id = job.part_id;
     report.path = job.path;
     report.outcome = JobOutcome::kSkipped;
-    Report(report);
+    return Report(report);
   }
 
   // Stores the worker's record, or the failure. A record the store refuses
@@ -85,8 +99,7 @@ class Batch {
         report.faces = static_cast<int32_t>(r.model.faces.size());
         report.symmetries = static_cast<int32_t>(r.detection.symmetries.size());
         summary_.faces += report.faces;
-        Report(report);
-        return absl::OkStatus();
+        return Report(report);
       }
       if (!absl::IsInvalidArgument(put)) return put;
       result = absl::InvalidArgumentError(absl::StrCat("store refused the result: ", put.message()));
@@ -101,14 +114,31 @@ class Batch {
     report.outcome = JobOutcome::kFailed;
     report.reason = failed.error;
     summary_.failures.push_back({job.part_id, failed.error});
-    Report(report);
+    return Report(report);
+  }
+
+  // Also renews the shared batch's leases when due and refreshes its state.
+  absl::Status Tick(int32_t running) {
+    progress_.running = running;
+    progress_.elapsed_s = Seconds(start_, Clock::now());
+    if (options_.shared != nullptr) {
+      if (Seconds(last_beat_, Clock::now()) >= options_.shared->lease_s() / 3) {
+        ISODEX_RETURN_IF_ERROR(options_.shared->Heartbeat());
+        last_beat_ = Clock::now();
+      }
+      ISODEX_RETURN_IF_ERROR(Shared().status());
+    }
+    if (observer_) observer_->OnTick(progress_);
     return absl::OkStatus();
   }
 
-  void Tick(int32_t running) {
-    progress_.running = running;
-    progress_.elapsed_s = Seconds(start_, Clock::now());
-    if (observer_) observer_->OnTick(progress_);
+  // The shared batch's state, also copied into the progress.
+  absl::StatusOr<IndexBatchState> Shared() {
+    ISODEX_ASSIGN_OR_RETURN(IndexBatchState st, options_.shared->State());
+    progress_.total = st.total;
+    progress_.done = st.done;
+    progress_.indexers = std::max(st.indexers, 1);
+    return st;
   }
 
   void set_running(int32_t running) { progress_.running = running; }
@@ -138,7 +168,7 @@ class Batch {
     return s;
   }
 
-  void Report(const JobReport& report) {
+  absl::Status Report(const JobReport& report) {
     ++progress_.done;
     switch (report.outcome) {
       case JobOutcome::kIndexed:
@@ -152,13 +182,20 @@ class Batch {
         break;
     }
     progress_.elapsed_s = Seconds(start_, Clock::now());
+    if (options_.shared != nullptr) {
+      ISODEX_RETURN_IF_ERROR(
+          options_.shared->Finish(report.part_id, JobOutcomeName(report.outcome)).status());
+      ISODEX_RETURN_IF_ERROR(Shared().status());
+    }
     if (observer_) observer_->OnJob(report, progress_);
+    return absl::OkStatus();
   }
 
   PartStore& store_;
   const IndexOptions& options_;
   IndexObserver* observer_;
   Clock::time_point start_;
+  Clock::time_point last_beat_ = Clock::now();
   IndexProgress progress_;
   IndexSummary summary_;
 };
@@ -205,43 +242,83 @@ absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, Part
   const int32_t workers = options.workers > 0 ? options.workers : DefaultWorkerCount();
 
   // Largest files first: the long models start early and the batch ends
-  // with short ones on all workers.
+  // with short ones on all workers. A shared batch orders its claims the
+  // same way.
   std::vector<std::pair<int64_t, size_t>> order;
   for (size_t i = 0; i < jobs.size(); ++i) order.push_back({-FileSize(jobs[i].path), i});
   std::sort(order.begin(), order.end());
+  std::map<std::string, size_t> index_of;  // part id -> job
+  if (options.shared != nullptr) {
+    std::vector<IndexJobRow> rows;
+    for (const auto& [minus_size, i] : order) {
+      rows.push_back({jobs[i].part_id, -minus_size});
+      index_of[jobs[i].part_id] = i;
+    }
+    ISODEX_RETURN_IF_ERROR(options.shared->Join(BatchDigest(jobs, options), rows));
+  }
 
   Batch batch(static_cast<int64_t>(jobs.size()), store, options, observer);
   WorkerProcesses processes(work, options.limits);
   std::map<int64_t, std::string> sha_of_ticket;  // ticket = job index
   size_t next = 0;
+  std::vector<size_t> claimed;  // shared: claimed, not started yet
+  // The next job to start, or none: from the order, or claimed.
+  auto next_job = [&]() -> absl::StatusOr<std::optional<size_t>> {
+    if (options.shared == nullptr) {
+      if (next == order.size()) return std::optional<size_t>();
+      return std::optional<size_t>(order[next++].second);
+    }
+    if (claimed.empty()) {
+      ISODEX_ASSIGN_OR_RETURN(std::vector<std::string> ids,
+                              options.shared->Claim(workers - processes.running()));
+      for (const std::string& id : ids) {
+        auto it = index_of.find(id);
+        if (it == index_of.end())
+          return absl::InternalError(absl::StrCat("claimed job '", id, "' is not in the batch"));
+        claimed.push_back(it->second);
+      }
+      std::reverse(claimed.begin(), claimed.end());
+    }
+    if (claimed.empty()) return std::optional<size_t>();
+    const size_t i = claimed.back();
+    claimed.pop_back();
+    return std::optional<size_t>(i);
+  };
   while (true) {
-    while (processes.running() < workers && next < order.size()) {
-      const size_t index = order[next++].second;
-      const ModelJob& job = jobs[index];
+    while (processes.running() < workers) {
+      ISODEX_ASSIGN_OR_RETURN(const std::optional<size_t> index, next_job());
+      if (!index) break;
+      const ModelJob& job = jobs[*index];
       if (!job.also_given_by.empty()) {
         ISODEX_RETURN_IF_ERROR(batch.Store(job, "", CollisionError(job), 0.0));
         continue;
       }
       absl::StatusOr<std::string> sha = Sha256OfFile(job.path);
       if (!sha.ok()) {
-        if (absl::Status s = batch.Store(job, "", sha.status(), 0.0); !s.ok()) return s;
+        ISODEX_RETURN_IF_ERROR(batch.Store(job, "", sha.status(), 0.0));
         continue;
       }
-      absl::StatusOr<bool> unchanged = batch.Unchanged(job, *sha);
-      if (!unchanged.ok()) return unchanged.status();
-      if (*unchanged) {
-        batch.Skipped(job);
+      ISODEX_ASSIGN_OR_RETURN(const bool unchanged, batch.Unchanged(job, *sha));
+      if (unchanged) {
+        ISODEX_RETURN_IF_ERROR(batch.Skipped(job));
         continue;
       }
-      if (absl::Status s = processes.Start(static_cast<int64_t>(index), job.path); !s.ok())
-        return s;
-      sha_of_ticket[static_cast<int64_t>(index)] = *sha;
+      ISODEX_RETURN_IF_ERROR(processes.Start(static_cast<int64_t>(*index), job.path));
+      sha_of_ticket[static_cast<int64_t>(*index)] = *sha;
     }
-    if (processes.running() == 0) break;
+    if (processes.running() == 0) {
+      if (options.shared == nullptr) break;
+      // Nothing to claim now: done when no other process holds a job;
+      // else wait for them (or for a lease to expire).
+      ISODEX_ASSIGN_OR_RETURN(const IndexBatchState st, batch.Shared());
+      if (st.pending + st.running + st.expired == 0) break;
+    }
     batch.set_running(processes.running());
     std::vector<WorkerResult> ended = processes.Wait(200);
+    if (processes.running() == 0 && ended.empty())
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // polling the others
     if (ended.empty()) {
-      batch.Tick(processes.running());
+      ISODEX_RETURN_IF_ERROR(batch.Tick(processes.running()));
       continue;
     }
     batch.set_running(processes.running());
@@ -252,6 +329,8 @@ absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, Part
       sha_of_ticket.erase(sha);
       if (!s.ok()) return s;
     }
+    // Leases stay renewed while results come in back to back.
+    if (options.shared != nullptr) ISODEX_RETURN_IF_ERROR(batch.Tick(processes.running()));
   }
   return batch.Finish();
 }

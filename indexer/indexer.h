@@ -14,6 +14,7 @@
 #include "absl/status/statusor.h"
 #include "indexer/model_files.h"
 #include "indexer/worker_process.h"
+#include "storage/index_jobs.h"
 #include "storage/part_store.h"
 
 namespace isodex {
@@ -31,6 +32,13 @@ struct IndexOptions {
   // Stored with every part; a part stored with another value is stale.
   // Required (see DetectorConfig in indexer/model_work.h).
   std::string detector_version;
+  // The batch shared with other indexers (PostgreSQL stores): jobs are
+  // claimed from it instead of taken in order, each outcome marks its job
+  // done, leases are renewed every lease/3, and the call returns once the
+  // whole batch is done, by whichever process (it waits for jobs that
+  // others hold, and takes over those whose lease expires). Null: this
+  // process runs every job of `jobs`. Not owned.
+  IndexJobs* shared = nullptr;
 };
 
 enum class JobOutcome { kIndexed, kSkipped, kFailed };
@@ -55,6 +63,10 @@ struct IndexProgress {
   int64_t indexed = 0, skipped = 0, failed = 0;
   int32_t running = 0;    // workers in flight
   double elapsed_s = 0.0;  // since the batch started
+  // Shared batch (IndexOptions::shared): total and done count the jobs of
+  // every process, indexed/skipped/failed this process's; indexers is the
+  // number of processes holding jobs (0: not shared).
+  int32_t indexers = 0;
 };
 
 // Sees the batch go by (progress bars, logs). Called from the indexing
@@ -101,6 +113,9 @@ bool StoredResultIsCurrent(const PartSummary& stored, std::string_view sha256,
 // store's error when a skip check or a Put fails for another reason than
 // an invalid record (the batch stops there; the parts stored so far stay).
 // A record the store refuses as invalid is stored as failed instead.
+// With options.shared, also the job table's errors; a model is run only
+// once claimed, and is skipped by the same rule when another process
+// stored it first.
 absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, PartStore& store,
                                          const ModelWork& work, const IndexOptions& options,
                                          IndexObserver* observer = nullptr);

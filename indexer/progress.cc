@@ -12,7 +12,8 @@ namespace {
 // Models run (not skipped) per second so far; 0 before the first.
 double RunRate(const IndexProgress& p) {
   const int64_t run = p.indexed + p.failed;
-  return run > 0 && p.elapsed_s > 0 ? run / p.elapsed_s : 0.0;
+  // Shared batch: about as fast in every indexer as in this one.
+  return run > 0 && p.elapsed_s > 0 ? std::max(p.indexers, 1) * run / p.elapsed_s : 0.0;
 }
 
 }  // namespace
@@ -47,6 +48,7 @@ std::string FormatProgressBar(const IndexProgress& p, int width) {
   std::string eta = left == 0 ? "0s" : rate > 0 ? FormatDuration(left / rate) : "?";
   std::string tail = absl::StrFormat(" %d/%d  %.1f/min  ETA %s  failed %d", p.done, p.total,
                                      60.0 * rate, eta, p.failed);
+  if (p.indexers > 1) absl::StrAppend(&tail, absl::StrFormat("  %d indexers", p.indexers));
   const int bar = std::clamp(width - static_cast<int>(tail.size()) - 2, 0, 40);
   std::string out;
   if (bar >= 5) {

@@ -19,6 +19,7 @@ add_library(isodex_storage
   pg_schema.cc
   pg_store.cc
   open_store.cc
+  index_jobs.cc
   vector_index.cc
   stored_index.cc
 )

@@ -193,25 +193,28 @@ CREATE TABLE store_state (
 INSERT INTO store_state (id, changes) VALUES (1, 0);
 )sql";
 
-// Version 2: the shared work of distributed bulk indexing (index_jobs.h):
-// one row per file of a batch, claimed under a lease.
+// Version 2: the shared work of distributed bulk indexing
+// (storage/index_jobs.h): one row per part id of a batch, claimed with
+// FOR UPDATE SKIP LOCKED under a lease that its indexer renews.
 constexpr std::string_view kPgSchemaV2 = R"sql(
 CREATE TABLE index_batches (
   batch TEXT COLLATE "C" PRIMARY KEY,
+  jobs BIGINT NOT NULL,
   created_at TIMESTAMPTZ NOT NULL DEFAULT now()
 );
 
 CREATE TABLE index_jobs (
   batch TEXT COLLATE "C" NOT NULL REFERENCES index_batches (batch) ON DELETE CASCADE,
-  path TEXT COLLATE "C" NOT NULL,
+  part_id TEXT COLLATE "C" NOT NULL,
+  size_hint BIGINT NOT NULL,
   state TEXT NOT NULL CHECK (state IN ('pending', 'running', 'done')),
   owner TEXT NOT NULL DEFAULT '',
   lease_until TIMESTAMPTZ,
   attempts BIGINT NOT NULL DEFAULT 0,
   outcome TEXT NOT NULL DEFAULT '',
-  PRIMARY KEY (batch, path)
+  PRIMARY KEY (batch, part_id)
 );
-CREATE INDEX index_jobs_by_state ON index_jobs (batch, state, lease_until);
+CREATE INDEX index_jobs_to_claim ON index_jobs (batch, state, size_hint DESC, part_id);
 )sql";
 
 struct PgMigration {

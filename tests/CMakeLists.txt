@@ -94,6 +94,15 @@ isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc
 isodex_test(command_status_test SOURCES command_status_test.cc LIBS isodex_cli)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
+# Several indexers on one PostgreSQL store (needs the test cluster).
+add_executable(distributed_index_test distributed_index_test.cc)
+target_link_libraries(distributed_index_test PRIVATE isodex_eval_models isodex_test_store
+  isodex_test_util GTest::gtest GTest::gtest_main)
+target_compile_definitions(distributed_index_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(distributed_index_test isodex)
+gtest_discover_tests(distributed_index_test DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED pg_cluster)
 
 # --- query ---
 isodex_test(similar_test SOURCES similar_test.cc

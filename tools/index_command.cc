@@ -13,6 +13,7 @@
 #include "indexer/model_files.h"
 #include "indexer/model_work.h"
 #include "indexer/progress.h"
+#include "storage/index_jobs.h"
 #include "storage/open_store.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
@@ -30,12 +31,12 @@ int TerminalWidth(int fd) {
 
 Args IndexArgs(const WorkerLimits& limits) {
   Args args("isodex index",
-            "isodex index PATH... --db FILE [-j N]\n"
+            "isodex index PATH... --db DB [-j N] [--lease S]\n"
             "       [--part-id relative-path|relative-path-with-extension|stem|MANIFEST.csv]\n"
             "       [--reindex] [--retry-failed] [--timeout-per-model S] [--max-memory-mb M]",
             "Detects the symmetries of every model file (.step/.stp, .iges/.igs, .brep/.brp)\n"
-            "under the PATHs (walked recursively) and stores them in the database FILE\n"
-            "(created if missing). Each model runs in its own worker process under a time\n"
+            "under the PATHs (walked recursively) and stores them in the database DB: a\n"
+            "SQLite file or a postgresql:// URI (created if missing). Each model runs in its own worker process under a time\n"
             "and memory limit: one that fails, crashes or hangs is stored as failed with\n"
             "its reason. A file already stored with the same content (sha256) and detector\n"
             "version is skipped, so a rerun after an interruption finishes the job. Each\n"
@@ -45,11 +46,18 @@ Args IndexArgs(const WorkerLimits& limits) {
             "PATH is given. Files that give the same part id (a.stp and a.igs) are a\n"
             "collision: the id is stored as failed naming every file, and the batch goes on\n"
             "(--part-id relative-path-with-extension keeps them apart).\n"
+            "On PostgreSQL any number of indexers, on any machines, given the same folder or\n"
+            "manifest (under their own paths) share the batch: each claims jobs from the\n"
+            "database's job table under a lease it renews; a killed indexer's jobs are run\n"
+            "again once its lease (--lease) expires, and each returns when the whole batch\n"
+            "is done. Progress counts the whole batch.\n"
             "Shows a progress bar on a terminal, one line per model otherwise, then a\n"
             "summary. Exit 0 when the batch ran (failed models included), 1 when it could\n"
             "not (database errors), 2 on bad usage.");
   args.Positional("PATH", "a directory (walked recursively) or a model file");
-  args.Option("db", "FILE", "the database to index into (SQLite; created if missing)");
+  args.Option("db", "DB", "the database: SQLite file or postgresql:// URI (created if missing)");
+  args.Option("lease", "S",
+              "PostgreSQL: seconds a claimed job stays claimed without a heartbeat", "30");
   args.Option("j", "N", "models indexed at once, each in its own process",
               absl::StrCat("the number of cores, ", DefaultWorkerCount()));
   args.Option("part-id", "MODE",
@@ -101,7 +109,7 @@ std::optional<PartIdMode> PartIdModeNamed(const std::string& name) {
 
 // The models to index: the manifest's rows, or the files under the PATHs
 // (warnings about skipped files on stderr).
-absl::StatusOr<std::vector<ModelJob>> IndexJobs(const Args& args) {
+absl::StatusOr<std::vector<ModelJob>> ModelJobs(const Args& args) {
   const std::string mode = args.GetOr("part-id", "relative-path");
   absl::StatusOr<std::vector<ModelJob>> jobs;
   std::vector<std::string> warnings;
@@ -122,6 +130,13 @@ absl::StatusOr<std::vector<ModelJob>> IndexJobs(const Args& args) {
   return jobs;
 }
 
+// host:pid, this process in the job table.
+std::string IndexerName() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  return absl::StrCat(host[0] ? host : "host", ":", ::getpid());
+}
+
 }  // namespace
 
 absl::Status RunIndex(int argc, char** argv) {
@@ -129,17 +144,26 @@ absl::Status RunIndex(int argc, char** argv) {
   Args args = IndexArgs(limits);
   if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
   const std::optional<std::string> db = args.Get("db");
-  if (!db || db->empty()) return UsageError("--db FILE is required");
-  ISODEX_ASSIGN_OR_RETURN(const IndexSettings settings, GetIndexSettings(args, limits));
-  ISODEX_ASSIGN_OR_RETURN(const std::vector<ModelJob> jobs, IndexJobs(args));
+  if (!db || db->empty()) return UsageError("--db DB is required");
+  ISODEX_ASSIGN_OR_RETURN(IndexSettings settings, GetIndexSettings(args, limits));
+  absl::StatusOr<double> lease = args.GetDouble("lease", 30, 0.1, 86400);
+  ISODEX_RETURN_IF_ERROR(AsUsageError(lease.status()));
+  ISODEX_ASSIGN_OR_RETURN(const std::vector<ModelJob> jobs, ModelJobs(args));
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(*db));
+  std::unique_ptr<IndexJobs> shared;
+  if (IsPostgresUri(*db)) {
+    ISODEX_ASSIGN_OR_RETURN(shared, IndexJobs::Open(*db, IndexerName(), *lease));
+    settings.index.shared = shared.get();
+  }
   // The same detection options as `isodex detect` with these sampling options.
   DetectOptions detect;
   detect.seed = settings.sampling.seed;
 
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
-  std::fprintf(stderr, "isodex index: %zu models, %d workers, into %s\n", jobs.size(),
-               settings.index.workers, db->c_str());
+  std::fprintf(stderr, "isodex index: %zu models, %d workers, into %s%s\n", jobs.size(),
+               settings.index.workers, StoreDisplayName(*db).c_str(),
+               shared ? absl::StrCat(" (shared batch, indexer ", shared->owner(), ")").c_str()
+                      : "");
   ProgressPrinter progress(stderr, terminal, terminal ? TerminalWidth(STDERR_FILENO) : 80);
   absl::StatusOr<IndexSummary> summary = IndexModels(
       jobs, *store, DetectionWork(settings.sampling, detect), settings.index, &progress);

@@ -24,6 +24,16 @@ absl::StatusOr<int64_t> PgExec(const std::string& uri, const std::string& sql) {
   return (*conn)->Changes();
 }
 
+absl::StatusOr<int64_t> PgQueryInt(const std::string& uri, const std::string& sql) {
+  absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(uri);
+  if (!conn.ok()) return conn.status();
+  PgStatement stmt(conn->get(), sql);
+  absl::StatusOr<bool> row = stmt.Step();
+  if (!row.ok()) return row.status();
+  if (!*row) return absl::NotFoundError("no row: " + sql);
+  return stmt.ColumnInt(0);
+}
+
 }  // namespace
 
 std::string BackendName(StoreBackend backend) {
@@ -76,6 +86,18 @@ absl::StatusOr<int64_t> ScratchStore::Exec(const std::string& sql) {
   if (!db.ok()) return db.status();
   if (absl::Status s = db->Exec(sql); !s.ok()) return s;
   return db->Changes();
+}
+
+}  // namespace isodex::testing
+
+namespace isodex::testing {
+
+absl::StatusOr<int64_t> ScratchStore::QueryInt(const std::string& sql) {
+  if (!status_.ok()) return status_;
+  if (backend_ == StoreBackend::kPostgres) return PgQueryInt(db_, sql);
+  absl::StatusOr<Database> db = Database::Open(db_, SQLITE_OPEN_READONLY);
+  if (!db.ok()) return db.status();
+  return db->QueryInt(sql);
 }
 
 }  // namespace isodex::testing

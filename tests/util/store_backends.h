@@ -42,6 +42,8 @@ class ScratchStore {
   // Runs `sql` on the store directly (a test's edit; SQLite syntax, whose
   // X'..' blob literals become bytea on PostgreSQL); the rows changed.
   absl::StatusOr<int64_t> Exec(const std::string& sql);
+  // The integer in the first column of the first row of `sql`.
+  absl::StatusOr<int64_t> QueryInt(const std::string& sql);
 
  private:
   StoreBackend backend_;
