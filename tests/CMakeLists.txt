@@ -165,6 +165,15 @@ add_test(NAME grpc_python_client
           --proto-dir ${ISODEX_PROTO_DIR} --grpc-proto-dir ${ISODEX_GRPC_PROTO_DIR}
           --out ${PROJECT_BINARY_DIR}/grpc-python)
 set_tests_properties(grpc_python_client PROPERTIES FIXTURES_REQUIRED grpc_store)
+# The same client against `isodex serve` on a PostgreSQL store.
+add_test(NAME grpc_python_client_postgres
+  COMMAND ${ISODEX_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/grpc_client_test.py
+          --isodex $<TARGET_FILE:isodex> --fixture ${PROJECT_BINARY_DIR}/grpc-fixture
+          --proto-dir ${ISODEX_PROTO_DIR} --grpc-proto-dir ${ISODEX_GRPC_PROTO_DIR}
+          --out ${PROJECT_BINARY_DIR}/grpc-python-postgres
+          --pg-uri-file ${PROJECT_BINARY_DIR}/pgtest/uri)
+set_tests_properties(grpc_python_client_postgres PROPERTIES
+  FIXTURES_REQUIRED "grpc_store;pg_cluster")
 
 # --- eval: symmetry labels (issue 14) ---
 isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc

@@ -3,10 +3,12 @@
 python3-grpcio and python3-protobuf, with stubs generated at test time from
 proto/isodex/v1/isodex.proto (protoc + grpc_python_plugin) into the build
 tree. Starts `isodex serve` on a copy of the fixture store and calls every
-RPC, the health service and server reflection.
+RPC, the health service and server reflection. With --pg-uri-file, the
+server's store is a fresh schema of the test PostgreSQL cluster instead,
+filled by `isodex index` from the fixture's models.
 
 Usage: grpc_client_test.py --isodex BIN --fixture DIR --proto-dir DIR
-                           --grpc-proto-dir DIR --out DIR
+                           --grpc-proto-dir DIR --out DIR [--pg-uri-file FILE]
 """
 import argparse
 import json
@@ -84,6 +86,38 @@ class Server:
         return self.proc.wait(timeout=30)
 
 
+def sqlite_store():
+    """The server's own store: a copy of the fixture's, made the
+    CLI-independent way (sqlite's backup through Python's sqlite3 module)."""
+    import sqlite3
+    db = os.path.join(ARGS.out, "store.db")
+    for suffix in ("", "-wal", "-shm"):
+        if os.path.exists(db + suffix):
+            os.remove(db + suffix)
+    src = sqlite3.connect("file:" + os.path.join(ARGS.fixture, "store.db") + "?mode=ro",
+                          uri=True)
+    dst = sqlite3.connect(db)
+    src.backup(dst)
+    dst.close()
+    src.close()
+    return db
+
+
+def pg_store():
+    """A fresh schema of the test cluster holding the fixture's models,
+    indexed as the fixture store was (tests/grpc_store.sh)."""
+    with open(ARGS.pg_uri_file) as f:
+        base = f.read().strip()
+    schema = "py_%d" % os.getpid()
+    subprocess.run(["psql", "-q", base, "-c", "DROP SCHEMA IF EXISTS %s CASCADE" % schema,
+                    "-c", "CREATE SCHEMA %s" % schema], check=True)
+    db = base + "&options=-csearch_path%3D" + schema
+    subprocess.run([ARGS.isodex, "index", os.path.join(ARGS.fixture, "models"), "--db", db,
+                    "-j", "2"] + FAST, check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    return db
+
+
 class PythonClientTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -95,20 +129,11 @@ class PythonClientTest(unittest.TestCase):
         cls.pb = isodex_pb2
         cls.health_pb2 = health_pb2
         cls.reflection_pb2 = reflection_pb2
-        cls.db = os.path.join(ARGS.out, "store.db")
-        # The server's own store: a copy made by the CLI-independent way
-        # (sqlite's backup through Python's sqlite3 module).
-        import sqlite3
-        for suffix in ("", "-wal", "-shm"):
-            if os.path.exists(cls.db + suffix):
-                os.remove(cls.db + suffix)
-        src = sqlite3.connect("file:" + os.path.join(ARGS.fixture, "store.db") + "?mode=ro",
-                              uri=True)
-        dst = sqlite3.connect(cls.db)
-        src.backup(dst)
-        dst.close()
-        src.close()
-        cls.server = Server(cls.db, ARGS.out)
+        if ARGS.pg_uri_file:
+            cls.db = pg_store()
+        else:
+            cls.db = sqlite_store()
+        cls.server = Server(cls.db, ARGS.out, extra=["--refresh", "0.2"])
         cls.channel = grpc.insecure_channel("127.0.0.1:%d" % cls.server.port)
         cls.stub = isodex_pb2_grpc.IsodexStub(cls.channel)
         cls.health = health_pb2_grpc.HealthStub(cls.channel)
@@ -241,13 +266,73 @@ class PythonClientTest(unittest.TestCase):
             self.assertEqual(e.exception.code(), code, e.exception.details())
             self.assertIn(text, e.exception.details())
 
+    def test_other_writers_part_is_ranked_within_the_refresh_bound(self):
+        # Another process (an indexer) stores a copy of freeform-c4; the
+        # server polls the store every --refresh 0.2 s and rebuilds its
+        # snapshot: the copy is ranked within the refresh plus one rebuild.
+        pb = self.pb
+        late = os.path.join(ARGS.out, "late")
+        shutil.rmtree(late, ignore_errors=True)
+        os.makedirs(late)
+        shutil.copy(os.path.join(ARGS.fixture, "models", "freeform-c4.brep"),
+                    os.path.join(late, "freeform-c4-late.brep"))
+        self.cli("index", late, "--db", self.db, "-j", "1", *FAST)
+        def ranked():
+            sim = self.stub.FindSimilarParts(
+                pb.FindSimilarPartsRequest(part_id="freeform-c4", top_k=5), timeout=60)
+            return "freeform-c4-late" in [r.part_id for r in sim.results]
+        start = time.monotonic()
+        self.assertTrue(wait_until(ranked, timeout_s=60, poll_s=0.05),
+                        "the other writer's part was not ranked within 60 s")
+        print("ranked %.2f s after the indexer ended" % (time.monotonic() - start),
+              file=sys.stderr)
+        self.stub.DeletePart(pb.DeletePartRequest(part_id="freeform-c4-late"), timeout=10)
+
+
+# Several servers on one store (issue 17): run on PostgreSQL. On a SQLite
+# file this currently fails after another process has written the file
+# while the server ran (the server's reads then end in SQLITE_IOERR_SHORT_READ,
+# code 522; the same with the build before PostgreSQL support), so the
+# SQLite run leaves it out until that is fixed.
+def second_server_ranks_the_first_ones_upload(self):
+    # Two servers share one store: an upload to this one is ranked by
+    # the other within its refresh plus one rebuild.
+    import grpc
+    from isodex.v1 import isodex_pb2_grpc
+    pb = self.pb
+    out = os.path.join(ARGS.out, "second")
+    os.makedirs(out, exist_ok=True)
+    second = Server(self.db, out, extra=["--refresh", "0.2"])
+    channel = grpc.insecure_channel("127.0.0.1:%d" % second.port)
+    try:
+        other = isodex_pb2_grpc.IsodexStub(channel)
+        with open(os.path.join(ARGS.fixture, "models", "freeform-c4.brep"), "rb") as f:
+            data = f.read()
+        r = self.stub.IndexPart(iter([pb.IndexPartChunk(
+            part_id="py/uploaded-c4", format=pb.MODEL_FORMAT_BREP, data=data)]), timeout=120)
+        self.assertEqual(r.outcome, pb.INDEX_OUTCOME_INDEXED)
+        def ranked():
+            sim = other.FindSimilarParts(
+                pb.FindSimilarPartsRequest(part_id="freeform-c4", top_k=5), timeout=60)
+            return "py/uploaded-c4" in [x.part_id for x in sim.results]
+        self.assertTrue(wait_until(ranked, timeout_s=60, poll_s=0.05),
+                        "the second server did not rank the upload within 60 s")
+        self.stub.DeletePart(pb.DeletePartRequest(part_id="py/uploaded-c4"), timeout=10)
+    finally:
+        channel.close()
+        self.assertEqual(second.stop(), 0)
+
 
 def main():
     global ARGS
     p = argparse.ArgumentParser()
     for name in ("--isodex", "--fixture", "--proto-dir", "--grpc-proto-dir", "--out"):
         p.add_argument(name, required=True)
+    p.add_argument("--pg-uri-file", default="")
     ARGS, rest = p.parse_known_args()
+    if ARGS.pg_uri_file:
+        PythonClientTest.test_second_server_on_the_store_ranks_the_first_ones_upload = \
+            second_server_ranks_the_first_ones_upload
     os.makedirs(ARGS.out, exist_ok=True)
     generate_stubs(ARGS.out)
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
