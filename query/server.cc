@@ -511,15 +511,27 @@ class IsodexService final : public v1::Isodex::Service {
   // The stored record of `part_id` when it is current for content `sha`
   // (the bulk indexer's rule; a failed result is retried: the upload may
   // be the cure); nullopt when the upload must be detected.
+  // With a replica (--read-db) the primary is asked: the replica may not
+  // have replayed the last upload yet.
   absl::StatusOr<std::optional<PartRecord>> CurrentRecord(const std::string& part_id,
                                                           const std::string& sha) {
+    if (!options_.read_db_path.empty()) {
+      std::lock_guard<std::mutex> lock(writer_mutex_);
+      return CurrentRecordIn(*writer_, part_id, sha);
+    }
     ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
-    absl::StatusOr<PartSummary> stored = store->GetSummary(part_id);
+    return CurrentRecordIn(*store, part_id, sha);
+  }
+
+  absl::StatusOr<std::optional<PartRecord>> CurrentRecordIn(PartStore& store,
+                                                            const std::string& part_id,
+                                                            const std::string& sha) {
+    absl::StatusOr<PartSummary> stored = store.GetSummary(part_id);
     if (absl::IsNotFound(stored.status())) return std::nullopt;
     if (!stored.ok()) return stored.status();
     if (!StoredResultIsCurrent(*stored, sha, options_.detector_version, /*retry_failed=*/true))
       return std::nullopt;
-    ISODEX_ASSIGN_OR_RETURN(PartRecord record, store->Get(part_id));
+    ISODEX_ASSIGN_OR_RETURN(PartRecord record, store.Get(part_id));
     return std::optional<PartRecord>(std::move(record));
   }
 

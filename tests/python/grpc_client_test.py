@@ -112,6 +112,9 @@ def pg_store():
     subprocess.run(["psql", "-q", base, "-c", "DROP SCHEMA IF EXISTS %s CASCADE" % schema,
                     "-c", "CREATE SCHEMA %s" % schema], check=True)
     db = base + "&options=-csearch_path%3D" + schema
+    replica_file = os.path.join(os.path.dirname(ARGS.pg_uri_file), "replica_uri")
+    with open(replica_file) as f:
+        PythonClientTest.replica_db = f.read().strip() + "&options=-csearch_path%3D" + schema
     subprocess.run([ARGS.isodex, "index", os.path.join(ARGS.fixture, "models"), "--db", db,
                     "-j", "2"] + FAST, check=True, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL)
@@ -323,6 +326,47 @@ def second_server_ranks_the_first_ones_upload(self):
         self.assertEqual(second.stop(), 0)
 
 
+# A server reading a hot standby (--read-db) and writing the primary.
+def replica_serves_the_queries_and_uploads_go_to_the_primary(self):
+    import grpc
+    from isodex.v1 import isodex_pb2_grpc
+    pb = self.pb
+    out = os.path.join(ARGS.out, "replica")
+    os.makedirs(out, exist_ok=True)
+    server = Server(self.db, out, extra=["--read-db", self.replica_db, "--refresh", "0.2"])
+    channel = grpc.insecure_channel("127.0.0.1:%d" % server.port)
+    try:
+        stub = isodex_pb2_grpc.IsodexStub(channel)
+        with open(os.path.join(ARGS.fixture, "models", "freeform-c4.brep"), "rb") as f:
+            data = f.read()
+        def upload():
+            return stub.IndexPart(iter([pb.IndexPartChunk(
+                part_id="py/replicated-c4", format=pb.MODEL_FORMAT_BREP, data=data)]),
+                timeout=120)
+        self.assertEqual(upload().outcome, pb.INDEX_OUTCOME_INDEXED)
+        # Unchanged at once: the skip rule asks the primary.
+        self.assertEqual(upload().outcome, pb.INDEX_OUTCOME_UNCHANGED)
+        def found():
+            try:
+                stub.GetPart(pb.GetPartRequest(part_id="py/replicated-c4"), timeout=10)
+                return True
+            except grpc.RpcError as e:
+                self.assertEqual(e.code(), grpc.StatusCode.NOT_FOUND, e.details())
+                return False
+        self.assertTrue(wait_until(found, timeout_s=60, poll_s=0.05), "never replicated")
+        def ranked():
+            sim = stub.FindSimilarParts(
+                pb.FindSimilarPartsRequest(part_id="freeform-c4", top_k=5), timeout=60)
+            return "py/replicated-c4" in [x.part_id for x in sim.results]
+        self.assertTrue(wait_until(ranked, timeout_s=60, poll_s=0.05), "never ranked")
+        stub.DeletePart(pb.DeletePartRequest(part_id="py/replicated-c4"), timeout=10)
+        self.assertTrue(wait_until(lambda: not found(), timeout_s=60, poll_s=0.05),
+                        "the deletion never reached the replica")
+    finally:
+        channel.close()
+        self.assertEqual(server.stop(), 0)
+
+
 def main():
     global ARGS
     p = argparse.ArgumentParser()
@@ -333,6 +377,8 @@ def main():
     if ARGS.pg_uri_file:
         PythonClientTest.test_second_server_on_the_store_ranks_the_first_ones_upload = \
             second_server_ranks_the_first_ones_upload
+        PythonClientTest.test_replica_serves_the_queries_and_uploads_go_to_the_primary = \
+            replica_serves_the_queries_and_uploads_go_to_the_primary
     os.makedirs(ARGS.out, exist_ok=True)
     generate_stubs(ARGS.out)
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
