@@ -200,6 +200,91 @@ class Batch {
   IndexSummary summary_;
 };
 
+absl::Status CheckIndexArguments(const std::vector<ModelJob>& jobs, const IndexOptions& options) {
+  if (options.workers < 0) return absl::InvalidArgumentError("workers must be >= 0");
+  if (options.detector_version.empty())
+    return absl::InvalidArgumentError("detector_version must not be empty");
+  if (options.limits.timeout_s < 0 || options.limits.max_memory_mb < 0)
+    return absl::InvalidArgumentError("limits must be >= 0");
+  std::set<std::string> ids;
+  for (const ModelJob& job : jobs) {
+    if (job.part_id.empty()) return absl::InvalidArgumentError("empty part id for " + job.path);
+    if (!ids.insert(job.part_id).second)
+      return absl::InvalidArgumentError(absl::StrCat("part id '", job.part_id, "' given twice"));
+  }
+  return absl::OkStatus();
+}
+
+// The jobs in the order this process starts them: largest files first (the
+// long models start early and the batch ends with short ones on all
+// workers), or as claimed from the shared batch, which orders its claims
+// the same way.
+class JobSource {
+ public:
+  JobSource(const std::vector<ModelJob>& jobs, IndexJobs* shared) : shared_(shared) {
+    for (size_t i = 0; i < jobs.size(); ++i) order_.push_back({-FileSize(jobs[i].path), i});
+    std::sort(order_.begin(), order_.end());
+    if (shared_ == nullptr) return;
+    for (const auto& [minus_size, i] : order_) {
+      rows_.push_back({jobs[i].part_id, -minus_size});
+      index_of_[jobs[i].part_id] = i;
+    }
+  }
+
+  // The shared batch's rows (IndexJobs::Join).
+  const std::vector<IndexJobRow>& rows() const { return rows_; }
+
+  // The next job to start, nullopt when there is none now; claims up to
+  // `free_workers` jobs at a time from a shared batch.
+  absl::StatusOr<std::optional<size_t>> Next(int32_t free_workers) {
+    if (shared_ == nullptr) {
+      if (next_ == order_.size()) return std::optional<size_t>();
+      return std::optional<size_t>(order_[next_++].second);
+    }
+    if (claimed_.empty()) {
+      ISODEX_ASSIGN_OR_RETURN(std::vector<std::string> ids, shared_->Claim(free_workers));
+      for (auto id = ids.rbegin(); id != ids.rend(); ++id) {
+        auto it = index_of_.find(*id);
+        if (it == index_of_.end())
+          return absl::InternalError(absl::StrCat("claimed job '", *id, "' is not in the batch"));
+        claimed_.push_back(it->second);
+      }
+    }
+    if (claimed_.empty()) return std::optional<size_t>();
+    const size_t i = claimed_.back();
+    claimed_.pop_back();
+    return std::optional<size_t>(i);
+  }
+
+ private:
+  IndexJobs* shared_;
+  std::vector<std::pair<int64_t, size_t>> order_;  // (-file size, job)
+  size_t next_ = 0;
+  std::vector<IndexJobRow> rows_;
+  std::map<std::string, size_t> index_of_;  // part id -> job
+  std::vector<size_t> claimed_;             // claimed, not started; next at the back
+};
+
+// Settles a job that needs no worker (a collision, a file that cannot be
+// hashed, an unchanged file) and returns nullopt; else the file's sha256.
+absl::StatusOr<std::optional<std::string>> SettleOrHash(const ModelJob& job, Batch& batch) {
+  if (!job.also_given_by.empty()) {
+    ISODEX_RETURN_IF_ERROR(batch.Store(job, "", CollisionError(job), 0.0));
+    return std::optional<std::string>();
+  }
+  absl::StatusOr<std::string> sha = Sha256OfFile(job.path);
+  if (!sha.ok()) {
+    ISODEX_RETURN_IF_ERROR(batch.Store(job, "", sha.status(), 0.0));
+    return std::optional<std::string>();
+  }
+  ISODEX_ASSIGN_OR_RETURN(const bool unchanged, batch.Unchanged(job, *sha));
+  if (unchanged) {
+    ISODEX_RETURN_IF_ERROR(batch.Skipped(job));
+    return std::optional<std::string>();
+  }
+  return std::optional<std::string>(*std::move(sha));
+}
+
 }  // namespace
 
 std::string_view JobOutcomeName(JobOutcome outcome) {
@@ -228,83 +313,24 @@ int32_t DefaultWorkerCount() {
 absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, PartStore& store,
                                          const ModelWork& work, const IndexOptions& options,
                                          IndexObserver* observer) {
-  if (options.workers < 0) return absl::InvalidArgumentError("workers must be >= 0");
-  if (options.detector_version.empty())
-    return absl::InvalidArgumentError("detector_version must not be empty");
-  if (options.limits.timeout_s < 0 || options.limits.max_memory_mb < 0)
-    return absl::InvalidArgumentError("limits must be >= 0");
-  std::set<std::string> ids;
-  for (const ModelJob& job : jobs) {
-    if (job.part_id.empty()) return absl::InvalidArgumentError("empty part id for " + job.path);
-    if (!ids.insert(job.part_id).second)
-      return absl::InvalidArgumentError(absl::StrCat("part id '", job.part_id, "' given twice"));
-  }
+  ISODEX_RETURN_IF_ERROR(CheckIndexArguments(jobs, options));
   const int32_t workers = options.workers > 0 ? options.workers : DefaultWorkerCount();
-
-  // Largest files first: the long models start early and the batch ends
-  // with short ones on all workers. A shared batch orders its claims the
-  // same way.
-  std::vector<std::pair<int64_t, size_t>> order;
-  for (size_t i = 0; i < jobs.size(); ++i) order.push_back({-FileSize(jobs[i].path), i});
-  std::sort(order.begin(), order.end());
-  std::map<std::string, size_t> index_of;  // part id -> job
-  if (options.shared != nullptr) {
-    std::vector<IndexJobRow> rows;
-    for (const auto& [minus_size, i] : order) {
-      rows.push_back({jobs[i].part_id, -minus_size});
-      index_of[jobs[i].part_id] = i;
-    }
-    ISODEX_RETURN_IF_ERROR(options.shared->Join(BatchDigest(jobs, options), rows));
-  }
-
+  JobSource source(jobs, options.shared);
+  if (options.shared != nullptr)
+    ISODEX_RETURN_IF_ERROR(options.shared->Join(BatchDigest(jobs, options), source.rows()));
   Batch batch(static_cast<int64_t>(jobs.size()), store, options, observer);
   WorkerProcesses processes(work, options.limits);
   std::map<int64_t, std::string> sha_of_ticket;  // ticket = job index
-  size_t next = 0;
-  std::vector<size_t> claimed;  // shared: claimed, not started yet
-  // The next job to start, or none: from the order, or claimed.
-  auto next_job = [&]() -> absl::StatusOr<std::optional<size_t>> {
-    if (options.shared == nullptr) {
-      if (next == order.size()) return std::optional<size_t>();
-      return std::optional<size_t>(order[next++].second);
-    }
-    if (claimed.empty()) {
-      ISODEX_ASSIGN_OR_RETURN(std::vector<std::string> ids,
-                              options.shared->Claim(workers - processes.running()));
-      for (const std::string& id : ids) {
-        auto it = index_of.find(id);
-        if (it == index_of.end())
-          return absl::InternalError(absl::StrCat("claimed job '", id, "' is not in the batch"));
-        claimed.push_back(it->second);
-      }
-      std::reverse(claimed.begin(), claimed.end());
-    }
-    if (claimed.empty()) return std::optional<size_t>();
-    const size_t i = claimed.back();
-    claimed.pop_back();
-    return std::optional<size_t>(i);
-  };
   while (true) {
     while (processes.running() < workers) {
-      ISODEX_ASSIGN_OR_RETURN(const std::optional<size_t> index, next_job());
+      ISODEX_ASSIGN_OR_RETURN(const std::optional<size_t> index,
+                              source.Next(workers - processes.running()));
       if (!index) break;
-      const ModelJob& job = jobs[*index];
-      if (!job.also_given_by.empty()) {
-        ISODEX_RETURN_IF_ERROR(batch.Store(job, "", CollisionError(job), 0.0));
-        continue;
-      }
-      absl::StatusOr<std::string> sha = Sha256OfFile(job.path);
-      if (!sha.ok()) {
-        ISODEX_RETURN_IF_ERROR(batch.Store(job, "", sha.status(), 0.0));
-        continue;
-      }
-      ISODEX_ASSIGN_OR_RETURN(const bool unchanged, batch.Unchanged(job, *sha));
-      if (unchanged) {
-        ISODEX_RETURN_IF_ERROR(batch.Skipped(job));
-        continue;
-      }
-      ISODEX_RETURN_IF_ERROR(processes.Start(static_cast<int64_t>(*index), job.path));
-      sha_of_ticket[static_cast<int64_t>(*index)] = *sha;
+      ISODEX_ASSIGN_OR_RETURN(std::optional<std::string> sha,
+                              SettleOrHash(jobs[*index], batch));
+      if (!sha) continue;
+      ISODEX_RETURN_IF_ERROR(processes.Start(static_cast<int64_t>(*index), jobs[*index].path));
+      sha_of_ticket[static_cast<int64_t>(*index)] = *std::move(sha);
     }
     if (processes.running() == 0) {
       if (options.shared == nullptr) break;
@@ -317,20 +343,16 @@ absl::StatusOr<IndexSummary> IndexModels(const std::vector<ModelJob>& jobs, Part
     std::vector<WorkerResult> ended = processes.Wait(200);
     if (processes.running() == 0 && ended.empty())
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // polling the others
-    if (ended.empty()) {
-      ISODEX_RETURN_IF_ERROR(batch.Tick(processes.running()));
-      continue;
-    }
     batch.set_running(processes.running());
     for (WorkerResult& r : ended) {
-      const ModelJob& job = jobs[static_cast<size_t>(r.ticket)];
       auto sha = sha_of_ticket.find(r.ticket);
-      absl::Status s = batch.Store(job, sha->second, std::move(r.record), r.wall_ms / 1000.0);
+      ISODEX_RETURN_IF_ERROR(batch.Store(jobs[static_cast<size_t>(r.ticket)], sha->second,
+                                         std::move(r.record), r.wall_ms / 1000.0));
       sha_of_ticket.erase(sha);
-      if (!s.ok()) return s;
     }
     // Leases stay renewed while results come in back to back.
-    if (options.shared != nullptr) ISODEX_RETURN_IF_ERROR(batch.Tick(processes.running()));
+    if (ended.empty() || options.shared != nullptr)
+      ISODEX_RETURN_IF_ERROR(batch.Tick(processes.running()));
   }
   return batch.Finish();
 }

@@ -639,7 +639,7 @@ class IsodexService final : public v1::Isodex::Service {
 };
 
 absl::Status CheckOptions(const ServerOptions& o) {
-  if (o.db_path.empty()) return absl::InvalidArgumentError("--db FILE is required");
+  if (o.db_path.empty()) return absl::InvalidArgumentError("--db DB is required");
   if (o.listen.empty()) return absl::InvalidArgumentError("--listen: empty address");
   const bool tls = !o.tls_cert_file.empty() || !o.tls_key_file.empty();
   if (tls && (o.tls_cert_file.empty() || o.tls_key_file.empty()))
@@ -737,7 +737,7 @@ void LogListening(const ServerOptions& options, int64_t parts, int port, bool to
       !absl::StartsWith(bound, "unix:") && colon != std::string::npos)
     bound = absl::StrCat(bound.substr(0, colon + 1), port);
   std::fprintf(stderr, "isodex serve: %lld parts in %s; listening on %s (%s%s%s)\n",
-               static_cast<long long>(parts), options.db_path.c_str(), bound.c_str(),
+               static_cast<long long>(parts), StoreDisplayName(options.db_path).c_str(), bound.c_str(),
                options.tls_cert_file.empty() ? "no TLS" : "TLS",
                options.tls_client_ca_file.empty() ? "" : ", client certificates required",
                options.token_file.empty() ? ""

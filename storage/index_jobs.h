@@ -55,8 +55,9 @@ class IndexJobs {
   // Serialised per batch. InvalidArgument when a row's part id is empty.
   absl::Status Join(const std::string& batch, const std::vector<IndexJobRow>& rows);
 
-  // Up to `n` jobs (part ids), pending or with an expired lease, largest
-  // first, now claimed by this process. Empty when none is claimable.
+  // Up to `n` jobs (part ids), pending or with an expired lease, now
+  // claimed by this process: the largest claimable ones (by size_hint),
+  // returned sorted by part id. Empty when none is claimable.
   absl::StatusOr<std::vector<std::string>> Claim(int32_t n);
   // The job's outcome is stored: marks it done. False when this process no
   // longer held it (its lease expired and another process claimed it).

@@ -43,7 +43,7 @@ absl::Status FillDb(const std::string& db, int64_t parts) {
   ISODEX_ASSIGN_OR_RETURN(const std::vector<std::string> originals, OriginalParts(*store));
   if (originals.empty())
     return absl::FailedPreconditionError(
-        absl::StrCat(db, ": no indexed part to copy (index models first)"));
+        absl::StrCat(StoreDisplayName(db), ": no indexed part to copy (index models first)"));
   ISODEX_ASSIGN_OR_RETURN(int64_t have, store->Count());
   int64_t copies = 0;
   for (int64_t k = 0; have < parts; ++k) {
@@ -58,7 +58,7 @@ absl::Status FillDb(const std::string& db, int64_t parts) {
       ++copies;
     }
   }
-  std::cout << "loadtest: " << db << " holds " << have << " parts (" << copies
+  std::cout << "loadtest: " << StoreDisplayName(db) << " holds " << have << " parts (" << copies
             << " copies added of " << originals.size() << " indexed parts)\n";
   return absl::OkStatus();
 }
@@ -68,7 +68,7 @@ Args LoadTestArgs(const LoadOptions& d) {
             "isodex loadtest [--server HOST:PORT] [--clients N] [--duration S]\n"
             "       [--mix symmetries=1,part=0,list=0,similar=0,index=0,unknown=0]\n"
             "       [--upload FILE]... [--json]\n"
-            "       isodex loadtest --fill-db FILE --parts N",
+            "       isodex loadtest --fill-db DB --parts N",
             "Calls a running `isodex serve` from N client threads (each with its own\n"
             "channel) for S seconds with a weighted mix of calls, and reports per method the\n"
             "calls, failures by status code, QPS and latency percentiles (successful calls).\n"
@@ -76,7 +76,8 @@ Args LoadTestArgs(const LoadOptions& d) {
             "GetSymmetries of a missing part (NOT_FOUND is its success). 'index' uploads the\n"
             "--upload files under ids loadtest/<client>/<stem>, detected again each time.\n"
             "Exit 0 when no call failed, 1 otherwise.\n"
-            "--fill-db FILE --parts N copies the indexed parts of FILE under ids\n"
+            "--fill-db DB --parts N copies the indexed parts of DB (a SQLite file or a\n"
+            "postgresql:// URI) under ids\n"
             "copy-K/<id> until it holds N parts (a large store for the benchmark).");
   args.Option("server", "HOST:PORT", "the server", d.client.server);
   args.Option("tls-ca", "PEM", "CA certificate of the server (enables TLS)");
@@ -90,7 +91,7 @@ Args LoadTestArgs(const LoadOptions& d) {
   args.Option("pause-ms", "MS", "pause of each client between calls", "0");
   args.Option("seed", "S", "seed of the call mix", "1");
   args.Flag("json", "print the report as JSON");
-  args.Option("fill-db", "FILE", "grow this store by copying its parts (no server)");
+  args.Option("fill-db", "DB", "grow this store by copying its parts (no server)");
   args.Option("parts", "N", "with --fill-db: parts the store should hold");
   return args;
 }

@@ -228,7 +228,7 @@ absl::StatusOr<nlohmann::json> BuildReport(const Args& args, const Picture& pict
                                            const WorkerLimits& limits) {
   if (!args.Has("similar")) return PictureReport(picture);
   const std::optional<std::string> db = args.Get("db");
-  if (!db) return UsageError("--similar needs a stored part: PART_ID --db FILE");
+  if (!db) return UsageError("--similar needs a stored part: PART_ID --db DB");
   absl::StatusOr<int64_t> top = args.GetInt("top", 3, 1, 10);
   absl::StatusOr<double> deflection = args.GetDouble("deflection", 0.002, 1e-5, 0.2);
   ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError({top.status(), deflection.status()})));

@@ -46,7 +46,7 @@ std::optional<absl::Status> ParsePictureArgs(Args& args, int argc, char** argv,
     return UsageError(html_allowed ? "expects exactly one MODEL, PART_ID or REPORT.html"
                                    : "expects exactly one MODEL or PART_ID");
   if (args.Has("similar") && !args.Has("db"))
-    return UsageError("--similar needs a stored part: PART_ID --db FILE");
+    return UsageError("--similar needs a stored part: PART_ID --db DB");
   if (!args.Get("output") || args.Get("output")->empty())
     return UsageError("-o/--output FILE is required");
   return std::nullopt;
@@ -55,7 +55,7 @@ std::optional<absl::Status> ParsePictureArgs(Args& args, int argc, char** argv,
 // `timeout_help` as AddWorkerOptions.
 void AddInputOptions(Args& args, const std::string& timeout_help = "") {
   args.Option("output", "FILE", "the file to write (also -o FILE)");
-  args.Option("db", "FILE", "read PART_ID's stored detection from this database");
+  args.Option("db", "DB", "read PART_ID's stored detection from this database (SQLite file or postgresql:// URI)");
   args.Option("deflection", "REL", "mesh chordal deflection relative to the model's diagonal",
               "0.002");
   args.Option("clustering", "METHOD", "as isodex detect (model files only)", "spectral");
@@ -116,7 +116,7 @@ std::vector<char*> WithOutputAlias(int argc, char** argv, std::vector<std::strin
 
 absl::Status RunReport(int argc, char** argv) {
   Args args("isodex report",
-            "isodex report (MODEL | PART_ID --db FILE) -o REPORT.html [--similar [--top K]] "
+            "isodex report (MODEL | PART_ID --db DB) -o REPORT.html [--similar [--top K]] "
             "[options]",
             "Writes one self-contained HTML file showing the tessellated model. It leads with\n"
             "the whole part's point group (\"C_s: one mirror plane\") and its generators, then\n"
@@ -149,7 +149,7 @@ absl::Status RunReport(int argc, char** argv) {
 }
 
 absl::Status RunExport(int argc, char** argv) {
-  Args args("isodex export", "isodex export (MODEL | PART_ID --db FILE) -o MODEL.glb [options]",
+  Args args("isodex export", "isodex export (MODEL | PART_ID --db DB) -o MODEL.glb [options]",
             "Writes binary glTF 2.0: the tessellated model, one primitive per face (its\n"
             "extras name the face), each face's material the colour of its patch (as in\n"
             "isodex report), and the isodex.detect/1 JSON with the face colouring in\n"
@@ -176,7 +176,7 @@ namespace {
 
 Args RenderArgs() {
   Args args("isodex render",
-            "isodex render (MODEL | PART_ID --db FILE | REPORT.html) -o VIEW.png [--width W] "
+            "isodex render (MODEL | PART_ID --db DB | REPORT.html) -o VIEW.png [--width W] "
             "[--height H] [--no-legend] [--select N] [options]",
             "A PNG snapshot of the report's 3-D view (the report of MODEL or PART_ID, made\n"
             "as isodex report does, or an existing REPORT.html), taken by headless Chromium\n"

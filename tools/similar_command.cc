@@ -101,7 +101,7 @@ namespace {
 
 Args SimilarArgs() {
   Args args("isodex similar",
-            "isodex similar (PART_ID | --file MODEL) --db FILE [--faces 3,4,7] [--top K]\n"
+            "isodex similar (PART_ID | --file MODEL) --db DB [--faces 3,4,7] [--top K]\n"
             "                      [--min-score X] [--mirrored include|exclude|only] [--json]",
             "Finds the stored parts that share patches with a part: candidates ranked by\n"
             "pose-invariant descriptors, then verified by pairing, voting and region growing\n"
@@ -110,7 +110,7 @@ Args SimilarArgs() {
             "the coverage of both parts and the RMS deviation (mm). The store is only read:\n"
             "a --file model is not added to it.");
   args.Positional("PART_ID", "a part of the store (or --file MODEL)");
-  args.Option("db", "FILE", "the store (isodex index --db FILE)");
+  args.Option("db", "DB", "the store (isodex index --db DB): SQLite file or postgresql:// URI");
   args.Option("file", "MODEL", "query with a model file that is not in the store");
   AddWorkerOptions(args, "with --file: give up on reading MODEL after S seconds (a worker reads it)");
   args.Option("faces", "LIST",
@@ -156,7 +156,7 @@ absl::StatusOr<std::unique_ptr<PartStore>> OpenReadOnly(const std::string& db) {
   absl::StatusOr<std::unique_ptr<PartStore>> store = OpenPartStore(db, so);
   if (!store.ok())
     return absl::Status(store.status().code(),
-                        absl::StrCat(db, ": ", store.status().message()));
+                        absl::StrCat(StoreDisplayName(db), ": ", store.status().message()));
   return store;
 }
 
@@ -220,7 +220,7 @@ absl::Status RunSimilar(int argc, char** argv) {
   const bool by_file = args.Has("file");
   if (by_file ? !args.positional().empty() : args.positional().size() != 1)
     return UsageError("expects exactly one of a PART_ID argument and --file MODEL");
-  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db FILE is required");
+  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db DB is required");
   ISODEX_ASSIGN_OR_RETURN(auto settings, GetSimilarQuery(args));
   auto& [query, options] = settings;
   const std::string db = *args.Get("db");
@@ -248,17 +248,17 @@ absl::Status RunSimilar(int argc, char** argv) {
 }
 
 absl::Status RunDuplicates(int argc, char** argv) {
-  Args args("isodex duplicates", "isodex duplicates --db FILE [--min-coverage 0.98] [--json]",
+  Args args("isodex duplicates", "isodex duplicates --db DB [--min-coverage 0.98] [--json]",
             "Groups of near-identical parts of a store (moved copies, and mirror images,\n"
             "flagged), for vault clean-up: parts whose descriptors are near are verified\n"
             "pairwise; two parts are near-identical when each covers at least\n"
             "--min-coverage of the other.");
-  args.Option("db", "FILE", "the store (isodex index --db FILE)");
+  args.Option("db", "DB", "the store (isodex index --db DB): SQLite file or postgresql:// URI");
   args.Option("min-coverage", "X", "coverage both ways, in [0, 1]", "0.98");
   args.Flag("json", "print isodex.duplicates/1 JSON");
   if (std::optional<absl::Status> done = ParseOrHelp(args, argc, argv)) return *done;
   if (!args.positional().empty()) return UsageError("takes no positional argument");
-  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db FILE is required");
+  if (!args.Get("db") || args.Get("db")->empty()) return UsageError("--db DB is required");
   absl::StatusOr<double> cov = args.GetDouble("min-coverage", 0.98, 0.0, 1.0);
   if (!cov.ok()) return AsUsageError(cov.status());
   const std::string db = *args.Get("db");
