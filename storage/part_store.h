@@ -1,6 +1,6 @@
 // The store of parts and their detections, as an interface: SqliteStore
-// implements it over one SQLite file; a server database can implement it
-// later. Every failure is a status value; nothing aborts or throws.
+// implements it over one SQLite file, PgStore over a PostgreSQL database
+// (storage/open_store.h picks one from a --db string). Every failure is a status value; nothing aborts or throws.
 #ifndef ISODEX_STORAGE_PART_STORE_H_
 #define ISODEX_STORAGE_PART_STORE_H_
 
@@ -96,6 +96,22 @@ class PartStore {
   // stamp stored with them.
   virtual absl::StatusOr<VectorChunk> ReadVectorChunk(VectorKind kind,
                                                       int64_t key) = 0;
+  // The chunks of `kind` of the parts stored under `keys`, in the order of
+  // `keys`, leaving out the keys that no current part has; other errors as
+  // ReadVectorChunk. This default reads them one by one; a store reached
+  // over a network reads them in one snapshot (fewer round trips).
+  virtual absl::StatusOr<std::vector<VectorChunk>> ReadVectorChunks(
+      VectorKind kind, const std::vector<int64_t>& keys) {
+    std::vector<VectorChunk> chunks;
+    chunks.reserve(keys.size());
+    for (int64_t key : keys) {
+      absl::StatusOr<VectorChunk> chunk = ReadVectorChunk(kind, key);
+      if (absl::IsNotFound(chunk.status())) continue;
+      if (!chunk.ok()) return chunk.status();
+      chunks.push_back(*std::move(chunk));
+    }
+    return chunks;
+  }
 };
 
 }  // namespace isodex

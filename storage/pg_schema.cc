@@ -230,16 +230,16 @@ constexpr PgMigration kPgMigrations[] = {
 static_assert(sizeof(kPgMigrations) / sizeof(kPgMigrations[0]) == kPgSchemaVersion,
               "one migration per schema version");
 
-// Whether the schema that CREATE TABLE writes to (current_schema()) has
-// `table`. Reads pg_class with a fresh snapshot, which sees a table that
-// another process committed while this one waited for the migration lock
-// (to_regclass may not).
-std::string HasTableSql(std::string_view table) {
-  return absl::StrCat(
-      "SELECT count(*) FROM pg_catalog.pg_class c JOIN pg_catalog.pg_namespace n "
-      "ON n.oid = c.relnamespace WHERE n.nspname = current_schema() AND c.relname = '",
-      Sv(table), "'");
-}
+// Which of schema_version (bit 0) and parts (bit 1) the schema that
+// CREATE TABLE writes to (current_schema()) has, in one statement, so in
+// one snapshot: a migration committed in between cannot show one table
+// without the other. Reads pg_class with a fresh snapshot, which sees a
+// table that another process committed while this one waited for the
+// migration lock (to_regclass may not).
+constexpr std::string_view kStoreTablesSql =
+    "SELECT coalesce(sum(CASE c.relname WHEN 'schema_version' THEN 1 ELSE 2 END), 0) "
+    "FROM pg_catalog.pg_class c JOIN pg_catalog.pg_namespace n ON n.oid = c.relnamespace "
+    "WHERE n.nspname = current_schema() AND c.relname IN ('schema_version', 'parts')";
 
 absl::StatusOr<int64_t> QueryInt(PgConnection& conn, std::string_view sql) {
   PgStatement stmt(&conn, sql);
@@ -251,12 +251,9 @@ absl::StatusOr<int64_t> QueryInt(PgConnection& conn, std::string_view sql) {
 }  // namespace
 
 absl::StatusOr<int> PgSchemaVersion(PgConnection& conn) {
-  ISODEX_ASSIGN_OR_RETURN(int64_t has_versions,
-                          QueryInt(conn, HasTableSql("schema_version")));
-  if (has_versions == 0) {
-    ISODEX_ASSIGN_OR_RETURN(int64_t has_parts,
-                            QueryInt(conn, HasTableSql("parts")));
-    if (has_parts != 0)
+  ISODEX_ASSIGN_OR_RETURN(int64_t tables, QueryInt(conn, kStoreTablesSql));
+  if ((tables & 1) == 0) {
+    if ((tables & 2) != 0)
       return absl::FailedPreconditionError(
           "database has a table 'parts' but no isodex schema_version: not an isodex store");
     return 0;

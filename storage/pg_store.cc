@@ -179,6 +179,22 @@ absl::StatusOr<VectorChunk> PgStore::ReadVectorChunk(VectorKind kind, int64_t ke
       [&]() { return ReadChunkRows(*impl_->conn, kind, key); }));
 }
 
+absl::StatusOr<std::vector<VectorChunk>> PgStore::ReadVectorChunks(
+    VectorKind kind, const std::vector<int64_t>& keys) {
+  return impl_->Note(impl_->Snapshot<std::vector<VectorChunk>>(
+      [&]() -> absl::StatusOr<std::vector<VectorChunk>> {
+        std::vector<VectorChunk> chunks;
+        chunks.reserve(keys.size());
+        for (int64_t key : keys) {
+          absl::StatusOr<VectorChunk> chunk = ReadChunkRows(*impl_->conn, kind, key);
+          if (absl::IsNotFound(chunk.status())) continue;
+          if (!chunk.ok()) return chunk.status();
+          chunks.push_back(*std::move(chunk));
+        }
+        return chunks;
+      }));
+}
+
 absl::Status PgStore::Vacuum() {
   ISODEX_RETURN_IF_ERROR(impl_->CheckWritable());
   return impl_->Note(impl_->conn->Exec("VACUUM ANALYZE"));

@@ -64,6 +64,10 @@ class PgStore : public PartStore {
   absl::StatusOr<int32_t> VectorDims(VectorKind kind) override;
   absl::StatusOr<std::vector<ChunkStamp>> ListVectorChunks(VectorKind kind) override;
   absl::StatusOr<VectorChunk> ReadVectorChunk(VectorKind kind, int64_t key) override;
+  // In one REPEATABLE READ snapshot: one or two statements per key instead
+  // of four (no BEGIN/COMMIT of its own).
+  absl::StatusOr<std::vector<VectorChunk>> ReadVectorChunks(
+      VectorKind kind, const std::vector<int64_t>& keys) override;
 
   // VACUUM ANALYZE of the store's tables (isodex compact).
   absl::Status Vacuum();

@@ -14,15 +14,7 @@ namespace {
 // (the next sync drops it anyway).
 absl::StatusOr<std::vector<VectorChunk>> ReadChunks(
     PartStore& store, VectorKind kind, const std::vector<int64_t>& keys) {
-  std::vector<VectorChunk> chunks;
-  chunks.reserve(keys.size());
-  for (int64_t key : keys) {
-    absl::StatusOr<VectorChunk> chunk = store.ReadVectorChunk(kind, key);
-    if (absl::IsNotFound(chunk.status())) continue;
-    if (!chunk.ok()) return chunk.status();
-    chunks.push_back(std::move(*chunk));
-  }
-  return chunks;
+  return store.ReadVectorChunks(kind, keys);
 }
 
 }  // namespace

@@ -767,6 +767,30 @@ TEST_P(PartStoreTest, VectorChunksAreTheRowsOfTheStoredRecord) {
   EXPECT_EQ(sig.values[7], f[1]);
 }
 
+TEST_P(PartStoreTest, ReadsTheChunksOfManyPartsAtOnce) {
+  auto store = OpenOrDie();
+  const PartRecord a = MakeRecord("a", 1), b = MakeRecord("b", 2);
+  ASSERT_OK(store->Put(a));
+  ASSERT_OK(store->Put(b));
+  const int64_t ka = store->GetSummary("a").value().key;
+  const int64_t kb = store->GetSummary("b").value().key;
+  for (VectorKind kind : {VectorKind::kSignature, VectorKind::kGlobalDescriptor,
+                          VectorKind::kFaceDescriptor}) {
+    SCOPED_TRACE(VectorKindName(kind));
+    // In the order asked for; a key no part has is left out.
+    absl::StatusOr<std::vector<VectorChunk>> chunks =
+        store->ReadVectorChunks(kind, {kb, ka + kb + 100, ka});
+    ASSERT_OK(chunks.status());
+    ASSERT_EQ(chunks->size(), 2u);
+    const VectorChunk want_b = ChunkOf(kind, kb, b), want_a = ChunkOf(kind, ka, a);
+    EXPECT_EQ((*chunks)[0].key, kb);
+    EXPECT_EQ((*chunks)[0].values, want_b.values);
+    EXPECT_EQ((*chunks)[1].key, ka);
+    EXPECT_EQ((*chunks)[1].ids, want_a.ids);
+    EXPECT_EQ((*chunks)[1].values, want_a.values);
+  }
+}
+
 // --- Damage ---
 
 // Overwrites the second half of a closed store's file (where the signature
