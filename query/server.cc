@@ -37,7 +37,7 @@
 #include "query/server_store.h"
 #include "query/similar_search.h"
 #include "query/upload_dir.h"
-#include "storage/sqlite_store.h"
+#include "storage/open_store.h"
 
 namespace isodex {
 namespace {
@@ -188,17 +188,30 @@ void LogRefused(std::string_view path, const absl::Status& status) {
           status, 0.0);
 }
 
+// The database queries read: the replica when one is given.
+const std::string& ReadDb(const ServerOptions& o) {
+  return o.read_db_path.empty() ? o.db_path : o.read_db_path;
+}
+
 // The server's own paths replaced in messages sent to clients: the store's
-// folder goes (file names stay), the upload folder is named as such.
+// folder goes (file names stay), a database URI (as given and redacted)
+// becomes "the database", the upload folder is named as such.
 class PathRedactor {
  public:
-  PathRedactor(const std::string& db_path, const std::string& upload_dir) {
+  PathRedactor(const ServerOptions& options, const std::string& upload_dir) {
     Add(upload_dir, "the upload directory");
+    for (const std::string& uri : {options.db_path, options.read_db_path})
+      if (IsPostgresUri(uri)) {
+        Add(uri, "the database");
+        Add(StoreDisplayName(uri), "the database");
+      }
+    const std::string& db_path = options.db_path;
     std::error_code ec;
     const fs::path db(db_path);
-    for (const fs::path& dir : {fs::weakly_canonical(db, ec).parent_path(),
-                                fs::absolute(db, ec).parent_path(), db.parent_path()})
-      if (!dir.empty()) Add(dir.string() + "/", "");
+    if (!IsPostgresUri(db_path))
+      for (const fs::path& dir : {fs::weakly_canonical(db, ec).parent_path(),
+                                  fs::absolute(db, ec).parent_path(), db.parent_path()})
+        if (!dir.empty()) Add(dir.string() + "/", "");
     // Longest first: a folder inside another is replaced whole.
     std::sort(pairs_.begin(), pairs_.end(),
               [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
@@ -325,17 +338,17 @@ absl::StatusOr<Upload> ReadUpload(grpc::ServerReader<v1::IndexPartChunk>* reader
 class IsodexService final : public v1::Isodex::Service {
  public:
   IsodexService(const ServerOptions& options, std::string token,
-                std::unique_ptr<SqliteStore> writer, DetectorProcess* detector, UploadDir* uploads)
+                std::unique_ptr<PartStore> writer, DetectorProcess* detector, UploadDir* uploads)
       : options_(options),
         token_(std::move(token)),
-        pool_(options.db_path),
+        pool_(ReadDb(options)),
         writer_(std::move(writer)),
         detector_(detector),
         uploads_(uploads),
         gate_(options.upload_workers, options.upload_queue),
-        redact_(options.db_path, uploads->path()),
+        redact_(options, uploads->path()),
         max_upload_bytes_(options.max_upload_mb << 20),
-        search_(options.db_path, std::chrono::duration<double>(options.refresh_s)) {}
+        search_(ReadDb(options), std::chrono::duration<double>(options.refresh_s)) {}
 
   void Start() { search_.Start(); }
   void BeginShutdown() { shutting_down_ = true; }
@@ -498,15 +511,27 @@ class IsodexService final : public v1::Isodex::Service {
   // The stored record of `part_id` when it is current for content `sha`
   // (the bulk indexer's rule; a failed result is retried: the upload may
   // be the cure); nullopt when the upload must be detected.
+  // With a replica (--read-db) the primary is asked: the replica may not
+  // have replayed the last upload yet.
   absl::StatusOr<std::optional<PartRecord>> CurrentRecord(const std::string& part_id,
                                                           const std::string& sha) {
+    if (!options_.read_db_path.empty()) {
+      std::lock_guard<std::mutex> lock(writer_mutex_);
+      return CurrentRecordIn(*writer_, part_id, sha);
+    }
     ISODEX_ASSIGN_OR_RETURN(StorePool::Lease store, pool_.Acquire());
-    absl::StatusOr<PartSummary> stored = store->GetSummary(part_id);
+    return CurrentRecordIn(*store, part_id, sha);
+  }
+
+  absl::StatusOr<std::optional<PartRecord>> CurrentRecordIn(PartStore& store,
+                                                            const std::string& part_id,
+                                                            const std::string& sha) {
+    absl::StatusOr<PartSummary> stored = store.GetSummary(part_id);
     if (absl::IsNotFound(stored.status())) return std::nullopt;
     if (!stored.ok()) return stored.status();
     if (!StoredResultIsCurrent(*stored, sha, options_.detector_version, /*retry_failed=*/true))
       return std::nullopt;
-    ISODEX_ASSIGN_OR_RETURN(PartRecord record, store->Get(part_id));
+    ISODEX_ASSIGN_OR_RETURN(PartRecord record, store.Get(part_id));
     return std::optional<PartRecord>(std::move(record));
   }
 
@@ -601,7 +626,7 @@ class IsodexService final : public v1::Isodex::Service {
   const std::string token_;
   StorePool pool_;
   std::mutex writer_mutex_;
-  std::unique_ptr<SqliteStore> writer_;
+  std::unique_ptr<PartStore> writer_;
   DetectorProcess* detector_;
   UploadDir* uploads_;
   UploadGate gate_;
@@ -614,7 +639,7 @@ class IsodexService final : public v1::Isodex::Service {
 };
 
 absl::Status CheckOptions(const ServerOptions& o) {
-  if (o.db_path.empty()) return absl::InvalidArgumentError("--db FILE is required");
+  if (o.db_path.empty()) return absl::InvalidArgumentError("--db DB is required");
   if (o.listen.empty()) return absl::InvalidArgumentError("--listen: empty address");
   const bool tls = !o.tls_cert_file.empty() || !o.tls_key_file.empty();
   if (tls && (o.tls_cert_file.empty() || o.tls_key_file.empty()))
@@ -712,7 +737,7 @@ void LogListening(const ServerOptions& options, int64_t parts, int port, bool to
       !absl::StartsWith(bound, "unix:") && colon != std::string::npos)
     bound = absl::StrCat(bound.substr(0, colon + 1), port);
   std::fprintf(stderr, "isodex serve: %lld parts in %s; listening on %s (%s%s%s)\n",
-               static_cast<long long>(parts), options.db_path.c_str(), bound.c_str(),
+               static_cast<long long>(parts), StoreDisplayName(options.db_path).c_str(), bound.c_str(),
                options.tls_cert_file.empty() ? "no TLS" : "TLS",
                options.tls_client_ca_file.empty() ? "" : ", client certificates required",
                options.token_file.empty() ? ""
@@ -772,7 +797,7 @@ absl::Status RunServer(const ServerOptions& options) {
       DetectorProcess::Start(options.work, options.limits, options.upload_workers));
   ISODEX_ASSIGN_OR_RETURN(const ServerSecrets secrets, ReadServerSecrets(options));
   // The writer connection; also creates and migrates the store.
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> writer, SqliteStore::Open(options.db_path));
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> writer, OpenPartStore(options.db_path));
   ISODEX_ASSIGN_OR_RETURN(const int64_t parts, writer->Count());
   ISODEX_ASSIGN_OR_RETURN(const std::unique_ptr<UploadDir> uploads,
                           UploadDir::Create(options.upload_root));

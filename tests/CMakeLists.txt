@@ -64,7 +64,23 @@ isodex_test(face_hypotheses_test SOURCES face_hypotheses_test.cc
 isodex_test(model_copies_test SOURCES model_copies_test.cc LIBS isodex_eval_models)
 
 # --- storage ---
-isodex_test(storage_test SOURCES storage_test.cc LIBS isodex_storage isodex_test_util SQLite::SQLite3)
+# The throwaway PostgreSQL cluster of the PostgreSQL tests (fixture
+# pg_cluster): started before the first test that needs it, stopped after
+# the last, also when tests fail.
+add_test(NAME pg_cluster_start
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/pg-test-cluster start ${PROJECT_BINARY_DIR}/pgtest)
+set_tests_properties(pg_cluster_start PROPERTIES FIXTURES_SETUP pg_cluster)
+add_test(NAME pg_cluster_stop
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/pg-test-cluster stop ${PROJECT_BINARY_DIR}/pgtest)
+set_tests_properties(pg_cluster_stop PROPERTIES FIXTURES_CLEANUP pg_cluster)
+
+add_executable(storage_test storage_test.cc)
+target_link_libraries(storage_test PRIVATE isodex_storage isodex_test_util isodex_test_store
+  SQLite::SQLite3 PostgreSQL::PostgreSQL GTest::gtest GTest::gtest_main)
+target_compile_definitions(storage_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+gtest_discover_tests(storage_test DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED pg_cluster)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
 isodex_test(record_codec_test SOURCES record_codec_test.cc LIBS isodex_storage)
 
@@ -79,6 +95,15 @@ isodex_test(evaluate_mechanical_test SOURCES evaluate_mechanical_test.cc
 isodex_test(command_status_test SOURCES command_status_test.cc LIBS isodex_cli)
 target_compile_definitions(index_cli_test PRIVATE
   ISODEX_DETECTOR_VERSION="${ISODEX_DETECTOR_VERSION}")
+# Several indexers on one PostgreSQL store (needs the test cluster).
+add_executable(distributed_index_test distributed_index_test.cc)
+target_link_libraries(distributed_index_test PRIVATE isodex_eval_models isodex_test_store
+  isodex_test_util GTest::gtest GTest::gtest_main)
+target_compile_definitions(distributed_index_test PRIVATE
+  ISODEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISODEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(distributed_index_test isodex)
+gtest_discover_tests(distributed_index_test DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED pg_cluster)
 
 # --- query ---
 isodex_test(similar_test SOURCES similar_test.cc
@@ -141,6 +166,15 @@ add_test(NAME grpc_python_client
           --proto-dir ${ISODEX_PROTO_DIR} --grpc-proto-dir ${ISODEX_GRPC_PROTO_DIR}
           --out ${PROJECT_BINARY_DIR}/grpc-python)
 set_tests_properties(grpc_python_client PROPERTIES FIXTURES_REQUIRED grpc_store)
+# The same client against `isodex serve` on a PostgreSQL store.
+add_test(NAME grpc_python_client_postgres
+  COMMAND ${ISODEX_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/grpc_client_test.py
+          --isodex $<TARGET_FILE:isodex> --fixture ${PROJECT_BINARY_DIR}/grpc-fixture
+          --proto-dir ${ISODEX_PROTO_DIR} --grpc-proto-dir ${ISODEX_GRPC_PROTO_DIR}
+          --out ${PROJECT_BINARY_DIR}/grpc-python-postgres
+          --pg-uri-file ${PROJECT_BINARY_DIR}/pgtest/uri)
+set_tests_properties(grpc_python_client_postgres PROPERTIES
+  FIXTURES_REQUIRED "grpc_store;pg_cluster")
 
 # --- eval: symmetry labels (issue 14) ---
 isodex_test(symmetry_labels_test SOURCES symmetry_labels_test.cc
