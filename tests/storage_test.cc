@@ -44,6 +44,11 @@ using ::isodex::testing::StoreBackend;
 using ::isodex::testing::BackendName;
 using ::isodex::testing::WriteFile;
 
+struct Edit {
+  const char* sql;       // run on the store holding MakeRecord("p", 1)
+  const char* expected;  // in the DataLoss message
+};
+
 // The conformance suite of PartStore, run on both backends.
 class PartStoreTest : public ::testing::TestWithParam<StoreBackend> {
  protected:
@@ -53,6 +58,26 @@ class PartStoreTest : public ::testing::TestWithParam<StoreBackend> {
     absl::StatusOr<std::unique_ptr<PartStore>> store = OpenPartStore(scratch_.db(), o);
     EXPECT_TRUE(store.ok()) << store.status();
     return store.ok() ? std::move(*store) : nullptr;
+  }
+
+  // Each edit, run on a store holding MakeRecord("p", 1), makes Get("p")
+  // DataLoss with a message naming edit.expected and `names_part`.
+  template <size_t N>
+  void ExpectEditsAreDataLoss(const Edit (&edits)[N], const char* names_part) {
+    for (const Edit& e : edits) {
+      SCOPED_TRACE(e.sql);
+      { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }  // replaces the edited one
+      absl::StatusOr<int64_t> changed = scratch_.Exec(e.sql);
+      ASSERT_OK(changed.status());
+      ASSERT_GT(*changed, 0);
+      auto store = OpenOrDie();
+      absl::StatusOr<PartRecord> got = store->Get("p");
+      EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
+      EXPECT_NE(got.status().message().find(e.expected), absl::string_view::npos)
+          << got.status();
+      EXPECT_NE(got.status().message().find(names_part), absl::string_view::npos)
+          << got.status();
+    }
   }
 
   ScratchStore scratch_{GetParam(), "storage-test"};
@@ -870,11 +895,6 @@ TEST_F(StoreTest, DamagedHeaderIsNotADatabase) {
 
 // --- Records edited out of range (issue 15 item 9) ---
 
-struct Edit {
-  const char* sql;       // run on the store holding MakeRecord("p", 1)
-  const char* expected;  // in the DataLoss message
-};
-
 // Each edit keeps the database well formed (SQLite finds nothing wrong)
 // but puts one value out of the range that later code indexes with.
 // Before range-checking, Get handed every one of these out as OK.
@@ -900,18 +920,7 @@ TEST_P(PartStoreTest, RecordsEditedOutOfRangeAreDataLoss) {
       {"UPDATE group_faces SET face = -5", "group face -5"},
       {"UPDATE parts SET net_points = -1", "net points -1"},
   };
-  for (const Edit& e : edits) {
-    SCOPED_TRACE(e.sql);
-    { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }  // replaces the edited one
-    absl::StatusOr<int64_t> changed = scratch_.Exec(e.sql);
-    ASSERT_OK(changed.status());
-    ASSERT_GT(*changed, 0);
-    auto store = OpenOrDie();
-    absl::StatusOr<PartRecord> got = store->Get("p");
-    EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
-    EXPECT_NE(got.status().message().find(e.expected), absl::string_view::npos) << got.status();
-    EXPECT_NE(got.status().message().find("part 'p'"), absl::string_view::npos) << got.status();
-  }
+  ExpectEditsAreDataLoss(edits, "part 'p'");
   // The summary, read without the record, checks its own columns.
   { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }
   ASSERT_OK(scratch_.Exec("UPDATE parts SET format = 3, face_count = -1").status());
@@ -931,18 +940,7 @@ TEST_P(PartStoreTest, DamagedCompactBlobsAreDataLoss) {
       {"UPDATE parts SET signatures = X'01000000' || substr(signatures, 5)", "unknown layout 1"},
       {"UPDATE faces SET signature_count = 7 WHERE face_index = 0", "its row says 7"},
   };
-  for (const Edit& e : edits) {
-    SCOPED_TRACE(e.sql);
-    { ASSERT_OK(OpenOrDie()->Put(MakeRecord("p", 1))); }  // replaces the edited one
-    absl::StatusOr<int64_t> changed = scratch_.Exec(e.sql);
-    ASSERT_OK(changed.status());
-    ASSERT_GT(*changed, 0);
-    auto store = OpenOrDie();
-    absl::StatusOr<PartRecord> got = store->Get("p");
-    EXPECT_TRUE(absl::IsDataLoss(got.status())) << got.status();
-    EXPECT_NE(got.status().message().find(e.expected), absl::string_view::npos) << got.status();
-    EXPECT_NE(got.status().message().find("part key"), absl::string_view::npos) << got.status();
-  }
+  ExpectEditsAreDataLoss(edits, "part key");
 }
 
 TEST_P(PartStoreTest, PutRefusesWhatGetWouldRefuse) {
