@@ -34,7 +34,7 @@ find_package(PostgreSQL REQUIRED)  # libpq (Debian libpq-dev)
 
 # Version of the detection pipeline; stored results of another version are
 # stale and get recomputed.
-set(ISODEX_DETECTOR_VERSION "isodex-detect-0.7")
+set(ISODEX_DETECTOR_VERSION "isodex-detect-0.8")
 
 add_subdirectory(core)
 add_subdirectory(storage)

@@ -2,6 +2,7 @@
 // query/similar_search.h).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
@@ -111,14 +112,69 @@ std::vector<SamplePoint> WithFaceAreaSpread(const std::vector<SamplePoint>& poin
   return out;
 }
 
-// Greedy Poisson-disk thinning per face (ThinnedNetFromRecord). Returns
-// the kept points (areas adjusted) and sets *scale to sqrt(n / kept).
+// The number of points no thinning removes: min(kThinnedFacePoints, the
+// face's points) for each face.
+int64_t FloorPoints(const std::vector<SamplePoint>& points) {
+  std::unordered_map<int32_t, int32_t> per_face;
+  for (const SamplePoint& p : points) per_face[p.face]++;
+  int64_t floor = 0;
+  for (const auto& [face, count] : per_face) floor += std::min(count, kThinnedFacePoints);
+  return floor;
+}
+
+// Tops up each face of `kept` (indices into points) that holds fewer than
+// min(kThinnedFacePoints, its points) with its points farthest from the
+// face's kept ones (farthest-point order, ties in `order`), so that a small
+// face keeps enough points for a frame of its own (a planar face votes only
+// with FaceVoteOptions::min_points). Returns the number of points added.
+int64_t AddFaceFloor(const std::vector<SamplePoint>& points, const std::vector<int32_t>& order,
+                     std::vector<int32_t>* kept) {
+  std::unordered_map<int32_t, std::vector<int32_t>> face_points, face_kept;
+  for (int32_t i : order) face_points[points[i].face].push_back(i);
+  for (int32_t i : *kept) face_kept[points[i].face].push_back(i);
+  int64_t added = 0;
+  for (auto& [face, all] : face_points) {
+    std::vector<int32_t>& have = face_kept[face];
+    const size_t want = std::min<size_t>(all.size(), static_cast<size_t>(kThinnedFacePoints));
+    if (have.size() >= want) continue;
+    // Squared distance of each of the face's points to its nearest kept
+    // point of the face (kept points: -1).
+    std::vector<double> d2(all.size(), std::numeric_limits<double>::infinity());
+    std::unordered_map<int32_t, size_t> slot;
+    for (size_t s = 0; s < all.size(); ++s) slot[all[s]] = s;
+    auto take = [&](int32_t i) {
+      d2[slot[i]] = -1.0;
+      for (size_t s = 0; s < all.size(); ++s)
+        if (d2[s] >= 0)
+          d2[s] = std::min(d2[s], (points[all[s]].position - points[i].position).squaredNorm());
+    };
+    for (int32_t i : have) take(i);
+    while (have.size() < want) {
+      size_t best = all.size();
+      for (size_t s = 0; s < all.size(); ++s)
+        if (d2[s] >= 0 && (best == all.size() || d2[s] > d2[best])) best = s;
+      if (best == all.size()) break;
+      have.push_back(all[best]);
+      kept->push_back(all[best]);
+      take(all[best]);
+      ++added;
+    }
+  }
+  return added;
+}
+
+// Greedy Poisson-disk thinning per face (ThinnedNetFromRecord), then the
+// per-face floor (AddFaceFloor). Returns the kept points (areas adjusted)
+// and sets *scale to sqrt(n / disk-thinned kept): the spacing is that of
+// the disk packing, which the floor does not change on the larger faces.
 std::vector<SamplePoint> ThinPoints(std::vector<SamplePoint> points, int32_t max_points,
                                     uint64_t seed, double* scale) {
   *scale = 1.0;
   const int32_t n = static_cast<int32_t>(points.size());
-  // Up to 1.1 max_points (what the thinning itself may leave): as stored.
-  if (max_points <= 0 || n <= 1.1 * max_points) return points;
+  // Up to 1.1 max_points plus the per-face floor (what the thinning itself
+  // may leave): as stored.
+  if (max_points <= 0 || n <= 1.1 * max_points + static_cast<double>(FloorPoints(points)))
+    return points;
   double total = 0.0;
   for (const SamplePoint& p : points) total += p.area;
   if (!(total > 0)) return points;
@@ -144,8 +200,10 @@ std::vector<SamplePoint> ThinPoints(std::vector<SamplePoint> points, int32_t max
     if (fits) hi = r; else lo = r;
     r = lo > 0 && hi > 0 ? 0.5 * (lo + hi) : r * std::sqrt(ratio);
   }
+  const size_t packed = best.size();
+  AddFaceFloor(points, order, &best);
   std::vector<SamplePoint> out = WithFaceAreaSpread(points, std::move(best));
-  *scale = std::sqrt(static_cast<double>(n) / std::max<size_t>(1, out.size()));
+  *scale = std::sqrt(static_cast<double>(n) / std::max<size_t>(1, packed));
   return out;
 }
 

@@ -91,6 +91,11 @@ struct SimilarResponse {
 // what the indexer stores of each part's net (ThinRecordSignatures): a
 // larger max_verify_points finds no more points than these in the store.
 inline constexpr int32_t kStoredNetPoints = 3000;
+// Thinning keeps at least min(this, its points) points of every face
+// (FaceVoteOptions::min_points, what a planar face needs to vote with its
+// frame), above kStoredNetPoints when a part has many small faces: a
+// 1x40 pin header has 960 faces.
+inline constexpr int32_t kThinnedFacePoints = 8;
 
 struct SimilarOptions {
   // Candidates ranked by descriptor and then verified when the query does
@@ -101,9 +106,9 @@ struct SimilarOptions {
   int32_t query_pairing_points = 800;
   // Face queries: nearest face descriptors looked up per query face.
   int32_t face_neighbours = 1024;
-  // Nets used in verification have at most about this many points (0: all
-  // the stored points): a part stored with more than 1.1 times as many is
-  // thinned (ThinnedNetFromRecord).
+  // Nets used in verification have at most about this many points and
+  // the per-face floor (0: all the stored points): a part stored with more
+  // than 1.1 times as many and the floor is thinned (ThinnedNetFromRecord).
   int32_t max_verify_points = kStoredNetPoints;
   // Candidates verified at once (threads of one Find call; 1: in the
   // calling thread).
@@ -150,7 +155,11 @@ SampleNet NetFromRecord(const PartRecord& record, const std::vector<int32_t>& fa
 // no kept point of its face lies within a radius r; r chosen for the whole
 // part so that about max_points remain), each kept point standing for its
 // face's area over the face's kept count, the spacing scaled by
-// sqrt(stored points / kept points). Every face keeps at least one point.
+// sqrt(stored points / kept points). Then every face with fewer than
+// min(kThinnedFacePoints, its points) is topped up with its points
+// farthest from those kept (farthest-point order), so a part of many small
+// faces keeps more than max_points (a record within 1.1 max_points plus
+// that floor is taken as it is); the spacing is that of the disk pass.
 SampleNet ThinnedNetFromRecord(const PartRecord& record, const std::vector<int32_t>& faces,
                                int32_t pairing_points, int32_t max_points, uint64_t seed = 1);
 
@@ -158,7 +167,7 @@ SampleNet ThinnedNetFromRecord(const PartRecord& record, const std::vector<int32
 // {}, 0, max_points, seed) verifies with, and sets signature_spacing to its
 // spacing, so that the thinned net rebuilt from the stored record is that
 // net (what the indexer stores: kStoredNetPoints). A record of at most 1.1
-// max_points is left as it is.
+// max_points and the per-face floor is left as it is.
 void ThinRecordSignatures(PartRecord* record, int32_t max_points, uint64_t seed = 1);
 
 // The descriptors of a record computed from its stored signatures

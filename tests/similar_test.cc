@@ -11,6 +11,7 @@
 
 #include <BRepTools.hxx>
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -128,25 +129,34 @@ TEST_F(SimilarTest, MovedCopyRecoversTheMotion) {
   EXPECT_GE(m.matches.size(), base_->model.faces.size() / 2);
 }
 
-// Verification nets are thinned to about SimilarOptions::max_verify_points:
-// the area and every face are kept, the spacing grows with the thinning,
-// and a moved copy verified at that size still recovers the motion with
-// full coverage, with --mirrored exclude too (the direct motion itself
-// validates).
+// Verification nets are thinned to about SimilarOptions::max_verify_points
+// plus the per-face floor: the area is kept, every face keeps
+// min(kThinnedFacePoints, its points), the spacing grows with the disk
+// thinning, and a moved copy verified at that size still recovers the
+// motion with full coverage, with --mirrored exclude too (the direct
+// motion itself validates).
 TEST_F(SimilarTest, ThinnedNetsKeepAreaFacesAndTheMotion) {
   const SampleNet full = NetFromRecord(*base_, {}, 0);
   const SampleNet thin = ThinnedNetFromRecord(*base_, {}, 0, 1200);
   ASSERT_GT(full.size(), 2000);
-  EXPECT_LE(thin.size(), 1320);
+  int32_t floor = 0;
+  for (size_t f = 0; f < full.face_count.size(); ++f)
+    floor += std::min(full.face_count[f], kThinnedFacePoints);
+  EXPECT_LE(thin.size(), 1320 + floor);
   EXPECT_GE(thin.size(), 700);
   double full_area = 0.0, thin_area = 0.0;
   for (const SamplePoint& p : full.points) full_area += p.area;
   for (const SamplePoint& p : thin.points) thin_area += p.area;
   EXPECT_NEAR(thin_area, full_area, 1e-6 * full_area);
   for (size_t f = 0; f < full.face_count.size(); ++f)
-    if (full.face_count[f] > 0) EXPECT_GT(thin.face_count[f], 0) << "face " << f;
-  EXPECT_NEAR(thin.spacing / full.spacing,
-              std::sqrt(static_cast<double>(full.size()) / thin.size()), 1e-9);
+    EXPECT_GE(thin.face_count[f], std::min(full.face_count[f], kThinnedFacePoints))
+        << "face " << f;
+  // The spacing is the disk pass's: between what all the kept points and
+  // what those beyond the floor would give.
+  const double ratio = thin.spacing / full.spacing;
+  EXPECT_GE(ratio, std::sqrt(static_cast<double>(full.size()) / thin.size()) - 1e-9);
+  EXPECT_LE(ratio, std::sqrt(static_cast<double>(full.size()) / std::max(1, thin.size() - floor)) +
+                       1e-9);
   // The same seed gives the same net.
   EXPECT_EQ(ThinnedNetFromRecord(*base_, {}, 0, 1200).size(), thin.size());
   SimilarOptions options;
@@ -162,6 +172,62 @@ TEST_F(SimilarTest, ThinnedNetsKeepAreaFacesAndTheMotion) {
     EXPECT_GT((*r)->coverage_query, 0.95);
     EXPECT_GT((*r)->coverage_candidate, 0.95);
   }
+}
+
+// A part of one large face and many small ones (a long pin header's pins
+// and chamfers) thinned to 3,000 points: the disk pass leaves the small
+// faces one or two points each, and the floor tops each up to
+// kThinnedFacePoints, so each still fixes a frame; the stored net is then
+// taken as it is (thinning it again keeps every point), and areas stay.
+TEST(ThinningTest, SmallFacesKeepTheFloor) {
+  PartRecord r;
+  r.part_id = "many-faces";
+  SampleNet net;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto add_face = [&](int32_t face, double x0, double size, int count) {
+    FaceInfo fi;
+    fi.index = face;
+    fi.surface = SurfaceType::kPlane;
+    fi.area = size * size;
+    r.model.faces.push_back(fi);
+    r.model.area += fi.area;
+    for (int k = 0; k < count; ++k) {
+      SamplePoint p;
+      p.position = Vec3(x0 + size * u(rng), size * u(rng), 0.0);
+      p.normal = Vec3::UnitZ();
+      p.t1 = Vec3::UnitX();
+      p.t2 = Vec3::UnitY();
+      p.umbilic = true;
+      p.face = face;
+      r.model.bbox.Add(p.position);
+      net.points.push_back(p);
+    }
+  };
+  add_face(0, 0.0, 100.0, 20000);
+  for (int32_t f = 1; f <= 400; ++f) add_face(f, 100.0 + 2.0 * f, 1.0, 20);
+  add_face(401, -10.0, 1.0, 3);  // fewer points than the floor: all kept
+  r.model.diagonal = r.model.bbox.Diagonal();
+  r.detection.spacing = 0.5;
+  r.signatures = SignaturesFromNet(net);
+
+  const SampleNet thin = ThinnedNetFromRecord(r, {}, 0, 3000);
+  ASSERT_EQ(thin.face_count.size(), 402u);
+  for (int32_t f = 1; f <= 400; ++f) ASSERT_EQ(thin.face_count[f], kThinnedFacePoints) << f;
+  EXPECT_EQ(thin.face_count[401], 3);
+  EXPECT_GE(thin.face_count[0], 2000);
+  EXPECT_LE(thin.size(), 3300 + 400 * kThinnedFacePoints + 3);
+  double area = 0.0;
+  for (const SamplePoint& p : thin.points) area += p.area;
+  EXPECT_NEAR(area, r.model.area, 1e-6 * r.model.area);
+  // The spacing is that of the large face's disk packing, not of the
+  // floor's extra points.
+  EXPECT_GT(thin.spacing, 1.0);
+
+  PartRecord stored = r;
+  ThinRecordSignatures(&stored, 3000);
+  EXPECT_EQ(ThinnedNetFromRecord(stored, {}, 0, 3000).size(), thin.size());
+  EXPECT_NEAR(ThinnedNetFromRecord(stored, {}, 0, 3000).spacing, thin.spacing, 1e-9);
 }
 
 std::vector<int32_t> NonPlanarFaces(const PartRecord& r) {
