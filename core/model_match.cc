@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <set>
 
 #include <Eigen/Eigenvalues>
@@ -245,14 +246,33 @@ std::vector<int32_t> ChosenHypotheses(const Consensus& con,
                                       const ModelMatchOptions& options) {
   const int32_t nv = static_cast<int32_t>(con.image.size());
   const int32_t h = std::min(nv, std::max(1, options.hypotheses));
+  // Votes that agree have their first anchor's images within tau, so only
+  // the votes a grid of the first images finds within (a hair more than)
+  // tau are tested: the same counts as testing every vote.
+  std::vector<Vec3> first(static_cast<size_t>(nv));
+  bool finite = true;
+  for (int32_t j = 0; j < nv; ++j) {
+    first[j] = con.image[j][0];
+    finite = finite && first[j].allFinite();
+  }
+  const bool gridded = finite && con.tau > 0 && std::isfinite(con.tau);
+  std::optional<PointGrid> grid;
+  if (gridded) grid.emplace(first, con.tau);
+  std::vector<int32_t> near;
   std::vector<std::pair<int32_t, int32_t>> scored;  // (-count, vote)
   for (int32_t s = 0; s < h; ++s) {
     const int32_t i = static_cast<int32_t>((static_cast<int64_t>(s) * nv) / h +
                                            (options.seed % std::max(1, nv / h)));
     const int32_t vi = std::min(i, nv - 1);
     int32_t count = 0;
-    for (int32_t j = 0; j < nv; ++j)
-      if (con.Agree(vi, j)) ++count;
+    if (gridded) {
+      grid->Within(first[vi], con.tau * (1.0 + 1e-9), &near);
+      for (int32_t j : near)
+        if (con.Agree(vi, j)) ++count;
+    } else {
+      for (int32_t j = 0; j < nv; ++j)
+        if (con.Agree(vi, j)) ++count;
+    }
     scored.push_back({-count, vi});
   }
   std::sort(scored.begin(), scored.end());
