@@ -95,12 +95,12 @@ TEST(RealSliceTest, CurrentLevelsHold) {
   ASSERT_TRUE(j.contains("totals"));
   const nlohmann::json& t = j["totals"];
   EXPECT_EQ(t["models"], SliceModels().size());
-  // Thresholds: the levels of the detector when the slice was made, less
-  // about one model's worth (measured: copies 90/99, label recall 62/86,
-  // point groups 23/34, no false generator).
-  EXPECT_GE(t["copies"]["fraction"].get<double>(), 0.89) << t["copies"];
-  EXPECT_GE(t["label_recall"].get<double>(), 0.70) << t;
-  EXPECT_GE(t["point_group_agreement"].get<double>(), 0.64) << t;
+  // Thresholds: the levels of the current detector (0.8), less about one
+  // model's worth (measured: copies 96/99, label recall 73/86, point
+  // groups 24/34, no false generator; docs/evaluation.md).
+  EXPECT_GE(t["copies"]["fraction"].get<double>(), 0.93) << t["copies"];
+  EXPECT_GE(t["label_recall"].get<double>(), 0.80) << t;
+  EXPECT_GE(t["point_group_agreement"].get<double>(), 0.67) << t;
   EXPECT_EQ(t["false_generators"], 0) << t;
   // Two models fail a stage: edge.brep has no face (every stage), and the
   // STEP re-export of Ball.brep reads back with half its area (its copies).
