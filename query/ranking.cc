@@ -20,7 +20,7 @@ struct FaceDistances {
 };
 
 absl::StatusOr<FaceDistances> NearestFaces(const VectorIndex& face,
-                                           int32_t face_neighbours,
+                                           const RankOptions& options,
                                            const PartDescriptors& desc,
                                            const std::vector<int32_t>& faces,
                                            int64_t self_key) {
@@ -28,12 +28,13 @@ absl::StatusOr<FaceDistances> NearestFaces(const VectorIndex& face,
   const double kNone = std::numeric_limits<double>::infinity();
   std::unordered_map<int64_t, int32_t> slot;  // key -> slot
   FaceDistances out;
+  const float eps = EpsFor(face, options.approximate_above, options.face_eps);
   for (size_t k = 0; k < nf; ++k) {
     const int32_t f = faces[k];
     if (f >= static_cast<int32_t>(desc.per_face.size()) ||
         static_cast<int32_t>(desc.per_face[f].size()) != face.dims())
       continue;
-    absl::StatusOr<std::vector<Neighbor>> nn = face.Knn(desc.per_face[f], face_neighbours);
+    absl::StatusOr<std::vector<Neighbor>> nn = face.Knn(desc.per_face[f], options.face_neighbours, eps);
     if (!nn.ok()) return nn.status();
     for (const Neighbor& n : *nn) {
       const int64_t key = RowKey(n.id);
@@ -91,11 +92,11 @@ RankedParts AreaWeightedMedians(const FaceDistances& fd, const PartDescriptors& 
 
 // Face queries: the parts by area-weighted median face distance, at most
 // `want`, nearest first.
-absl::StatusOr<RankedParts> RankByFaces(const VectorIndex& face, int32_t face_neighbours,
+absl::StatusOr<RankedParts> RankByFaces(const VectorIndex& face, const RankOptions& options,
                                         const PartDescriptors& desc,
                                         const std::vector<int32_t>& faces, int64_t self_key,
                                         int32_t want) {
-  absl::StatusOr<FaceDistances> fd = NearestFaces(face, face_neighbours, desc, faces, self_key);
+  absl::StatusOr<FaceDistances> fd = NearestFaces(face, options, desc, faces, self_key);
   if (!fd.ok()) return fd.status();
   RankedParts ranked = AreaWeightedMedians(*fd, desc, faces);
   if (static_cast<int32_t>(ranked.size()) > want) {
@@ -109,21 +110,26 @@ absl::StatusOr<RankedParts> RankByFaces(const VectorIndex& face, int32_t face_ne
 
 }  // namespace
 
+float EpsFor(const VectorIndex& index, int64_t approximate_above, float eps) {
+  return approximate_above > 0 && index.size() > approximate_above ? eps : 0.0f;
+}
+
 absl::StatusOr<RankedParts> RankParts(const VectorIndex& global, const VectorIndex& face,
-                                      int32_t face_neighbours, const PartDescriptors& desc,
+                                      const RankOptions& options, const PartDescriptors& desc,
                                       const std::vector<int32_t>& faces, int64_t self_key,
                                       int32_t want) {
   RankedParts ranked;
   if (faces.empty()) {
     if (global.size() > 0 && static_cast<int32_t>(desc.global.size()) == global.dims()) {
-      absl::StatusOr<std::vector<Neighbor>> nn = global.Knn(desc.global, want + 1);
+      absl::StatusOr<std::vector<Neighbor>> nn = global.Knn(desc.global, want + 1,
+                   EpsFor(global, options.approximate_above, options.global_eps));
       if (!nn.ok()) return nn.status();
       for (const Neighbor& n : *nn)
         if (RowKey(n.id) != self_key) ranked.push_back({n.distance, RowKey(n.id)});
     }
   } else if (face.size() > 0) {
     absl::StatusOr<RankedParts> by_faces =
-        RankByFaces(face, face_neighbours, desc, faces, self_key, want);
+        RankByFaces(face, options, desc, faces, self_key, want);
     if (!by_faces.ok()) return by_faces.status();
     ranked = *std::move(by_faces);
   }

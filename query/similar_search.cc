@@ -172,8 +172,13 @@ class IndexedSearch : public SimilarSearch {
     int64_t self_key = -1;
     if (qp.by_id)
       if (auto it = keys_.find(query.part_id); it != keys_.end()) self_key = it->second;
-    absl::StatusOr<RankedParts> ranked = RankParts(
-        global_, face_, options_.face_neighbours, *desc, faces, self_key, want);
+    RankOptions rank;
+    rank.face_neighbours = options_.face_neighbours;
+    rank.approximate_above = options_.approximate_above;
+    rank.global_eps = options_.approximate_global_eps;
+    rank.face_eps = options_.approximate_face_eps;
+    absl::StatusOr<RankedParts> ranked =
+        RankParts(global_, face_, rank, *desc, faces, self_key, want);
     if (!ranked.ok()) return ranked.status();
     const auto t1 = Clock::now();
     response.rank_ms = Ms(t0, t1);
@@ -348,6 +353,9 @@ absl::StatusOr<std::unique_ptr<SimilarSearch>> OpenSimilarSearch(PartStore& stor
                                                                  const SimilarOptions& options) {
   if (options.verify_candidates < 1)
     return absl::InvalidArgumentError("verify_candidates must be >= 1");
+  for (float eps : {options.approximate_global_eps, options.approximate_face_eps})
+    if (!(eps >= 0.0f) || !std::isfinite(eps))
+      return absl::InvalidArgumentError("approximate eps must be finite and >= 0");
   absl::StatusOr<VectorIndex> global =
       OpenIndexOfKind(store, db_path, VectorKind::kGlobalDescriptor);
   if (!global.ok()) return global.status();

@@ -106,6 +106,17 @@ struct SimilarOptions {
   int32_t query_pairing_points = 800;
   // Face queries: nearest face descriptors looked up per query face.
   int32_t face_neighbours = 1024;
+  // A descriptor index of more rows than approximate_above (0: none) is
+  // searched approximately (VectorIndex::Knn's eps: each neighbour within
+  // sqrt(1 + eps) of the true one's distance), the global descriptors with
+  // approximate_global_eps, the face descriptors with approximate_face_eps;
+  // below it, exactly. Measured at 1,000,000 generated parts
+  // (docs/performance.md, "Ranking"): eps 1 halves the whole-part ranking's
+  // time and keeps 99.95% of its exact candidates, but saves a fifth of a
+  // face query's and keeps 95.5%, so face queries stay exact.
+  int64_t approximate_above = 200000;
+  float approximate_global_eps = 1.0f;
+  float approximate_face_eps = 0.0f;
   // Nets used in verification have at most about this many points and
   // the per-face floor (0: all the stored points): a part stored with more
   // than 1.1 times as many and the floor is thinned (ThinnedNetFromRecord).

@@ -170,13 +170,16 @@ struct VectorIndex::Impl {
   // Searches one part, appending (row id, squared distance) pairs.
   static absl::Status Search(const Part& part, absl::Span<const float> query,
                              int32_t knn, float radius2, int32_t max_results,
+                             float eps,
                              std::vector<std::pair<int64_t, float>>* out) {
     if (part.tree == nullptr || part.tree->size() == 0) return absl::OkStatus();
     std::vector<std::vector<size_t>> found;
     std::vector<std::vector<float>> dists;
     try {
       flann::Matrix<float> q(const_cast<float*>(query.data()), 1, query.size());
-      flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED, 0.0f, true);
+      // eps > 0: a branch is searched only when its squared distance
+      // times (1 + eps) is within the current k-th squared distance.
+      flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED, eps, true);
       if (knn > 0) {
         part.tree->knnSearch(
             q, found, dists,
@@ -199,16 +202,17 @@ struct VectorIndex::Impl {
 
   absl::StatusOr<std::vector<Neighbor>> Query(absl::Span<const float> query,
                                               int32_t knn, float radius,
-                                              int32_t max_results) const {
+                                              int32_t max_results,
+                                              float eps) const {
     std::vector<std::pair<int64_t, float>> hits;
     // FLANN's L2 is squared; nudge the bound up so that rows exactly at
     // `radius` are kept, then filter exactly below.
     const float radius2 =
         std::nextafter(radius * radius, std::numeric_limits<float>::max());
     ISODEX_RETURN_IF_ERROR(
-        Search(main, query, knn, radius2, max_results, &hits));
+        Search(main, query, knn, radius2, max_results, eps, &hits));
     ISODEX_RETURN_IF_ERROR(
-        Search(delta, query, knn, radius2, max_results, &hits));
+        Search(delta, query, knn, radius2, max_results, eps, &hits));
     std::vector<Neighbor> out;
     out.reserve(hits.size());
     for (const auto& [id, d2] : hits) {
@@ -334,11 +338,13 @@ absl::Status VectorIndex::RemoveChunk(int64_t key) {
 absl::Status VectorIndex::Rebuild() { return impl_->RebuildAll(); }
 
 absl::StatusOr<std::vector<Neighbor>> VectorIndex::Knn(
-    absl::Span<const float> query, int32_t k) const {
+    absl::Span<const float> query, int32_t k, float eps) const {
   ISODEX_RETURN_IF_ERROR(impl_->CheckQuery(query));
   if (k < 0) return absl::InvalidArgumentError("k must be >= 0");
+  if (!(eps >= 0.0f) || !std::isfinite(eps))
+    return absl::InvalidArgumentError("eps must be finite and >= 0");
   if (k == 0) return std::vector<Neighbor>();
-  return impl_->Query(query, k, 0.0f, 0);
+  return impl_->Query(query, k, 0.0f, 0, eps);
 }
 
 absl::StatusOr<std::vector<Neighbor>> VectorIndex::Radius(
@@ -346,7 +352,7 @@ absl::StatusOr<std::vector<Neighbor>> VectorIndex::Radius(
   ISODEX_RETURN_IF_ERROR(impl_->CheckQuery(query));
   if (!(radius >= 0.0f))
     return absl::InvalidArgumentError("radius must be >= 0");
-  return impl_->Query(query, 0, radius, max_results);
+  return impl_->Query(query, 0, radius, max_results, 0.0f);
 }
 
 // --- File format ---

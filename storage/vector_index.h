@@ -1,7 +1,7 @@
 // A nearest-neighbour index over rows (64-bit id, float vector of fixed
 // dimension) grouped in chunks (one per part, storage/vector_rows.h), with
-// its own file format (docs/schema.md, "Index files"). Exact Euclidean
-// search through FLANN k-d trees (KDTreeSingleIndex); chunks can be added
+// its own file format (docs/schema.md, "Index files"). Euclidean search
+// through FLANN k-d trees (KDTreeSingleIndex), exact or (1 + eps)-bounded; chunks can be added
 // and removed incrementally, the trees being rebuilt when that pays. No
 // FLANN type here.
 #ifndef ISODEX_STORAGE_VECTOR_INDEX_H_
@@ -78,10 +78,16 @@ class VectorIndex {
   absl::Status Rebuild();
 
   // The k rows nearest `query` (size dims()), nearest first, ties by id;
-  // fewer when the index holds fewer. Exact. InvalidArgument for a query
-  // of the wrong size or k < 0.
+  // fewer when the index holds fewer. Exact when eps is 0. With eps > 0
+  // the search is approximate (FLANN's bound): a branch of the tree is
+  // skipped when its squared distance times (1 + eps) exceeds the k-th
+  // squared distance found so far, so the i-th row returned lies within
+  // sqrt(1 + eps) times the true i-th distance; fewer branches are
+  // visited, which is what keeps large indexes fast (SimilarOptions::
+  // approximate_above). InvalidArgument for a query of the wrong size,
+  // k < 0 or eps < 0.
   absl::StatusOr<std::vector<Neighbor>> Knn(absl::Span<const float> query,
-                                            int32_t k) const;
+                                            int32_t k, float eps = 0.0f) const;
   // The rows within `radius` (inclusive) of `query`, nearest first, ties by
   // id; only the nearest max_results when max_results > 0. Exact.
   absl::StatusOr<std::vector<Neighbor>> Radius(absl::Span<const float> query,

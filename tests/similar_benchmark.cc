@@ -38,6 +38,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// --eps X sets both SimilarOptions::approximate_global_eps and
+// approximate_face_eps (for tuning them).
+float eps_override = -1.0f;
+// --store-dir DIR keeps the filled stores in DIR/parts-N.db and reuses one
+// that holds its N records (the records are the same for a given N);
+// without it they go to a temporary folder removed at exit.
+std::string store_dir;
+
 PartRecord GeneratedRecord(int i, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   PartRecord r;
@@ -83,7 +91,8 @@ struct BenchStore {
   fs::path dir;
   std::string db;
   std::unique_ptr<SqliteStore> store;
-  std::unique_ptr<SimilarSearch> search;
+  std::unique_ptr<SimilarSearch> search;  // default options
+  std::unique_ptr<SimilarSearch> exact;   // every index searched exactly
   int n = 0;
   double fill_s = 0.0;        // the Puts
   double snapshot_bytes = 0;  // resident memory the search's snapshot added
@@ -97,18 +106,46 @@ double ResidentBytes() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
+struct Stores {
+  std::map<int, std::unique_ptr<BenchStore>> by_size;
+  ~Stores() {
+    for (auto& [n, s] : by_size) {
+      if (!s) continue;
+      const fs::path dir = s->dir;
+      const bool temporary = store_dir.empty();
+      s.reset();  // closes the store before its files go
+      std::error_code ec;
+      if (temporary) fs::remove_all(dir, ec);
+    }
+  }
+};
+
 BenchStore& StoreOf(int n) {
-  static std::map<int, std::unique_ptr<BenchStore>> stores;
-  auto& s = stores[n];
+  static Stores stores;
+  auto& s = stores.by_size[n];
   if (s) return *s;
   s = std::make_unique<BenchStore>();
   s->n = n;
-  s->dir = testing::MakeTempDir("bench-similar-" + std::to_string(n));
-  s->db = (s->dir / "parts.db").string();
+  if (store_dir.empty()) {
+    s->dir = testing::MakeTempDir("bench-similar-" + std::to_string(n));
+    s->db = (s->dir / "parts.db").string();
+  } else {
+    s->dir = store_dir;
+    fs::create_directories(s->dir);
+    s->db = (s->dir / ("parts-" + std::to_string(n) + ".db")).string();
+  }
   s->store = *SqliteStore::Open(s->db);
+  absl::StatusOr<int64_t> held = s->store->Count();
+  const int first = held.ok() && *held == n ? n : 0;  // reused whole, or refilled
+  if (first == 0 && held.ok() && *held > 0) {
+    s->store.reset();
+    for (const char* suffix : {"", "-wal", "-shm", ".face_descriptor.idx", ".global_descriptor.idx"})
+      fs::remove(s->db + suffix);
+    s->store = *SqliteStore::Open(s->db);
+  }
   std::mt19937_64 rng(n);
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; ++i) {
+  for (int i = first; i < n; ++i) {
     absl::Status st = s->store->Put(GeneratedRecord(i, rng));
     if (!st.ok()) std::abort();
     if (n >= 100000 && (i + 1) % 100000 == 0)
@@ -116,8 +153,14 @@ BenchStore& StoreOf(int n) {
   }
   s->fill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double before = ResidentBytes();
-  s->search = *OpenSimilarSearch(*s->store, s->db);
+  SimilarOptions defaults;
+  if (eps_override >= 0.0f)
+    defaults.approximate_global_eps = defaults.approximate_face_eps = eps_override;
+  s->search = *OpenSimilarSearch(*s->store, s->db, defaults);
   s->snapshot_bytes = ResidentBytes() - before;
+  SimilarOptions exact;
+  exact.approximate_above = 0;
+  s->exact = *OpenSimilarSearch(*s->store, s->db, exact);
   return *s;
 }
 
@@ -126,25 +169,55 @@ double Percentile(std::vector<double> v, double q) {
   return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
 }
 
+// Ranking latency with the default options (range 2 == 0: every index
+// searched exactly, SimilarOptions::approximate_above = 0), and the recall
+// of the default ranking against the exact one on the same query: the
+// fraction of the exact ranking's parts (the `want` candidates a query
+// verifies) the default ranking also returns, and the fraction of queries
+// whose best candidate is the same.
 void BM_RankCandidates(benchmark::State& state) {
   BenchStore& s = StoreOf(static_cast<int>(state.range(0)));
   const bool faces = state.range(1) != 0;
+  const bool exact = state.range(2) == 0;
+  const SimilarSearch& search = exact ? *s.exact : *s.search;
   std::mt19937_64 rng(42);
   std::vector<double> ms;
+  int64_t wanted = 0, found = 0, queries = 0, same_first = 0;
   for (auto _ : state) {
     SimilarQuery q;
     q.part_id = "gen-" + std::to_string(rng() % s.n);
     q.rank_only = true;
     if (faces) q.faces = {0, 1, 2};
     const auto t0 = std::chrono::steady_clock::now();
-    absl::StatusOr<SimilarResponse> r = s.search->Find(q, *s.store);
+    absl::StatusOr<SimilarResponse> r = search.Find(q, *s.store);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                      .count());
-    if (!r.ok() || r->ranked_part_ids.empty()) state.SkipWithError("ranking failed");
+    if (!r.ok() || r->ranked_part_ids.empty()) {
+      state.SkipWithError("ranking failed");
+      break;
+    }
     benchmark::DoNotOptimize(r);
+    if (exact) continue;
+    state.PauseTiming();
+    absl::StatusOr<SimilarResponse> truth = s.exact->Find(q, *s.store);
+    if (!truth.ok()) {
+      state.SkipWithError("exact ranking failed");
+      break;
+    }
+    const std::vector<std::string>& got = r->ranked_part_ids;
+    for (const std::string& id : truth->ranked_part_ids)
+      found += std::find(got.begin(), got.end(), id) != got.end() ? 1 : 0;
+    wanted += static_cast<int64_t>(truth->ranked_part_ids.size());
+    same_first += !truth->ranked_part_ids.empty() && truth->ranked_part_ids[0] == got[0] ? 1 : 0;
+    ++queries;
+    state.ResumeTiming();
   }
   state.counters["p50_ms"] = Percentile(ms, 0.5);
   state.counters["p99_ms"] = Percentile(ms, 0.99);
+  if (!exact && queries > 0) {
+    state.counters["recall"] = static_cast<double>(found) / static_cast<double>(wanted);
+    state.counters["same_first"] = static_cast<double>(same_first) / static_cast<double>(queries);
+  }
   state.counters["parts"] = s.n;
   state.counters["snapshot_B_per_part"] = s.snapshot_bytes / s.n;
   state.counters["db_B_per_part"] =
@@ -152,10 +225,10 @@ void BM_RankCandidates(benchmark::State& state) {
   state.counters["fill_s"] = s.fill_s;
 }
 BENCHMARK(BM_RankCandidates)
-    ->Args({1000, 0})
-    ->Args({10000, 0})
-    ->Args({1000, 1})
-    ->Args({10000, 1})
+    ->Args({1000, 0, 1})
+    ->Args({10000, 0, 1})
+    ->Args({1000, 1, 1})
+    ->Args({10000, 1, 1})
     ->Iterations(400)
     ->Unit(benchmark::kMillisecond);
 
@@ -229,7 +302,8 @@ BENCHMARK(BM_VerifyPair)->Iterations(5)->Unit(benchmark::kMillisecond);
 }  // namespace isodex
 
 // --large also ranks at 100,000 and 1,000,000 parts (issue 16's vault
-// sizes). Filling those stores takes minutes and a few GiB, so they are
+// sizes), exactly and with the default options (approximate above
+// SimilarOptions::approximate_above rows; --eps X to try another eps). Filling those stores takes minutes and a few GiB, so they are
 // not part of the default run (`make bench`); scripts/bench-vault runs them.
 int main(int argc, char** argv) {
   bool large = false;
@@ -237,16 +311,24 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--large")
       large = true;
+    else if (std::string(argv[i]) == "--eps" && i + 1 < argc)
+      isodex::eps_override = std::stof(argv[++i]);
+    else if (std::string(argv[i]) == "--store-dir" && i + 1 < argc)
+      isodex::store_dir = argv[++i];
     else
       argv[kept++] = argv[i];
   }
   argc = kept;
   if (large)
     benchmark::RegisterBenchmark("BM_RankCandidatesLarge", isodex::BM_RankCandidates)
-        ->Args({100000, 0})
-        ->Args({100000, 1})
-        ->Args({1000000, 0})
-        ->Args({1000000, 1})
+        ->Args({100000, 0, 0})
+        ->Args({100000, 0, 1})
+        ->Args({100000, 1, 0})
+        ->Args({100000, 1, 1})
+        ->Args({1000000, 0, 0})
+        ->Args({1000000, 0, 1})
+        ->Args({1000000, 1, 0})
+        ->Args({1000000, 1, 1})
         ->Iterations(400)
         ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);

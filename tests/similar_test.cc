@@ -11,6 +11,7 @@
 
 #include <BRepTools.hxx>
 
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -81,6 +82,19 @@ class SimilarTest : public ::testing::Test {
     delete base_;
     delete moved_;
     delete motion_;
+  }
+  // A new store at `db` holding base_ and moved_ (null on failure, which
+  // the test has already been told of).
+  static std::unique_ptr<SqliteStore> BaseAndMovedStore(const std::string& db) {
+    absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
+    EXPECT_TRUE(store.ok()) << store.status();
+    if (!store.ok()) return nullptr;
+    for (const PartRecord* r : {base_, moved_}) {
+      absl::Status put = (*store)->Put(*r);
+      EXPECT_TRUE(put.ok()) << put;
+      if (!put.ok()) return nullptr;
+    }
+    return *std::move(store);
   }
   static PartRecord* base_;
   static PartRecord* moved_;
@@ -405,6 +419,64 @@ int32_t OnlyFaceOfType(const PartRecord& r, SurfaceType t) {
   return count == 1 ? found : -1;
 }
 
+// Above SimilarOptions::approximate_above rows the descriptor indexes are
+// searched with their eps: here every index is (approximate_above 1), and
+// the ranking still puts the moved copy first with the exact ranking's
+// distances, each within sqrt(1 + eps) of the exact one at its rank (the
+// bound of VectorIndex::Knn carried through). A negative or non-finite eps
+// is refused when the search is opened.
+TEST_F(SimilarTest, ApproximateRankingKeepsItsBound) {
+  TempDir dir;
+  const std::string db = dir / "parts.db";
+  std::unique_ptr<SqliteStore> store = BaseAndMovedStore(db);
+  ASSERT_NE(store, nullptr);
+  FamilyPartParams other = BaseParams();
+  for (int i = 0; i < 6; ++i) {
+    other.cap_seed = 50 + i;
+    other.dx += 7;
+    ASSERT_TRUE(
+        store->Put(SampledRecord(BuildFamilyPart(other), "other-" + std::to_string(i), 1500))
+            .ok());
+  }
+  SimilarOptions exact_options;
+  exact_options.approximate_above = 0;
+  SimilarOptions approx_options;
+  approx_options.approximate_above = 1;
+  approx_options.approximate_global_eps = 1.0f;
+  approx_options.approximate_face_eps = 1.0f;
+  absl::StatusOr<std::unique_ptr<SimilarSearch>> exact =
+      OpenSimilarSearch(*store, db, exact_options);
+  absl::StatusOr<std::unique_ptr<SimilarSearch>> approx =
+      OpenSimilarSearch(*store, db, approx_options);
+  ASSERT_TRUE(exact.ok() && approx.ok());
+  for (const std::vector<int32_t>& faces : {std::vector<int32_t>{}, NonPlanarFaces(*base_)}) {
+    SCOPED_TRACE(faces.size());
+    SimilarQuery q;
+    q.part_id = "base";
+    q.faces = faces;
+    q.rank_only = true;
+    absl::StatusOr<SimilarResponse> a = (*approx)->Find(q, *store);
+    absl::StatusOr<SimilarResponse> e = (*exact)->Find(q, *store);
+    ASSERT_TRUE(a.ok() && e.ok());
+    ASSERT_FALSE(a->ranked_part_ids.empty());
+    EXPECT_EQ(a->ranked_part_ids[0], "moved");
+    EXPECT_EQ(e->ranked_part_ids[0], "moved");
+    if (faces.empty()) {
+      ASSERT_EQ(a->ranked_distances.size(), e->ranked_distances.size());
+      for (size_t i = 0; i < a->ranked_distances.size(); ++i)
+        EXPECT_LE(a->ranked_distances[i], std::sqrt(2.0) * e->ranked_distances[i] + 1e-6) << i;
+    }
+  }
+  for (float bad : {-1.0f, std::numeric_limits<float>::quiet_NaN()}) {
+    SimilarOptions o;
+    o.approximate_face_eps = bad;
+    EXPECT_TRUE(absl::IsInvalidArgument(OpenSimilarSearch(*store, db, o).status()));
+    o = SimilarOptions();
+    o.approximate_global_eps = bad;
+    EXPECT_TRUE(absl::IsInvalidArgument(OpenSimilarSearch(*store, db, o).status()));
+  }
+}
+
 TEST_F(SimilarTest, FaceSubsetFindsTheContainingPartAndNamesItsFaces) {
   TempDir dir;
   const std::string db = dir / "parts.db";
@@ -478,32 +550,30 @@ TEST_F(SimilarTest, FaceSubsetFindsTheContainingPartAndNamesItsFaces) {
 TEST_F(SimilarTest, DeadlineStopsTheSearchBetweenCandidates) {
   TempDir dir;
   const std::string db = dir / "parts.db";
-  absl::StatusOr<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(db);
-  ASSERT_TRUE(store.ok()) << store.status();
-  ASSERT_TRUE((*store)->Put(*base_).ok());
-  ASSERT_TRUE((*store)->Put(*moved_).ok());
+  std::unique_ptr<SqliteStore> store = BaseAndMovedStore(db);
+  ASSERT_NE(store, nullptr);
   for (int seed = 21; seed <= 28; ++seed) {
     FamilyPartParams p = BaseParams();
     p.cap_seed = seed;
     ASSERT_TRUE(
-        (*store)->Put(SampledRecord(BuildFamilyPart(p), absl::StrCat("v", seed), 1500)).ok());
+        store->Put(SampledRecord(BuildFamilyPart(p), absl::StrCat("v", seed), 1500)).ok());
   }
   SimilarOptions options;
   options.verify_threads = 1;
   options.net_cache_bytes = 0;  // every Find prepares every net again
-  absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(**store, db, options);
+  absl::StatusOr<std::unique_ptr<SimilarSearch>> search = OpenSimilarSearch(*store, db, options);
   ASSERT_TRUE(search.ok()) << search.status();
   SimilarQuery q;
   q.part_id = "base";
   q.top_k = 9;
   const auto t0 = std::chrono::steady_clock::now();
-  absl::StatusOr<SimilarResponse> full = (*search)->Find(q, **store);
+  absl::StatusOr<SimilarResponse> full = (*search)->Find(q, *store);
   const auto whole = std::chrono::steady_clock::now() - t0;
   ASSERT_TRUE(full.ok()) << full.status();
   ASSERT_EQ(full->ranked_part_ids.size(), 9u);
 
   q.deadline = std::chrono::system_clock::now() - std::chrono::milliseconds(1);
-  absl::StatusOr<SimilarResponse> expired = (*search)->Find(q, **store);
+  absl::StatusOr<SimilarResponse> expired = (*search)->Find(q, *store);
   EXPECT_TRUE(absl::IsDeadlineExceeded(expired.status())) << expired.status();
 
   // A ninth of the whole time: past after the first candidate or two of
@@ -511,7 +581,7 @@ TEST_F(SimilarTest, DeadlineStopsTheSearchBetweenCandidates) {
   q.deadline = std::chrono::system_clock::now() +
                std::chrono::duration_cast<std::chrono::system_clock::duration>(whole / 9);
   const auto t1 = std::chrono::steady_clock::now();
-  absl::StatusOr<SimilarResponse> cut = (*search)->Find(q, **store);
+  absl::StatusOr<SimilarResponse> cut = (*search)->Find(q, *store);
   const auto took = std::chrono::steady_clock::now() - t1;
   EXPECT_TRUE(absl::IsDeadlineExceeded(cut.status())) << cut.status();
   EXPECT_TRUE(absl::StrContains(cut.status().message(), "verifying")) << cut.status();

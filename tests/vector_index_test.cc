@@ -127,6 +127,69 @@ TEST(VectorIndexTest, ExactSearchMatchesBruteForce) {
   ExpectSameNeighbors(index.Radius(q, 10.0f, 3).value(), all);
 }
 
+// With eps > 0 the search is approximate within its bound: the i-th row
+// returned lies within sqrt(1 + eps) of the true i-th distance, in 22
+// dimensions (a face descriptor's) where the bound prunes. It visits fewer
+// rows, so some answers differ from the exact ones (else the bound would
+// not be doing anything), and eps 0 is exact. Negative or non-finite eps
+// is refused.
+// Rows near a 3-dimensional subspace of 22 (descriptors are far from
+// uniform: on uniform rows in 22 dimensions every distance is about the
+// same and no branch is ever pruned, exactly or not).
+VectorChunk LowRankChunk(int64_t key, int32_t rows, uint64_t seed) {
+  std::mt19937_64 basis_rng(99), rng(seed);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  float basis[3][22];
+  for (auto& b : basis)
+    for (float& x : b) x = g(basis_rng);
+  VectorChunk c;
+  c.key = key;
+  c.dims = 22;
+  for (int32_t r = 0; r < rows; ++r) {
+    c.ids.push_back(MakeRowId(key, static_cast<uint32_t>(r + 1)));
+    const float z[3] = {g(rng), g(rng), g(rng)};
+    for (int32_t d = 0; d < 22; ++d)
+      c.values.push_back(z[0] * basis[0][d] + z[1] * basis[1][d] + z[2] * basis[2][d] +
+                         0.05f * g(rng));
+  }
+  return c;
+}
+
+TEST(VectorIndexTest, ApproximateSearchKeepsItsBound) {
+  std::vector<VectorChunk> chunks;
+  for (int64_t key = 1; key <= 8; ++key) chunks.push_back(LowRankChunk(key, 2500, key));
+  VectorIndex index(22, kTag);
+  ASSERT_TRUE(index.AddChunks(chunks).ok());
+  // Some rows added after the main build: the delta tree is searched too.
+  ASSERT_TRUE(index.AddChunk(LowRankChunk(9, 300, 9)).ok());
+  chunks.push_back(LowRankChunk(9, 300, 9));
+  const float eps = 3.0f;
+  int differing = 0;
+  for (uint64_t s = 0; s < 30; ++s) {
+    const std::vector<float> q = LowRankChunk(100, 1, 500 + s).values;
+    const std::vector<Neighbor> all = BruteForce(chunks, q);
+    for (int32_t k : {1, 20, 200}) {
+      const std::vector<Neighbor> got = index.Knn(q, k, eps).value();
+      ASSERT_EQ(got.size(), static_cast<size_t>(k));
+      for (size_t i = 0; i < got.size(); ++i) {
+        ASSERT_LE(got[i].distance, std::sqrt(1.0f + eps) * all[i].distance * (1 + 1e-5f))
+            << "query " << s << " k " << k << " rank " << i;
+        if (i > 0) {
+          ASSERT_GE(got[i].distance, got[i - 1].distance);
+        }
+      }
+      for (size_t i = 0; i < got.size(); ++i) differing += got[i].id != all[i].id ? 1 : 0;
+      ExpectSameNeighbors(index.Knn(q, k, 0.0f).value(),
+                          std::vector<Neighbor>(all.begin(), all.begin() + k));
+    }
+  }
+  EXPECT_GT(differing, 0);
+  for (float bad : {-0.5f, std::numeric_limits<float>::infinity(),
+                    std::numeric_limits<float>::quiet_NaN()})
+    EXPECT_EQ(index.Knn(Query(22, 1), 5, bad).status().code(),
+              absl::StatusCode::kInvalidArgument);
+}
+
 TEST(VectorIndexTest, IncrementalAddAndRemoveStayExact) {
   // rebuild_fraction 10: every change after the first build is applied to
   // the existing tree; 0: every change rebuilds. Both must be exact.
