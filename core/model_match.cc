@@ -490,10 +490,24 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   const double h = std::max(qs.spacing, nets.c.spacing);
   const PointGrid& c_grid = nets.CGrid(h);
   const Box3 c_box = BoxOf(nets.c);
-  bool done[2] = {false, false};
+  // A handedness is done when one of its transforms maps full_coverage
+  // of Q and none of the other handedness maps more than
+  // handedness_margin more: the `mirrored` flag compares the two, so a
+  // direct match short of an indirect one by more than that is looked for
+  // among the alignments too (a polarised axial capacitor's direct votes
+  // stopped at its 180-degree near-symmetry, 0.964 of it, under its exact
+  // mirror image's 0.996, and its moved copy came back mirrored).
+  double best[2] = {0.0, 0.0};
   for (const Found& f : *found)
-    if (nets.q_total > 0 && AreaOf(nets.q, Distinct(f.fwd.a)) >= options.full_coverage * nets.q_total)
-      done[f.t.rotation.determinant() < 0 ? 1 : 0] = true;
+    if (nets.q_total > 0) {
+      const int hand = f.t.rotation.determinant() < 0 ? 1 : 0;
+      best[hand] = std::max(best[hand], AreaOf(nets.q, Distinct(f.fwd.a)) / nets.q_total);
+    }
+  auto is_done = [&](int hand) {
+    return best[hand] >= options.full_coverage &&
+           best[hand] >= best[1 - hand] - options.handedness_margin;
+  };
+  bool done[2] = {is_done(0), is_done(1)};
   const std::vector<ScoredAlignment> ranked =
       RankedAlignments(qs, nets.c, c_grid, h, options.direct && !done[0],
                        options.indirect && !done[1]);
@@ -517,8 +531,11 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
       std::optional<GrownPatchPair> again = RegrownOverAll(nets, *fwd, seeds, cls);
       if (again) fwd = std::move(again);
     }
-    if (nets.q_total > 0 && nets.MatchedArea(*fwd) >= options.full_coverage * nets.q_total)
-      done[hand] = true;
+    if (nets.q_total > 0) {
+      best[hand] = std::max(best[hand], nets.MatchedArea(*fwd) / nets.q_total);
+      done[0] = is_done(0);
+      done[1] = is_done(1);
+    }
     std::vector<int32_t> c_points = CandidatePoints(nets, *fwd, cls);
     Found f{fwd->transform, fwd->matches, std::move(c_points), fwd->rms,
             static_cast<int32_t>(seeds.size())};

@@ -51,6 +51,12 @@ struct ModelMatchOptions {
   // other hypotheses of that handedness are not validated (a copy needs
   // no second opinion; partial matches still try them all).
   double full_coverage = 0.95;
+  // The whole-part alignments (below) are still tried for a handedness
+  // whose best transform maps full_coverage of Q when the other
+  // handedness maps more than this much more (the margin within which
+  // query/verification.cc takes a direct match as good as an indirect
+  // one: the `mirrored` flag).
+  double handedness_margin = 0.01;
   // Which transforms to validate (a query that excludes mirror images
   // need not validate indirect ones), and whether to stop at the first
   // direct match that maps full_coverage of Q (an indirect one never

@@ -432,6 +432,7 @@ absl::Status RunLabels(RealRun& run) {
       continue;
     }
     row.chiral = IsChiral(labels->labels);
+    row.chiral_at_margin = IsChiralAtMargin(labels->labels, FlagMargin());
     if (records[i].ok())
       ScoreSymmetry(*labels, records[i]->detection, records[i]->model.diagonal,
                     run.settings.tolerances, row);
@@ -471,7 +472,10 @@ void LocateCopies(const RealRun& run, size_t i, const std::vector<RankedPart>& a
   for (const ModelCopy& c : run.truths[i].copies) {
     CopyFinding f{run.originals[i].part_id, CopyPartId(run.originals[i], c),
                   run.originals[i].family, c.kind, c.mirrored};
-    if (row.labels_error.empty()) f.expected_mirrored = c.mirrored && row.chiral;
+    if (row.labels_error.empty()) {
+      f.expected_mirrored = c.mirrored && row.chiral;
+      f.expected_mirrored_at_margin = c.mirrored && row.chiral_at_margin;
+    }
     LocateCopy(answer, own, kTwinCoverage, f);
     row.copies.push_back(f);
   }

@@ -36,6 +36,7 @@ void ScoreSymmetry(const LabelRecord& labels, const Detection& detection, double
   row.label_group = labels.labels.schoenflies;
   row.detected_group = summary.schoenflies;
   row.chiral = IsChiral(labels.labels);
+  row.chiral_at_margin = IsChiralAtMargin(labels.labels, FlagMargin());
   row.recall = MatchLabels(labels.labels, found, tolerances);
   row.closed = found.closed;
   row.claims.clear();
@@ -56,6 +57,7 @@ namespace {
 struct Totals {
   int64_t models = 0;
   Fraction copies;
+  Fraction copies_at_margin;  // with chirality at the flag's margin
   std::array<Fraction, 3> by_kind;
   int64_t labelled = 0, mirrors = 0, mirrors_found = 0, axes = 0, axes_found = 0;
   int64_t group_agree = 0, chiral = 0, claims = 0, generators = 0;
@@ -67,6 +69,7 @@ struct Totals {
     failed += !r.copies_error.empty() || !r.index_error.empty() || !r.labels_error.empty();
     for (const CopyFinding& c : r.copies) {
       copies.Add(c.Hit());
+      copies_at_margin.Add(c.HitAtMargin());
       by_kind[static_cast<int>(c.kind)].Add(c.Hit());
     }
     if (!r.labelled) return;
@@ -103,7 +106,11 @@ struct Totals {
              {{"hits", copies.hits},
               {"total", copies.total},
               {"fraction", copies.Value()},
-              {"by_kind", kinds}}},
+              {"by_kind", kinds},
+              {"at_margin",
+               {{"hits", copies_at_margin.hits},
+                {"total", copies_at_margin.total},
+                {"fraction", copies_at_margin.Value()}}}}},
             {"labelled", labelled},
             {"chiral", chiral},
             {"mirrors", mirrors},
@@ -134,7 +141,8 @@ nlohmann::json CopyJson(const CopyFinding& c) {
   return {{"copy", c.copy},         {"kind", CopyKindName(c.kind)},
           {"rank", c.rank},         {"effective_rank", c.effective_rank},
           {"mirrored", c.mirrored}, {"expected_mirrored", c.expected_mirrored},
-          {"hit", c.Hit()}};
+          {"expected_mirrored_at_margin", c.expected_mirrored_at_margin},
+          {"hit", c.Hit()},         {"hit_at_margin", c.HitAtMargin()}};
 }
 
 nlohmann::json ClaimJson(const MeasuredClaim& m, double below) {
@@ -240,6 +248,9 @@ std::string CopyTable(const std::map<std::string, Totals>& totals) {
     absl::StrAppendFormat(&out, "%-28s %6d %9s %9s %10s %9s %6.3f\n", "all", t.models,
                           Ratio(t.by_kind[0]), Ratio(t.by_kind[1]), Ratio(t.by_kind[2]),
                           Ratio(t.copies), t.copies.Value());
+    absl::StrAppendFormat(&out, "%-65s %9s %6.3f\n",
+                          "all, chirality at the flag's 1% margin (IsChiralAtMargin)",
+                          Ratio(t.copies_at_margin), t.copies_at_margin.Value());
   }
   return out;
 }
@@ -255,8 +266,9 @@ std::string CopyMisses(const RealEvaluation& e) {
       if (c.rank != c.effective_rank)
         absl::StrAppendFormat(&where, " (%d without twins)", c.effective_rank);
       if (c.rank > 0) absl::StrAppend(&where, ", ", FlagName(c.mirrored));
-      absl::StrAppendFormat(&out, "  %s  %s: %s (expected %s)\n", r.model.part_id,
-                            CopyKindName(c.kind), where, FlagName(c.expected_mirrored));
+      absl::StrAppendFormat(&out, "  %s  %s: %s (expected %s%s)\n", r.model.part_id,
+                            CopyKindName(c.kind), where, FlagName(c.expected_mirrored),
+                            c.HitAtMargin() ? "; a hit at the 1% margin" : "");
     }
   for (const RealModelRow& r : e.rows)
     for (const std::string* error : {&r.copies_error, &r.index_error})

@@ -38,6 +38,7 @@ struct RealModelRow {
   bool labelled = false;
   std::string label_group, detected_group;  // Schoenflies names
   bool chiral = false;
+  bool chiral_at_margin = false;  // IsChiralAtMargin, the flag's margin
   LabelRecall recall;
   bool closed = true;  // PartElements::closed
   std::vector<MeasuredClaim> claims;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/model_match.h"
+
 namespace isodex {
 
 bool IsChiral(const SymmetryLabels& labels) {
@@ -10,6 +12,19 @@ bool IsChiral(const SymmetryLabels& labels) {
   return labels.mirrors.empty() && labels.rotoreflections.empty() && !labels.inversion &&
          !continuous;
 }
+
+bool IsChiralAtMargin(const SymmetryLabels& labels, double margin) {
+  const double keep = 1.0 - margin;
+  for (const LabelMirror& m : labels.mirrors)
+    if (m.coverage >= keep) return false;
+  for (const LabelAxis& a : labels.rotoreflections)
+    if (a.coverage >= keep) return false;
+  for (const LabelAxis& a : labels.axes)
+    if (a.continuous && a.coverage >= keep) return false;
+  return !(labels.inversion && labels.inversion_coverage >= keep);
+}
+
+double FlagMargin() { return ModelMatchOptions().handedness_margin; }
 
 bool ExpectedMirrored(bool indirect_copy, const SymmetryLabels& original) {
   return indirect_copy && IsChiral(original);

@@ -22,6 +22,21 @@ namespace isodex {
 // mirrors out of their list).
 bool IsChiral(const SymmetryLabels& labels);
 
+// Chirality at the `mirrored` flag's own margin (query/verification.cc:
+// a mirror image is flagged unless a motion matches it with a coverage
+// within `margin`, ModelMatchOptions::handedness_margin, 0.01): a part is
+// chiral at `margin` when no indirect element of its labels maps at least
+// 1 - margin of its surface onto itself, each by its measured coverage
+// (mirrors, rotoreflections, the inversion; a continuous axis's implied
+// mirrors by its rotation's). A part whose best mirror maps 0.95-0.99 (a
+// DIP socket whose pin-1 notch breaks its mirror) is achiral by the
+// labels' 0.95 rule (IsChiral), yet every motion of it misses its mirror
+// image by more than the margin.
+bool IsChiralAtMargin(const SymmetryLabels& labels, double margin);
+
+// The flag's margin: ModelMatchOptions::handedness_margin's default.
+double FlagMargin();
+
 // The `mirrored` flag a copy must have: an indirect copy (det -1) of a
 // chiral part. A moved or re-exported copy is never mirrored; the mirror
 // image of a part with a mirror plane is a moved copy of it.
@@ -34,6 +49,9 @@ struct CopyFinding {
   std::string family;
   CopyKind kind = CopyKind::kMoved;
   bool expected_mirrored = false;
+  // The flag expected when chirality is judged at the flag's own margin
+  // (IsChiralAtMargin).
+  bool expected_mirrored_at_margin = false;
   int32_t rank = 0;  // 1-based rank in the answer; 0 when absent
   // The rank among the answer's parts that are not twins of the original
   // (see LocateCopy); 0 when absent.
@@ -42,6 +60,10 @@ struct CopyFinding {
   // Among the first `top` (effective rank) with the expected flag.
   bool Hit(int32_t top = 3) const {
     return effective_rank >= 1 && effective_rank <= top && mirrored == expected_mirrored;
+  }
+  bool HitAtMargin(int32_t top = 3) const {
+    return effective_rank >= 1 && effective_rank <= top &&
+           mirrored == expected_mirrored_at_margin;
   }
 };
 

@@ -21,8 +21,11 @@ double Coverage(const ModelMatch& m, bool feature_query) {
   return feature_query ? m.coverage_query : std::sqrt(m.coverage_query * m.coverage_candidate);
 }
 
-// Coverages that count as the same match (issue 14: within 1%).
-bool SameCoverage(double direct, double indirect) { return direct >= indirect - 0.01; }
+// Coverages that count as the same match (issue 14: within 1%,
+// ModelMatchOptions::handedness_margin, which MatchModels searches to).
+bool SameCoverage(double direct, double indirect, double margin) {
+  return direct >= indirect - margin;
+}
 
 double Score(const ModelMatch& m, bool feature_query, double spacing) {
   const double cov = Coverage(m, feature_query);
@@ -138,7 +141,7 @@ std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& q
     if (!m.mirrored) direct_coverage = std::max(direct_coverage, Coverage(m, feature_query));
   std::optional<SimilarResult> best;
   for (const ModelMatch& m : mr.matches) {
-    const bool chiral = m.mirrored && !SameCoverage(direct_coverage, Coverage(m, feature_query));
+    const bool chiral = m.mirrored && !SameCoverage(direct_coverage, Coverage(m, feature_query), mo.handedness_margin);
     // A mirror image that a motion matches as well is that motion's match.
     if (m.mirrored && !chiral) continue;
     if (!Admitted(chiral, mode)) continue;

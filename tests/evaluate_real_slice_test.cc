@@ -96,7 +96,7 @@ TEST(RealSliceTest, CurrentLevelsHold) {
   const nlohmann::json& t = j["totals"];
   EXPECT_EQ(t["models"], SliceModels().size());
   // Thresholds: the levels of the current detector (0.8), less about one
-  // model's worth (measured: copies 96/99, label recall 73/86, point
+  // model's worth (measured: copies 97/99, label recall 73/86, point
   // groups 24/34, no false generator; docs/evaluation.md).
   EXPECT_GE(t["copies"]["fraction"].get<double>(), 0.93) << t["copies"];
   EXPECT_GE(t["label_recall"].get<double>(), 0.80) << t;

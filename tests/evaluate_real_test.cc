@@ -57,6 +57,42 @@ TEST(RealScoresTest, OnlyPartsWithoutIndirectElementsAreChiral) {
   EXPECT_FALSE(IsChiral(revolution));
 }
 
+// At the flag's margin an indirect element counts only when it maps at
+// least 1 - margin of the surface: a mirror at 0.976 (a DIP socket's) makes
+// a part achiral by the labels' rule and chiral at 1%.
+TEST(RealScoresTest, ChiralityAtTheFlagsMarginCountsOnlyNearlyExactElements) {
+  EXPECT_DOUBLE_EQ(FlagMargin(), 0.01);
+  SymmetryLabels socket = Labels();
+  socket.mirrors.push_back({Vec3::UnitX(), Vec3::Zero(), 0.976});
+  EXPECT_FALSE(IsChiral(socket));
+  EXPECT_TRUE(IsChiralAtMargin(socket, 0.01));
+  EXPECT_FALSE(IsChiralAtMargin(socket, 0.03));
+  SymmetryLabels exact = Labels();
+  exact.mirrors.push_back({Vec3::UnitX(), Vec3::Zero(), 0.995});
+  EXPECT_FALSE(IsChiralAtMargin(exact, 0.01));
+  SymmetryLabels s4 = Labels();
+  s4.rotoreflections.push_back({Vec3::UnitZ(), Vec3::Zero(), 4, false, 0.97});
+  EXPECT_TRUE(IsChiralAtMargin(s4, 0.01));
+  s4.rotoreflections[0].coverage = 1.0;
+  EXPECT_FALSE(IsChiralAtMargin(s4, 0.01));
+  SymmetryLabels ci = Labels();
+  ci.inversion = true;
+  ci.inversion_coverage = 0.96;
+  EXPECT_TRUE(IsChiralAtMargin(ci, 0.01));
+  ci.inversion_coverage = 0.999;
+  EXPECT_FALSE(IsChiralAtMargin(ci, 0.01));
+  // A continuous axis's implied mirrors, by its rotation's coverage; a
+  // finite proper axis is no indirect element.
+  SymmetryLabels revolution = Labels();
+  revolution.axes.push_back({Vec3::UnitZ(), Vec3::Zero(), 0, true, 1.0});
+  EXPECT_FALSE(IsChiralAtMargin(revolution, 0.01));
+  SymmetryLabels c4 = Labels();
+  c4.axes.push_back({Vec3::UnitZ(), Vec3::Zero(), 4, false, 1.0});
+  EXPECT_TRUE(IsChiralAtMargin(c4, 0.01));
+  // Chiral by the labels' rule: chiral at any margin.
+  EXPECT_TRUE(IsChiralAtMargin(Labels(), 0.5));
+}
+
 TEST(RealScoresTest, OnlyMirrorImagesOfChiralPartsAreExpectedMirrored) {
   SymmetryLabels chiral = Labels();
   SymmetryLabels mirror = Labels();
