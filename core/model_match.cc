@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "core/face_seeds.h"
+#include "core/growth.h"
 #include "core/pairing.h"
 #include "core/part_alignment.h"
 #include "core/point_grid.h"
@@ -396,7 +397,27 @@ std::vector<int32_t> CandidatePoints(const MatchNets& nets, const GrownPatchPair
   std::optional<GrownPatchPair> rev =
       GrowPatchPair(nets.c, nets.qs, inv, cls, back, nets.q_info.centroid, nets.diag,
                     back_options);
-  return rev ? Distinct(rev->matches.a) : Distinct(fwd.matches.b);
+  std::vector<int32_t> points = rev ? Distinct(rev->matches.a) : Distinct(fwd.matches.b);
+  // The growth stops at the first point the test rejects, and a rejected
+  // point stays rejected, so on a face it reached it can leave a band of
+  // points that the inverse does put on Q's surface: each point of those
+  // faces is tested once more on its own.
+  const SampleNet& c = nets.c;
+  std::vector<uint8_t> in(static_cast<size_t>(c.size()), 0);
+  std::vector<uint8_t> reached(c.face_count.size(), 0);
+  for (int32_t i : points) {
+    in[i] = 1;
+    const int32_t f = c.points[i].face;
+    if (f >= 0 && f < static_cast<int32_t>(reached.size())) reached[f] = 1;
+  }
+  SurfaceTest test(c, nets.qs, back_options);
+  for (int32_t i = 0; i < c.size(); ++i) {
+    const int32_t f = c.points[i].face;
+    if (in[i] || f < 0 || f >= static_cast<int32_t>(reached.size()) || !reached[f]) continue;
+    if (test.Test(inv, i, -1).b >= 0) points.push_back(i);
+  }
+  std::sort(points.begin(), points.end());
+  return points;
 }
 
 // Adds f to `found`, merged into the first transform it agrees with (the
