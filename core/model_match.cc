@@ -414,7 +414,7 @@ std::vector<int32_t> CandidatePoints(const MatchNets& nets, const GrownPatchPair
   for (int32_t i = 0; i < c.size(); ++i) {
     const int32_t f = c.points[i].face;
     if (in[i] || f < 0 || f >= static_cast<int32_t>(reached.size()) || !reached[f]) continue;
-    if (test.Test(inv, i, -1).b >= 0) points.push_back(i);
+    if (test.Test(inv, i).b >= 0) points.push_back(i);
   }
   std::sort(points.begin(), points.end());
   return points;

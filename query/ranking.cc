@@ -34,7 +34,8 @@ absl::StatusOr<FaceDistances> NearestFaces(const VectorIndex& face,
     if (f >= static_cast<int32_t>(desc.per_face.size()) ||
         static_cast<int32_t>(desc.per_face[f].size()) != face.dims())
       continue;
-    absl::StatusOr<std::vector<Neighbor>> nn = face.Knn(desc.per_face[f], options.face_neighbours, eps);
+    absl::StatusOr<std::vector<Neighbor>> nn =
+        face.Knn(desc.per_face[f], options.face_neighbours, eps);
     if (!nn.ok()) return nn.status();
     for (const Neighbor& n : *nn) {
       const int64_t key = RowKey(n.id);
@@ -121,8 +122,8 @@ absl::StatusOr<RankedParts> RankParts(const VectorIndex& global, const VectorInd
   RankedParts ranked;
   if (faces.empty()) {
     if (global.size() > 0 && static_cast<int32_t>(desc.global.size()) == global.dims()) {
-      absl::StatusOr<std::vector<Neighbor>> nn = global.Knn(desc.global, want + 1,
-                   EpsFor(global, options.approximate_above, options.global_eps));
+      const float eps = EpsFor(global, options.approximate_above, options.global_eps);
+      absl::StatusOr<std::vector<Neighbor>> nn = global.Knn(desc.global, want + 1, eps);
       if (!nn.ok()) return nn.status();
       for (const Neighbor& n : *nn)
         if (RowKey(n.id) != self_key) ranked.push_back({n.distance, RowKey(n.id)});

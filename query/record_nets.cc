@@ -126,41 +126,37 @@ int64_t FloorPoints(const std::vector<SamplePoint>& points) {
 // min(kThinnedFacePoints, its points) with its points farthest from the
 // face's kept ones (farthest-point order, ties in `order`), so that a small
 // face keeps enough points for a frame of its own (a planar face votes only
-// with FaceVoteOptions::min_points). Returns the number of points added.
-int64_t AddFaceFloor(const std::vector<SamplePoint>& points, const std::vector<int32_t>& order,
-                     std::vector<int32_t>* kept) {
-  std::unordered_map<int32_t, std::vector<int32_t>> face_points, face_kept;
+// with FaceVoteOptions::min_points).
+void AddFaceFloor(const std::vector<SamplePoint>& points, const std::vector<int32_t>& order,
+                  std::vector<int32_t>* kept) {
+  std::vector<uint8_t> is_kept(points.size(), 0);
+  for (int32_t i : *kept) is_kept[i] = 1;
+  std::unordered_map<int32_t, std::vector<int32_t>> face_points;
   for (int32_t i : order) face_points[points[i].face].push_back(i);
-  for (int32_t i : *kept) face_kept[points[i].face].push_back(i);
-  int64_t added = 0;
-  for (auto& [face, all] : face_points) {
-    std::vector<int32_t>& have = face_kept[face];
+  for (const auto& [face, all] : face_points) {
     const size_t want = std::min<size_t>(all.size(), static_cast<size_t>(kThinnedFacePoints));
-    if (have.size() >= want) continue;
     // Squared distance of each of the face's points to its nearest kept
     // point of the face (kept points: -1).
     std::vector<double> d2(all.size(), std::numeric_limits<double>::infinity());
-    std::unordered_map<int32_t, size_t> slot;
-    for (size_t s = 0; s < all.size(); ++s) slot[all[s]] = s;
-    auto take = [&](int32_t i) {
-      d2[slot[i]] = -1.0;
+    size_t have = 0;
+    auto take = [&](size_t t) {
+      d2[t] = -1.0;
+      ++have;
       for (size_t s = 0; s < all.size(); ++s)
         if (d2[s] >= 0)
-          d2[s] = std::min(d2[s], (points[all[s]].position - points[i].position).squaredNorm());
+          d2[s] = std::min(d2[s], (points[all[s]].position - points[all[t]].position).squaredNorm());
     };
-    for (int32_t i : have) take(i);
-    while (have.size() < want) {
+    for (size_t s = 0; s < all.size(); ++s)
+      if (is_kept[all[s]]) take(s);
+    while (have < want) {
       size_t best = all.size();
       for (size_t s = 0; s < all.size(); ++s)
         if (d2[s] >= 0 && (best == all.size() || d2[s] > d2[best])) best = s;
       if (best == all.size()) break;
-      have.push_back(all[best]);
       kept->push_back(all[best]);
-      take(all[best]);
-      ++added;
+      take(best);
     }
   }
-  return added;
 }
 
 // Greedy Poisson-disk thinning per face (ThinnedNetFromRecord), then the
