@@ -328,6 +328,12 @@ struct MatchNets {
   double MatchedArea(const GrownPatchPair& fwd) const {
     return AreaOf(q, Distinct(fwd.matches.a));
   }
+  // Whether a transform mapping `area` of Q settles its handedness
+  // (ModelMatchOptions::handedness_margin).
+  bool Settles(double area) const {
+    return q_total > 0 &&
+           area >= std::max(options.full_coverage, 1.0 - options.handedness_margin) * q_total;
+  }
 };
 
 // A seed of transform t: Q's point i paired with the nearest point of C to
@@ -452,15 +458,16 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
   const int32_t nv = static_cast<int32_t>(votes.size());
   const Box3 c_box = BoxOf(nets.c);
   std::vector<Found> found;
-  bool done[2] = {false, false};  // a direct / indirect match covering Q
+  bool done[2] = {false, false};  // a direct / indirect match settling its hand
   bool regrown[2] = {false, false};  // a direct / indirect growth redone
   for (int32_t vi : chosen) {
     const int hand = con.indirect[vi] ? 1 : 0;
     if (done[hand]) continue;
     if (!(con.indirect[vi] ? options.indirect : options.direct)) continue;
-    // A direct match covering Q ends the search; an indirect one does not:
-    // a direct one may match as well (the part has a mirror plane, so its
-    // mirror image is a moved copy and the pair is not chiral).
+    // A direct match settling its hand ends the search; an indirect one
+    // does not: a direct one may match as well (the part has a mirror
+    // plane, so its mirror image is a moved copy and the pair is not
+    // chiral).
     if (options.stop_at_full && done[0]) break;
     std::vector<Vote> members;
     for (int32_t j = 0; j < nv; ++j)
@@ -492,8 +499,11 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
       if (again) fwd = std::move(again);
     }
     std::vector<int32_t> c_points = CandidatePoints(nets, *fwd, cls);
-    if (nets.q_total > 0 && nets.MatchedArea(*fwd) >= options.full_coverage * nets.q_total)
-      done[hand] = true;
+    // Settled at 0.95 rather than 0.99, the mirrored copy of an SC-82AB
+    // came back direct: its best-supported indirect hypothesis was the
+    // mirror image composed with the part's 0.973 near-symmetry, and its
+    // exact mirror image was never validated.
+    if (nets.Settles(nets.MatchedArea(*fwd))) done[hand] = true;
     Found f{fwd->transform, fwd->matches, std::move(c_points), fwd->rms,
             static_cast<int32_t>(members.size())};
     AddOrMerge(std::move(f), c_box, options.validation.merge_tolerance * nets.diag, &found);
@@ -505,62 +515,98 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
 // admitted handedness that no validated transform already covers: seeds
 // are points of Q spread over its net paired with their images' nearest
 // points of C; a partial growth is refined over all of Q as for votes.
+// Validates transform t (qs -> c) seeded from alignment_seeds points of Q
+// paired with their images' nearest points of C, refined over all of Q when
+// the growth covers less than full_coverage; adds it to `found`. The area
+// of Q it maps; 0 when it does not grow.
+double ValidateSeeded(MatchNets& nets, const RigidTransform& t, std::vector<Found>* found) {
+  const ModelMatchOptions& options = nets.options;
+  const SampleNet& qs = nets.qs;
+  const double h = std::max(qs.spacing, nets.c.spacing);
+  const PointGrid& c_grid = nets.CGrid(h);
+  const int hand = t.rotation.determinant() < 0 ? 1 : 0;
+  std::vector<Vote> seeds;
+  const int32_t step = std::max<int32_t>(1, qs.size() / options.alignment_seeds);
+  for (int32_t i = 0; i < qs.size(); i += step) {
+    if (std::optional<Vote> v = SeedAt(nets, c_grid, t, i, h)) seeds.push_back(*v);
+  }
+  if (static_cast<int32_t>(seeds.size()) < options.min_votes) return 0.0;
+  const IsometryClass cls = hand ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
+  ValidationOptions vo = options.validation;
+  vo.max_seeds = std::max<int32_t>(vo.max_seeds, static_cast<int32_t>(seeds.size()));
+  std::optional<GrownPatchPair> fwd =
+      GrowPatchPair(qs, nets.c, t, cls, seeds, nets.c_info.centroid, nets.diag, vo);
+  if (!fwd) return 0.0;
+  if (nets.q_total > 0 && nets.MatchedArea(*fwd) < options.full_coverage * nets.q_total) {
+    std::optional<GrownPatchPair> again = RegrownOverAll(nets, *fwd, seeds, cls);
+    if (again) fwd = std::move(again);
+  }
+  const double area = nets.MatchedArea(*fwd);
+  std::vector<int32_t> c_points = CandidatePoints(nets, *fwd, cls);
+  Found f{fwd->transform, fwd->matches, std::move(c_points), fwd->rms,
+          static_cast<int32_t>(seeds.size())};
+  AddOrMerge(std::move(f), BoxOf(nets.c), options.validation.merge_tolerance * nets.diag,
+             found);
+  return area;
+}
+
+// The most of Q's area a found transform of each handedness maps.
+std::array<double, 2> BestAreas(const MatchNets& nets, const std::vector<Found>& found) {
+  std::array<double, 2> best = {0.0, 0.0};
+  for (const Found& f : found) {
+    const int hand = f.t.rotation.determinant() < 0 ? 1 : 0;
+    best[hand] = std::max(best[hand], AreaOf(nets.q, Distinct(f.fwd.a)));
+  }
+  return best;
+}
+
+// For each admitted handedness that no transform settles: the found
+// transforms that map full_coverage of Q, composed with Q's self-maps
+// (ModelMatchOptions::query_symmetries) into that handedness, validated
+// unless a found transform is one already. `shift` moved q to qs.
+void ValidateComposed(MatchNets& nets, const RigidTransform& shift, std::vector<Found>* found) {
+  const ModelMatchOptions& options = nets.options;
+  if (options.query_symmetries.empty() || nets.q_total <= 0) return;
+  std::array<double, 2> best = BestAreas(nets, *found);
+  const RigidTransform unshift = shift.Inverse();
+  const Box3 c_box = BoxOf(nets.c);
+  const double tol = options.validation.merge_tolerance * nets.diag;
+  std::vector<RigidTransform> bases;
+  for (const Found& f : *found)
+    if (AreaOf(nets.q, Distinct(f.fwd.a)) >= options.full_coverage * nets.q_total)
+      bases.push_back(f.t);
+  for (const RigidTransform& base : bases)
+    for (const RigidTransform& g : options.query_symmetries) {
+      // g in qs's coordinates: shift * g * shift^-1.
+      const RigidTransform t = base.Compose(shift.Compose(g).Compose(unshift));
+      const int hand = t.rotation.determinant() < 0 ? 1 : 0;
+      if (!(hand ? options.indirect : options.direct) || nets.Settles(best[hand])) continue;
+      bool known = false;
+      for (const Found& f : *found) known = known || TransformDiscrepancy(f.t, t, c_box) <= tol;
+      if (known) continue;
+      best[hand] = std::max(best[hand], ValidateSeeded(nets, t, found));
+    }
+}
+
 void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   const ModelMatchOptions& options = nets.options;
   const SampleNet& qs = nets.qs;
   const double h = std::max(qs.spacing, nets.c.spacing);
   const PointGrid& c_grid = nets.CGrid(h);
-  const Box3 c_box = BoxOf(nets.c);
-  // A handedness is done when one of its transforms maps full_coverage
-  // of Q and none of the other handedness maps more than
-  // handedness_margin more: the `mirrored` flag compares the two, so a
-  // direct match short of an indirect one by more than that is looked for
-  // among the alignments too (a polarised axial capacitor's direct votes
-  // stopped at its 180-degree near-symmetry, 0.964 of it, under its exact
-  // mirror image's 0.996, and its moved copy came back mirrored).
-  double best[2] = {0.0, 0.0};
-  for (const Found& f : *found)
-    if (nets.q_total > 0) {
-      const int hand = f.t.rotation.determinant() < 0 ? 1 : 0;
-      best[hand] = std::max(best[hand], AreaOf(nets.q, Distinct(f.fwd.a)) / nets.q_total);
-    }
-  auto is_done = [&](int hand) {
-    return best[hand] >= options.full_coverage &&
-           best[hand] >= best[1 - hand] - options.handedness_margin;
-  };
-  bool done[2] = {is_done(0), is_done(1)};
+  // A handedness is done when one of its transforms settles it: the
+  // `mirrored` flag compares the two hands' best, so a match short of
+  // full by more than handedness_margin is looked for among the
+  // alignments too (a polarised axial capacitor's direct votes stopped at
+  // its 180-degree near-symmetry, 0.964 of it, under its exact mirror
+  // image's 0.996, and its moved copy came back mirrored).
+  std::array<double, 2> best = BestAreas(nets, *found);
   const std::vector<ScoredAlignment> ranked =
-      RankedAlignments(qs, nets.c, c_grid, h, options.direct && !done[0],
-                       options.indirect && !done[1]);
+      RankedAlignments(qs, nets.c, c_grid, h, options.direct && !nets.Settles(best[0]),
+                       options.indirect && !nets.Settles(best[1]));
   for (const ScoredAlignment& a : ranked) {
-    const RigidTransform& t = a.transform;
-    const int hand = t.rotation.determinant() < 0 ? 1 : 0;
-    if (done[hand]) continue;
-    std::vector<Vote> seeds;
-    const int32_t step = std::max<int32_t>(1, qs.size() / options.alignment_seeds);
-    for (int32_t i = 0; i < qs.size(); i += step) {
-      if (std::optional<Vote> v = SeedAt(nets, c_grid, t, i, h)) seeds.push_back(*v);
-    }
-    if (static_cast<int32_t>(seeds.size()) < options.min_votes) continue;
-    const IsometryClass cls = hand ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
-    ValidationOptions vo = options.validation;
-    vo.max_seeds = std::max<int32_t>(vo.max_seeds, static_cast<int32_t>(seeds.size()));
-    std::optional<GrownPatchPair> fwd =
-        GrowPatchPair(qs, nets.c, t, cls, seeds, nets.c_info.centroid, nets.diag, vo);
-    if (!fwd) continue;
-    if (nets.q_total > 0 && nets.MatchedArea(*fwd) < options.full_coverage * nets.q_total) {
-      std::optional<GrownPatchPair> again = RegrownOverAll(nets, *fwd, seeds, cls);
-      if (again) fwd = std::move(again);
-    }
-    if (nets.q_total > 0) {
-      best[hand] = std::max(best[hand], nets.MatchedArea(*fwd) / nets.q_total);
-      done[0] = is_done(0);
-      done[1] = is_done(1);
-    }
-    std::vector<int32_t> c_points = CandidatePoints(nets, *fwd, cls);
-    Found f{fwd->transform, fwd->matches, std::move(c_points), fwd->rms,
-            static_cast<int32_t>(seeds.size())};
-    AddOrMerge(std::move(f), c_box, options.validation.merge_tolerance * nets.diag, found);
+    const int hand = a.transform.rotation.determinant() < 0 ? 1 : 0;
+    if (nets.Settles(best[hand])) continue;
+    best[hand] = std::max(best[hand], ValidateSeeded(nets, a.transform, found));
   }
 }
 
@@ -654,7 +700,14 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   nets.c_pos.resize(c.size());
   for (int32_t i = 0; i < c.size(); ++i) nets.c_pos[i] = c.points[i].position;
   std::vector<Found> found = ValidatedTransforms(nets, votes, con, chosen);
-  if (options.alignment) ValidateAlignments(nets, &found);
+  // Q's self-maps first: a match composed with one lands exactly, where an
+  // alignment of a degenerate inertia frame is a 5-degree step off.
+  ValidateComposed(nets, shift, &found);
+  if (options.alignment) {
+    const size_t before = found.size();
+    ValidateAlignments(nets, &found);
+    if (found.size() > before) ValidateComposed(nets, shift, &found);
+  }
 
   const double q_area = AreaOf(q, [&] {
     std::vector<int32_t> all(q.size());

@@ -47,19 +47,25 @@ struct ModelMatchOptions {
   // and the fewest agreeing votes a transform needs.
   int32_t max_transforms = 6;
   int32_t min_votes = 6;
-  // Once a transform of one handedness maps this much of Q's area, the
-  // other hypotheses of that handedness are not validated (a copy needs
-  // no second opinion; partial matches still try them all).
+  // A growth that maps less than full_coverage of Q's area is refined
+  // over all of Q and grown again (below).
   double full_coverage = 0.95;
-  // The whole-part alignments (below) are still tried for a handedness
-  // whose best transform maps full_coverage of Q when the other
-  // handedness maps more than this much more (the margin within which
-  // query/verification.cc takes a direct match as good as an indirect
-  // one: the `mirrored` flag).
+  // The margin within which query/verification.cc takes a direct match
+  // as good as an indirect one (the `mirrored` flag). Once a transform of
+  // one handedness maps 1 - handedness_margin of Q's area (and at least
+  // full_coverage), no other transform of either handedness can map more
+  // than the margin more: the other hypotheses and alignments of that
+  // handedness are not validated (a copy needs no second opinion;
+  // partial matches still try them all). Settled any lower, the flag
+  // would compare a hand's best with a lesser transform of the other; and
+  // settled as soon as the flag could no longer change, copies would be
+  // reported short of their coverage (an SOT-143's moved copy at 0.956
+  // instead of 1.0, ranked below its twins). Costs 16% more verification
+  // time on the generated family set (docs/performance.md).
   double handedness_margin = 0.01;
   // Which transforms to validate (a query that excludes mirror images
   // need not validate indirect ones), and whether to stop at the first
-  // direct match that maps full_coverage of Q (an indirect one never
+  // direct match that settles its handedness (an indirect one never
   // stops the search: a direct match may cover as much).
   bool direct = true;
   bool indirect = true;
@@ -70,6 +76,17 @@ struct ModelMatchOptions {
   // for feature queries: a patch's frame is not the part's.
   bool alignment = false;
   int32_t alignment_seeds = 24;
+  // Whole-part self-maps of Q in Q's own coordinates (its detected
+  // symmetries that map most of it: query/verification.cc passes those of
+  // at least 0.9 of the part). A match T of C composed with one, T * g, is
+  // a match too, of the other handedness when g is indirect: it is tried
+  // for a handedness that no transform has settled. A part with a mirror
+  // plane gets its direct match onto its own mirror image this way when
+  // neither the votes nor the alignments have it (a polarised axial
+  // capacitor's direct votes gather at its 180-degree near-symmetry, and
+  // its inertia frame is degenerate about its axis). Empty for feature
+  // queries: a patch's symmetries are not the part's.
+  std::vector<RigidTransform> query_symmetries;
   // Votes from pairs of planar faces of equal shape (core/face_votes.h),
   // from the faces of Q that hold no non-umbilic point: planes give the
   // pairing no point, so without them a part of planes gets no vote.

@@ -1,5 +1,7 @@
 #include "query/net_cache.h"
 
+#include <algorithm>
+
 #include "query/similar_search.h"
 
 namespace isodex {
@@ -9,12 +11,21 @@ std::shared_ptr<const PreparedNet> PrepareNet(const PartRecord& record,
   auto p = std::make_shared<PreparedNet>();
   p->net = ThinnedNetFromRecord(record, {}, 0, max_points);
   p->info = record.model;
+  std::vector<const Symmetry*> whole;
+  for (const Symmetry& sym : record.detection.symmetries)
+    if (sym.coverage >= kSelfMapCoverage) whole.push_back(&sym);
+  std::stable_sort(whole.begin(), whole.end(), [](const Symmetry* a, const Symmetry* b) {
+    return a->coverage > b->coverage;
+  });
+  if (whole.size() > static_cast<size_t>(kMaxSelfMaps)) whole.resize(kMaxSelfMaps);
+  for (const Symmetry* sym : whole) p->self_maps.push_back(sym->transform);
   p->bytes = static_cast<int64_t>(p->net.points.size() * sizeof(SamplePoint) +
                                   p->net.links.size() * sizeof(int32_t) +
                                   p->net.link_offsets.size() * sizeof(int32_t) +
                                   p->net.grid_link_count.size() +
                                   p->info.faces.size() * sizeof(FaceInfo) +
-                                  p->info.adjacency.size() * 8 + 512);
+                                  p->info.adjacency.size() * 8 +
+                                  p->self_maps.size() * sizeof(RigidTransform) + 512);
   return p;
 }
 

@@ -9,7 +9,9 @@
 #include <mutex>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
+#include "core/isometry.h"
 #include "core/model_info.h"
 #include "core/sample_net.h"
 #include "storage/part_record.h"
@@ -21,11 +23,18 @@ namespace isodex {
 struct PreparedNet {
   SampleNet net;
   ModelInfo info;
+  // The transforms of the part's detected symmetries that map at least
+  // kSelfMapCoverage of it, largest coverage first, at most kMaxSelfMaps
+  // (ModelMatchOptions::query_symmetries of a whole-part query).
+  std::vector<RigidTransform> self_maps;
   int64_t bytes = 0;
 };
 
+inline constexpr double kSelfMapCoverage = 0.9;
+inline constexpr int32_t kMaxSelfMaps = 16;
+
 // The record's net thinned to about max_points (ThinnedNetFromRecord, no
-// pairing subset) with its model info.
+// pairing subset) with its model info and self-maps.
 std::shared_ptr<const PreparedNet> PrepareNet(const PartRecord& record,
                                               int32_t max_points);
 

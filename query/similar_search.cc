@@ -195,7 +195,9 @@ class IndexedSearch : public SimilarSearch {
     absl::StatusOr<std::vector<Task>> tasks =
         CandidateTasks(*ranked, query, qinfo.area, !faces.empty(), store, &response);
     if (!tasks.ok()) return tasks.status();
-    if (absl::Status s = Verify(qnet, qinfo, query, store, &*tasks); !s.ok()) return s;
+    if (absl::Status s = Verify(qnet, qinfo, (*qprep)->self_maps, query, store, &*tasks);
+        !s.ok())
+      return s;
     AddResults(*tasks, query, &response);
     response.verify_ms = Ms(t1, Clock::now());
     return response;
@@ -310,7 +312,8 @@ class IndexedSearch : public SimilarSearch {
   // Verifies the tasks on the pool. A net not cached is prepared (and
   // cached) from the candidate's record, read then (one read at a time:
   // the store connection is the caller's). Stops at the deadline.
-  absl::Status Verify(const SampleNet& qnet, const ModelInfo& qinfo, const SimilarQuery& query,
+  absl::Status Verify(const SampleNet& qnet, const ModelInfo& qinfo,
+                      const std::vector<RigidTransform>& self_maps, const SimilarQuery& query,
                       PartStore& store, std::vector<Task>* tasks) const {
     std::mutex store_mutex;
     absl::Status error;  // the first store error, under store_mutex
@@ -331,8 +334,8 @@ class IndexedSearch : public SimilarSearch {
         if (cand->sha256 == t.sha) cache_->Insert(t.key, t.sha, t.prep);
       }
       if (late || (late = Expired(query.deadline))) return;
-      t.result = BestMatch(qnet, qinfo, feature_query, t.id, t.prep->net, t.prep->info,
-                           query.mirrored);
+      t.result = BestMatch(qnet, qinfo, feature_query, self_maps, t.id, t.prep->net,
+                           t.prep->info, query.mirrored);
     });
     if (!error.ok()) return error;
     if (late) return DeadlineError("while verifying the candidates");

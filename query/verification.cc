@@ -117,9 +117,10 @@ ModelInfo QueryInfo(const ModelInfo& model, const SampleNet& net,
 }
 
 std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& qinfo,
-                                       bool feature_query, const std::string& cand_id,
-                                       const SampleNet& cnet, const ModelInfo& cinfo,
-                                       MirroredMode mode) {
+                                       bool feature_query,
+                                       const std::vector<RigidTransform>& self_maps,
+                                       const std::string& cand_id, const SampleNet& cnet,
+                                       const ModelInfo& cinfo, MirroredMode mode) {
   ModelMatchOptions mo;
   // Direct matches are validated in every mode: they decide whether an
   // indirect match is a chiral pair.
@@ -134,6 +135,7 @@ std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& q
   // parts with a mirror plane (CrankArm, a Wuerth standoff) lost their
   // direct match.
   mo.face_votes = feature_query;
+  if (!feature_query) mo.query_symmetries = self_maps;
   const ModelMatchResult mr = MatchModels(qnet, qinfo, cnet, cinfo, mo);
   const double h = std::max(qnet.spacing, cnet.spacing);
   double direct_coverage = -1.0;
@@ -165,7 +167,8 @@ absl::StatusOr<std::optional<SimilarResult>> VerifyCandidate(const PartRecord& q
   const SampleNet qnet = QueryNet(*qprep, f, options.query_pairing_points);
   const ModelInfo qinfo = QueryInfo(qprep->info, qnet, f);
   const std::shared_ptr<const PreparedNet> cprep = PrepareNet(candidate, options.max_verify_points);
-  return BestMatch(qnet, qinfo, !f.empty(), candidate.part_id, cprep->net, cprep->info, mirrored);
+  return BestMatch(qnet, qinfo, !f.empty(), qprep->self_maps, candidate.part_id, cprep->net,
+                   cprep->info, mirrored);
 }
 
 }  // namespace isodex

@@ -37,11 +37,13 @@ ModelInfo QueryInfo(const ModelInfo& model, const SampleNet& net,
 
 // The best-scoring match of the query net onto the candidate's admitted by
 // `mode` (MatchModels), as a result for `cand_id` (rank and descriptor
-// distance 0); nullopt when none validates.
+// distance 0); nullopt when none validates. `self_maps`: the query part's
+// (PreparedNet::self_maps), used by whole-part queries only.
 std::optional<SimilarResult> BestMatch(const SampleNet& qnet, const ModelInfo& qinfo,
-                                       bool feature_query, const std::string& cand_id,
-                                       const SampleNet& cnet, const ModelInfo& cinfo,
-                                       MirroredMode mode);
+                                       bool feature_query,
+                                       const std::vector<RigidTransform>& self_maps,
+                                       const std::string& cand_id, const SampleNet& cnet,
+                                       const ModelInfo& cinfo, MirroredMode mode);
 
 }  // namespace isodex
 

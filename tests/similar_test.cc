@@ -9,7 +9,9 @@
 
 #include <chrono>
 
+#include <BRepPrimAPI_MakeCylinder.hxx>
 #include <BRepTools.hxx>
+#include <gp_Ax2.hxx>
 
 #include <limits>
 #include <random>
@@ -370,6 +372,129 @@ TEST(SimilarChiralityTest, MirrorImageOfASymmetricPartIsADirectMatch) {
       VerifyCandidate(base, {}, image, MirroredMode::kOnly);
   ASSERT_TRUE(only.ok()) << only.status();
   EXPECT_FALSE(only->has_value());
+}
+
+// A part that its near-symmetries map all but 3% of: a square block with
+// four holes (its D_4h maps it onto itself) and a small box on top, off
+// every mirror plane of the square. Its mirror image is a chiral pair:
+// the best motion onto it maps 0.97, short of the mirror image's 1.0 by
+// more than the flag's 1% margin (ModelMatchOptions::handedness_margin).
+// The eight indirect near-symmetries get the same votes (the box is
+// planar and gives the pairing none), so the search must not settle for
+// the first that maps 0.97: the mirrored copy of an SC-82AB came back
+// direct when the search stopped at 0.95.
+TEST(SimilarChiralityTest, MirrorImageOfANearlySymmetricPartIsChiral) {
+  FamilyPartParams p;
+  p.dx = 40;
+  p.dy = 40;
+  p.dz = 8;
+  p.fillet = 4;
+  p.holes = {{10, 10, 3}, {30, 10, 3}, {10, 30, 3}, {30, 30, 3}};
+  const TopoDS_Shape part = shapes::Compound(
+      {BuildFamilyBlock(p), shapes::Transformed(shapes::Box(8, 5, 3),
+                                                RigidTransform::Translation(Vec3(22, 6, 8)))});
+  const PartRecord base = SampledRecord(part, "near-d4h");
+  const RigidTransform mirror =
+      RigidTransform::Mirror(Vec3(0.4, 0.7, -0.6).normalized(), Vec3(15.0, 30.0, -12.0));
+  const PartRecord image = SampledRecord(shapes::Transformed(part, mirror), "near-d4h-mirror");
+  absl::StatusOr<std::optional<SimilarResult>> r =
+      VerifyCandidate(base, {}, image, MirroredMode::kInclude);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(r->has_value());
+  EXPECT_TRUE((*r)->mirrored);
+  EXPECT_GT((*r)->coverage_query, 0.99);
+  EXPECT_GT((*r)->coverage_candidate, 0.99);
+  for (const Vec3& x : {Vec3(0, 0, 0), Vec3(40, 0, 8), Vec3(26, 8, 11)})
+    EXPECT_LT(((*r)->transform.Apply(x) - mirror.Apply(x)).norm(), 0.05) << x.transpose();
+  // The motions onto it are the near-symmetries: more than 1% short.
+  absl::StatusOr<std::optional<SimilarResult>> direct =
+      VerifyCandidate(base, {}, image, MirroredMode::kExclude);
+  ASSERT_TRUE(direct.ok()) << direct.status();
+  ASSERT_TRUE(direct->has_value());
+  EXPECT_FALSE((*direct)->mirrored);
+  EXPECT_GT((*direct)->coverage_query, 0.9);
+  EXPECT_LT((*direct)->coverage_query, 0.985);
+}
+
+// A polarised axial capacitor (after the real ones that failed, issue 14):
+// a body along x with a band at its + end, leads out along x then bent
+// down. Its one mirror plane is y = 0; the band breaks the mirror x = 0
+// and the 180-degree turn about z, which map most of it.
+TopoDS_Shape AxialCapacitor() {
+  auto cylinder = [](const gp_Pnt& at, const gp_Dir& along, double r, double length) {
+    return TopoDS_Shape(BRepPrimAPI_MakeCylinder(gp_Ax2(at, along), r, length).Shape());
+  };
+  return shapes::Compound({cylinder(gp_Pnt(-10, 0, 0), gp_Dir(1, 0, 0), 5.0, 20.0),
+                           cylinder(gp_Pnt(6, 0, 0), gp_Dir(1, 0, 0), 5.3, 2.0),
+                           cylinder(gp_Pnt(10, 0, 0), gp_Dir(1, 0, 0), 0.4, 3.0),
+                           cylinder(gp_Pnt(-13, 0, 0), gp_Dir(1, 0, 0), 0.4, 3.0),
+                           cylinder(gp_Pnt(13, 0, 0), gp_Dir(0, 0, -1), 0.4, 9.0),
+                           cylinder(gp_Pnt(-13, 0, 0), gp_Dir(0, 0, -1), 0.4, 9.0)});
+}
+
+// A record of `shape` whose detection holds `self_maps` as symmetries of
+// full coverage (what the indexer would have found).
+PartRecord RecordWithSelfMaps(const TopoDS_Shape& shape, const std::string& id,
+                              const std::vector<RigidTransform>& self_maps) {
+  PartRecord r = SampledRecord(shape, id);
+  for (const RigidTransform& t : self_maps) {
+    Symmetry sym;
+    sym.id = static_cast<int32_t>(r.detection.symmetries.size());
+    sym.transform = t;
+    sym.coverage = 1.0;
+    r.detection.symmetries.push_back(sym);
+  }
+  return r;
+}
+
+// A whole-part match composed with the query's own mirror plane is a match
+// of the other handedness (ModelMatchOptions::query_symmetries): the mirror
+// image of the capacitor is its direct match, the mirror composed with the
+// plane. (This clean capacitor's votes find that match too; the real
+// CP_Axial models' did not, docs/evaluation.md.) A self-map that is not
+// one (a mirror plane the part does not have) adds nothing false: the
+// near-D4h block's mirror image stays a chiral pair, which the search
+// settled at 95% got wrong with that self-map given.
+TEST(SimilarChiralityTest, SelfMapsGiveTheDirectMatchOfAMirrorImage) {
+  const TopoDS_Shape part = AxialCapacitor();
+  const RigidTransform plane = RigidTransform::Mirror(Vec3(0, 1, 0), 0.0);
+  const RigidTransform mirror =
+      RigidTransform::Mirror(Vec3(0.5, -0.3, 0.8).normalized(), Vec3(20.0, 5.0, -8.0));
+  const PartRecord image = SampledRecord(shapes::Transformed(part, mirror), "cap-mirror");
+  const PartRecord base = RecordWithSelfMaps(part, "cap", {plane});
+  absl::StatusOr<std::optional<SimilarResult>> r =
+      VerifyCandidate(base, {}, image, MirroredMode::kInclude);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(r->has_value());
+  EXPECT_FALSE((*r)->mirrored);
+  EXPECT_GT((*r)->coverage_query, 0.99);
+  EXPECT_GT((*r)->coverage_candidate, 0.99);
+  const RigidTransform expected = mirror.Compose(plane);
+  for (const Vec3& x : {Vec3(-10, 0, 0), Vec3(10, 5, 5), Vec3(13, 0, -9)})
+    EXPECT_LT(((*r)->transform.Apply(x) - expected.Apply(x)).norm(), 0.05) << x.transpose();
+
+  // The near-D4h block of MirrorImageOfANearlySymmetricPartIsChiral with a
+  // mirror plane it does not have (x = 20 maps all but the box): its
+  // mirror image stays a chiral pair.
+  FamilyPartParams p;
+  p.dx = 40;
+  p.dy = 40;
+  p.dz = 8;
+  p.fillet = 4;
+  p.holes = {{10, 10, 3}, {30, 10, 3}, {10, 30, 3}, {30, 30, 3}};
+  const TopoDS_Shape block = shapes::Compound(
+      {BuildFamilyBlock(p), shapes::Transformed(shapes::Box(8, 5, 3),
+                                                RigidTransform::Translation(Vec3(22, 6, 8)))});
+  const PartRecord chiral =
+      RecordWithSelfMaps(block, "near-d4h", {RigidTransform::Mirror(Vec3(1, 0, 0), 20.0)});
+  const PartRecord chiral_image =
+      SampledRecord(shapes::Transformed(block, mirror), "near-d4h-mirror");
+  absl::StatusOr<std::optional<SimilarResult>> c =
+      VerifyCandidate(chiral, {}, chiral_image, MirroredMode::kInclude);
+  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_TRUE(c->has_value());
+  EXPECT_TRUE((*c)->mirrored);
+  EXPECT_GT((*c)->coverage_query, 0.99);
 }
 
 // A part of planes alone has no point of distinct principal curvatures:

@@ -82,6 +82,8 @@ std::string Name(const char* fmt, int i) {
 
 }  // namespace
 
+TopoDS_Shape BuildFamilyBlock(const FamilyPartParams& p) { return Block(p); }
+
 TopoDS_Shape BuildFamilyPart(const FamilyPartParams& p) {
   TopoDS_Shape block = Block(p);
   TopoDS_Shape cap = shapes::FreeFormPatch(p.cap_x, p.cap_y, p.cap_amplitude, p.cap_seed);

@@ -33,6 +33,8 @@ struct FamilyPartParams {
 };
 
 TopoDS_Shape BuildFamilyPart(const FamilyPartParams& p);
+// The block with its fillets and holes alone, without the cap.
+TopoDS_Shape BuildFamilyBlock(const FamilyPartParams& p);
 
 // Persistent names (truth files): "base", "moved", "mirror", "hole_added",
 // "fillet_changed", "patch_deformed", "contains", "distractor".
