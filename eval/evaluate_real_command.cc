@@ -41,7 +41,8 @@ double Since(Clock::time_point t0) {
 
 Args EvaluateRealArgs(const WorkerLimits& limits) {
   Args args("isodex evaluate-real",
-            "isodex evaluate-real PATH... --out DIR [--per-family N] [--limit N] [-j N]\n"
+            "isodex evaluate-real PATH... --out DIR [--per-family N] [--skip-per-family S]\n"
+            "       [--spread] [--limit N] [-j N]\n"
             "       [--contains-queries N] [--json FILE|-] [--angle-tolerance DEG]\n"
             "       [--distance-tolerance F] [--label-points N] [--timeout-per-model S]\n"
             "       [--max-memory-mb M] [sampling options]",
@@ -68,8 +69,9 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
             "               variant's 1x(N+1) ... 1x(N+5) in its top 10 (R@10), in\n"
             "               DIR/contains.db (the originals without their copies);\n"
             "  times        per stage.\n"
-            "A subset is taken before anything runs: the first N files of each family (the\n"
-            "immediate subfolder of a PATH), then the first N of those, in part id order.\n"
+            "A subset is taken before anything runs: of each family (the immediate\n"
+            "subfolder of a PATH), its first S files skipped, then its first N (or N spread\n"
+            "evenly over the rest), then the first N of those, in part id order.\n"
             "Copies, labels and index results are kept in DIR and reused when current, so a\n"
             "rerun only does what changed. Each OpenCASCADE stage runs per model in a worker\n"
             "process under the time and memory limits. Prints the tables on stdout and\n"
@@ -78,6 +80,13 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
   args.Positional("PATH", "a model file or a folder of them (walked recursively)");
   args.Option("out", "DIR", "the work folder: copies, labels, stores (created if missing)");
   args.Option("per-family", "N", "the first N models of each family (0: all)", "0");
+  args.Option("skip-per-family", "S",
+              "skip the first S models of each family first (a held-out sample: those\n"
+              "                          a table was tuned on)",
+              "0");
+  args.Flag("spread",
+            "take the N of each family evenly spread over its models instead of the\n"
+            "                          first N");
   args.Option("limit", "N", "then the first N models (0: all)", "0");
   args.Option("j", "N", "worker processes at once", absl::StrCat(DefaultWorkerCount()));
   args.Option("contains-queries", "N",
@@ -105,8 +114,8 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
 struct RealSettings {
   std::vector<std::string> inputs;
   std::string out;
-  int32_t per_family = 0, limit = 0, contains_queries = 10;
-  bool copies_only = false, reexport = true;
+  int32_t per_family = 0, limit = 0, contains_queries = 10, skip_per_family = 0;
+  bool copies_only = false, reexport = true, spread = false;
   StageOptions stage;
   SamplingOptions sampling;
   LabelSettings labels;
@@ -119,6 +128,7 @@ absl::StatusOr<RealSettings> GetRealSettings(const Args& args, const WorkerLimit
   if (!args.Get("out") || args.Get("out")->empty()) return UsageError("--out DIR is required");
   absl::StatusOr<int64_t> per_family = args.GetInt("per-family", 0, 0, 1 << 30);
   absl::StatusOr<int64_t> limit = args.GetInt("limit", 0, 0, 1 << 30);
+  absl::StatusOr<int64_t> skip = args.GetInt("skip-per-family", 0, 0, 1 << 30);
   absl::StatusOr<int64_t> workers = args.GetInt("j", DefaultWorkerCount(), 1, 1024);
   absl::StatusOr<int64_t> contains = args.GetInt("contains-queries", 10, 0, 1 << 20);
   absl::StatusOr<double> angle = args.GetDouble("angle-tolerance", 2.0, 0.0, 90.0);
@@ -128,13 +138,15 @@ absl::StatusOr<RealSettings> GetRealSettings(const Args& args, const WorkerLimit
   absl::StatusOr<int64_t> memory = args.GetInt("max-memory-mb", limits.max_memory_mb, 0, 1 << 30);
   absl::StatusOr<SamplingOptions> sampling = GetSamplingOptions(args);
   ISODEX_RETURN_IF_ERROR(AsUsageError(FirstError(
-      {per_family.status(), limit.status(), workers.status(), contains.status(), angle.status(),
+      {per_family.status(), limit.status(), skip.status(), workers.status(), contains.status(), angle.status(),
        distance.status(), points.status(), timeout.status(), memory.status(), sampling.status()})));
   RealSettings s;
   s.inputs = args.positional();
   s.out = *args.Get("out");
   s.per_family = static_cast<int32_t>(*per_family);
   s.limit = static_cast<int32_t>(*limit);
+  s.skip_per_family = static_cast<int32_t>(*skip);
+  s.spread = args.Has("spread");
   s.contains_queries = static_cast<int32_t>(*contains);
   s.copies_only = args.Has("copies-only");
   s.reexport = !args.Has("no-reexport");
@@ -154,6 +166,8 @@ absl::StatusOr<RealSettings> GetRealSettings(const Args& args, const WorkerLimit
 nlohmann::json SettingsJson(const RealSettings& s, size_t originals) {
   return {{"inputs", s.inputs},
           {"per_family", s.per_family},
+          {"skip_per_family", s.skip_per_family},
+          {"spread", s.spread},
           {"limit", s.limit},
           {"originals", originals},
           {"contains_queries", s.contains_queries},
@@ -568,7 +582,8 @@ absl::Status RunContains(RealRun& run) {
 absl::Status PrepareRun(const RealSettings& settings, RealRun& run) {
   run.settings = settings;
   ISODEX_ASSIGN_OR_RETURN(const std::vector<RealModel> all, FindRealModels(settings.inputs));
-  run.originals = SelectSubset(all, settings.per_family, settings.limit);
+  run.originals = SelectSubset(all, settings.per_family, settings.limit,
+                               settings.skip_per_family, settings.spread);
   if (run.originals.empty())
     return absl::NotFoundError("no model file (.step .stp .iges .igs .brep .brp) in the inputs");
   run.contains = PinHeaderQueries(all, settings.contains_queries);

@@ -69,14 +69,22 @@ absl::StatusOr<std::vector<RealModel>> FindRealModels(const std::vector<std::str
 }
 
 std::vector<RealModel> SelectSubset(const std::vector<RealModel>& models, int32_t per_family,
-                                    int32_t limit) {
-  std::map<std::string, int32_t> taken;
+                                    int32_t limit, int32_t skip, bool spread) {
+  // Each family's positions in `models`, in order.
+  std::map<std::string, std::vector<size_t>> by_family;
+  for (size_t i = 0; i < models.size(); ++i) by_family[models[i].family].push_back(i);
+  std::vector<bool> keep(models.size(), false);
+  for (const auto& [family, at] : by_family) {
+    const size_t first = std::min(at.size(), static_cast<size_t>(std::max(skip, 0)));
+    const size_t rest = at.size() - first;
+    const size_t n = per_family > 0 ? std::min(rest, static_cast<size_t>(per_family)) : rest;
+    for (size_t k = 0; k < n; ++k)
+      keep[at[first + (spread && n < rest ? k * rest / n : k)]] = true;
+  }
   std::vector<RealModel> out;
-  for (const RealModel& m : models) {
+  for (size_t i = 0; i < models.size(); ++i) {
     if (limit > 0 && static_cast<int32_t>(out.size()) >= limit) break;
-    if (per_family > 0 && taken[m.family] >= per_family) continue;
-    ++taken[m.family];
-    out.push_back(m);
+    if (keep[i]) out.push_back(models[i]);
   }
   return out;
 }

@@ -36,11 +36,14 @@ struct RealModel {
 // of one name).
 absl::StatusOr<std::vector<RealModel>> FindRealModels(const std::vector<std::string>& inputs);
 
-// A deterministic subset of `models` (sorted by part id): the first
-// `per_family` of each family (0: all), then the first `limit` of those
-// (0: all), in part id order.
+// A deterministic subset of `models` (sorted by part id): of each family,
+// skip its first `skip` models, then take `per_family` (0: all) of the
+// rest, the first ones or, with `spread`, evenly spread over the rest
+// (the i-th of n at position floor(i * rest / n)); then the first `limit`
+// of those (0: all), in part id order. Skipping the models a table was
+// tuned on and spreading over the others gives a held-out sample.
 std::vector<RealModel> SelectSubset(const std::vector<RealModel>& models, int32_t per_family,
-                                    int32_t limit);
+                                    int32_t limit, int32_t skip = 0, bool spread = false);
 
 // A single-row pin header's file name, "PinHeader_1x05_P2.54mm_Vertical.step":
 // prefix "PinHeader_", pins 5, variant "_P2.54mm_Vertical" (what follows

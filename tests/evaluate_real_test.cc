@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "eval/part_elements.h"
 #include "eval/real_evaluation.h"
 #include "eval/real_inputs.h"
@@ -226,6 +227,33 @@ TEST(RealInputsTest, SubsetTakesTheFirstOfEachFamilyThenALimit) {
             (std::vector<std::string>{"r/A/1", "r/A/2", "r/B/1", "r/B/2", "r/C/1"}));
   EXPECT_EQ(ids(SelectSubset(models, 1, 2)), (std::vector<std::string>{"r/A/1", "r/B/1"}));
   EXPECT_EQ(ids(SelectSubset(models, 0, 0)).size(), 6u);
+}
+
+// A held-out sample: the first S of each family skipped, then N spread
+// evenly over the rest (positions floor(i * rest / N)), or the first N.
+TEST(RealInputsTest, SubsetSkipsAndSpreadsForAHeldOutSample) {
+  std::vector<RealModel> models;
+  for (int i = 0; i < 10; ++i) {
+    const std::string id = absl::StrCat("r/A/", i);
+    models.push_back({id, id, "A"});
+  }
+  for (const char* id : {"r/B/0", "r/B/1", "r/B/2"}) models.push_back({id, id, "B"});
+  auto ids = [](const std::vector<RealModel>& ms) {
+    std::vector<std::string> out;
+    for (const RealModel& m : ms) out.push_back(m.part_id);
+    return out;
+  };
+  // A: rest 2..9 (8 models), 3 spread at 0, 2, 5 of them; B: rest {2}.
+  EXPECT_EQ(ids(SelectSubset(models, 3, 0, 2, true)),
+            (std::vector<std::string>{"r/A/2", "r/A/4", "r/A/7", "r/B/2"}));
+  EXPECT_EQ(ids(SelectSubset(models, 3, 0, 2, false)),
+            (std::vector<std::string>{"r/A/2", "r/A/3", "r/A/4", "r/B/2"}));
+  // Skipping a whole family leaves nothing of it; a limit still applies.
+  EXPECT_EQ(ids(SelectSubset(models, 0, 0, 3, true)).size(), 7u);
+  EXPECT_EQ(ids(SelectSubset(models, 0, 2, 0, true)),
+            (std::vector<std::string>{"r/A/0", "r/A/1"}));
+  EXPECT_EQ(ids(SelectSubset(models, 2, 0, 0, true)),
+            (std::vector<std::string>{"r/A/0", "r/A/5", "r/B/0", "r/B/1"}));
 }
 
 TEST(RealInputsTest, SingleRowNamesGiveCountAndVariant) {

@@ -383,16 +383,20 @@ TEST(SimilarChiralityTest, MirrorImageOfASymmetricPartIsADirectMatch) {
 // planar and gives the pairing none), so the search must not settle for
 // the first that maps 0.97: the mirrored copy of an SC-82AB came back
 // direct when the search stopped at 0.95.
-TEST(SimilarChiralityTest, MirrorImageOfANearlySymmetricPartIsChiral) {
+TopoDS_Shape NearD4hBlock() {
   FamilyPartParams p;
   p.dx = 40;
   p.dy = 40;
   p.dz = 8;
   p.fillet = 4;
   p.holes = {{10, 10, 3}, {30, 10, 3}, {10, 30, 3}, {30, 30, 3}};
-  const TopoDS_Shape part = shapes::Compound(
+  return shapes::Compound(
       {BuildFamilyBlock(p), shapes::Transformed(shapes::Box(8, 5, 3),
                                                 RigidTransform::Translation(Vec3(22, 6, 8)))});
+}
+
+TEST(SimilarChiralityTest, MirrorImageOfANearlySymmetricPartIsChiral) {
+  const TopoDS_Shape part = NearD4hBlock();
   const PartRecord base = SampledRecord(part, "near-d4h");
   const RigidTransform mirror =
       RigidTransform::Mirror(Vec3(0.4, 0.7, -0.6).normalized(), Vec3(15.0, 30.0, -12.0));
@@ -473,18 +477,9 @@ TEST(SimilarChiralityTest, SelfMapsGiveTheDirectMatchOfAMirrorImage) {
   for (const Vec3& x : {Vec3(-10, 0, 0), Vec3(10, 5, 5), Vec3(13, 0, -9)})
     EXPECT_LT(((*r)->transform.Apply(x) - expected.Apply(x)).norm(), 0.05) << x.transpose();
 
-  // The near-D4h block of MirrorImageOfANearlySymmetricPartIsChiral with a
-  // mirror plane it does not have (x = 20 maps all but the box): its
-  // mirror image stays a chiral pair.
-  FamilyPartParams p;
-  p.dx = 40;
-  p.dy = 40;
-  p.dz = 8;
-  p.fillet = 4;
-  p.holes = {{10, 10, 3}, {30, 10, 3}, {10, 30, 3}, {30, 30, 3}};
-  const TopoDS_Shape block = shapes::Compound(
-      {BuildFamilyBlock(p), shapes::Transformed(shapes::Box(8, 5, 3),
-                                                RigidTransform::Translation(Vec3(22, 6, 8)))});
+  // NearD4hBlock with a mirror plane it does not have (x = 20 maps all
+  // but the box): its mirror image stays a chiral pair.
+  const TopoDS_Shape block = NearD4hBlock();
   const PartRecord chiral =
       RecordWithSelfMaps(block, "near-d4h", {RigidTransform::Mirror(Vec3(1, 0, 0), 20.0)});
   const PartRecord chiral_image =
