@@ -14,7 +14,6 @@
 #include <ctime>
 #include <deque>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <mutex>
 #include <unordered_map>
@@ -37,6 +36,7 @@
 #include "query/server_store.h"
 #include "query/similar_search.h"
 #include "query/upload_dir.h"
+#include "storage/file_write.h"
 #include "storage/open_store.h"
 
 namespace isodex {
@@ -671,14 +671,11 @@ absl::Status CheckOptions(const ServerOptions& o) {
   return absl::OkStatus();
 }
 
+// The port, for a script that asked for port 0 (a failed write is logged;
+// the server serves anyway).
 void WritePortFile(const std::string& path, int port) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << port << "\n";
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
+  if (absl::Status s = WriteFileWhole(path, absl::StrCat(port, "\n")); !s.ok())
+    std::fprintf(stderr, "isodex serve: --port-file %s\n", std::string(s.message()).c_str());
 }
 
 // SIGINT and SIGTERM blocked in the calling thread (and so in every thread

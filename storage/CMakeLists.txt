@@ -5,6 +5,7 @@
 # in its public headers.
 add_library(isodex_storage
   checksum.cc
+  file_write.cc
   part_record.cc
   record_codec.cc
   record_checks.cc

@@ -83,6 +83,7 @@ gtest_discover_tests(storage_test DISCOVERY_TIMEOUT 60
   PROPERTIES FIXTURES_REQUIRED pg_cluster)
 isodex_test(vector_index_test SOURCES vector_index_test.cc LIBS isodex_storage isodex_test_util)
 isodex_test(record_codec_test SOURCES record_codec_test.cc LIBS isodex_storage)
+isodex_test(file_write_test SOURCES file_write_test.cc LIBS isodex_storage isodex_test_util)
 
 # --- tools ---
 isodex_test(indexer_test SOURCES indexer_test.cc

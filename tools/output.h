@@ -8,9 +8,11 @@
 
 namespace isodex::cli {
 
-// Writes `text` to `target`: "-" is stdout, anything else a file path
-// (written to a temporary file beside it, then renamed, so a reader never
-// sees half a file). Errors name the path.
+// Writes `text` to `target`: "-" is stdout, anything else a path
+// (WriteFileWhole, storage/file_write.h: a regular file is written to a
+// temporary file beside it, then renamed, so a reader never sees half of
+// it; /dev/null, a FIFO or a device is written to directly). Errors name
+// the path.
 absl::Status WriteText(const std::string& target, const std::string& text);
 
 }  // namespace isodex::cli
