@@ -11,9 +11,17 @@ std::shared_ptr<const PreparedNet> PrepareNet(const PartRecord& record,
   auto p = std::make_shared<PreparedNet>();
   p->net = ThinnedNetFromRecord(record, {}, 0, max_points);
   p->info = record.model;
+  // The store's checks do not vouch for a symmetry's transform: one that
+  // is not a finite rigid motion (a damaged record) is no self-map.
+  auto rigid = [](const RigidTransform& t) {
+    if (!t.rotation.allFinite() || !t.translation.allFinite()) return false;
+    const Mat3 gram = t.rotation.transpose() * t.rotation;
+    return (gram - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-6;
+  };
   std::vector<const Symmetry*> whole;
   for (const Symmetry& sym : record.detection.symmetries)
-    if (sym.coverage >= kSelfMapCoverage) whole.push_back(&sym);
+    if (sym.coverage >= kSelfMapCoverage && sym.coverage <= 1.0 + 1e-6 && rigid(sym.transform))
+      whole.push_back(&sym);
   std::stable_sort(whole.begin(), whole.end(), [](const Symmetry* a, const Symmetry* b) {
     return a->coverage > b->coverage;
   });

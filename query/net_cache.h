@@ -25,7 +25,8 @@ struct PreparedNet {
   ModelInfo info;
   // The transforms of the part's detected symmetries that map at least
   // kSelfMapCoverage of it, largest coverage first, at most kMaxSelfMaps
-  // (ModelMatchOptions::query_symmetries of a whole-part query).
+  // (ModelMatchOptions::query_symmetries of a whole-part query); a
+  // transform that is not a finite rigid motion is left out.
   std::vector<RigidTransform> self_maps;
   int64_t bytes = 0;
 };

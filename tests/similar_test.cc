@@ -22,6 +22,7 @@
 #include "core/descriptors.h"
 #include "eval/models/part_families.h"
 #include "eval/models/shapes.h"
+#include "query/net_cache.h"
 #include "query/similar_search.h"
 #include "storage/sqlite_store.h"
 #include "tests/util/cli_process.h"
@@ -490,6 +491,31 @@ TEST(SimilarChiralityTest, SelfMapsGiveTheDirectMatchOfAMirrorImage) {
   ASSERT_TRUE(c->has_value());
   EXPECT_TRUE((*c)->mirrored);
   EXPECT_GT((*c)->coverage_query, 0.99);
+}
+
+// The self-maps a prepared query net carries: the symmetries that map 90%
+// of the part, largest coverage first, at most kMaxSelfMaps; a transform
+// read back as no rigid motion (NaN, a scaled rotation) or a coverage
+// above 1 is left out rather than composed with matches.
+TEST(SimilarChiralityTest, SelfMapsAreTheRigidWholePartSymmetries) {
+  const RigidTransform plane = RigidTransform::Mirror(Vec3(0, 1, 0), 0.0);
+  const RigidTransform turn = RigidTransform::Rotation(Vec3(0, 0, 1), M_PI);
+  RigidTransform scaled = turn;
+  scaled.rotation *= 1.01;
+  RigidTransform nan = plane;
+  nan.translation.x() = std::numeric_limits<double>::quiet_NaN();
+  PartRecord r = RecordWithSelfMaps(AxialCapacitor(), "cap", {turn, plane, scaled, nan, plane});
+  r.detection.symmetries[0].coverage = 0.95;  // turn
+  r.detection.symmetries[4].coverage = 0.5;   // a partial symmetry
+  r.detection.symmetries.push_back(r.detection.symmetries[1]);
+  r.detection.symmetries.back().coverage = 1.5;  // out of range
+  std::vector<Symmetry> many(40, r.detection.symmetries[1]);
+  const std::shared_ptr<const PreparedNet> p = PrepareNet(r, 3000);
+  ASSERT_EQ(p->self_maps.size(), 2u);
+  EXPECT_LT((p->self_maps[0].rotation - plane.rotation).norm(), 1e-12);  // coverage 1.0
+  EXPECT_LT((p->self_maps[1].rotation - turn.rotation).norm(), 1e-12);   // 0.95
+  r.detection.symmetries = many;
+  EXPECT_EQ(PrepareNet(r, 3000)->self_maps.size(), static_cast<size_t>(kMaxSelfMaps));
 }
 
 // A part of planes alone has no point of distinct principal curvatures:
