@@ -24,6 +24,38 @@ LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x) {
   return s;
 }
 
+LocalSurface SurfaceNear(const SamplePoint& p, const Vec3& x, bool exact) {
+  constexpr double kRelative = 0.02;
+  const double big = std::max(std::abs(p.k1), std::abs(p.k2));
+  if (!exact || !(big > 0) || !std::isfinite(big)) return SurfaceBelow(p, x);
+  // A cylinder: curvature k around, centre line through c = p + n / k (on
+  // the normal's side when k > 0, the surface z = k x^2 / 2 bending
+  // towards it) along the other principal direction; v is x - c less its
+  // component along the axis.
+  double k = 0.0;
+  Vec3 axis = Vec3::Zero();
+  if (std::abs(p.k2) <= kRelative * big) {
+    k = p.k1;
+    axis = p.t2;
+  } else if (std::abs(p.k1) <= kRelative * big) {
+    k = p.k2;
+    axis = p.t1;
+  } else {
+    return SurfaceBelow(p, x);  // a sphere (k1 = k2) among them: see growth.h
+  }
+  const Vec3 c = p.position + p.normal / k;
+  Vec3 v = x - c;
+  v -= v.dot(axis) * axis;
+  const double rho = v.norm();
+  if (!(rho > 0)) return SurfaceBelow(p, x);
+  const double r = 1.0 / std::abs(k);
+  LocalSurface s;
+  // k > 0: the normal points at the axis, x above the surface is nearer it.
+  s.height = k > 0 ? r - rho : rho - r;
+  s.normal = k > 0 ? Vec3(-v / rho) : Vec3(v / rho);
+  return s;
+}
+
 BallIndex::BallIndex(const std::vector<Vec3>& points, double radius,
                      double max_dense_cells_per_point)
     : points_(points), radius_(radius), cell_(2.0 * radius) {
@@ -165,6 +197,7 @@ SurfaceTest::SurfaceTest(const SampleNet& a, const SampleNet& b,
   cos_twice_normal_ =
       std::cos(std::min(90.0, 2.0 * options.normal_tolerance_deg) * kPi / 180.0);
   tie_ = 1e-3 * h;
+  exact_ = options.exact_surfaces;
   positions_.reserve(b.points.size());
   for (const SamplePoint& p : b.points) positions_.push_back(p.position);
   index_ = std::make_unique<BallIndex>(positions_, radius_);
@@ -189,7 +222,7 @@ Match SurfaceTest::Test(const RigidTransform& t, int32_t q,
       tie = true;
       if (!Preferred(p, best.b, preferred_face)) continue;
     }
-    const LocalSurface s = SurfaceBelow(b_.points[p], x);
+    const LocalSurface s = SurfaceNear(b_.points[p], x, exact_);
     // A normal of arbitrary sign (SamplePoint::oriented) agrees either way.
     const double cos_raw = n.dot(s.normal);
     const double cos_angle =
@@ -221,7 +254,13 @@ Vec3 SurfaceTest::Foot(const RigidTransform& t, int32_t q,
                        int32_t match) const {
   const Vec3 x = t.Apply(a_.points[q].position);
   const SamplePoint& p = b_.points[match];
-  return x - SurfaceBelow(p, x).height * p.normal;
+  if (!exact_) return x - SurfaceBelow(p, x).height * p.normal;
+  const LocalSurface s = SurfaceNear(p, x, true);
+  return x - s.height * s.normal;
+}
+
+LocalSurface SurfaceTest::Surface(int32_t match, const Vec3& x) const {
+  return SurfaceNear(b_.points[match], x, exact_);
 }
 
 Growth Grow(const SampleNet& a, const SampleNet& b, SurfaceTest& test,

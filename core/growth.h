@@ -63,6 +63,15 @@ struct LocalSurface {
 
 LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x);
 
+// SurfaceBelow, or with `exact` the cylinder p's curvatures describe when
+// they describe one, one principal curvature under 2% of the other
+// (ValidationOptions::exact_surfaces): the height of x above it along its
+// normal at the point nearest x, and that normal; the same as the
+// quadric's to second order near p. Spheres keep the quadric: modelled
+// exactly, a part that is one sphere lost its moved and mirrored copies
+// (every alignment's growth failed; why is not known).
+LocalSurface SurfaceNear(const SamplePoint& p, const Vec3& x, bool exact);
+
 // The points within radius r of a position, listed in one fixed order:
 // bucketed in cubic cells of side 2 r (the layout this index had first),
 // cells in lexicographic (x, y, z) order, ids increasing within a cell. The
@@ -144,6 +153,10 @@ class SurfaceTest {
   // T(q) moved along its match's normal onto the match's local surface.
   Vec3 Foot(const RigidTransform& t, int32_t q, int32_t match) const;
 
+  // The local surface of B's point `match` below x (SurfaceNear under the
+  // options' exact_surfaces).
+  LocalSurface Surface(int32_t match, const Vec3& x) const;
+
  private:
   // Whether p beats `current` as a tie.
   bool Preferred(int32_t p, int32_t current, int32_t preferred_face) const;
@@ -155,6 +168,7 @@ class SurfaceTest {
   double cos_normal_ = 1.0;
   double cos_twice_normal_ = 1.0;
   double tie_ = 0.0;  // distances this close are ties
+  bool exact_ = false;  // ValidationOptions::exact_surfaces
   std::vector<Vec3> positions_;
   std::unique_ptr<BallIndex> index_;  // over positions_
   std::vector<int32_t> near_;        // scratch

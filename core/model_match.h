@@ -94,7 +94,14 @@ struct ModelMatchOptions {
   bool face_votes = true;
   FaceVoteOptions face_vote_options;
   VoteOptions votes;
-  ValidationOptions validation;
+  // The growths' options; exact cylinders on (their
+  // `exact_surfaces`): the verification nets are thinned to ~3,000 points,
+  // so a pin or a fillet is often narrower than their spacing.
+  ValidationOptions validation = [] {
+    ValidationOptions v;
+    v.exact_surfaces = true;
+    return v;
+  }();
   uint64_t seed = 1;
 };
 

@@ -34,7 +34,7 @@ SurfaceHeights HeightsUnder(const SampleNet& a, const SampleNet& b,
     const Match m = grown_under_t ? growth.matches[k] : test.Test(t, q);
     if (m.b < 0) continue;
     const Vec3 x = t.Apply(a.points[q].position);
-    const LocalSurface surface = SurfaceBelow(b.points[m.b], x);
+    const LocalSurface surface = test.Surface(m.b, x);
     s.src.push_back(a.points[q].position);
     s.images.push_back(x);
     s.normals.push_back(surface.normal);

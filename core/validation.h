@@ -45,6 +45,15 @@ struct ValidationOptions {
   double match_radius = 1.0;
   double distance_tolerance = 0.5;
   double normal_tolerance_deg = 10.0;
+  // Model p's surface exactly where its curvatures say it is a cylinder
+  // (one principal curvature under 2% of the other), the quadric
+  // elsewhere (SurfaceNear, core/growth.h). The quadric holds within a small fraction of the
+  // radius of curvature; a pin of radius h/4 has net points a radius
+  // apart and more, so on such faces no neighbour's quadric passes the
+  // image and the face stays unmatched. Off for detection (its tables were
+  // measured with the quadric); inter-model verification turns it on
+  // (ModelMatchOptions::validation).
+  bool exact_surfaces = false;
   // At most this many seed pairs start a growth (seeds whose point is
   // already inside the patch are skipped without counting). Seeds are taken
   // in order of how well T maps them (|T(pa) - pb|).

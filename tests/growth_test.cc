@@ -2,7 +2,8 @@
 // (issue 16): the ball index's two layouts list the same points in the same
 // order, a match without a tie does not depend on the preferred face, and a
 // surface test shared by many growths grows the same pairs as one per
-// growth.
+// growth. And the exact local surface of cylinders (SurfaceNear) against
+// the analytic one.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -113,6 +114,53 @@ SampleNet SplitPlane(double h) {
     for (int j = 0; j < 10; ++j) add(i * h, j * h, i * h < 1.0 - 1e-9 ? 0 : 1);
   for (int j = 0; j < 10; ++j) add(9 * h, j * h, 1);
   return net;
+}
+
+// A point of a cylinder of radius r about the z axis at angle a, outward
+// normal: principal curvature -1/r around (t1), 0 along the axis (t2).
+SamplePoint CylinderPoint(double r, double a, double z) {
+  SamplePoint p;
+  p.position = Vec3(r * std::cos(a), r * std::sin(a), z);
+  p.normal = Vec3(std::cos(a), std::sin(a), 0);
+  p.t1 = Vec3(-std::sin(a), std::cos(a), 0);
+  p.t2 = Vec3::UnitZ();
+  p.k1 = -1.0 / r;
+  p.k2 = 0.0;
+  p.umbilic = false;
+  return p;
+}
+
+// Far around a thin cylinder (a pin of radius 0.25 mm seen from points a
+// millimetre apart) the quadric is far off; the exact cylinder gives each
+// point of the surface height 0 and its own normal, and a point off it its
+// distance. Near p both agree to second order.
+TEST(SurfaceNearTest, CylindersAreExactWhereTheQuadricIsNot) {
+  const double r = 0.25;
+  const SamplePoint p = CylinderPoint(r, 0.3, 0.0);
+  for (double a : {0.3, 1.0, 2.0, 3.0, -2.5})
+    for (double z : {-0.9, 0.0, 0.6}) {
+      const SamplePoint q = CylinderPoint(r, a, z);
+      const LocalSurface e = SurfaceNear(p, q.position, true);
+      EXPECT_NEAR(e.height, 0.0, 1e-12) << a << " " << z;
+      EXPECT_GT(e.normal.dot(q.normal), 1.0 - 1e-12) << a << " " << z;
+      const LocalSurface off = SurfaceNear(p, q.position + 0.01 * q.normal, true);
+      EXPECT_NEAR(off.height, 0.01, 1e-12);
+    }
+  const LocalSurface quadric = SurfaceBelow(p, CylinderPoint(r, 2.0, 0).position);
+  EXPECT_GT(std::abs(quadric.height), 0.1);  // the quadric misses by 40% of r
+  // Near p, exact and quadric heights agree to second order in the offset.
+  const Vec3 near = CylinderPoint(r, 0.32, 0.01).position + 0.001 * p.normal;
+  EXPECT_NEAR(SurfaceNear(p, near, true).height, SurfaceBelow(p, near).height, 1e-5);
+  // Without `exact`, and for a saddle, it is the quadric.
+  EXPECT_EQ(SurfaceNear(p, near, false).height, SurfaceBelow(p, near).height);
+  SamplePoint saddle = p;
+  saddle.k2 = 0.5 / r;
+  const Vec3 x = CylinderPoint(r, 1.0, 0.2).position;
+  EXPECT_EQ(SurfaceNear(saddle, x, true).height, SurfaceBelow(saddle, x).height);
+  // A sphere (k1 = k2) keeps the quadric too.
+  SamplePoint sphere = p;
+  sphere.k2 = sphere.k1;
+  EXPECT_EQ(SurfaceNear(sphere, x, true).height, SurfaceBelow(sphere, x).height);
 }
 
 TEST(SurfaceTestTest, WithoutATieThePreferredFaceChangesNothing) {

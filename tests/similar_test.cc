@@ -20,10 +20,12 @@
 
 #include "absl/strings/match.h"
 #include "core/descriptors.h"
+#include "core/model_match.h"
 #include "eval/models/part_families.h"
 #include "eval/models/shapes.h"
 #include "query/net_cache.h"
 #include "query/similar_search.h"
+#include "query/verification.h"
 #include "storage/sqlite_store.h"
 #include "tests/util/cli_process.h"
 #include "tests/util/files.h"
@@ -516,6 +518,47 @@ TEST(SimilarChiralityTest, SelfMapsAreTheRigidWholePartSymmetries) {
   EXPECT_LT((p->self_maps[1].rotation - turn.rotation).norm(), 1e-12);   // 0.95
   r.detection.symmetries = many;
   EXPECT_EQ(PrepareNet(r, 3000)->self_maps.size(), static_cast<size_t>(kMaxSelfMaps));
+}
+
+// A plate on ten pins of radius 0.3 mm, its verification net so coarse
+// that its spacing is about three pin radii (as a DIP socket's 0.25 mm
+// pins in its 0.98 mm net). Its moved copy matches all of it with
+// the exact cylinders of ValidationOptions::exact_surfaces (the default of
+// ModelMatchOptions); with the quadrics the pins' points find no
+// neighbour whose quadric passes their image, and fewer match.
+TEST(SimilarThinFeaturesTest, PinsThinnerThanTheSpacingMatchOnExactCylinders) {
+  std::vector<TopoDS_Shape> pieces = {shapes::Box(24, 6, 1.5)};
+  for (int i = 0; i < 10; ++i)
+    pieces.push_back(BRepPrimAPI_MakeCylinder(
+                         gp_Ax2(gp_Pnt(1.5 + 2.3 * i, 1.0 + 0.4 * (i % 3), 0), gp_Dir(0, 0, -1)),
+                         0.3, 3.5)
+                         .Shape());
+  const TopoDS_Shape part = shapes::Compound(pieces);
+  const RigidTransform moved = RigidTransform::Translation(Vec3(7, -3, 12))
+                                   .Compose(RigidTransform::Rotation(Vec3(0.3, -0.5, 1), 0.8));
+  // Sampled densely, each at its own spacing (so that no point of the copy
+  // is the exact image of one of the part, as a moved copy sampled alike
+  // would be), then thinned to 400 points: the pins keep the per-face
+  // floor of 8 points each, as the stored nets of real parts do.
+  const PartRecord base = SampledRecord(part, "pins", 12000);
+  const PartRecord copy = SampledRecord(shapes::Transformed(part, moved), "pins-moved", 13000);
+  const std::shared_ptr<const PreparedNet> qp = PrepareNet(base, 400);
+  const std::shared_ptr<const PreparedNet> cp = PrepareNet(copy, 400);
+  ASSERT_GT(qp->net.spacing, 2.5 * 0.3);
+  const SampleNet qnet = QueryNet(*qp, {}, 800);
+  auto best_direct = [&](bool exact) {
+    ModelMatchOptions mo;
+    mo.alignment = true;
+    mo.validation.exact_surfaces = exact;
+    double best = 0.0;
+    for (const ModelMatch& m : MatchModels(qnet, qp->info, cp->net, cp->info, mo).matches)
+      if (!m.mirrored) best = std::max(best, std::min(m.coverage_query, m.coverage_candidate));
+    return best;
+  };
+  const double exact = best_direct(true), quadric = best_direct(false);
+  EXPECT_GT(exact, 0.99);
+  EXPECT_GT(exact, quadric);
+  EXPECT_TRUE(ModelMatchOptions().validation.exact_surfaces);
 }
 
 // A part of planes alone has no point of distinct principal curvatures:
