@@ -68,8 +68,12 @@ LocalSurface SurfaceBelow(const SamplePoint& p, const Vec3& x);
 // (ValidationOptions::exact_surfaces): the height of x above it along its
 // normal at the point nearest x, and that normal; the same as the
 // quadric's to second order near p. Spheres keep the quadric: modelled
-// exactly, a part that is one sphere lost its moved and mirrored copies
-// (every alignment's growth failed; why is not known).
+// exactly, a part that is one sphere lost its moved and mirrored copies.
+// Every alignment's refinement turned 6-17 degrees off and was refused
+// (ValidationOptions::max_rotation_drift_deg): exact sphere normals leave
+// the rotations about the centre unconstrained, and the Gauss-Newton step
+// of RefineOnSurface, barely damped, lets the curvatures' rounding turn
+// it (the quadric's normals pin it).
 LocalSurface SurfaceNear(const SamplePoint& p, const Vec3& x, bool exact);
 
 // The points within radius r of a position, listed in one fixed order:
