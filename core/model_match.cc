@@ -567,14 +567,17 @@ std::array<double, 2> BestAreas(const MatchNets& nets, const std::vector<Found>&
 void ValidateComposed(MatchNets& nets, const RigidTransform& shift, std::vector<Found>* found) {
   const ModelMatchOptions& options = nets.options;
   if (options.query_symmetries.empty() || nets.q_total <= 0) return;
-  std::array<double, 2> best = BestAreas(nets, *found);
+  std::array<double, 2> best = {0.0, 0.0};
+  std::vector<RigidTransform> bases;
+  for (const Found& f : *found) {
+    const double area = AreaOf(nets.q, Distinct(f.fwd.a));
+    double& hand_best = best[f.t.rotation.determinant() < 0 ? 1 : 0];
+    hand_best = std::max(hand_best, area);
+    if (area >= options.full_coverage * nets.q_total) bases.push_back(f.t);
+  }
   const RigidTransform unshift = shift.Inverse();
   const Box3 c_box = BoxOf(nets.c);
   const double tol = options.validation.merge_tolerance * nets.diag;
-  std::vector<RigidTransform> bases;
-  for (const Found& f : *found)
-    if (AreaOf(nets.q, Distinct(f.fwd.a)) >= options.full_coverage * nets.q_total)
-      bases.push_back(f.t);
   for (const RigidTransform& base : bases)
     for (const RigidTransform& g : options.query_symmetries) {
       // g in qs's coordinates: shift * g * shift^-1.
