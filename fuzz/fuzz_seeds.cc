@@ -107,6 +107,28 @@ int main(int argc, char** argv) {
   Write(out / "signature_blob_fuzz", "part_signatures",
         EncodePartSignatures({{0, {s, s}}, {2, {}}, {3, {s}}}));
   Write(out / "signature_blob_fuzz", "patch_faces", EncodePatchFaces({0, 1, 2, 7}, {3, 1}));
+  {
+    FaceTable t;
+    for (int32_t i = 0; i < 3; ++i) {
+      FaceInfo f;
+      f.index = i;
+      f.area = 1.5 * (i + 1);
+      f.bbox.Add(Vec3(i, 0, 0));
+      t.faces.push_back(f);
+      t.signature_counts.push_back(i);
+      t.descriptors.push_back({0.5f, 0.25f * i});
+    }
+    t.adjacency = {{0, 1}, {1, 2}};
+    Write(out / "signature_blob_fuzz", "face_table", EncodeFaceTable(t).value());
+    Detection d;
+    d.classes.resize(1);
+    d.classes[0].clusters.resize(2);
+    d.symmetries.resize(1);
+    d.symmetries[0].patch_a.faces = {0, 2};
+    d.groups.resize(1);
+    d.groups[0].members = {0};
+    Write(out / "signature_blob_fuzz", "detection", EncodeDetectionBlob(d).value());
+  }
   Write(out / "index_file_fuzz", "index", IndexFile(out));
   const struct {
     const char* file;

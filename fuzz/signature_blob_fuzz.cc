@@ -26,6 +26,31 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<int32_t> a, b;
   if (isodex::DecodePatchFaces(blob, &a, &b).ok() && isodex::EncodePatchFaces(a, b) != blob)
     std::abort();
+  // The face table keeps every decoded value exactly (f32, f16 and ints):
+  // encoded again it decodes to the same faces, counts and adjacency.
+  auto table = isodex::DecodeFaceTable(blob);
+  if (table.ok()) {
+    auto encoded = isodex::EncodeFaceTable(*table);
+    if (!encoded.ok()) std::abort();
+    auto again = isodex::DecodeFaceTable(*encoded);
+    if (!again.ok() || again->faces.size() != table->faces.size() ||
+        again->signature_counts != table->signature_counts ||
+        again->adjacency != table->adjacency ||
+        again->descriptors.size() != table->descriptors.size())
+      std::abort();
+  }
+  // The detection blob keeps its integers exactly: encoded again it
+  // decodes to as many objects.
+  isodex::Detection detection;
+  if (isodex::DecodeDetectionBlob(blob, &detection).ok()) {
+    auto encoded = isodex::EncodeDetectionBlob(detection);
+    isodex::Detection again;
+    if (!encoded.ok() || !isodex::DecodeDetectionBlob(*encoded, &again).ok() ||
+        again.classes.size() != detection.classes.size() ||
+        again.symmetries.size() != detection.symmetries.size() ||
+        again.groups.size() != detection.groups.size())
+      std::abort();
+  }
   auto floats = isodex::DecodeFloats(blob);
   if (floats.ok() && isodex::EncodeFloats(*floats) != blob) std::abort();
   auto adjacency = isodex::DecodeAdjacency(blob);

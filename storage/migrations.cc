@@ -190,10 +190,23 @@ ALTER TABLE parts ADD COLUMN signatures BLOB;
 ALTER TABLE symmetries ADD COLUMN patch_faces BLOB;
 )sql";
 
+// Version 4: the faces of a part, their descriptors (f16) and the face
+// adjacency in one blob (face table, layout 1, storage/record_codec.h)
+// instead of a row per face, and its detection (classes, clusters,
+// symmetries, groups, reals as f32) in another instead of rows of six
+// tables. Parts stored by version 3 keep their rows and adjacency column
+// (face_table and detection NULL) and read as before; isodex compact
+// rewrites them.
+constexpr std::string_view kSchemaV4 = R"sql(
+ALTER TABLE parts ADD COLUMN face_table BLOB;
+ALTER TABLE parts ADD COLUMN detection BLOB;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, "parts, faces, signatures, detection, descriptors", kSchemaV1},
     {2, "group faces and coverage", kSchemaV2},
     {3, "compact signatures and patch faces", kSchemaV3},
+    {4, "face table and detection blobs", kSchemaV4},
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion,
               "one migration per schema version");

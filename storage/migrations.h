@@ -26,7 +26,7 @@ struct Migration {
 };
 
 // The schema version this code reads and writes.
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 // PRAGMA application_id of isodex stores: "ISDX".
 inline constexpr int64_t kApplicationId = 0x49534458;
 

@@ -13,8 +13,12 @@
 namespace isodex {
 namespace {
 
-// `signatures`: the part's signature blob (layout 2), empty for none.
+// `signatures`: the part's signature blob (layout 2), empty for none;
+// `face_table`: its face table blob (the faces, their descriptors and the
+// adjacency, which the adjacency column then leaves empty); `detection`:
+// its detection blob (classes, clusters, symmetries, groups: no rows).
 absl::Status InsertPart(SqlConnection& db, const PartRecord& r, const std::string& signatures,
+                        const std::string& face_table, const std::string& detection,
                         const ChunkStamp& sig, const ChunkStamp& global,
                         const ChunkStamp& face_desc, int32_t face_dims,
                         int64_t* key) {
@@ -28,9 +32,9 @@ absl::Status InsertPart(SqlConnection& db, const PartRecord& r, const std::strin
       "pair_ms, cluster_ms, validate_ms, total_ms, adjacency, "
       "signature_count, signature_rows, signature_hash, global_dims, "
       "global_hash, face_descriptor_dims, face_descriptor_rows, "
-      "face_descriptor_hash, global_descriptor, signature_spacing, signatures) "
-      "VALUES (",
-      Placeholders(47), ") RETURNING id");
+      "face_descriptor_hash, global_descriptor, signature_spacing, signatures, face_table, "
+      "detection) VALUES (",
+      Placeholders(49), ") RETURNING id");
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(kSql));
   SqlStatement& stmt = *stmt_rows;
   const ModelInfo& m = r.model;
@@ -67,7 +71,7 @@ absl::Status InsertPart(SqlConnection& db, const PartRecord& r, const std::strin
       .Double(d.timings.cluster_ms)
       .Double(d.timings.validate_ms)
       .Double(d.timings.total_ms)
-      .Blob(EncodeAdjacency(m.adjacency))
+      .Blob(std::string())  // schema v4: the adjacency is in the face table
       .Int(signature_count)
       .Int(sig.rows)
       .Int(HashToInt(sig.hash))
@@ -87,6 +91,8 @@ absl::Status InsertPart(SqlConnection& db, const PartRecord& r, const std::strin
   } else {
     b.Blob(signatures);
   }
+  b.Blob(face_table);
+  b.Blob(detection);
   ISODEX_RETURN_IF_ERROR(b.status());
   ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return absl::InternalError("INSERT INTO parts returned no key");
@@ -97,177 +103,6 @@ absl::Status InsertPart(SqlConnection& db, const PartRecord& r, const std::strin
     return absl::ResourceExhaustedError(
         absl::StrCat("part keys exhausted (", *key, ")"));
   return absl::OkStatus();
-}
-
-absl::Status InsertFaces(SqlConnection& db, const PartRecord& r, int64_t key) {
-  static const std::string kSql = absl::StrCat(
-      "INSERT INTO faces (part, face_index, surface, reversed, area, ",
-      kBoxColumns, ", signature_count, descriptor, signatures) VALUES (",
-      Placeholders(14), ")");
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(kSql));
-  SqlStatement& stmt = *stmt_rows;
-  size_t next_signatures = 0;
-  for (size_t i = 0; i < r.model.faces.size(); ++i) {
-    const FaceInfo& f = r.model.faces[i];
-    const FaceSignatures* sig = nullptr;
-    if (next_signatures < r.signatures.size() &&
-        r.signatures[next_signatures].face == f.index)
-      sig = &r.signatures[next_signatures++];
-    Binder b(stmt);
-    b.Int(key)
-        .Int(f.index)
-        .Int(static_cast<int>(f.surface))
-        .Int(f.reversed ? 1 : 0)
-        .Double(f.area)
-        .Box(f.bbox)
-        .Int(sig ? static_cast<int64_t>(sig->points.size()) : 0);
-    if (r.descriptors.per_face.empty()) {
-      b.Null();
-    } else {
-      b.Blob(EncodeFloats(r.descriptors.per_face[i]));
-    }
-    b.Null();  // schema v3: the signatures are in parts.signatures
-    ISODEX_RETURN_IF_ERROR(b.status());
-    ISODEX_RETURN_IF_ERROR(stmt.Run());
-    ISODEX_RETURN_IF_ERROR(stmt.Reset());
-  }
-  return absl::OkStatus();
-}
-
-// The isometry classes of a detection and their clusters.
-absl::Status InsertClasses(SqlConnection& db, const Detection& d, int64_t key) {
-  ISODEX_ASSIGN_OR_RETURN(
-      std::unique_ptr<SqlStatement> cls_rows,
-      db.PrepareRows("INSERT INTO isometry_classes (part, ordinal, cls, votes, "
-                 "noise) VALUES (?, ?, ?, ?, ?)"));
-  SqlStatement& cls = *cls_rows;
-  static const std::string kClusterSql =
-      absl::StrCat("INSERT INTO clusters (part, class_ordinal, ordinal, ",
-                   ParamColumns("r_"), ", size, spread, symmetry) VALUES (",
-                   Placeholders(3 + kParamColumnCount + 3), ")");
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> cluster_rows, db.PrepareRows(kClusterSql));
-  SqlStatement& cluster = *cluster_rows;
-  for (size_t c = 0; c < d.classes.size(); ++c) {
-    const ClassClusters& cc = d.classes[c];
-    Binder b(cls);
-    b.Int(key)
-        .Int(static_cast<int64_t>(c))
-        .Int(static_cast<int>(cc.cls))
-        .Int(cc.votes)
-        .Int(cc.noise);
-    ISODEX_RETURN_IF_ERROR(b.status());
-    ISODEX_RETURN_IF_ERROR(cls.Run());
-    ISODEX_RETURN_IF_ERROR(cls.Reset());
-    for (size_t k = 0; k < cc.clusters.size(); ++k) {
-      const ClusterSummary& s = cc.clusters[k];
-      Binder bc(cluster);
-      bc.Int(key)
-          .Int(static_cast<int64_t>(c))
-          .Int(static_cast<int64_t>(k))
-          .Params(s.representative)
-          .Int(s.size)
-          .Double(s.spread)
-          .Int(s.symmetry);
-      ISODEX_RETURN_IF_ERROR(bc.status());
-      ISODEX_RETURN_IF_ERROR(cluster.Run());
-      ISODEX_RETURN_IF_ERROR(cluster.Reset());
-    }
-  }
-  return absl::OkStatus();
-}
-
-// The symmetries and the faces of their patches.
-absl::Status InsertSymmetries(SqlConnection& db, const Detection& d, int64_t key) {
-  static const std::string kSymmetrySql = absl::StrCat(
-      "INSERT INTO symmetries (part, ordinal, symmetry_id, ",
-      ParamColumns("p_"), ", ", kTransformColumns,
-      ", support, rms_deviation, coverage, a_area, a_points, b_area, "
-      "b_points, patch_faces) VALUES (",
-      Placeholders(3 + kParamColumnCount + kTransformColumnCount + 8), ")");
-  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> sym_rows, db.PrepareRows(kSymmetrySql));
-  SqlStatement& sym = *sym_rows;
-  for (size_t s = 0; s < d.symmetries.size(); ++s) {
-    const Symmetry& y = d.symmetries[s];
-    Binder b(sym);
-    b.Int(key)
-        .Int(static_cast<int64_t>(s))
-        .Int(y.id)
-        .Params(y.params)
-        .Transform(y.transform)
-        .Int(y.support)
-        .Double(y.rms_deviation)
-        .Double(y.coverage)
-        .Double(y.patch_a.area)
-        .Int(y.patch_a.points)
-        .Double(y.patch_b.area)
-        .Int(y.patch_b.points)
-        .Blob(EncodePatchFaces(y.patch_a.faces, y.patch_b.faces));
-    ISODEX_RETURN_IF_ERROR(b.status());
-    ISODEX_RETURN_IF_ERROR(sym.Run());
-    ISODEX_RETURN_IF_ERROR(sym.Reset());
-  }
-  return absl::OkStatus();
-}
-
-// The symmetry groups, their members and their faces.
-absl::Status InsertGroups(SqlConnection& db, const Detection& d, int64_t key) {
-  ISODEX_ASSIGN_OR_RETURN(
-      std::unique_ptr<SqlStatement> group_rows,
-      db.PrepareRows("INSERT INTO symmetry_groups (part, ordinal, group_type, "
-                 "group_order, axis_point_x, axis_point_y, axis_point_z, "
-                 "axis_direction_x, axis_direction_y, axis_direction_z, "
-                 "step_x, step_y, step_z, coverage) VALUES (" +
-                 Placeholders(14) + ")"));
-  SqlStatement& group = *group_rows;
-  ISODEX_ASSIGN_OR_RETURN(
-      std::unique_ptr<SqlStatement> member_rows,
-      db.PrepareRows("INSERT INTO group_members (part, group_ordinal, position, "
-                 "symmetry_id) VALUES (?, ?, ?, ?)"));
-  SqlStatement& member = *member_rows;
-  ISODEX_ASSIGN_OR_RETURN(
-      std::unique_ptr<SqlStatement> group_face_rows,
-      db.PrepareRows("INSERT INTO group_faces (part, group_ordinal, position, face) "
-                 "VALUES (?, ?, ?, ?)"));
-  SqlStatement& group_face = *group_face_rows;
-  for (size_t g = 0; g < d.groups.size(); ++g) {
-    const SymmetryGroup& sg = d.groups[g];
-    Binder b(group);
-    b.Int(key)
-        .Int(static_cast<int64_t>(g))
-        .Int(static_cast<int>(sg.type))
-        .Int(sg.order)
-        .Vec(sg.axis_point)
-        .Vec(sg.axis_direction)
-        .Vec(sg.step)
-        .Double(sg.coverage);
-    ISODEX_RETURN_IF_ERROR(b.status());
-    ISODEX_RETURN_IF_ERROR(group.Run());
-    ISODEX_RETURN_IF_ERROR(group.Reset());
-    for (size_t m = 0; m < sg.members.size(); ++m) {
-      Binder bm(member);
-      bm.Int(key)
-          .Int(static_cast<int64_t>(g))
-          .Int(static_cast<int64_t>(m))
-          .Int(sg.members[m]);
-      ISODEX_RETURN_IF_ERROR(bm.status());
-      ISODEX_RETURN_IF_ERROR(member.Run());
-      ISODEX_RETURN_IF_ERROR(member.Reset());
-    }
-    for (size_t f = 0; f < sg.faces.size(); ++f) {
-      Binder bf(group_face);
-      bf.Int(key).Int(static_cast<int64_t>(g)).Int(static_cast<int64_t>(f)).Int(sg.faces[f]);
-      ISODEX_RETURN_IF_ERROR(bf.status());
-      ISODEX_RETURN_IF_ERROR(group_face.Run());
-      ISODEX_RETURN_IF_ERROR(group_face.Reset());
-    }
-  }
-  return absl::OkStatus();
-}
-
-absl::Status InsertDetection(SqlConnection& db, const Detection& d, int64_t key) {
-  ISODEX_RETURN_IF_ERROR(InsertClasses(db, d, key));
-  ISODEX_RETURN_IF_ERROR(InsertSymmetries(db, d, key));
-  return InsertGroups(db, d, key);
 }
 
 // Also returns each face row's signature_count in *counts.
@@ -316,6 +151,24 @@ absl::Status ReadFaces(SqlConnection& db, int64_t key, int32_t face_dims,
     }
     rec->model.faces.push_back(f);
   }
+  return absl::OkStatus();
+}
+
+// The faces, descriptors and adjacency of a face table blob (schema v4).
+// Also returns each face's signature count in *counts.
+absl::Status ReadFaceTable(std::string_view blob, int64_t key, int32_t face_dims,
+                           PartRecord* rec, std::vector<int64_t>* counts) {
+  absl::StatusOr<FaceTable> t = DecodeFaceTable(blob);
+  if (!t.ok())
+    return absl::DataLossError(absl::StrCat("part key ", key, ": ", t.status().message()));
+  const int32_t dims = t->descriptors.empty() ? 0 : static_cast<int32_t>(t->descriptors[0].size());
+  if (dims != face_dims)
+    return absl::DataLossError(absl::StrCat("part key ", key, ": face descriptors of dimension ",
+                                            dims, ", its row says ", face_dims));
+  rec->model.faces = std::move(t->faces);
+  rec->model.adjacency = std::move(t->adjacency);
+  rec->descriptors.per_face = std::move(t->descriptors);
+  *counts = std::move(t->signature_counts);
   return absl::OkStatus();
 }
 
@@ -479,23 +332,42 @@ absl::Status ReadDetection(SqlConnection& db, int64_t key, Detection* d) {
 
 absl::Status InsertPartRows(SqlConnection& db, const PartRecord& record,
                             int64_t* key) {
-  // Stamps do not depend on the key. The signature rows are those of the
-  // quantised signatures, as Get reads them back.
+  // Stamps do not depend on the key. The signature and face descriptor
+  // rows are those of the quantised blobs, as Get reads them back.
   std::string blob;
   std::vector<FaceSignatures> quantised;
   if (!record.signatures.empty()) {
     blob = EncodePartSignatures(record.signatures);
     ISODEX_ASSIGN_OR_RETURN(quantised, DecodePartSignatures(blob));
   }
+  FaceTable table;
+  table.faces = record.model.faces;
+  table.signature_counts.assign(table.faces.size(), 0);
+  for (const FaceSignatures& f : record.signatures)
+    if (f.face >= 0 && static_cast<size_t>(f.face) < table.faces.size())
+      table.signature_counts[f.face] = static_cast<int64_t>(f.points.size());
+  table.descriptors = record.descriptors.per_face;
+  table.adjacency = record.model.adjacency;
+  absl::StatusOr<std::string> face_table = EncodeFaceTable(table);
+  if (!face_table.ok())
+    return absl::InvalidArgumentError(
+        absl::StrCat("part '", record.part_id, "': ", face_table.status().message()));
+  PartDescriptors stored_descriptors;
+  {
+    ISODEX_ASSIGN_OR_RETURN(FaceTable back, DecodeFaceTable(*face_table));
+    stored_descriptors.per_face = std::move(back.descriptors);
+  }
   const ChunkStamp sig = StampOf(SignatureChunk(0, quantised));
   const ChunkStamp global =
       StampOf(GlobalDescriptorChunk(0, record.descriptors));
-  const VectorChunk face_chunk = FaceDescriptorChunk(0, record.descriptors);
+  const VectorChunk face_chunk = FaceDescriptorChunk(0, stored_descriptors);
   const ChunkStamp face_desc = StampOf(face_chunk);
-  ISODEX_RETURN_IF_ERROR(
-      InsertPart(db, record, blob, sig, global, face_desc, face_chunk.dims, key));
-  ISODEX_RETURN_IF_ERROR(InsertFaces(db, record, *key));
-  return InsertDetection(db, record.detection, *key);
+  absl::StatusOr<std::string> detection = EncodeDetectionBlob(record.detection);
+  if (!detection.ok())
+    return absl::InvalidArgumentError(
+        absl::StrCat("part '", record.part_id, "': ", detection.status().message()));
+  return InsertPart(db, record, blob, *face_table, *detection, sig, global, face_desc,
+                    face_chunk.dims, key);
 }
 
 absl::StatusOr<PartRecord> ReadPartRows(SqlConnection& db,
@@ -510,8 +382,8 @@ absl::StatusOr<PartRecord> ReadPartRows(SqlConnection& db,
           "detector_version, indexed_at, status, error, net_points, "
           "pairing_points, spacing, seed, read_ms, sample_ms, pair_ms, "
           "cluster_ms, validate_ms, total_ms, adjacency, face_descriptor_dims, "
-          "global_dims, global_descriptor, signature_spacing, signatures FROM parts "
-          "WHERE part_id = ?")));
+          "global_dims, global_descriptor, signature_spacing, signatures, face_table, "
+          "detection FROM parts WHERE part_id = ?")));
   SqlStatement& stmt = *stmt_rows;
   ISODEX_RETURN_IF_ERROR(stmt.BindText(1, part_id));
   ISODEX_ASSIGN_OR_RETURN(bool row, stmt.Step());
@@ -549,7 +421,7 @@ absl::StatusOr<PartRecord> ReadPartRows(SqlConnection& db,
   d.timings.cluster_ms = r.Double();
   d.timings.validate_ms = r.Double();
   d.timings.total_ms = r.Double();
-  ISODEX_ASSIGN_OR_RETURN(m.adjacency, DecodeAdjacency(r.Blob()));
+  const std::string_view adjacency = r.Blob();
   const int32_t face_dims = static_cast<int32_t>(r.Int());
   const int64_t global_dims = r.Int();
   if (global_dims > 0) {
@@ -565,9 +437,26 @@ absl::StatusOr<PartRecord> ReadPartRows(SqlConnection& db,
   std::vector<int64_t> counts;
   const bool part_blob = !r.IsNull();
   const std::string_view signatures = part_blob ? r.Blob() : std::string_view();
-  ISODEX_RETURN_IF_ERROR(ReadFaces(db, key, face_dims, &rec, &counts));
+  if (!part_blob) r.Skip();
+  if (!r.IsNull()) {  // schema v4: the faces in one blob, no face rows
+    if (!adjacency.empty())
+      return absl::DataLossError(absl::StrCat(
+          "part '", part_id, "': adjacency stored both in its column and in the face table"));
+    ISODEX_RETURN_IF_ERROR(ReadFaceTable(r.Blob(), key, face_dims, &rec, &counts));
+  } else {
+    r.Skip();
+    ISODEX_ASSIGN_OR_RETURN(m.adjacency, DecodeAdjacency(adjacency));
+    ISODEX_RETURN_IF_ERROR(ReadFaces(db, key, face_dims, &rec, &counts));
+  }
+  const bool detection_blob = !r.IsNull();
+  const std::string_view detection = detection_blob ? r.Blob() : std::string_view();
   if (part_blob) ISODEX_RETURN_IF_ERROR(ReadPartSignatures(signatures, key, counts, &rec));
-  ISODEX_RETURN_IF_ERROR(ReadDetection(db, key, &d));
+  if (detection_blob) {  // schema v4: no detection rows
+    if (absl::Status s = DecodeDetectionBlob(detection, &d); !s.ok())
+      return absl::DataLossError(absl::StrCat("part key ", key, ": ", s.message()));
+  } else {
+    ISODEX_RETURN_IF_ERROR(ReadDetection(db, key, &d));
+  }
   // Everything that indexes or sizes anything later, range-checked.
   ISODEX_RETURN_IF_ERROR(CheckRecordRanges(rec));
   return rec;
@@ -579,7 +468,7 @@ absl::StatusOr<VectorChunk> ReadChunkRows(SqlConnection& db, VectorKind kind,
       std::unique_ptr<SqlStatement> part_rows,
       db.PrepareRows("SELECT signature_rows, signature_hash, global_dims, "
                  "global_hash, face_descriptor_rows, face_descriptor_hash, "
-                 "global_descriptor, signatures FROM parts WHERE id = ?"));
+                 "global_descriptor, signatures, face_table FROM parts WHERE id = ?"));
   SqlStatement& part = *part_rows;
   ISODEX_RETURN_IF_ERROR(part.BindInt(1, key));
   ISODEX_ASSIGN_OR_RETURN(bool row, part.Step());
@@ -627,7 +516,13 @@ absl::StatusOr<VectorChunk> ReadChunkRows(SqlConnection& db, VectorKind kind,
       expected.rows = part.ColumnInt(4);
       expected.hash = IntToHash(part.ColumnInt(5));
       PartDescriptors d;
-      if (expected.rows > 0) {
+      if (!part.ColumnIsNull(8)) {  // schema v4
+        absl::StatusOr<FaceTable> t = DecodeFaceTable(part.ColumnBlob(8));
+        if (!t.ok())
+          return absl::DataLossError(
+              absl::StrCat("part key ", key, ": ", t.status().message()));
+        d.per_face = std::move(t->descriptors);
+      } else if (expected.rows > 0) {
         ISODEX_ASSIGN_OR_RETURN(
             std::unique_ptr<SqlStatement> faces_rows,
             db.PrepareRows("SELECT descriptor FROM faces WHERE part = ? ORDER BY "

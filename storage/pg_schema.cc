@@ -217,6 +217,13 @@ CREATE TABLE index_jobs (
 CREATE INDEX index_jobs_to_claim ON index_jobs (batch, state, size_hint DESC, part_id);
 )sql";
 
+// Version 3: the face table and detection blobs of SQLite schema
+// version 4.
+constexpr std::string_view kPgSchemaV3 = R"sql(
+ALTER TABLE parts ADD COLUMN face_table BYTEA;
+ALTER TABLE parts ADD COLUMN detection BYTEA;
+)sql";
+
 struct PgMigration {
   int version;
   std::string_view description;
@@ -226,6 +233,7 @@ struct PgMigration {
 constexpr PgMigration kPgMigrations[] = {
     {1, "parts, faces, detection, descriptors, change counter", kPgSchemaV1},
     {2, "index jobs of distributed bulk indexing", kPgSchemaV2},
+    {3, "face table and detection blobs", kPgSchemaV3},
 };
 static_assert(sizeof(kPgMigrations) / sizeof(kPgMigrations[0]) == kPgSchemaVersion,
               "one migration per schema version");

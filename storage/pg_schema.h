@@ -17,7 +17,7 @@ namespace isodex {
 class PgConnection;
 
 // The schema version this code reads and writes.
-inline constexpr int kPgSchemaVersion = 2;
+inline constexpr int kPgSchemaVersion = 3;
 
 // The version of the database's schema: 0 when it holds no isodex store.
 // FailedPrecondition when it holds a table `parts` but no schema_version

@@ -9,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "storage/checksum.h"
+#include "storage/half_float.h"
 
 namespace isodex {
 namespace {
@@ -492,6 +494,513 @@ absl::StatusOr<std::vector<std::pair<int32_t, int32_t>>> DecodeAdjacency(
     pairs[i].second = static_cast<int32_t>(GetU32(blob.data() + 8 * i + 4));
   }
   return pairs;
+}
+
+// --- Face table, layout 1 ---
+
+namespace {
+
+constexpr int kFaceFixedBytes = 2 + 4 + 4 + 6 * 4;  // surface, flags, count, area, box
+
+// A column of `width`-byte values as byte planes, most significant first.
+template <typename U>
+void PutPlanes(const std::vector<U>& column, int width, std::string* out) {
+  for (int b = width - 1; b >= 0; --b)
+    for (U v : column) out->push_back(static_cast<char>((static_cast<uint64_t>(v) >> (8 * b)) & 0xFF));
+}
+
+template <typename U>
+std::vector<U> GetPlanes(const char* p, size_t n, int width) {
+  std::vector<U> column(n, 0);
+  for (int b = width - 1; b >= 0; --b, p += n)
+    for (size_t i = 0; i < n; ++i)
+      column[i] = static_cast<U>(column[i] | (static_cast<U>(static_cast<unsigned char>(p[i])) << (8 * b)));
+  return column;
+}
+
+uint32_t FloatBits(float f) {
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return bits;
+}
+
+float BitsFloat(uint32_t bits) {
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+// `v` as a float: the nearest one, or the one below (down) or above it.
+// False for a finite value beyond the float range.
+bool ToFloat(double v, int direction, float* out) {
+  if (std::isnan(v) || std::isinf(v)) {
+    *out = static_cast<float>(v);
+    return true;
+  }
+  if (std::abs(v) > std::numeric_limits<float>::max()) return false;
+  float f = static_cast<float>(v);
+  if (direction < 0 && static_cast<double>(f) > v)
+    f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  if (direction > 0 && static_cast<double>(f) < v)
+    f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  *out = f;
+  return true;
+}
+
+uint64_t Zigzag(int64_t d) { return (static_cast<uint64_t>(d) << 1) ^ static_cast<uint64_t>(d >> 63); }
+int64_t Unzigzag(uint64_t z) { return static_cast<int64_t>(z >> 1) ^ -static_cast<int64_t>(z & 1); }
+
+}  // namespace
+
+absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& t) {
+  const size_t n = t.faces.size();
+  if (t.signature_counts.size() != n)
+    return absl::InvalidArgumentError(absl::StrCat("face table: ", t.signature_counts.size(),
+                                                   " signature counts for ", n, " faces"));
+  if (!t.descriptors.empty() && t.descriptors.size() != n)
+    return absl::InvalidArgumentError(
+        absl::StrCat("face table: ", t.descriptors.size(), " descriptors for ", n, " faces"));
+  const size_t dims = t.descriptors.empty() ? 0 : t.descriptors.front().size();
+  std::vector<uint8_t> surface(n), flags(n);
+  std::vector<uint32_t> counts(n), area(n);
+  std::vector<std::vector<uint32_t>> box(6, std::vector<uint32_t>(n));
+  std::vector<std::vector<uint16_t>> desc(dims, std::vector<uint16_t>(n));
+  for (size_t i = 0; i < n; ++i) {
+    const FaceInfo& f = t.faces[i];
+    if (f.index != static_cast<int64_t>(i))
+      return absl::InvalidArgumentError(
+          absl::StrCat("face table: face ", i, " has index ", f.index));
+    if (t.signature_counts[i] < 0 || t.signature_counts[i] > int64_t{0xFFFFFFFF})
+      return absl::InvalidArgumentError(
+          absl::StrCat("face table: face ", i, " signature count ", t.signature_counts[i]));
+    surface[i] = static_cast<uint8_t>(f.surface);
+    flags[i] = f.reversed ? 1 : 0;
+    counts[i] = static_cast<uint32_t>(t.signature_counts[i]);
+    float v = 0.0f;
+    if (!ToFloat(f.area, 0, &v))
+      return absl::InvalidArgumentError(absl::StrCat("face table: face ", i, " area ", f.area,
+                                                     " beyond the float range"));
+    area[i] = FloatBits(v);
+    for (int k = 0; k < 6; ++k) {
+      const double c = k < 3 ? f.bbox.min[k] : f.bbox.max[k - 3];
+      if (!ToFloat(c, k < 3 ? -1 : 1, &v))
+        return absl::InvalidArgumentError(absl::StrCat("face table: face ", i, " box coordinate ",
+                                                       c, " beyond the float range"));
+      box[k][i] = FloatBits(v);
+    }
+    if (dims > 0) {
+      if (t.descriptors[i].size() != dims)
+        return absl::InvalidArgumentError(absl::StrCat(
+            "face table: face ", i, " descriptor of dimension ", t.descriptors[i].size(),
+            ", face 0's is ", dims));
+      for (size_t d = 0; d < dims; ++d) desc[d][i] = FloatToHalf(t.descriptors[i][d]);
+    }
+  }
+  std::string raw;
+  PutPlanes(surface, 1, &raw);
+  PutPlanes(flags, 1, &raw);
+  PutPlanes(counts, 4, &raw);
+  PutPlanes(area, 4, &raw);
+  for (const auto& c : box) PutPlanes(c, 4, &raw);
+  for (const auto& c : desc) PutPlanes(c, 2, &raw);
+  int64_t previous = 0;
+  for (const auto& [a, b] : t.adjacency) {
+    PutVarint(Zigzag(static_cast<int64_t>(a) - previous), &raw);
+    PutVarint(Zigzag(static_cast<int64_t>(b) - a), &raw);
+    previous = a;
+  }
+  if (raw.size() > kMaxRawPayload)
+    return absl::InvalidArgumentError(absl::StrCat("face table of ", n, " faces is too large"));
+  std::string packed(static_cast<size_t>(LZ4_compressBound(static_cast<int>(raw.size()))), '\0');
+  const int packed_size = LZ4_compress_HC(raw.data(), packed.data(), static_cast<int>(raw.size()),
+                                          static_cast<int>(packed.size()), LZ4HC_CLEVEL_DEFAULT);
+  const bool compress = packed_size > 0 && static_cast<size_t>(packed_size) < raw.size();
+  packed.resize(compress ? static_cast<size_t>(packed_size) : 0);
+  const std::string& stored = compress ? packed : raw;
+  std::string out;
+  PutU32(kFaceTableLayout, &out);
+  PutU32(static_cast<uint32_t>(n), &out);
+  PutU32(static_cast<uint32_t>(dims), &out);
+  PutU32(static_cast<uint32_t>(t.adjacency.size()), &out);
+  PutU32(static_cast<uint32_t>(raw.size()), &out);
+  PutU32(static_cast<uint32_t>(stored.size()), &out);
+  out.push_back(compress ? 1 : 0);
+  out.append(7, '\0');
+  le::PutU64(PayloadChecksum(out, stored), &out);
+  out += stored;
+  return out;
+}
+
+absl::StatusOr<FaceTable> DecodeFaceTable(std::string_view blob) {
+  auto damaged = [](const std::string& why) {
+    return absl::DataLossError(absl::StrCat("face table blob: ", why));
+  };
+  if (blob.size() < kFaceTableHeaderBytes)
+    return damaged(absl::StrCat(blob.size(), " bytes, shorter than its header"));
+  const char* h = blob.data();
+  if (GetU32(h) != kFaceTableLayout) return damaged(absl::StrCat("unknown layout ", GetU32(h)));
+  const uint64_t n = GetU32(h + 4), dims = GetU32(h + 8), pairs = GetU32(h + 12);
+  const uint64_t raw_size = GetU32(h + 16), stored_size = GetU32(h + 20);
+  const unsigned char compression = static_cast<unsigned char>(h[24]);
+  for (int i = 25; i < 32; ++i)
+    if (h[i] != 0) return damaged("reserved header bytes not 0");
+  if (blob.size() != kFaceTableHeaderBytes + stored_size)
+    return damaged(absl::StrCat(blob.size(), " bytes do not hold its ", stored_size,
+                                " payload bytes"));
+  // Each pair takes at least two bytes; the fixed columns their width.
+  const uint64_t fixed = n * (kFaceFixedBytes + 2 * dims);
+  if (dims > 4096 || fixed > raw_size || pairs > (raw_size - fixed) / 2 ||
+      raw_size > kMaxRawPayload)
+    return damaged(absl::StrCat(raw_size, " payload bytes cannot hold ", n, " faces of ", dims,
+                                " dimensions and ", pairs, " adjacency pairs"));
+  const std::string_view stored = blob.substr(kFaceTableHeaderBytes);
+  if (PayloadChecksum(blob.substr(0, 32), stored) != le::GetU64(h + 32))
+    return damaged("checksum mismatch");
+  std::string raw;
+  if (compression == 0) {
+    if (stored_size != raw_size) return damaged("stored size is not the payload size");
+    raw.assign(stored);
+  } else if (compression == 1) {
+    if (raw_size > 255 * stored_size + 16)
+      return damaged("payload size does not fit its compressed size");
+    raw.assign(raw_size, '\0');
+    const int got = LZ4_decompress_safe(stored.data(), raw.data(), static_cast<int>(stored.size()),
+                                        static_cast<int>(raw.size()));
+    if (got < 0 || static_cast<uint64_t>(got) != raw_size)
+      return damaged("damaged compressed payload");
+  } else {
+    return damaged(absl::StrCat("unknown compression ", int{compression}));
+  }
+  const char* p = raw.data();
+  const auto surface = GetPlanes<uint8_t>(p, n, 1);
+  const auto flags = GetPlanes<uint8_t>(p += n, n, 1);
+  const auto counts = GetPlanes<uint32_t>(p += n, n, 4);
+  const auto area = GetPlanes<uint32_t>(p += 4 * n, n, 4);
+  p += 4 * n;
+  std::vector<std::vector<uint32_t>> box;
+  for (int k = 0; k < 6; ++k, p += 4 * n) box.push_back(GetPlanes<uint32_t>(p, n, 4));
+  FaceTable t;
+  t.faces.resize(n);
+  t.signature_counts.resize(n);
+  for (uint64_t i = 0; i < n; ++i) {
+    FaceInfo& f = t.faces[i];
+    if (flags[i] > 1) return damaged(absl::StrCat("face ", i, " has unknown flags ", int{flags[i]}));
+    f.index = static_cast<int32_t>(i);
+    f.surface = static_cast<SurfaceType>(surface[i]);  // range-checked with the record
+    f.reversed = flags[i] == 1;
+    f.area = BitsFloat(area[i]);
+    for (int k = 0; k < 3; ++k) {
+      f.bbox.min[k] = BitsFloat(box[k][i]);
+      f.bbox.max[k] = BitsFloat(box[k + 3][i]);
+    }
+    t.signature_counts[i] = counts[i];
+  }
+  if (dims > 0) {
+    t.descriptors.assign(n, std::vector<float>(dims));
+    for (uint64_t d = 0; d < dims; ++d, p += 2 * n) {
+      const auto column = GetPlanes<uint16_t>(p, n, 2);
+      for (uint64_t i = 0; i < n; ++i) t.descriptors[i][d] = HalfToFloat(column[i]);
+    }
+  }
+  std::string_view rest(p, raw.size() - static_cast<size_t>(p - raw.data()));
+  t.adjacency.reserve(pairs);
+  int64_t previous = 0;
+  for (uint64_t i = 0; i < pairs; ++i) {
+    uint64_t za = 0, zb = 0;
+    if (!GetVarint(&rest, &za) || !GetVarint(&rest, &zb))
+      return damaged(absl::StrCat("adjacency pair ", i, " damaged"));
+    const int64_t a = previous + Unzigzag(za);
+    const int64_t b = a + Unzigzag(zb);
+    if (a < INT32_MIN || a > INT32_MAX || b < INT32_MIN || b > INT32_MAX)
+      return damaged(absl::StrCat("adjacency pair ", i, " outside int32"));
+    t.adjacency.emplace_back(static_cast<int32_t>(a), static_cast<int32_t>(b));
+    previous = a;
+  }
+  if (!rest.empty()) return damaged(absl::StrCat(rest.size(), " trailing payload bytes"));
+  return t;
+}
+
+void QuantiseFaceTable(PartRecord* r) {
+  for (FaceInfo& f : r->model.faces) {
+    float v = 0.0f;
+    if (ToFloat(f.area, 0, &v)) f.area = v;
+    for (int k = 0; k < 3; ++k) {
+      if (ToFloat(f.bbox.min[k], -1, &v)) f.bbox.min[k] = v;
+      if (ToFloat(f.bbox.max[k], 1, &v)) f.bbox.max[k] = v;
+    }
+  }
+  for (std::vector<float>& d : r->descriptors.per_face)
+    for (float& x : d) x = RoundToHalf(x);
+}
+
+// --- Detection blob, layout 1 ---
+
+namespace {
+
+// The integers and reals of a detection in the order the blob keeps them;
+// one visitor for writing, reading and quantising, so the three cannot
+// disagree on that order. `Int` takes int32 fields (and enums through
+// `Enum`), `Real` doubles, `List` face and member lists (count, then the
+// differences from the previous entry).
+template <typename V>
+void VisitParams(V& v, IsometryParams& p) {
+  v.Enum(p.cls);
+  for (Vec3* x : {&p.axis_point, &p.axis_direction}) v.Vec(*x);
+  v.Real(p.angle);
+  for (Vec3* x : {&p.plane_point, &p.plane_normal, &p.translation}) v.Vec(*x);
+}
+
+template <typename V>
+void VisitDetection(V& v, Detection& d) {
+  for (ClassClusters& c : d.classes) {
+    v.Enum(c.cls);
+    v.Int(c.votes);
+    v.Int(c.noise);
+    v.Count(c.clusters);
+    for (ClusterSummary& k : c.clusters) {
+      VisitParams(v, k.representative);
+      v.Int(k.size);
+      v.Real(k.spread);
+      v.Int(k.symmetry);
+    }
+  }
+  for (Symmetry& y : d.symmetries) {
+    v.Int(y.id);
+    VisitParams(v, y.params);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) v.Real(y.transform.rotation(r, c));
+    v.Vec(y.transform.translation);
+    for (Patch* patch : {&y.patch_a, &y.patch_b}) {
+      v.List(patch->faces);
+      v.Real(patch->area);
+      v.Int(patch->points);
+    }
+    v.Int(y.support);
+    v.Real(y.rms_deviation);
+    v.Real(y.coverage);
+  }
+  for (SymmetryGroup& g : d.groups) {
+    v.Enum(g.type);
+    v.Int(g.order);
+    v.List(g.members);
+    for (Vec3* x : {&g.axis_point, &g.axis_direction, &g.step}) v.Vec(*x);
+    v.List(g.faces);
+    v.Real(g.coverage);
+  }
+}
+
+// Reals as floats; false from ok() when one lies beyond the float range.
+struct Quantiser {
+  bool in_range = true;
+  void Real(double& x) {
+    float f = 0.0f;
+    if (ToFloat(x, 0, &f)) {
+      x = f;
+    } else {
+      in_range = false;
+    }
+  }
+  void Vec(Vec3& x) {
+    for (int k = 0; k < 3; ++k) Real(x[k]);
+  }
+  template <typename E>
+  void Enum(E&) {}
+  void Int(int32_t&) {}
+  template <typename T>
+  void Count(std::vector<T>&) {}
+  void List(std::vector<int32_t>&) {}
+};
+
+struct DetectionWriter {
+  std::string ints;
+  std::vector<uint32_t> reals;
+  bool in_range = true;
+  void Put(int64_t x) { PutVarint(Zigzag(x), &ints); }
+  void Real(double& x) {
+    float f = 0.0f;
+    if (!ToFloat(x, 0, &f)) in_range = false;
+    reals.push_back(FloatBits(f));
+  }
+  void Vec(Vec3& x) {
+    for (int k = 0; k < 3; ++k) Real(x[k]);
+  }
+  template <typename E>
+  void Enum(E& e) { Put(static_cast<int64_t>(e)); }
+  void Int(int32_t& x) { Put(x); }
+  template <typename T>
+  void Count(std::vector<T>& items) { Put(static_cast<int64_t>(items.size())); }
+  void List(std::vector<int32_t>& items) {
+    Put(static_cast<int64_t>(items.size()));
+    int64_t previous = 0;
+    for (int32_t f : items) {
+      Put(static_cast<int64_t>(f) - previous);
+      previous = f;
+    }
+  }
+};
+
+// Reads what DetectionWriter wrote; the first problem stops it (later
+// reads return 0) and is kept in `error`.
+struct DetectionReader {
+  std::string_view ints;
+  std::vector<uint32_t> reals;
+  size_t next_real = 0;
+  std::string error;
+
+  int64_t Get() {
+    uint64_t z = 0;
+    if (!error.empty()) return 0;
+    if (!GetVarint(&ints, &z)) {
+      error = "damaged integer";
+      return 0;
+    }
+    return Unzigzag(z);
+  }
+  int32_t GetInt32() {
+    const int64_t x = Get();
+    if (x < INT32_MIN || x > INT32_MAX) {
+      if (error.empty()) error = absl::StrCat("integer ", x, " outside int32");
+      return 0;
+    }
+    return static_cast<int32_t>(x);
+  }
+  // A count of items of at least one integer byte each (lists) or of 17
+  // reals each (clusters): bounded by what is left, so that no crafted
+  // count allocates more than a small multiple of the payload.
+  size_t GetCount(bool clusters = false) {
+    const int64_t n = Get();
+    const uint64_t left = clusters ? (reals.size() - next_real) / 17 : ints.size();
+    if (n < 0 || static_cast<uint64_t>(n) > left) {
+      if (error.empty()) error = absl::StrCat("count ", n, " exceeds the payload");
+      return 0;
+    }
+    return static_cast<size_t>(n);
+  }
+  void Real(double& x) {
+    if (next_real >= reals.size()) {
+      if (error.empty()) error = "too few reals";
+      x = 0.0;
+      return;
+    }
+    x = BitsFloat(reals[next_real++]);
+  }
+  void Vec(Vec3& x) {
+    for (int k = 0; k < 3; ++k) Real(x[k]);
+  }
+  template <typename E>
+  void Enum(E& e) { e = static_cast<E>(GetInt32()); }  // range-checked with the record
+  void Int(int32_t& x) { x = GetInt32(); }
+  template <typename T>
+  void Count(std::vector<T>& items) { items.resize(GetCount(/*clusters=*/true)); }
+  void List(std::vector<int32_t>& items) {
+    items.resize(GetCount());
+    int64_t previous = 0;
+    for (int32_t& f : items) {
+      previous += Get();
+      if (previous < INT32_MIN || previous > INT32_MAX) {
+        if (error.empty()) error = "list entry outside int32";
+        previous = 0;
+      }
+      f = static_cast<int32_t>(previous);
+    }
+  }
+};
+
+}  // namespace
+
+absl::StatusOr<std::string> EncodeDetectionBlob(const Detection& detection) {
+  Detection d = detection;  // the visitor takes mutable fields
+  DetectionWriter w;
+  VisitDetection(w, d);
+  if (!w.in_range)
+    return absl::InvalidArgumentError("detection: a real number beyond the float range");
+  std::string raw = w.ints;
+  std::vector<uint32_t> planes = w.reals;
+  PutPlanes(planes, 4, &raw);
+  if (raw.size() > kMaxRawPayload) return absl::InvalidArgumentError("detection is too large");
+  std::string packed(static_cast<size_t>(LZ4_compressBound(static_cast<int>(raw.size()))), '\0');
+  const int packed_size = LZ4_compress_HC(raw.data(), packed.data(), static_cast<int>(raw.size()),
+                                          static_cast<int>(packed.size()), LZ4HC_CLEVEL_DEFAULT);
+  const bool compress = packed_size > 0 && static_cast<size_t>(packed_size) < raw.size();
+  packed.resize(compress ? static_cast<size_t>(packed_size) : 0);
+  const std::string& stored = compress ? packed : raw;
+  std::string out;
+  PutU32(kDetectionBlobLayout, &out);
+  PutU32(static_cast<uint32_t>(d.classes.size()), &out);
+  PutU32(static_cast<uint32_t>(d.symmetries.size()), &out);
+  PutU32(static_cast<uint32_t>(d.groups.size()), &out);
+  PutU32(static_cast<uint32_t>(w.ints.size()), &out);
+  PutU32(static_cast<uint32_t>(w.reals.size()), &out);
+  PutU32(static_cast<uint32_t>(stored.size()), &out);
+  out.push_back(compress ? 1 : 0);
+  out.append(3, '\0');
+  le::PutU64(PayloadChecksum(out, stored), &out);
+  out += stored;
+  return out;
+}
+
+absl::Status DecodeDetectionBlob(std::string_view blob, Detection* d) {
+  auto damaged = [](const std::string& why) {
+    return absl::DataLossError(absl::StrCat("detection blob: ", why));
+  };
+  if (blob.size() < kDetectionHeaderBytes)
+    return damaged(absl::StrCat(blob.size(), " bytes, shorter than its header"));
+  const char* h = blob.data();
+  if (GetU32(h) != kDetectionBlobLayout)
+    return damaged(absl::StrCat("unknown layout ", GetU32(h)));
+  const uint64_t classes = GetU32(h + 4), symmetries = GetU32(h + 8), groups = GetU32(h + 12);
+  const uint64_t int_bytes = GetU32(h + 16), reals = GetU32(h + 20), stored_size = GetU32(h + 24);
+  const unsigned char compression = static_cast<unsigned char>(h[28]);
+  if (h[29] != 0 || h[30] != 0 || h[31] != 0) return damaged("reserved header bytes not 0");
+  if (blob.size() != kDetectionHeaderBytes + stored_size)
+    return damaged(absl::StrCat(blob.size(), " bytes do not hold its ", stored_size,
+                                " payload bytes"));
+  const uint64_t raw_size = int_bytes + 4 * reals;
+  // A class writes at least 4 integers, a symmetry 7 and 32 reals, a group
+  // 4 and 10 reals: the objects are allocated in proportion to the payload.
+  if (raw_size > kMaxRawPayload || 4 * classes + 7 * symmetries + 4 * groups > int_bytes ||
+      32 * symmetries + 10 * groups > reals)
+    return damaged(absl::StrCat(int_bytes, " integer bytes cannot hold ", classes, " classes, ",
+                                symmetries, " symmetries and ", groups, " groups"));
+  const std::string_view stored = blob.substr(kDetectionHeaderBytes);
+  if (PayloadChecksum(blob.substr(0, 32), stored) != le::GetU64(h + 32))
+    return damaged("checksum mismatch");
+  std::string raw;
+  if (compression == 0) {
+    if (stored_size != raw_size) return damaged("stored size is not the payload size");
+    raw.assign(stored);
+  } else if (compression == 1) {
+    if (raw_size > 255 * stored_size + 16)
+      return damaged("payload size does not fit its compressed size");
+    raw.assign(raw_size, '\0');
+    const int got = LZ4_decompress_safe(stored.data(), raw.data(), static_cast<int>(stored.size()),
+                                        static_cast<int>(raw.size()));
+    if (got < 0 || static_cast<uint64_t>(got) != raw_size)
+      return damaged("damaged compressed payload");
+  } else {
+    return damaged(absl::StrCat("unknown compression ", int{compression}));
+  }
+  DetectionReader r;
+  r.ints = std::string_view(raw.data(), int_bytes);
+  r.reals = GetPlanes<uint32_t>(raw.data() + int_bytes, reals, 4);
+  Detection out;
+  out.classes.resize(classes);
+  out.symmetries.resize(symmetries);
+  out.groups.resize(groups);
+  VisitDetection(r, out);
+  if (!r.error.empty()) return damaged(r.error);
+  if (!r.ints.empty() || r.next_real != r.reals.size())
+    return damaged(absl::StrCat(r.ints.size(), " integer bytes and ", r.reals.size() - r.next_real,
+                                " reals left over"));
+  d->classes = std::move(out.classes);
+  d->symmetries = std::move(out.symmetries);
+  d->groups = std::move(out.groups);
+  return absl::OkStatus();
+}
+
+void QuantiseDetection(Detection* d) {
+  Quantiser q;
+  VisitDetection(q, *d);
 }
 
 }  // namespace isodex

@@ -71,6 +71,61 @@ std::string EncodePatchFaces(const std::vector<int32_t>& a, const std::vector<in
 absl::Status DecodePatchFaces(std::string_view blob, std::vector<int32_t>* a,
                               std::vector<int32_t>* b);
 
+// Face table blob (parts.face_table, schema v4): every face of a part with
+// its descriptor and the face adjacency, in one blob (docs/schema.md).
+// Header (40 bytes): u32 layout (= 1), u32 faces, u32 descriptor dims, u32
+// adjacency pairs, u32 raw payload bytes, u32 stored payload bytes, u8
+// compression (0 none, 1 LZ4 block), 7 zero bytes, u64 FNV-1a 64 of the
+// header's first 32 bytes and the stored payload. Raw payload, column by
+// column: per face u8 surface type, u8 flags (bit 0 reversed), u32
+// signature count, f32 area, f32 x 6 box (min rounded down, max up, so the
+// stored box holds the face), then per descriptor dimension one f16
+// column; each multi-byte column stored as byte planes, most significant
+// first; then per adjacency pair two LEB128 varints, zigzag(a - previous
+// a) and zigzag(b - a). Face i is face index i.
+inline constexpr uint32_t kFaceTableLayout = 1;
+inline constexpr size_t kFaceTableHeaderBytes = 40;
+struct FaceTable {
+  std::vector<FaceInfo> faces;  // index, surface, reversed, area, bbox
+  std::vector<int64_t> signature_counts;          // per face: stored net points
+  std::vector<std::vector<float>> descriptors;    // none, or one per face
+  std::vector<std::pair<int32_t, int32_t>> adjacency;
+};
+// InvalidArgument when a face's index is not its position, the counts or
+// descriptors are not one per face (descriptors: of one size > 0), a
+// count is outside u32, or a finite area or box coordinate lies beyond
+// the float range.
+absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& table);
+// DataLoss on a wrong layout, size, checksum, compression, flag byte,
+// varint or trailing bytes.
+absl::StatusOr<FaceTable> DecodeFaceTable(std::string_view blob);
+// What the face table keeps of `r`: its faces' areas and boxes as f32 and
+// its face descriptors as f16, as Get returns them. Faces, descriptors and
+// adjacency of other shapes are left as they are.
+void QuantiseFaceTable(PartRecord* r);
+
+// Detection blob (parts.detection, schema v4): the isometry classes with
+// their clusters, the symmetries with their patches and the groups of a
+// part in one blob (docs/schema.md). Header (40 bytes): u32 layout (= 1),
+// u32 classes, u32 symmetries, u32 groups, u32 varint bytes, u32 floats,
+// u32 stored payload bytes, u8 compression (0 none, 1 LZ4 block), 3 zero
+// bytes, u64 FNV-1a 64 of the header's first 32 bytes and the stored
+// payload. Raw payload: the integers of every object in order as zigzag
+// LEB128 varints, then its real numbers as f32 in four byte planes, most
+// significant first (field order in record_codec.cc). Reals read back as
+// the nearest float: about 1e-5 mm on a part of 100 mm, 1e-7 rad.
+inline constexpr uint32_t kDetectionBlobLayout = 1;
+inline constexpr size_t kDetectionHeaderBytes = 40;
+// InvalidArgument when a finite real lies beyond the float range.
+absl::StatusOr<std::string> EncodeDetectionBlob(const Detection& d);
+// Fills the classes, symmetries and groups of *d (its counts, timings and
+// seed are left alone). DataLoss on a wrong layout, size, checksum,
+// compression, varint, an integer outside int32, or counts the payload
+// cannot hold.
+absl::Status DecodeDetectionBlob(std::string_view blob, Detection* d);
+// What the detection blob keeps of `d`: every real number as a float.
+void QuantiseDetection(Detection* d);
+
 // Face adjacency blob: pairs as 2 x i32 each.
 std::string EncodeAdjacency(
     const std::vector<std::pair<int32_t, int32_t>>& pairs);

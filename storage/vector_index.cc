@@ -18,6 +18,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "storage/checksum.h"
+#include "storage/half_float.h"
 #include "core/status_macros.h"
 
 namespace isodex {
@@ -39,6 +40,7 @@ using le::PutU32;
 using le::PutU64;
 
 constexpr size_t kChunkEntryBytes = 24;  // key, hash, rows
+constexpr size_t kPayloadPrefixBytes = 8;  // value width (u32: 2 or 4), zero (u32)
 
 // Unique temporary names within the process; the pid separates processes.
 std::atomic<uint64_t> temp_counter{0};
@@ -359,19 +361,34 @@ absl::StatusOr<std::vector<Neighbor>> VectorIndex::Radius(
 
 absl::Status VectorIndex::Save(const std::string& path) const {
   const Impl& m = *impl_;
+  // Values that binary16 holds exactly (the store's f16 face descriptors)
+  // are written as such; any other value makes the file f32.
+  bool half = true;
+  for (const auto& [key, c] : m.chunks) {
+    const size_t n = c.ids.size() * static_cast<size_t>(m.dims);
+    for (size_t i = 0; i < n && half; ++i) half = IsHalfExact(c.values[i]);
+    if (!half) break;
+  }
+  const uint32_t width = half ? 2 : 4;
   std::string payload;
-  payload.reserve(m.chunks.size() * kChunkEntryBytes +
-                  static_cast<size_t>(m.live_rows) * (8 + 4 * m.dims));
+  payload.reserve(kPayloadPrefixBytes + m.chunks.size() * kChunkEntryBytes +
+                  static_cast<size_t>(m.live_rows) * (4 + width * m.dims));
+  PutU32(width, &payload);
+  PutU32(0, &payload);
   for (const auto& [key, c] : m.chunks) {
     PutU64(static_cast<uint64_t>(c.stamp.key), &payload);
     PutU64(c.stamp.hash, &payload);
     PutU64(static_cast<uint64_t>(c.stamp.rows), &payload);
   }
   for (const auto& [key, c] : m.chunks)
-    for (int64_t id : c.ids) PutU64(static_cast<uint64_t>(id), &payload);
+    for (int64_t id : c.ids) PutU32(RowLocal(id), &payload);
   for (const auto& [key, c] : m.chunks) {
     const size_t n = c.ids.size() * static_cast<size_t>(m.dims);
-    for (size_t i = 0; i < n; ++i) PutF32(c.values[i], &payload);
+    if (half) {
+      for (size_t i = 0; i < n; ++i) le::PutUnsigned(FloatToHalf(c.values[i]), &payload);
+    } else {
+      for (size_t i = 0; i < n; ++i) PutF32(c.values[i], &payload);
+    }
   }
   std::string header(kIndexFileMagic, sizeof kIndexFileMagic);
   PutU32(kIndexFileVersion, &header);
@@ -458,16 +475,22 @@ absl::StatusOr<VectorIndex> VectorIndex::Parse(
         "index file ", path, ": built for other vectors (dimension ", file_dims,
         ", tag ", tag, ")"));
   // Bound the counts by the file size before multiplying.
-  const uint64_t available = bytes.size() - kIndexFileHeaderBytes;
-  const uint64_t row_bytes = 8 + 4 * uint64_t{file_dims};
-  if (chunk_count > available / kChunkEntryBytes ||
-      count > available / row_bytes ||
-      chunk_count * kChunkEntryBytes + count * row_bytes != available)
-    return corrupt(absl::StrCat("size ", bytes.size(), " does not match ",
-                                chunk_count, " chunks and ", count, " rows"));
+  if (bytes.size() < kIndexFileHeaderBytes + kPayloadPrefixBytes)
+    return corrupt(absl::StrCat("truncated (", bytes.size(), " bytes)"));
   const char* p = h + kIndexFileHeaderBytes;
+  const uint64_t available = bytes.size() - kIndexFileHeaderBytes;
   if (Fnv1a64Of(p, available) != payload_checksum)
     return corrupt("payload checksum");
+  const uint32_t width = GetU32(p);
+  if ((width != 2 && width != 4) || GetU32(p + 4) != 0)
+    return corrupt(absl::StrCat("unknown value width ", width));
+  const uint64_t rest = available - kPayloadPrefixBytes;
+  const uint64_t row_bytes = 4 + uint64_t{width} * file_dims;
+  if (chunk_count > rest / kChunkEntryBytes || count > rest / row_bytes ||
+      chunk_count * kChunkEntryBytes + count * row_bytes != rest)
+    return corrupt(absl::StrCat("size ", bytes.size(), " does not match ",
+                                chunk_count, " chunks and ", count, " rows"));
+  p += kPayloadPrefixBytes;
 
   std::vector<VectorChunk> chunks(chunk_count);
   std::vector<ChunkStamp> stamps(chunk_count);
@@ -476,7 +499,8 @@ absl::StatusOr<VectorIndex> VectorIndex::Parse(
     const char* e = p + i * kChunkEntryBytes;
     stamps[i] = {static_cast<int64_t>(GetU64(e)), GetU64(e + 8),
                  static_cast<int64_t>(GetU64(e + 16))};
-    if (stamps[i].rows <= 0 || (i > 0 && stamps[i].key <= stamps[i - 1].key))
+    if (stamps[i].rows <= 0 || stamps[i].key <= 0 || stamps[i].key > kMaxPartKey ||
+        (i > 0 && stamps[i].key <= stamps[i - 1].key))
       return corrupt("bad chunk table");
     // Each chunk within the rows left: the sum cannot wrap past 2^64 and
     // come back to `count`, so every chunk below is inside the file.
@@ -489,8 +513,8 @@ absl::StatusOr<VectorIndex> VectorIndex::Parse(
   if (total != count) return corrupt("chunk rows do not add up");
   if (isodex::SourceChecksum(stamps) != source_checksum)
     return corrupt("source checksum");
-  const char* ids = p + chunk_count * kChunkEntryBytes;
-  const char* values = ids + count * 8;
+  const char* locals = p + chunk_count * kChunkEntryBytes;
+  const char* values = locals + count * 4;
   uint64_t row = 0;
   for (uint64_t i = 0; i < chunk_count; ++i) {
     VectorChunk& c = chunks[i];
@@ -500,9 +524,14 @@ absl::StatusOr<VectorIndex> VectorIndex::Parse(
     c.ids.resize(n);
     c.values.resize(n * file_dims);
     for (uint64_t r = 0; r < n; ++r)
-      c.ids[r] = static_cast<int64_t>(GetU64(ids + 8 * (row + r)));
-    for (uint64_t v = 0; v < n * file_dims; ++v)
-      c.values[v] = GetF32(values + 4 * (row * file_dims + v));
+      c.ids[r] = MakeRowId(c.key, GetU32(locals + 4 * (row + r)));
+    const char* v0 = values + width * row * file_dims;
+    if (width == 2) {
+      for (uint64_t v = 0; v < n * file_dims; ++v)
+        c.values[v] = HalfToFloat(le::GetUnsigned<uint16_t>(v0 + 2 * v));
+    } else {
+      for (uint64_t v = 0; v < n * file_dims; ++v) c.values[v] = GetF32(v0 + 4 * v);
+    }
     row += n;
     if (ChunkHash(c) != stamps[i].hash)
       return corrupt(

@@ -38,7 +38,7 @@ struct VectorIndexOptions {
 // File format constants (docs/schema.md).
 inline constexpr char kIndexFileMagic[8] = {'I', 'S', 'D', 'X',
                                             'I', 'D', 'X', '1'};
-inline constexpr uint32_t kIndexFileVersion = 1;
+inline constexpr uint32_t kIndexFileVersion = 2;
 inline constexpr size_t kIndexFileHeaderBytes = 64;
 
 // Const methods may run concurrently; others need exclusive access. A

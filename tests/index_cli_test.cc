@@ -13,7 +13,9 @@
 
 #include <BRepTools.hxx>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -139,6 +141,40 @@ class IndexCliTest : public ::testing::Test {
 };
 std::string IndexCliTest::root_;
 
+// `a` and `b` are the same JSON but for numbers within the store's f32
+// precision (docs/schema.md: face areas and boxes, detection reals), which
+// `path` names on the first difference.
+::testing::AssertionResult SameUpToFloats(const nlohmann::json& a, const nlohmann::json& b,
+                                          const std::string& path = "") {
+  if (a.is_number_float() || b.is_number_float()) {
+    if (!a.is_number() || !b.is_number())
+      return ::testing::AssertionFailure() << path << ": " << a << " vs " << b;
+    const double x = a.get<double>(), y = b.get<double>();
+    if (x == y || std::abs(x - y) <= 2e-7 * std::max(std::abs(x), std::abs(y)) + 1e-12)
+      return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << path << ": " << x << " vs " << y;
+  }
+  if (a.type() != b.type() || a.size() != b.size())
+    return ::testing::AssertionFailure() << path << ": " << a.dump() << " vs " << b.dump();
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) return ::testing::AssertionFailure() << path << "." << it.key();
+      auto r = SameUpToFloats(*it, b[it.key()], path + "." + it.key());
+      if (!r) return r;
+    }
+    return ::testing::AssertionSuccess();
+  }
+  if (a.is_array()) {
+    for (size_t i = 0; i < a.size(); ++i) {
+      auto r = SameUpToFloats(a[i], b[i], path + "[" + std::to_string(i) + "]");
+      if (!r) return r;
+    }
+    return ::testing::AssertionSuccess();
+  }
+  if (a != b) return ::testing::AssertionFailure() << path << ": " << a << " vs " << b;
+  return ::testing::AssertionSuccess();
+}
+
 TEST_F(IndexCliTest, ShowOfAStoredPartEqualsDetectOfItsFile) {
   const std::string db = dir_ + "/parts.db";
   const std::vector<std::string> index =
@@ -168,7 +204,8 @@ TEST_F(IndexCliTest, ShowOfAStoredPartEqualsDetectOfItsFile) {
     ASSERT_EQ(detected.exit_code, 0) << Describe(detect, detected);
     const nlohmann::json a = nlohmann::json::parse(shown.out), b = nlohmann::json::parse(detected.out);
     EXPECT_EQ(a["schema"], "isodex.detect/1");
-    EXPECT_EQ(a, b) << id << "\nshow:\n" << shown.out << "\ndetect:\n" << detected.out;
+    EXPECT_TRUE(SameUpToFloats(a, b)) << id << "\nshow:\n" << shown.out << "\ndetect:\n"
+                                      << detected.out;
   }
   // The demo models have symmetries, and show says so in text too.
   const CliResult plate = Isodex({"show", "plate-with-hole", "--db", db});

@@ -1,16 +1,21 @@
-// Tests of the signature blob of layout 2 (storage/record_codec.h): the
-// round trip within the stated quantisation errors, idempotence (what Get
-// returns is stored again unchanged), and refusal of every truncation and
-// every single-bit flip as DataLoss.
+// Tests of the signature blob of layout 2 and the face table blob
+// (storage/record_codec.h): the round trip within the stated quantisation
+// errors, idempotence (what Get returns is stored again unchanged), and
+// refusal of every truncation and every single-bit flip as DataLoss; and
+// of the binary16 conversions they use (storage/half_float.h).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "storage/checksum.h"
+#include "storage/half_float.h"
 #include "storage/record_codec.h"
+#include "tests/util/storage_fixtures.h"
 
 namespace isodex {
 namespace {
@@ -164,6 +169,313 @@ TEST(PatchFacesBlobTest, RoundTripsAndRefusesTruncationsAndTrailingBytes) {
   // A 0 written in two bytes: each value has one encoding (the fuzzer's
   // round trip).
   EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string("\x01\x00\x80\x00", 4), &ga, &gb)));
+}
+
+// --- binary16 ---
+
+TEST(HalfFloatTest, EveryHalfReadsBackAsItself) {
+  for (uint32_t h = 0; h < 0x10000; ++h) {
+    const float f = HalfToFloat(static_cast<uint16_t>(h));
+    const bool nan = (h & 0x7C00) == 0x7C00 && (h & 0x3FF) != 0;
+    if (nan) {
+      ASSERT_TRUE(std::isnan(f)) << h;
+      ASSERT_EQ(FloatToHalf(f) & 0xFE00, (h & 0x8000) | 0x7E00) << h;  // quiet, same sign
+    } else {
+      ASSERT_EQ(FloatToHalf(f), h) << h;
+      ASSERT_TRUE(IsHalfExact(f)) << h;
+    }
+  }
+}
+
+TEST(HalfFloatTest, RoundsToTheNearestTiesToEven) {
+  struct Case {
+    float in;
+    uint16_t out;
+  } cases[] = {
+      {1.0f, 0x3C00},           {1.0f + 0x1p-11f, 0x3C00},  // a tie, to the even 1.0
+      {1.0f + 0x3p-11f, 0x3C02}, {1.0f + 0x1p-11f + 0x1p-20f, 0x3C01},
+      {65504.0f, 0x7BFF},       {65519.99f, 0x7BFF},        {65520.0f, 0x7C00},
+      {1e9f, 0x7C00},           {-1e9f, 0xFC00},            {0x1p-14f, 0x0400},
+      {0x1p-24f, 0x0001},       {0x1p-25f, 0x0000},         {0x3p-25f, 0x0002},
+      {0x1p-26f, 0x0000},       {-0.0f, 0x8000},            {0x1.ffcp-15f, 0x0400},
+      {-2.5f, 0xC100},
+  };
+  for (const Case& c : cases) EXPECT_EQ(FloatToHalf(c.in), c.out) << c.in;
+  // Against the neighbours of the result, over many magnitudes.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> mant(1.0f, 2.0f);
+  std::uniform_int_distribution<int> exp(-26, 16);
+  for (int i = 0; i < 200000; ++i) {
+    const float f = std::ldexp(mant(rng), exp(rng)) * ((i & 1) ? -1.0f : 1.0f);
+    const uint16_t h = FloatToHalf(f);
+    const float r = HalfToFloat(h);
+    if (std::isinf(r)) {
+      ASSERT_GE(std::abs(f), 65520.0f) << f;
+      continue;
+    }
+    for (int d : {-1, 1}) {
+      const uint16_t n = static_cast<uint16_t>(h + d);
+      if ((n & 0x8000) != (h & 0x8000) || (n & 0x7C00) == 0x7C00) continue;
+      const float e = std::abs(f - r), en = std::abs(f - HalfToFloat(n));
+      ASSERT_LE(e, en) << f;
+      if (e == en) ASSERT_EQ(h & 1, 0) << f;
+    }
+  }
+  EXPECT_FALSE(IsHalfExact(0.1f));
+  EXPECT_FALSE(IsHalfExact(std::numeric_limits<float>::quiet_NaN()));
+  EXPECT_TRUE(IsHalfExact(-std::numeric_limits<float>::infinity()));
+}
+
+// --- Face table ---
+
+// `n` faces as a real part has them: one-hot surface types, areas from
+// 1e-4 to 1e4 mm^2, boxes, counts with zeros and one above 2^16, 22-float
+// descriptors, a chain of adjacent faces and a few far pairs.
+FaceTable MakeFaceTable(int32_t n, bool descriptors, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  FaceTable t;
+  for (int32_t i = 0; i < n; ++i) {
+    FaceInfo f;
+    f.index = i;
+    f.surface = static_cast<SurfaceType>(rng() % kSurfaceTypeCount);
+    f.reversed = rng() % 3 == 0;
+    f.area = std::pow(10.0, -4 + 8 * u(rng));
+    for (int k = 0; k < 3; ++k) {
+      f.bbox.min[k] = -50 + 100 * u(rng);
+      f.bbox.max[k] = f.bbox.min[k] + 10 * u(rng);
+    }
+    t.faces.push_back(f);
+    t.signature_counts.push_back(i == 1 ? 70000 : static_cast<int64_t>(rng() % 40) * (i % 2));
+    if (descriptors) {
+      std::vector<float> d(22, 0.0f);
+      d[static_cast<int>(f.surface)] = 0.5f;
+      d[11] = static_cast<float>(0.5 * std::log(f.area));
+      for (int k = 12; k < 22; ++k) d[k] = static_cast<float>(u(rng) - 0.3);
+      t.descriptors.push_back(d);
+    }
+    if (i > 0) t.adjacency.emplace_back(i - 1, i);
+    if (i > 5 && i % 7 == 0) t.adjacency.emplace_back(i, i / 7);
+  }
+  return t;
+}
+
+TEST(FaceTableBlobTest, RoundTripsAreasAndBoxesAsFloatsAndDescriptorsAsHalves) {
+  for (const bool descriptors : {true, false}) {
+    SCOPED_TRACE(descriptors);
+    FaceTable in = MakeFaceTable(300, descriptors, 1);
+    in.faces[4].bbox = Box3();  // empty: infinities
+    const std::string blob = EncodeFaceTable(in).value();
+    const FaceTable out = DecodeFaceTable(blob).value();
+    ASSERT_EQ(out.faces.size(), in.faces.size());
+    EXPECT_EQ(out.signature_counts, in.signature_counts);
+    EXPECT_EQ(out.adjacency, in.adjacency);
+    ASSERT_EQ(out.descriptors.size(), in.descriptors.size());
+    for (size_t i = 0; i < in.faces.size(); ++i) {
+      SCOPED_TRACE(i);
+      const FaceInfo &a = in.faces[i], &b = out.faces[i];
+      EXPECT_EQ(b.index, a.index);
+      EXPECT_EQ(b.surface, a.surface);
+      EXPECT_EQ(b.reversed, a.reversed);
+      EXPECT_EQ(b.area, static_cast<double>(static_cast<float>(a.area)));
+      if (i == 4) {
+        EXPECT_TRUE(b.bbox.IsEmpty());
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) {  // the stored box holds the face, within a float step
+        EXPECT_LE(b.bbox.min[k], a.bbox.min[k]);
+        EXPECT_GE(b.bbox.max[k], a.bbox.max[k]);
+        EXPECT_LT(a.bbox.min[k] - b.bbox.min[k], 1e-5);
+        EXPECT_LT(b.bbox.max[k] - a.bbox.max[k], 1e-5);
+      }
+      if (descriptors)
+        for (size_t d = 0; d < 22; ++d) {
+          EXPECT_EQ(out.descriptors[i][d], RoundToHalf(in.descriptors[i][d]));
+          EXPECT_LE(std::abs(out.descriptors[i][d] - in.descriptors[i][d]),
+                    std::abs(in.descriptors[i][d]) * 0x1p-11f);
+        }
+    }
+    // What Get returns is stored again unchanged.
+    EXPECT_EQ(EncodeFaceTable(out).value(), blob);
+  }
+}
+
+TEST(FaceTableBlobTest, TakesAboutSixtyBytesAFaceOfARealPart) {
+  // 322 faces: the mean of the vault benchmark's parts (docs/performance.md).
+  const FaceTable t = MakeFaceTable(322, true, 2);
+  const size_t bytes = EncodeFaceTable(t).value().size();
+  EXPECT_LT(bytes, 322u * 64u) << bytes;
+  // The face rows of schema version 3 took 190 bytes a face with their key.
+}
+
+TEST(FaceTableBlobTest, EveryTruncationAndBitFlipIsDataLoss) {
+  for (const int32_t n : {1, 40}) {
+    SCOPED_TRACE(n);
+    const std::string blob = EncodeFaceTable(MakeFaceTable(n, true, 3)).value();
+    ASSERT_TRUE(DecodeFaceTable(blob).ok());
+    for (size_t k = 0; k < blob.size(); ++k)
+      ASSERT_TRUE(absl::IsDataLoss(DecodeFaceTable(blob.substr(0, k)).status())) << k;
+    EXPECT_TRUE(absl::IsDataLoss(DecodeFaceTable(blob + '\0').status()));
+    for (size_t i = 0; i < blob.size(); ++i)
+      for (int bit = 0; bit < 8; ++bit) {
+        std::string bad = blob;
+        bad[i] = static_cast<char>(bad[i] ^ (1 << bit));
+        ASSERT_TRUE(absl::IsDataLoss(DecodeFaceTable(bad).status())) << i << " " << bit;
+      }
+  }
+  EXPECT_TRUE(absl::IsDataLoss(DecodeFaceTable(EncodePartSignatures(MakeSignatures(2, 2, 5))).status()));
+}
+
+TEST(FaceTableBlobTest, RefusesWhatItCannotStore) {
+  FaceTable t = MakeFaceTable(5, true, 4);
+  t.faces[2].index = 7;
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeFaceTable(t).status()));
+  t = MakeFaceTable(5, true, 4);
+  t.faces[1].area = 1e39;
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeFaceTable(t).status()));
+  t = MakeFaceTable(5, true, 4);
+  t.faces[3].bbox.max[1] = -1e300;
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeFaceTable(t).status()));
+  t = MakeFaceTable(5, true, 4);
+  t.descriptors[4].pop_back();
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeFaceTable(t).status()));
+  t = MakeFaceTable(5, true, 4);
+  t.signature_counts.pop_back();
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeFaceTable(t).status()));
+  t = MakeFaceTable(5, true, 4);
+  t.signature_counts[0] = int64_t{1} << 32;
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeFaceTable(t).status()));
+}
+
+// --- Detection blob ---
+
+// A detection of `symmetries` symmetries whose reals are not floats.
+Detection MakeDetection(int32_t symmetries, uint64_t seed) {
+  Detection d = testing::MakeRecord("p", seed, testing::Shape(40, 2, symmetries)).detection;
+  for (Symmetry& y : d.symmetries) {
+    y.transform.translation += Vec3(1e-9, -2e-10, 3e-11);
+    y.rms_deviation = std::numeric_limits<double>::quiet_NaN();
+    y.patch_b.faces = {39, 2, -7, 2147483647};  // unsorted, negative, large: kept as given
+  }
+  d.groups[0].members.push_back(-2147483647 - 1);
+  return d;
+}
+
+TEST(DetectionBlobTest, RoundTripsEveryFieldWithRealsAsFloats) {
+  const Detection in = MakeDetection(30, 1);
+  const std::string blob = EncodeDetectionBlob(in).value();
+  Detection out;
+  out.net_points = 17;  // not the blob's: left alone
+  ASSERT_TRUE(DecodeDetectionBlob(blob, &out).ok());
+  EXPECT_EQ(out.net_points, 17);
+  Detection expected = in;
+  QuantiseDetection(&expected);
+  ASSERT_EQ(out.classes.size(), expected.classes.size());
+  for (size_t c = 0; c < out.classes.size(); ++c) {
+    EXPECT_EQ(out.classes[c].cls, expected.classes[c].cls);
+    EXPECT_EQ(out.classes[c].votes, expected.classes[c].votes);
+    EXPECT_EQ(out.classes[c].noise, expected.classes[c].noise);
+    ASSERT_EQ(out.classes[c].clusters.size(), expected.classes[c].clusters.size());
+    for (size_t k = 0; k < out.classes[c].clusters.size(); ++k) {
+      const ClusterSummary &a = out.classes[c].clusters[k], &b = expected.classes[c].clusters[k];
+      EXPECT_EQ(a.representative.axis_point, b.representative.axis_point);
+      EXPECT_EQ(a.representative.translation, b.representative.translation);
+      EXPECT_EQ(a.representative.angle, b.representative.angle);
+      EXPECT_EQ(a.size, b.size);
+      EXPECT_EQ(a.spread, b.spread);
+      EXPECT_EQ(a.symmetry, b.symmetry);
+    }
+  }
+  ASSERT_EQ(out.symmetries.size(), 30u);
+  for (size_t i = 0; i < out.symmetries.size(); ++i) {
+    SCOPED_TRACE(i);
+    const Symmetry &a = out.symmetries[i], &b = expected.symmetries[i], &orig = in.symmetries[i];
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.params.cls, b.params.cls);
+    EXPECT_EQ(a.params.plane_normal, b.params.plane_normal);
+    EXPECT_EQ(a.transform.rotation, b.transform.rotation);
+    EXPECT_EQ(a.transform.translation, b.transform.translation);
+    EXPECT_NE(a.transform.translation, orig.transform.translation);  // it was not a float
+    EXPECT_LT((a.transform.translation - orig.transform.translation).norm(), 1e-5);
+    EXPECT_LT((a.transform.rotation - orig.transform.rotation).cwiseAbs().maxCoeff(), 1e-7);
+    EXPECT_EQ(a.patch_a.faces, b.patch_a.faces);
+    EXPECT_EQ(a.patch_b.faces, orig.patch_b.faces);
+    EXPECT_EQ(a.patch_a.area, b.patch_a.area);
+    EXPECT_EQ(a.patch_b.points, b.patch_b.points);
+    EXPECT_EQ(a.support, b.support);
+    EXPECT_TRUE(std::isnan(a.rms_deviation));
+    EXPECT_EQ(a.coverage, b.coverage);
+  }
+  ASSERT_EQ(out.groups.size(), expected.groups.size());
+  for (size_t g = 0; g < out.groups.size(); ++g) {
+    EXPECT_EQ(out.groups[g].type, expected.groups[g].type);
+    EXPECT_EQ(out.groups[g].order, expected.groups[g].order);
+    EXPECT_EQ(out.groups[g].members, expected.groups[g].members);
+    EXPECT_EQ(out.groups[g].axis_direction, expected.groups[g].axis_direction);
+    EXPECT_EQ(out.groups[g].step, expected.groups[g].step);
+    EXPECT_EQ(out.groups[g].faces, expected.groups[g].faces);
+    EXPECT_EQ(out.groups[g].coverage, expected.groups[g].coverage);
+  }
+  // What Get returns is stored again unchanged.
+  EXPECT_EQ(EncodeDetectionBlob(out).value(), blob);
+  // An empty detection (a failed part) is a header and no payload.
+  const std::string empty = EncodeDetectionBlob(Detection()).value();
+  EXPECT_EQ(empty.size(), kDetectionHeaderBytes);
+  Detection none = in;
+  ASSERT_TRUE(DecodeDetectionBlob(empty, &none).ok());
+  EXPECT_TRUE(none.symmetries.empty() && none.classes.empty() && none.groups.empty());
+}
+
+TEST(DetectionBlobTest, EveryTruncationAndBitFlipIsDataLoss) {
+  for (const int32_t n : {0, 3}) {
+    SCOPED_TRACE(n);
+    const std::string blob = EncodeDetectionBlob(MakeDetection(n, 2)).value();
+    Detection d;
+    ASSERT_TRUE(DecodeDetectionBlob(blob, &d).ok());
+    for (size_t k = 0; k < blob.size(); ++k)
+      ASSERT_TRUE(absl::IsDataLoss(DecodeDetectionBlob(blob.substr(0, k), &d))) << k;
+    EXPECT_TRUE(absl::IsDataLoss(DecodeDetectionBlob(blob + '\0', &d)));
+    for (size_t i = 0; i < blob.size(); ++i)
+      for (int bit = 0; bit < 8; ++bit) {
+        std::string bad = blob;
+        bad[i] = static_cast<char>(bad[i] ^ (1 << bit));
+        ASSERT_TRUE(absl::IsDataLoss(DecodeDetectionBlob(bad, &d))) << i << " " << bit;
+      }
+  }
+  Detection d;
+  EXPECT_TRUE(absl::IsDataLoss(DecodeDetectionBlob(
+      EncodeFaceTable(MakeFaceTable(3, true, 1)).value(), &d)));
+}
+
+// Counts the payload cannot hold are refused before anything is sized by
+// them: a header claiming 2^32 - 1 symmetries over a few bytes.
+TEST(DetectionBlobTest, CountsBeyondThePayloadAreDataLoss) {
+  std::string blob = EncodeDetectionBlob(MakeDetection(1, 3)).value();
+  for (int field : {4, 8, 12})
+    for (uint32_t claim : {0u, 1u, 1000u, 0xFFFFFFFFu}) {
+      std::string bad = blob;
+      const uint32_t real = static_cast<uint32_t>(static_cast<unsigned char>(blob[field]));
+      if (claim == 0) claim = real + 1;  // one object more than is there
+      if (claim == 1) claim = real - 1;  // one fewer: the rest is left over
+      for (int i = 0; i < 4; ++i) bad[field + i] = static_cast<char>(claim >> (8 * i));
+      // The checksum made right again, so that only the counts are wrong.
+      Fnv1a64 h;
+      h.Update(std::string_view(bad).substr(0, 32));
+      h.Update(std::string_view(bad).substr(kDetectionHeaderBytes));
+      for (int i = 0; i < 8; ++i) bad[32 + i] = static_cast<char>(h.value() >> (8 * i));
+      Detection d;
+      const absl::Status s = DecodeDetectionBlob(bad, &d);
+      EXPECT_TRUE(absl::IsDataLoss(s)) << field << " " << claim << ": " << s;
+    }
+}
+
+TEST(DetectionBlobTest, RefusesRealsBeyondTheFloatRange) {
+  Detection d = MakeDetection(2, 4);
+  d.symmetries[1].params.angle = 1e300;
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeDetectionBlob(d).status()));
+  d = MakeDetection(2, 4);
+  d.groups[0].step.y() = -1e39;
+  EXPECT_TRUE(absl::IsInvalidArgument(EncodeDetectionBlob(d).status()));
 }
 
 }  // namespace

@@ -283,7 +283,7 @@ TEST_F(SimilarTest, StoredCompactNetIsTheVerificationNet) {
     ASSERT_EQ(a.face, b.face) << i;
     EXPECT_LE((a.position - b.position).norm(), tolerance) << i;
     EXPECT_GT(a.normal.dot(b.normal), std::cos(2e-4)) << i;
-    EXPECT_NEAR(a.area, b.area, 1e-9 * a.area) << i;
+    EXPECT_NEAR(a.area, b.area, 1e-7 * a.area) << i;  // the face areas are f32 in the store
     EXPECT_EQ(a.umbilic, b.umbilic) << i;
   }
   SimilarOptions options;

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "storage/migrations.h"
 #include "storage/open_store.h"
@@ -27,6 +28,7 @@
 #include "storage/sqlite_store.h"
 #include "storage/vector_rows.h"
 #include "tests/util/files.h"
+#include "tests/util/legacy_rows.h"
 #include "tests/util/status_matchers.h"
 #include "tests/util/storage_fixtures.h"
 #include "tests/util/store_backends.h"
@@ -441,12 +443,39 @@ void WriteVersion2Database(const std::string& path, const std::string& scratch,
                       " FROM src." + table));
   }
   const int64_t key = db.QueryInt("SELECT id FROM main.parts").value();
-  for (const FaceSignatures& f : record.signatures) {
-    Statement up = db.Prepare("UPDATE main.faces SET signatures = ? WHERE face_index = ?").value();
-    ASSERT_OK(up.BindBlob(1, EncodeSignatures(f.points)));
-    ASSERT_OK(up.BindInt(2, f.face));
+  // A row per face (the current store keeps them in its face table), with
+  // f32 descriptors and layout-1 signatures; the adjacency in its column.
+  {
+    Statement up = db.Prepare("UPDATE main.parts SET adjacency = ?").value();
+    ASSERT_OK(up.BindBlob(1, EncodeAdjacency(record.model.adjacency)));
     ASSERT_OK(up.Run());
   }
+  for (const FaceInfo& f : record.model.faces) {
+    const FaceSignatures* sig = nullptr;
+    for (const FaceSignatures& g : record.signatures)
+      if (g.face == f.index) sig = &g;
+    Statement in = db.Prepare(
+        "INSERT INTO main.faces (part, face_index, surface, reversed, area, bbox_min_x, "
+        "bbox_min_y, bbox_min_z, bbox_max_x, bbox_max_y, bbox_max_z, signature_count, "
+        "descriptor, signatures) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)").value();
+    int i = 1;
+    ASSERT_OK(in.BindInt(i++, key));
+    ASSERT_OK(in.BindInt(i++, f.index));
+    ASSERT_OK(in.BindInt(i++, static_cast<int>(f.surface)));
+    ASSERT_OK(in.BindInt(i++, f.reversed ? 1 : 0));
+    ASSERT_OK(in.BindDouble(i++, f.area));
+    for (int k = 0; k < 3; ++k) ASSERT_OK(in.BindDouble(i++, f.bbox.min[k]));
+    for (int k = 0; k < 3; ++k) ASSERT_OK(in.BindDouble(i++, f.bbox.max[k]));
+    ASSERT_OK(in.BindInt(i++, sig ? static_cast<int64_t>(sig->points.size()) : 0));
+    ASSERT_OK(in.BindBlob(i++, EncodeFloats(record.descriptors.per_face[f.index])));
+    if (sig) {
+      ASSERT_OK(in.BindBlob(i++, EncodeSignatures(sig->points)));
+    } else {
+      ASSERT_OK(in.BindNull(i++));
+    }
+    ASSERT_OK(in.Run());
+  }
+  ASSERT_OK(testing::InsertDetectionRows(db, record.detection, key, /*patch_faces_blob=*/false));
   const ChunkStamp stamp = StampOf(SignatureChunk(0, record.signatures));
   ASSERT_OK(db.Exec(absl::StrCat("UPDATE main.parts SET signature_hash = ",
                                  static_cast<int64_t>(stamp.hash))));
@@ -468,8 +497,12 @@ TEST_F(StoreTest, Version2DatabaseIsMigratedAndReadsAsItWasStored) {
   const std::string v2 = (dir_ / "v2-only.db").string();
   ASSERT_OK(MigrateFile(v2, SchemaMigrations(), 2));
   const std::string v2_schema = DumpSchema(v2).value();
-  // Signatures version 2 stored exactly (f32, not on layout 2's grid).
+  // Signatures version 2 stored exactly (f32, not on layout 2's grid), and
+  // so are areas and descriptors (f64, f32: not on the face table's grid).
   PartRecord old = MakeRecord("old", 7);
+  old.model.faces[0].area += 1e-9;
+  old.descriptors.per_face[1][2] += 1e-4f;
+  old.detection.symmetries[0].coverage += 1e-12;  // and detection reals (f64, not f32)
   old.signature_spacing = 0.0;  // no such column in version 2
   for (FaceSignatures& f : old.signatures)
     for (StoredSignature& s : f.points) s.position += Eigen::Vector3f(1e-4f, -3e-5f, 7e-6f);
@@ -478,7 +511,7 @@ TEST_F(StoreTest, Version2DatabaseIsMigratedAndReadsAsItWasStored) {
   const std::string fresh = (dir_ / "fresh.db").string();
   { ASSERT_NE(SqliteStore::Open(fresh).value(), nullptr); }
 
-  auto store = OpenOrDie();  // migrates to version 3
+  auto store = OpenOrDie();  // migrates to the current version
   ASSERT_NE(store, nullptr);
   EXPECT_EQ(store->schema_version(), kSchemaVersion);
   ExpectRecordEq(old, store->Get("old").value());
@@ -489,7 +522,21 @@ TEST_F(StoreTest, Version2DatabaseIsMigratedAndReadsAsItWasStored) {
   ASSERT_OK(store->Put(store->Get("old").value()));
   PartRecord compact = old;
   compact.signatures = QuantisedSignatures(old.signatures);
+  QuantiseFaceTable(&compact);
+  QuantiseDetection(&compact.detection);
   ExpectRecordEq(compact, store->Get("old").value());
+  EXPECT_NE(compact.detection.symmetries[0].coverage, old.detection.symmetries[0].coverage);
+  EXPECT_NE(compact.model.faces[0].area, old.model.faces[0].area);
+  EXPECT_NE(compact.descriptors.per_face[1][2], old.descriptors.per_face[1][2]);
+  // No face or detection rows are left of it: the blobs replaced them.
+  {
+    Database db = Database::Open(path_, SQLITE_OPEN_READONLY).value();
+    for (const char* table : {"faces", "isometry_classes", "clusters", "symmetries",
+                              "symmetry_groups", "group_members", "group_faces"})
+      EXPECT_EQ(db.QueryInt(absl::StrCat("SELECT count(*) FROM ", table)).value(), 0) << table;
+    EXPECT_EQ(db.QueryInt("SELECT count(*) FROM parts WHERE detection IS NULL").value(), 0);
+    EXPECT_EQ(db.QueryInt("SELECT count(*) FROM parts WHERE face_table IS NULL").value(), 0);
+  }
   ASSERT_OK(store->Put(MakeRecord("new", 8)));
   ExpectRecordEq(MakeRecord("new", 8), store->Get("new").value());
   EXPECT_OK(store->CheckIntegrity());
@@ -895,29 +942,88 @@ TEST_F(StoreTest, DamagedHeaderIsNotADatabase) {
 
 // --- Records edited out of range (issue 15 item 9) ---
 
+// An UPDATE that stores MakeRecord("p", 1)'s face table edited by `edit`
+// (well formed, its checksum right): a value the blob can hold that the
+// record's checks refuse.
+// The same for the detection blob.
+template <typename EditFn>
+std::string DetectionEdit(EditFn&& edit) {
+  Detection d = MakeRecord("p", 1).detection;
+  edit(d);
+  return absl::StrCat("UPDATE parts SET detection = X'",
+                      absl::BytesToHexString(EncodeDetectionBlob(d).value()), "'");
+}
+
+template <typename EditFn>
+std::string FaceTableEdit(EditFn&& edit) {
+  const PartRecord r = MakeRecord("p", 1);
+  FaceTable t;
+  t.faces = r.model.faces;
+  t.signature_counts.assign(t.faces.size(), 0);
+  for (const FaceSignatures& f : r.signatures)
+    t.signature_counts[f.face] = static_cast<int64_t>(f.points.size());
+  t.descriptors = r.descriptors.per_face;
+  t.adjacency = r.model.adjacency;
+  edit(t);
+  return absl::StrCat("UPDATE parts SET face_table = X'",
+                      absl::BytesToHexString(EncodeFaceTable(t).value()), "'");
+}
+
 // Each edit keeps the database well formed (SQLite finds nothing wrong)
 // but puts one value out of the range that later code indexes with.
 // Before range-checking, Get handed every one of these out as OK.
 TEST_P(PartStoreTest, RecordsEditedOutOfRangeAreDataLoss) {
+  const std::string surface = FaceTableEdit([](FaceTable& t) {
+    t.faces[2].surface = static_cast<SurfaceType>(99);
+  });
+  const std::string surface_max = FaceTableEdit([](FaceTable& t) {
+    t.faces[0].surface = static_cast<SurfaceType>(255);
+  });
+  const std::string area = FaceTableEdit([](FaceTable& t) { t.faces[1].area = -3; });
+  const std::string adjacency = FaceTableEdit([](FaceTable& t) { t.adjacency = {{0, 99}}; });
+  const std::string d[] = {
+      DetectionEdit([](Detection& x) { x.symmetries[1].patch_a.faces = {1000}; }),
+      DetectionEdit([](Detection& x) { x.symmetries[1].id = 9; }),
+      DetectionEdit([](Detection& x) { x.symmetries[0].params.cls = static_cast<IsometryClass>(12); }),
+      DetectionEdit([](Detection& x) {
+        for (ClassClusters& c : x.classes) c.cls = static_cast<IsometryClass>(7);
+      }),
+      DetectionEdit([](Detection& x) {
+        for (ClassClusters& c : x.classes)
+          for (ClusterSummary& k : c.clusters)
+            if (k.symmetry >= 0) k.symmetry = 40;
+      }),
+      DetectionEdit([](Detection& x) {
+        for (ClassClusters& c : x.classes)
+          for (ClusterSummary& k : c.clusters) k.size = -2;
+      }),
+      DetectionEdit([](Detection& x) { x.groups[0].type = static_cast<GroupType>(6); }),
+      DetectionEdit([](Detection& x) { x.groups[0].order = -4; }),
+      DetectionEdit([](Detection& x) {
+        for (SymmetryGroup& g : x.groups)
+          for (int32_t& m : g.members) m = 77;
+      }),
+      DetectionEdit([](Detection& x) {
+        for (SymmetryGroup& g : x.groups)
+          for (int32_t& f : g.faces) f = -5;
+      }),
+  };
   const Edit edits[] = {
-      {"UPDATE faces SET surface = 99 WHERE face_index = 2", "surface type 99"},
-      {"UPDATE faces SET surface = -1 WHERE face_index = 0", "surface type -1"},
-      {"UPDATE faces SET face_index = 40 WHERE face_index = 5", "face 5 says it is face 40"},
-      {"UPDATE faces SET area = -3 WHERE face_index = 1", "face 1 has area -3"},
+      {surface.c_str(), "surface type 99"},
+      {surface_max.c_str(), "surface type 255"},
+      {area.c_str(), "face 1 has area -3"},
       {"UPDATE parts SET format = 7", "model format 7"},
-      {"UPDATE parts SET adjacency = X'0000000063000000'", "adjacent face 99"},
-      {"UPDATE symmetries SET patch_faces = X'0100D00F' WHERE ordinal = 1",  // face 1000
-       "patch face 1000"},
-
-      {"UPDATE symmetries SET symmetry_id = 9 WHERE ordinal = 1", "symmetry 1 has id 9"},
-      {"UPDATE symmetries SET p_cls = 12 WHERE ordinal = 0", "symmetry class 12"},
-      {"UPDATE isometry_classes SET cls = 7", "isometry class 7"},
-      {"UPDATE clusters SET symmetry = 40 WHERE symmetry >= 0", "symmetry 40"},
-      {"UPDATE clusters SET size = -2", "cluster size -2"},
-      {"UPDATE symmetry_groups SET group_type = 6 WHERE ordinal = 0", "group type 6"},
-      {"UPDATE symmetry_groups SET group_order = -4 WHERE ordinal = 0", "group order -4"},
-      {"UPDATE group_members SET symmetry_id = 77", "group member symmetry 77"},
-      {"UPDATE group_faces SET face = -5", "group face -5"},
+      {adjacency.c_str(), "adjacent face 99"},
+      {d[0].c_str(), "patch face 1000"},
+      {d[1].c_str(), "symmetry 1 has id 9"},
+      {d[2].c_str(), "symmetry class 12"},
+      {d[3].c_str(), "isometry class 7"},
+      {d[4].c_str(), "symmetry 40"},
+      {d[5].c_str(), "cluster size -2"},
+      {d[6].c_str(), "group type 6"},
+      {d[7].c_str(), "group order -4"},
+      {d[8].c_str(), "group member symmetry 77"},
+      {d[9].c_str(), "group face -5"},
       {"UPDATE parts SET net_points = -1", "net points -1"},
   };
   ExpectEditsAreDataLoss(edits, "part 'p'");
@@ -929,18 +1035,30 @@ TEST_P(PartStoreTest, RecordsEditedOutOfRangeAreDataLoss) {
   EXPECT_TRUE(absl::IsDataLoss(store->List({}).status()));
 }
 
-// The blobs of schema v3, damaged: DataLoss naming the part's key.
+// The blobs of schema v3 and v4, damaged: DataLoss naming the part's key.
 TEST_P(PartStoreTest, DamagedCompactBlobsAreDataLoss) {
+  const std::string count =
+      FaceTableEdit([](FaceTable& t) { t.signature_counts[0] = 7; });
+  const std::string dims = FaceTableEdit([](FaceTable& t) {
+    for (std::vector<float>& d : t.descriptors) d.push_back(0.0f);
+  });
   const Edit edits[] = {
-      {"UPDATE symmetries SET patch_faces = X'0500D00F' WHERE ordinal = 1",
-       "cannot hold 5 + 0 faces"},
-      {"UPDATE symmetries SET patch_faces = X'0200D00F' WHERE ordinal = 1", "damaged face"},
-      {"UPDATE symmetries SET patch_faces = X'01000000' WHERE ordinal = 0", "trailing bytes"},
+      {"UPDATE parts SET detection = substr(detection, 1, 50)", "detection blob"},
+      {"UPDATE parts SET detection = X'02000000' || substr(detection, 5)",
+       "detection blob: unknown layout 2"},
       {"UPDATE parts SET signatures = substr(signatures, 1, 100)", "signature blob"},
       {"UPDATE parts SET signatures = X'01000000' || substr(signatures, 5)", "unknown layout 1"},
-      {"UPDATE faces SET signature_count = 7 WHERE face_index = 0", "its row says 7"},
+      {count.c_str(), "its row says 7"},
+      {dims.c_str(), "face descriptors of dimension 5, its row says 4"},
+      {"UPDATE parts SET face_table = substr(face_table, 1, 60)", "face table blob"},
+      {"UPDATE parts SET face_table = X'02000000' || substr(face_table, 5)",
+       "face table blob: unknown layout 2"},
   };
   ExpectEditsAreDataLoss(edits, "part key");
+  // The adjacency in its column of schema v3 and in the face table.
+  const Edit both[] = {{"UPDATE parts SET adjacency = X'0000000001000000'",
+                        "adjacency stored both in its column and in the face table"}};
+  ExpectEditsAreDataLoss(both, "part 'p'");
 }
 
 TEST_P(PartStoreTest, PutRefusesWhatGetWouldRefuse) {

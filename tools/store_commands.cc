@@ -203,11 +203,12 @@ absl::Status RunCompact(int argc, char** argv) {
   Args args("isodex compact", "isodex compact --db DB",
             "Rewrites every indexed part of a database in the compact form that\n"
             "isodex index stores (docs/schema.md): its net thinned to what\n"
-            "verification uses and its signatures quantised into one blob; then\n"
-            "vacuums the file. For databases indexed by builds before schema\n"
-            "version 3, without detecting anything again (isodex index --reindex\n"
-            "does the same by detecting every part again). Stop servers and\n"
-            "indexers on the database first.");
+            "verification uses and its signatures quantised into one blob, its\n"
+            "faces and its detection in one blob each; then vacuums the file.\n"
+            "For databases indexed by builds before schema version 4, without\n"
+            "detecting anything again (isodex index --reindex does the same by\n"
+            "detecting every part again). Stop servers and indexers on the\n"
+            "database first.");
   args.Option("db", "DB", kDbHelp);
   if (std::optional<absl::Status> done = ParseStoreArgs(args, argc, argv, 0, 0)) return *done;
   const std::string db = *args.Get("db");

@@ -49,6 +49,6 @@ target_link_libraries(isodex_png_reader PUBLIC isodex_test_util absl::status abs
 
 # A store of either backend for parameterised tests (SQLite file or a
 # schema of the test PostgreSQL cluster).
-add_library(isodex_test_store STATIC store_backends.cc)
+add_library(isodex_test_store STATIC store_backends.cc legacy_rows.cc)
 target_link_libraries(isodex_test_store PUBLIC isodex_test_util isodex_storage
   PRIVATE SQLite::SQLite3 PostgreSQL::PostgreSQL)

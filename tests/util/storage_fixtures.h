@@ -173,6 +173,10 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
       r.descriptors.per_face.push_back(v);
     }
   }
+  // As the face table and detection blobs keep them (f32 areas, boxes and
+  // detection reals, f16 descriptors).
+  QuantiseFaceTable(&r);
+  QuantiseDetection(&r.detection);
   return r;
 }
 
