@@ -19,6 +19,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "storage/migrations.h"
 #include "storage/open_store.h"
 #include "storage/pg_schema.h"
@@ -1059,6 +1060,46 @@ TEST_P(PartStoreTest, DamagedCompactBlobsAreDataLoss) {
   const Edit both[] = {{"UPDATE parts SET adjacency = X'0000000001000000'",
                         "adjacency stored both in its column and in the face table"}};
   ExpectEditsAreDataLoss(both, "part 'p'");
+}
+
+// A part stored as rows by schema version 3 (PostgreSQL 1-2), with values
+// that are not floats, reads back exactly on either backend, and stored
+// again it takes the blobs and leaves no rows.
+TEST_P(PartStoreTest, PartsStoredAsRowsReadBackAsStored) {
+  PartRecord old = MakeRecord("p", 11);
+  old.model.faces[2].area += 1e-9;
+  old.model.faces[3].bbox.max.x() += 1e-9;
+  old.descriptors.per_face[0][1] += 1e-4f;
+  old.detection.symmetries[1].transform.translation.z() += 1e-9;
+  old.detection.groups[0].axis_point.x() += 1e-9;
+  ASSERT_OK(OpenOrDie()->Put(old));
+  const int64_t key = OpenOrDie()->GetSummary("p").value().key;
+  ASSERT_OK(scratch_.WithConnection([&](SqlConnection& db) -> absl::Status {
+    ISODEX_RETURN_IF_ERROR(testing::InsertFaceRows(db, old, key));
+    ISODEX_RETURN_IF_ERROR(testing::InsertDetectionRows(db, old.detection, key, true));
+    std::unique_ptr<SqlStatement> up =
+        db.PrepareRows("UPDATE parts SET face_table = NULL, detection = NULL, adjacency = ?, "
+                       "face_descriptor_hash = ? WHERE id = ?").value();
+    ISODEX_RETURN_IF_ERROR(up->BindBlob(1, EncodeAdjacency(old.model.adjacency)));
+    ISODEX_RETURN_IF_ERROR(up->BindInt(
+        2, static_cast<int64_t>(StampOf(FaceDescriptorChunk(0, old.descriptors)).hash)));
+    ISODEX_RETURN_IF_ERROR(up->BindInt(3, key));
+    return up->Run();
+  }));
+  auto store = OpenOrDie();
+  const PartRecord got = store->Get("p").value();
+  ExpectRecordEq(old, got);
+  EXPECT_EQ(store->ReadVectorChunk(VectorKind::kFaceDescriptor, key).value().values,
+            FaceDescriptorChunk(key, old.descriptors).values);
+  ASSERT_OK(store->Put(got));
+  PartRecord compact = old;
+  QuantiseFaceTable(&compact);
+  QuantiseDetection(&compact.detection);
+  ExpectRecordEq(compact, store->Get("p").value());
+  for (const char* table : {"faces", "isometry_classes", "clusters", "symmetries",
+                            "symmetry_groups", "group_members", "group_faces"})
+    EXPECT_EQ(scratch_.QueryInt(absl::StrCat("SELECT count(*) FROM ", table)).value(), 0)
+        << table;
 }
 
 TEST_P(PartStoreTest, PutRefusesWhatGetWouldRefuse) {

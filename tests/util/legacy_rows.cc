@@ -145,6 +145,40 @@ absl::Status InsertGroups(SqlConnection& db, const Detection& d, int64_t key) {
 
 }  // namespace
 
+absl::Status InsertFaceRows(SqlConnection& db, const PartRecord& r, int64_t key) {
+  static const std::string kSql = absl::StrCat(
+      "INSERT INTO faces (part, face_index, surface, reversed, area, ",
+      kBoxColumns, ", signature_count, descriptor, signatures) VALUES (",
+      Placeholders(14), ")");
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SqlStatement> stmt_rows, db.PrepareRows(kSql));
+  SqlStatement& stmt = *stmt_rows;
+  size_t next_signatures = 0;
+  for (size_t i = 0; i < r.model.faces.size(); ++i) {
+    const FaceInfo& f = r.model.faces[i];
+    const FaceSignatures* sig = nullptr;
+    if (next_signatures < r.signatures.size() && r.signatures[next_signatures].face == f.index)
+      sig = &r.signatures[next_signatures++];
+    Binder b(stmt);
+    b.Int(key)
+        .Int(f.index)
+        .Int(static_cast<int>(f.surface))
+        .Int(f.reversed ? 1 : 0)
+        .Double(f.area)
+        .Box(f.bbox)
+        .Int(sig ? static_cast<int64_t>(sig->points.size()) : 0);
+    if (r.descriptors.per_face.empty()) {
+      b.Null();
+    } else {
+      b.Blob(EncodeFloats(r.descriptors.per_face[i]));
+    }
+    b.Null();  // version 3: the signatures are in parts.signatures
+    ISODEX_RETURN_IF_ERROR(b.status());
+    ISODEX_RETURN_IF_ERROR(stmt.Run());
+    ISODEX_RETURN_IF_ERROR(stmt.Reset());
+  }
+  return absl::OkStatus();
+}
+
 absl::Status InsertDetectionRows(SqlConnection& db, const Detection& d, int64_t key,
                                  bool patch_faces_blob) {
   ISODEX_RETURN_IF_ERROR(InsertClasses(db, d, key));

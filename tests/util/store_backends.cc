@@ -76,6 +76,19 @@ ScratchStore::~ScratchStore() {
   if (!schema_.empty() && status_.ok()) (void)Exec("DROP SCHEMA " + schema_ + " CASCADE");
 }
 
+absl::Status ScratchStore::WithConnection(
+    const std::function<absl::Status(SqlConnection&)>& fn) {
+  if (!status_.ok()) return status_;
+  if (backend_ == StoreBackend::kPostgres) {
+    absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(db_);
+    if (!conn.ok()) return conn.status();
+    return fn(**conn);
+  }
+  absl::StatusOr<Database> db = Database::Open(db_, SQLITE_OPEN_READWRITE);
+  if (!db.ok()) return db.status();
+  return fn(*db);
+}
+
 absl::StatusOr<int64_t> ScratchStore::Exec(const std::string& sql) {
   if (!status_.ok()) return status_;
   if (backend_ == StoreBackend::kPostgres) {

@@ -6,11 +6,13 @@
 #define ISODEX_TESTS_UTIL_STORE_BACKENDS_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "storage/sql_statement.h"
 #include "tests/util/files.h"
 
 namespace isodex::testing {
@@ -42,6 +44,9 @@ class ScratchStore {
   // Runs `sql` on the store directly (a test's edit; SQLite syntax, whose
   // X'..' blob literals become bytea on PostgreSQL); the rows changed.
   absl::StatusOr<int64_t> Exec(const std::string& sql);
+  // Runs `fn` on a connection of its own to the store (a test writing rows
+  // the way an older version did); its status.
+  absl::Status WithConnection(const std::function<absl::Status(SqlConnection&)>& fn);
   // The integer in the first column of the first row of `sql`.
   absl::StatusOr<int64_t> QueryInt(const std::string& sql);
 
