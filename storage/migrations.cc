@@ -190,7 +190,7 @@ ALTER TABLE parts ADD COLUMN signatures BLOB;
 ALTER TABLE symmetries ADD COLUMN patch_faces BLOB;
 )sql";
 
-// Version 4: the faces of a part, their descriptors (f16) and the face
+// Version 4: the faces of a part, their descriptors and the face
 // adjacency in one blob (face table, layout 1, storage/record_codec.h)
 // instead of a row per face, and its detection (classes, clusters,
 // symmetries, groups, reals as f32) in another instead of rows of six

@@ -14,7 +14,6 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "storage/checksum.h"
-#include "storage/half_float.h"
 
 namespace isodex {
 namespace {
@@ -564,7 +563,7 @@ absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& t) {
   std::vector<uint8_t> surface(n), flags(n);
   std::vector<uint32_t> counts(n), area(n);
   std::vector<std::vector<uint32_t>> box(6, std::vector<uint32_t>(n));
-  std::vector<std::vector<uint16_t>> desc(dims, std::vector<uint16_t>(n));
+  std::vector<std::vector<uint32_t>> desc(dims, std::vector<uint32_t>(n));
   for (size_t i = 0; i < n; ++i) {
     const FaceInfo& f = t.faces[i];
     if (f.index != static_cast<int64_t>(i))
@@ -593,7 +592,7 @@ absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& t) {
         return absl::InvalidArgumentError(absl::StrCat(
             "face table: face ", i, " descriptor of dimension ", t.descriptors[i].size(),
             ", face 0's is ", dims));
-      for (size_t d = 0; d < dims; ++d) desc[d][i] = FloatToHalf(t.descriptors[i][d]);
+      for (size_t d = 0; d < dims; ++d) desc[d][i] = FloatBits(t.descriptors[i][d]);
     }
   }
   std::string raw;
@@ -602,7 +601,7 @@ absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& t) {
   PutPlanes(counts, 4, &raw);
   PutPlanes(area, 4, &raw);
   for (const auto& c : box) PutPlanes(c, 4, &raw);
-  for (const auto& c : desc) PutPlanes(c, 2, &raw);
+  for (const auto& c : desc) PutPlanes(c, 4, &raw);
   int64_t previous = 0;
   for (const auto& [a, b] : t.adjacency) {
     PutVarint(Zigzag(static_cast<int64_t>(a) - previous), &raw);
@@ -648,7 +647,7 @@ absl::StatusOr<FaceTable> DecodeFaceTable(std::string_view blob) {
     return damaged(absl::StrCat(blob.size(), " bytes do not hold its ", stored_size,
                                 " payload bytes"));
   // Each pair takes at least two bytes; the fixed columns their width.
-  const uint64_t fixed = n * (kFaceFixedBytes + 2 * dims);
+  const uint64_t fixed = n * (kFaceFixedBytes + 4 * dims);
   if (dims > 4096 || fixed > raw_size || pairs > (raw_size - fixed) / 2 ||
       raw_size > kMaxRawPayload)
     return damaged(absl::StrCat(raw_size, " payload bytes cannot hold ", n, " faces of ", dims,
@@ -697,9 +696,9 @@ absl::StatusOr<FaceTable> DecodeFaceTable(std::string_view blob) {
   }
   if (dims > 0) {
     t.descriptors.assign(n, std::vector<float>(dims));
-    for (uint64_t d = 0; d < dims; ++d, p += 2 * n) {
-      const auto column = GetPlanes<uint16_t>(p, n, 2);
-      for (uint64_t i = 0; i < n; ++i) t.descriptors[i][d] = HalfToFloat(column[i]);
+    for (uint64_t d = 0; d < dims; ++d, p += 4 * n) {
+      const auto column = GetPlanes<uint32_t>(p, n, 4);
+      for (uint64_t i = 0; i < n; ++i) t.descriptors[i][d] = BitsFloat(column[i]);
     }
   }
   std::string_view rest(p, raw.size() - static_cast<size_t>(p - raw.data()));
@@ -729,8 +728,6 @@ void QuantiseFaceTable(PartRecord* r) {
       if (ToFloat(f.bbox.max[k], 1, &v)) f.bbox.max[k] = v;
     }
   }
-  for (std::vector<float>& d : r->descriptors.per_face)
-    for (float& x : d) x = RoundToHalf(x);
 }
 
 // --- Detection blob, layout 1 ---

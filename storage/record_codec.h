@@ -79,7 +79,7 @@ absl::Status DecodePatchFaces(std::string_view blob, std::vector<int32_t>* a,
 // header's first 32 bytes and the stored payload. Raw payload, column by
 // column: per face u8 surface type, u8 flags (bit 0 reversed), u32
 // signature count, f32 area, f32 x 6 box (min rounded down, max up, so the
-// stored box holds the face), then per descriptor dimension one f16
+// stored box holds the face), then per descriptor dimension one f32
 // column; each multi-byte column stored as byte planes, most significant
 // first; then per adjacency pair two LEB128 varints, zigzag(a - previous
 // a) and zigzag(b - a). Face i is face index i.
@@ -99,9 +99,8 @@ absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& table);
 // DataLoss on a wrong layout, size, checksum, compression, flag byte,
 // varint or trailing bytes.
 absl::StatusOr<FaceTable> DecodeFaceTable(std::string_view blob);
-// What the face table keeps of `r`: its faces' areas and boxes as f32 and
-// its face descriptors as f16, as Get returns them. Faces, descriptors and
-// adjacency of other shapes are left as they are.
+// What the face table keeps of `r`: its faces' areas and boxes as f32 (the
+// descriptors are f32 already), as Get returns them.
 void QuantiseFaceTable(PartRecord* r);
 
 // Detection blob (parts.detection, schema v4): the isometry classes with

@@ -18,7 +18,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "storage/checksum.h"
-#include "storage/half_float.h"
 #include "core/status_macros.h"
 
 namespace isodex {
@@ -40,7 +39,6 @@ using le::PutU32;
 using le::PutU64;
 
 constexpr size_t kChunkEntryBytes = 24;  // key, hash, rows
-constexpr size_t kPayloadPrefixBytes = 8;  // value width (u32: 2 or 4), zero (u32)
 
 // Unique temporary names within the process; the pid separates processes.
 std::atomic<uint64_t> temp_counter{0};
@@ -361,20 +359,9 @@ absl::StatusOr<std::vector<Neighbor>> VectorIndex::Radius(
 
 absl::Status VectorIndex::Save(const std::string& path) const {
   const Impl& m = *impl_;
-  // Values that binary16 holds exactly (the store's f16 face descriptors)
-  // are written as such; any other value makes the file f32.
-  bool half = true;
-  for (const auto& [key, c] : m.chunks) {
-    const size_t n = c.ids.size() * static_cast<size_t>(m.dims);
-    for (size_t i = 0; i < n && half; ++i) half = IsHalfExact(c.values[i]);
-    if (!half) break;
-  }
-  const uint32_t width = half ? 2 : 4;
   std::string payload;
-  payload.reserve(kPayloadPrefixBytes + m.chunks.size() * kChunkEntryBytes +
-                  static_cast<size_t>(m.live_rows) * (4 + width * m.dims));
-  PutU32(width, &payload);
-  PutU32(0, &payload);
+  payload.reserve(m.chunks.size() * kChunkEntryBytes +
+                  static_cast<size_t>(m.live_rows) * (4 + 4 * m.dims));
   for (const auto& [key, c] : m.chunks) {
     PutU64(static_cast<uint64_t>(c.stamp.key), &payload);
     PutU64(c.stamp.hash, &payload);
@@ -384,11 +371,7 @@ absl::Status VectorIndex::Save(const std::string& path) const {
     for (int64_t id : c.ids) PutU32(RowLocal(id), &payload);
   for (const auto& [key, c] : m.chunks) {
     const size_t n = c.ids.size() * static_cast<size_t>(m.dims);
-    if (half) {
-      for (size_t i = 0; i < n; ++i) le::PutUnsigned(FloatToHalf(c.values[i]), &payload);
-    } else {
-      for (size_t i = 0; i < n; ++i) PutF32(c.values[i], &payload);
-    }
+    for (size_t i = 0; i < n; ++i) PutF32(c.values[i], &payload);
   }
   std::string header(kIndexFileMagic, sizeof kIndexFileMagic);
   PutU32(kIndexFileVersion, &header);
@@ -475,22 +458,15 @@ absl::StatusOr<VectorIndex> VectorIndex::Parse(
         "index file ", path, ": built for other vectors (dimension ", file_dims,
         ", tag ", tag, ")"));
   // Bound the counts by the file size before multiplying.
-  if (bytes.size() < kIndexFileHeaderBytes + kPayloadPrefixBytes)
-    return corrupt(absl::StrCat("truncated (", bytes.size(), " bytes)"));
   const char* p = h + kIndexFileHeaderBytes;
   const uint64_t available = bytes.size() - kIndexFileHeaderBytes;
-  if (Fnv1a64Of(p, available) != payload_checksum)
-    return corrupt("payload checksum");
-  const uint32_t width = GetU32(p);
-  if ((width != 2 && width != 4) || GetU32(p + 4) != 0)
-    return corrupt(absl::StrCat("unknown value width ", width));
-  const uint64_t rest = available - kPayloadPrefixBytes;
-  const uint64_t row_bytes = 4 + uint64_t{width} * file_dims;
-  if (chunk_count > rest / kChunkEntryBytes || count > rest / row_bytes ||
-      chunk_count * kChunkEntryBytes + count * row_bytes != rest)
+  const uint64_t row_bytes = 4 + 4 * uint64_t{file_dims};
+  if (chunk_count > available / kChunkEntryBytes || count > available / row_bytes ||
+      chunk_count * kChunkEntryBytes + count * row_bytes != available)
     return corrupt(absl::StrCat("size ", bytes.size(), " does not match ",
                                 chunk_count, " chunks and ", count, " rows"));
-  p += kPayloadPrefixBytes;
+  if (Fnv1a64Of(p, available) != payload_checksum)
+    return corrupt("payload checksum");
 
   std::vector<VectorChunk> chunks(chunk_count);
   std::vector<ChunkStamp> stamps(chunk_count);
@@ -525,13 +501,8 @@ absl::StatusOr<VectorIndex> VectorIndex::Parse(
     c.values.resize(n * file_dims);
     for (uint64_t r = 0; r < n; ++r)
       c.ids[r] = MakeRowId(c.key, GetU32(locals + 4 * (row + r)));
-    const char* v0 = values + width * row * file_dims;
-    if (width == 2) {
-      for (uint64_t v = 0; v < n * file_dims; ++v)
-        c.values[v] = HalfToFloat(le::GetUnsigned<uint16_t>(v0 + 2 * v));
-    } else {
-      for (uint64_t v = 0; v < n * file_dims; ++v) c.values[v] = GetF32(v0 + 4 * v);
-    }
+    const char* v0 = values + 4 * row * file_dims;
+    for (uint64_t v = 0; v < n * file_dims; ++v) c.values[v] = GetF32(v0 + 4 * v);
     row += n;
     if (ChunkHash(c) != stamps[i].hash)
       return corrupt(

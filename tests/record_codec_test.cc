@@ -1,8 +1,7 @@
 // Tests of the signature blob of layout 2 and the face table blob
 // (storage/record_codec.h): the round trip within the stated quantisation
 // errors, idempotence (what Get returns is stored again unchanged), and
-// refusal of every truncation and every single-bit flip as DataLoss; and
-// of the binary16 conversions they use (storage/half_float.h).
+// refusal of every truncation and every single-bit flip as DataLoss.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -13,7 +12,6 @@
 #include <vector>
 
 #include "storage/checksum.h"
-#include "storage/half_float.h"
 #include "storage/record_codec.h"
 #include "tests/util/storage_fixtures.h"
 
@@ -171,61 +169,6 @@ TEST(PatchFacesBlobTest, RoundTripsAndRefusesTruncationsAndTrailingBytes) {
   EXPECT_TRUE(absl::IsDataLoss(DecodePatchFaces(std::string("\x01\x00\x80\x00", 4), &ga, &gb)));
 }
 
-// --- binary16 ---
-
-TEST(HalfFloatTest, EveryHalfReadsBackAsItself) {
-  for (uint32_t h = 0; h < 0x10000; ++h) {
-    const float f = HalfToFloat(static_cast<uint16_t>(h));
-    const bool nan = (h & 0x7C00) == 0x7C00 && (h & 0x3FF) != 0;
-    if (nan) {
-      ASSERT_TRUE(std::isnan(f)) << h;
-      ASSERT_EQ(FloatToHalf(f) & 0xFE00, (h & 0x8000) | 0x7E00) << h;  // quiet, same sign
-    } else {
-      ASSERT_EQ(FloatToHalf(f), h) << h;
-      ASSERT_TRUE(IsHalfExact(f)) << h;
-    }
-  }
-}
-
-TEST(HalfFloatTest, RoundsToTheNearestTiesToEven) {
-  struct Case {
-    float in;
-    uint16_t out;
-  } cases[] = {
-      {1.0f, 0x3C00},           {1.0f + 0x1p-11f, 0x3C00},  // a tie, to the even 1.0
-      {1.0f + 0x3p-11f, 0x3C02}, {1.0f + 0x1p-11f + 0x1p-20f, 0x3C01},
-      {65504.0f, 0x7BFF},       {65519.99f, 0x7BFF},        {65520.0f, 0x7C00},
-      {1e9f, 0x7C00},           {-1e9f, 0xFC00},            {0x1p-14f, 0x0400},
-      {0x1p-24f, 0x0001},       {0x1p-25f, 0x0000},         {0x3p-25f, 0x0002},
-      {0x1p-26f, 0x0000},       {-0.0f, 0x8000},            {0x1.ffcp-15f, 0x0400},
-      {-2.5f, 0xC100},
-  };
-  for (const Case& c : cases) EXPECT_EQ(FloatToHalf(c.in), c.out) << c.in;
-  // Against the neighbours of the result, over many magnitudes.
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<float> mant(1.0f, 2.0f);
-  std::uniform_int_distribution<int> exp(-26, 16);
-  for (int i = 0; i < 200000; ++i) {
-    const float f = std::ldexp(mant(rng), exp(rng)) * ((i & 1) ? -1.0f : 1.0f);
-    const uint16_t h = FloatToHalf(f);
-    const float r = HalfToFloat(h);
-    if (std::isinf(r)) {
-      ASSERT_GE(std::abs(f), 65520.0f) << f;
-      continue;
-    }
-    for (int d : {-1, 1}) {
-      const uint16_t n = static_cast<uint16_t>(h + d);
-      if ((n & 0x8000) != (h & 0x8000) || (n & 0x7C00) == 0x7C00) continue;
-      const float e = std::abs(f - r), en = std::abs(f - HalfToFloat(n));
-      ASSERT_LE(e, en) << f;
-      if (e == en) ASSERT_EQ(h & 1, 0) << f;
-    }
-  }
-  EXPECT_FALSE(IsHalfExact(0.1f));
-  EXPECT_FALSE(IsHalfExact(std::numeric_limits<float>::quiet_NaN()));
-  EXPECT_TRUE(IsHalfExact(-std::numeric_limits<float>::infinity()));
-}
-
 // --- Face table ---
 
 // `n` faces as a real part has them: one-hot surface types, areas from
@@ -260,7 +203,7 @@ FaceTable MakeFaceTable(int32_t n, bool descriptors, uint64_t seed) {
   return t;
 }
 
-TEST(FaceTableBlobTest, RoundTripsAreasAndBoxesAsFloatsAndDescriptorsAsHalves) {
+TEST(FaceTableBlobTest, RoundTripsAreasAndBoxesAsFloatsAndDescriptorsExactly) {
   for (const bool descriptors : {true, false}) {
     SCOPED_TRACE(descriptors);
     FaceTable in = MakeFaceTable(300, descriptors, 1);
@@ -288,24 +231,21 @@ TEST(FaceTableBlobTest, RoundTripsAreasAndBoxesAsFloatsAndDescriptorsAsHalves) {
         EXPECT_LT(a.bbox.min[k] - b.bbox.min[k], 1e-5);
         EXPECT_LT(b.bbox.max[k] - a.bbox.max[k], 1e-5);
       }
-      if (descriptors)
-        for (size_t d = 0; d < 22; ++d) {
-          EXPECT_EQ(out.descriptors[i][d], RoundToHalf(in.descriptors[i][d]));
-          EXPECT_LE(std::abs(out.descriptors[i][d] - in.descriptors[i][d]),
-                    std::abs(in.descriptors[i][d]) * 0x1p-11f);
-        }
+      if (descriptors) EXPECT_EQ(out.descriptors[i], in.descriptors[i]);
     }
     // What Get returns is stored again unchanged.
     EXPECT_EQ(EncodeFaceTable(out).value(), blob);
   }
 }
 
-TEST(FaceTableBlobTest, TakesAboutSixtyBytesAFaceOfARealPart) {
-  // 322 faces: the mean of the vault benchmark's parts (docs/performance.md).
+TEST(FaceTableBlobTest, TakesUnderEightyBytesAFaceOfRandomFaces) {
+  // 322 faces: the mean of the vault benchmark's parts (docs/performance.md),
+  // with random boxes and descriptor terms (real parts compress further:
+  // 24 bytes a face, docs/schema.md). The face rows of schema version 3
+  // took 191 bytes a face with their key.
   const FaceTable t = MakeFaceTable(322, true, 2);
   const size_t bytes = EncodeFaceTable(t).value().size();
-  EXPECT_LT(bytes, 322u * 64u) << bytes;
-  // The face rows of schema version 3 took 190 bytes a face with their key.
+  EXPECT_LT(bytes, 322u * 80u) << bytes;
 }
 
 TEST(FaceTableBlobTest, EveryTruncationAndBitFlipIsDataLoss) {

@@ -499,7 +499,7 @@ TEST_F(StoreTest, Version2DatabaseIsMigratedAndReadsAsItWasStored) {
   ASSERT_OK(MigrateFile(v2, SchemaMigrations(), 2));
   const std::string v2_schema = DumpSchema(v2).value();
   // Signatures version 2 stored exactly (f32, not on layout 2's grid), and
-  // so are areas and descriptors (f64, f32: not on the face table's grid).
+  // so are areas (f64, not floats) and descriptors.
   PartRecord old = MakeRecord("old", 7);
   old.model.faces[0].area += 1e-9;
   old.descriptors.per_face[1][2] += 1e-4f;
@@ -528,7 +528,7 @@ TEST_F(StoreTest, Version2DatabaseIsMigratedAndReadsAsItWasStored) {
   ExpectRecordEq(compact, store->Get("old").value());
   EXPECT_NE(compact.detection.symmetries[0].coverage, old.detection.symmetries[0].coverage);
   EXPECT_NE(compact.model.faces[0].area, old.model.faces[0].area);
-  EXPECT_NE(compact.descriptors.per_face[1][2], old.descriptors.per_face[1][2]);
+  EXPECT_EQ(compact.descriptors.per_face[1][2], old.descriptors.per_face[1][2]);  // f32 as stored
   // No face or detection rows are left of it: the blobs replaced them.
   {
     Database db = Database::Open(path_, SQLITE_OPEN_READONLY).value();

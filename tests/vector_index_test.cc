@@ -2,7 +2,6 @@
 // incremental add/remove, the index file format and its damage detection)
 // and of OpenStoredIndex/SyncIndex against a SqliteStore (missing,
 // truncated, bit-flipped, foreign and stale files are rebuilt or updated).
-#include "storage/half_float.h"
 #include "storage/vector_index.h"
 
 #include <gtest/gtest.h>
@@ -277,9 +276,8 @@ TEST_F(IndexFileTest, SaveLoadRoundTrip) {
   ASSERT_TRUE(index.AddChunks(chunks).ok());
   const std::string path = Path("a.idx");
   ASSERT_TRUE(index.Save(path).ok());
-  // Header, value width, chunk table, per row its local id and f32 values.
-  EXPECT_EQ(fs::file_size(path),
-            kIndexFileHeaderBytes + 8 + 3 * 24 + 101 * (4 + 3 * 4));
+  // Header, chunk table, per row its local id and f32 values.
+  EXPECT_EQ(fs::file_size(path), kIndexFileHeaderBytes + 3 * 24 + 101 * (4 + 3 * 4));
   const std::string bytes = ReadAll(path);
   EXPECT_EQ(bytes.substr(0, 8), "ISDXIDX1");
   absl::StatusOr<VectorIndex> loaded = VectorIndex::Load(path, 3, kTag);
@@ -360,33 +358,6 @@ TEST_F(IndexFileTest, ForeignFilesAreRefusedBeforeUse) {
   EXPECT_TRUE(absl::IsDataLoss(VectorIndex::Load(path, 3, kTag).status()));
 }
 
-// Values that binary16 holds exactly (the store's face descriptors) are
-// written in two bytes and read back unchanged; one other value makes the
-// whole file f32.
-TEST_F(IndexFileTest, HalfExactValuesAreSavedInTwoBytes) {
-  std::vector<VectorChunk> chunks = {RandomChunk(2, 30, 22, 1), RandomChunk(5, 7, 22, 2)};
-  for (VectorChunk& c : chunks)
-    for (float& v : c.values) v = RoundToHalf(v);
-  VectorIndex index(22, kTag);
-  ASSERT_TRUE(index.AddChunks(chunks).ok());
-  const std::string path = Path("half.idx");
-  ASSERT_TRUE(index.Save(path).ok());
-  EXPECT_EQ(fs::file_size(path), kIndexFileHeaderBytes + 8 + 2 * 24 + 37 * (4 + 22 * 2));
-  absl::StatusOr<VectorIndex> loaded = VectorIndex::Load(path, 22, kTag);
-  ASSERT_TRUE(loaded.ok()) << loaded.status();
-  for (const VectorChunk& c : chunks) {
-    const VectorChunk got = loaded->GetChunk(c.key).value();
-    EXPECT_EQ(got.ids, c.ids);
-    EXPECT_EQ(got.values, c.values);
-  }
-  VectorChunk other = RandomChunk(9, 1, 22, 3);
-  other.values[5] = 0.1f;  // not a half
-  ASSERT_TRUE(index.AddChunk(other).ok());
-  ASSERT_TRUE(index.Save(path).ok());
-  EXPECT_EQ(fs::file_size(path), kIndexFileHeaderBytes + 8 + 3 * 24 + 38 * (4 + 22 * 4));
-  EXPECT_EQ(VectorIndex::Load(path, 22, kTag).value().GetChunk(9).value().values, other.values);
-}
-
 // A well-formed index file (both checksums right) of `dims` whose header
 // says `count` rows and whose chunk table holds `rows` (keys 1, 2, ...),
 // followed by `payload_rows` rows of zeros.
@@ -405,7 +376,6 @@ std::string CraftedIndexFile(int32_t dims, uint64_t count,
     put64(static_cast<uint64_t>(rows[i]), &payload);
   }
   payload.append(payload_rows * (4 + 4 * static_cast<uint64_t>(dims)), '\0');
-  payload.insert(0, std::string("\x04\0\0\0\0\0\0\0", 8));  // f32 values
   std::string header(kIndexFileMagic, sizeof kIndexFileMagic);
   const uint32_t words[2] = {kIndexFileVersion, static_cast<uint32_t>(dims)};
   for (uint32_t w : words)

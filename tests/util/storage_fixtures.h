@@ -174,7 +174,7 @@ inline PartRecord MakeRecord(const std::string& part_id, uint64_t seed,
     }
   }
   // As the face table and detection blobs keep them (f32 areas, boxes and
-  // detection reals, f16 descriptors).
+  // detection reals).
   QuantiseFaceTable(&r);
   QuantiseDetection(&r.detection);
   return r;
