@@ -92,7 +92,9 @@ absl::StatusOr<std::unique_ptr<PgStore>> PgStore::Open(const std::string& uri,
     if (*version < kPgSchemaVersion)
       return named(absl::FailedPreconditionError(
           absl::StrCat("store schema version ", *version, " needs migrating to ",
-                       kPgSchemaVersion, "; open it once read-write")));
+                       kPgSchemaVersion,
+                       "; a command that writes to it migrates it (isodex index, or isodex "
+                       "compact, which also rewrites its parts compactly)")));
     if (absl::Status s = conn->Exec("SET default_transaction_read_only = on"); !s.ok())
       return named(s);
   } else if (*version < kPgSchemaVersion) {

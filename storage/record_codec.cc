@@ -59,6 +59,42 @@ void PutColumn(const std::vector<uint16_t>& column, std::string* out) {
   for (uint16_t v : column) out->push_back(static_cast<char>(v & 0xFF));
 }
 
+// `raw` LZ4-compressed (high compression) when that is smaller, else as
+// it is; *compressed says which.
+std::string PackPayload(const std::string& raw, bool* compressed) {
+  std::string packed(static_cast<size_t>(LZ4_compressBound(static_cast<int>(raw.size()))), '\0');
+  const int size = LZ4_compress_HC(raw.data(), packed.data(), static_cast<int>(raw.size()),
+                                   static_cast<int>(packed.size()), LZ4HC_CLEVEL_DEFAULT);
+  *compressed = size > 0 && static_cast<size_t>(size) < raw.size();
+  if (!*compressed) return raw;
+  packed.resize(static_cast<size_t>(size));
+  return packed;
+}
+
+// The raw payload of `raw_size` bytes that `stored` holds with
+// `compression` (0 none, 1 LZ4 block); DataLoss naming `what` otherwise.
+absl::StatusOr<std::string> UnpackPayload(std::string_view stored, unsigned char compression,
+                                          uint64_t raw_size, const std::string& what) {
+  if (compression == 0) {
+    if (stored.size() != raw_size)
+      return absl::DataLossError(absl::StrCat(what, ": ", stored.size(),
+                                              " payload bytes, expected ", raw_size));
+    return std::string(stored);
+  }
+  if (compression != 1)
+    return absl::DataLossError(absl::StrCat(what, ": unknown compression ", int{compression}));
+  // LZ4 expands at most 255-fold: a larger claim is damage, not data.
+  if (raw_size > 255 * static_cast<uint64_t>(stored.size()) + 16)
+    return absl::DataLossError(
+        absl::StrCat(what, ": payload size does not fit its compressed size"));
+  std::string raw(raw_size, '\0');
+  const int got = LZ4_decompress_safe(stored.data(), raw.data(), static_cast<int>(stored.size()),
+                                      static_cast<int>(raw.size()));
+  if (got < 0 || static_cast<uint64_t>(got) != raw_size)
+    return absl::DataLossError(absl::StrCat(what, ": damaged compressed payload"));
+  return raw;
+}
+
 std::vector<uint16_t> GetColumn(const char* p, size_t n) {
   std::vector<uint16_t> column(n);
   for (size_t i = 0; i < n; ++i)
@@ -197,53 +233,23 @@ std::string EncodePartSignatures(const std::vector<FaceSignatures>& faces) {
   Eigen::Vector3d origin, step;
   PositionFrame(faces, &origin, &step);
   const std::string raw = RawPayload(faces, origin, step, n);
-  std::string packed(static_cast<size_t>(LZ4_compressBound(static_cast<int>(raw.size()))), '\0');
-  const int packed_size = LZ4_compress_HC(raw.data(), packed.data(), static_cast<int>(raw.size()),
-                                          static_cast<int>(packed.size()), LZ4HC_CLEVEL_DEFAULT);
-  const bool compress = packed_size > 0 && static_cast<size_t>(packed_size) < raw.size();
-  packed.resize(compress ? static_cast<size_t>(packed_size) : 0);
+  bool compress = false;
+  const std::string stored = PackPayload(raw, &compress);
   std::string out;
   PutU32(kPartSignatureBlobLayout, &out);
   PutU32(static_cast<uint32_t>(faces.size()), &out);
   PutU32(static_cast<uint32_t>(n), &out);
-  PutU32(static_cast<uint32_t>(compress ? packed.size() : raw.size()), &out);
+  PutU32(static_cast<uint32_t>(stored.size()), &out);
   out.push_back(compress ? 1 : 0);
   out.append(7, '\0');
   for (int k = 0; k < 3; ++k) PutF64(origin[k], &out);
   for (int k = 0; k < 3; ++k) PutF64(step[k], &out);
-  const std::string& stored = compress ? packed : raw;
   le::PutU64(PayloadChecksum(out, stored), &out);
   out += stored;
   return out;
 }
 
 namespace {
-
-// The raw payload of a layout-2 blob whose header has been read.
-absl::StatusOr<std::string> UnpackPayload(std::string_view blob, uint64_t raw_size) {
-  const std::string_view stored = blob.substr(kPartSignatureHeaderBytes);
-  const unsigned char compression = static_cast<unsigned char>(blob[16]);
-  for (size_t i = 17; i < 24; ++i)
-    if (blob[i] != 0) return absl::DataLossError("signature blob: reserved header bytes not 0");
-  if (compression == 0) {
-    if (stored.size() != raw_size)
-      return absl::DataLossError(absl::StrCat("signature blob: ", stored.size(),
-                                              " payload bytes, expected ", raw_size));
-    return std::string(stored);
-  }
-  if (compression != 1)
-    return absl::DataLossError(
-        absl::StrCat("signature blob: unknown compression ", int{compression}));
-  // LZ4 expands at most 255-fold: a larger claim is damage, not data.
-  if (raw_size > 255 * static_cast<uint64_t>(stored.size()) + 16)
-    return absl::DataLossError("signature blob: payload size does not fit its compressed size");
-  std::string raw(raw_size, '\0');
-  const int got = LZ4_decompress_safe(stored.data(), raw.data(), static_cast<int>(stored.size()),
-                                      static_cast<int>(raw.size()));
-  if (got < 0 || static_cast<uint64_t>(got) != raw_size)
-    return absl::DataLossError("signature blob: damaged compressed payload");
-  return raw;
-}
 
 // The face entries of a raw payload; DataLoss unless strictly increasing
 // and adding up to n points.
@@ -298,7 +304,11 @@ absl::StatusOr<std::vector<FaceSignatures>> DecodePartSignatures(std::string_vie
   if (PayloadChecksum(blob.substr(0, 72), blob.substr(kPartSignatureHeaderBytes)) !=
       le::GetU64(blob.data() + 72))
     return absl::DataLossError("signature blob: checksum mismatch");
-  absl::StatusOr<std::string> raw = UnpackPayload(blob, raw_size);
+  for (size_t i = 17; i < 24; ++i)
+    if (blob[i] != 0) return absl::DataLossError("signature blob: reserved header bytes not 0");
+  absl::StatusOr<std::string> raw =
+      UnpackPayload(blob.substr(kPartSignatureHeaderBytes), static_cast<unsigned char>(blob[16]),
+                    raw_size, "signature blob");
   if (!raw.ok()) return raw.status();
   std::vector<FaceSignatures> out;
   if (absl::Status s = ReadFaceEntries(raw->data(), faces, n, &out); !s.ok()) return s;
@@ -610,12 +620,8 @@ absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& t) {
   }
   if (raw.size() > kMaxRawPayload)
     return absl::InvalidArgumentError(absl::StrCat("face table of ", n, " faces is too large"));
-  std::string packed(static_cast<size_t>(LZ4_compressBound(static_cast<int>(raw.size()))), '\0');
-  const int packed_size = LZ4_compress_HC(raw.data(), packed.data(), static_cast<int>(raw.size()),
-                                          static_cast<int>(packed.size()), LZ4HC_CLEVEL_DEFAULT);
-  const bool compress = packed_size > 0 && static_cast<size_t>(packed_size) < raw.size();
-  packed.resize(compress ? static_cast<size_t>(packed_size) : 0);
-  const std::string& stored = compress ? packed : raw;
+  bool compress = false;
+  const std::string stored = PackPayload(raw, &compress);
   std::string out;
   PutU32(kFaceTableLayout, &out);
   PutU32(static_cast<uint32_t>(n), &out);
@@ -655,21 +661,10 @@ absl::StatusOr<FaceTable> DecodeFaceTable(std::string_view blob) {
   const std::string_view stored = blob.substr(kFaceTableHeaderBytes);
   if (PayloadChecksum(blob.substr(0, 32), stored) != le::GetU64(h + 32))
     return damaged("checksum mismatch");
-  std::string raw;
-  if (compression == 0) {
-    if (stored_size != raw_size) return damaged("stored size is not the payload size");
-    raw.assign(stored);
-  } else if (compression == 1) {
-    if (raw_size > 255 * stored_size + 16)
-      return damaged("payload size does not fit its compressed size");
-    raw.assign(raw_size, '\0');
-    const int got = LZ4_decompress_safe(stored.data(), raw.data(), static_cast<int>(stored.size()),
-                                        static_cast<int>(raw.size()));
-    if (got < 0 || static_cast<uint64_t>(got) != raw_size)
-      return damaged("damaged compressed payload");
-  } else {
-    return damaged(absl::StrCat("unknown compression ", int{compression}));
-  }
+  absl::StatusOr<std::string> unpacked =
+      UnpackPayload(stored, compression, raw_size, "face table blob");
+  if (!unpacked.ok()) return unpacked.status();
+  const std::string& raw = *unpacked;
   const char* p = raw.data();
   const auto surface = GetPlanes<uint8_t>(p, n, 1);
   const auto flags = GetPlanes<uint8_t>(p += n, n, 1);
@@ -915,12 +910,8 @@ absl::StatusOr<std::string> EncodeDetectionBlob(const Detection& detection) {
   std::vector<uint32_t> planes = w.reals;
   PutPlanes(planes, 4, &raw);
   if (raw.size() > kMaxRawPayload) return absl::InvalidArgumentError("detection is too large");
-  std::string packed(static_cast<size_t>(LZ4_compressBound(static_cast<int>(raw.size()))), '\0');
-  const int packed_size = LZ4_compress_HC(raw.data(), packed.data(), static_cast<int>(raw.size()),
-                                          static_cast<int>(packed.size()), LZ4HC_CLEVEL_DEFAULT);
-  const bool compress = packed_size > 0 && static_cast<size_t>(packed_size) < raw.size();
-  packed.resize(compress ? static_cast<size_t>(packed_size) : 0);
-  const std::string& stored = compress ? packed : raw;
+  bool compress = false;
+  const std::string stored = PackPayload(raw, &compress);
   std::string out;
   PutU32(kDetectionBlobLayout, &out);
   PutU32(static_cast<uint32_t>(d.classes.size()), &out);
@@ -962,21 +953,10 @@ absl::Status DecodeDetectionBlob(std::string_view blob, Detection* d) {
   const std::string_view stored = blob.substr(kDetectionHeaderBytes);
   if (PayloadChecksum(blob.substr(0, 32), stored) != le::GetU64(h + 32))
     return damaged("checksum mismatch");
-  std::string raw;
-  if (compression == 0) {
-    if (stored_size != raw_size) return damaged("stored size is not the payload size");
-    raw.assign(stored);
-  } else if (compression == 1) {
-    if (raw_size > 255 * stored_size + 16)
-      return damaged("payload size does not fit its compressed size");
-    raw.assign(raw_size, '\0');
-    const int got = LZ4_decompress_safe(stored.data(), raw.data(), static_cast<int>(stored.size()),
-                                        static_cast<int>(raw.size()));
-    if (got < 0 || static_cast<uint64_t>(got) != raw_size)
-      return damaged("damaged compressed payload");
-  } else {
-    return damaged(absl::StrCat("unknown compression ", int{compression}));
-  }
+  absl::StatusOr<std::string> unpacked =
+      UnpackPayload(stored, compression, raw_size, "detection blob");
+  if (!unpacked.ok()) return unpacked.status();
+  const std::string& raw = *unpacked;
   DetectionReader r;
   r.ints = std::string_view(raw.data(), int_bytes);
   r.reals = GetPlanes<uint32_t>(raw.data() + int_bytes, reals, 4);

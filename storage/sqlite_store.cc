@@ -179,7 +179,8 @@ absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(
     if (version < kSchemaVersion)
       return absl::FailedPreconditionError(
           absl::StrCat("store schema version ", version, " needs migrating to ",
-                       kSchemaVersion, "; open it once read-write: ", path));
+                       kSchemaVersion, "; a command that writes to it migrates it (isodex index, or isodex "
+                       "compact, which also rewrites its parts compactly): ", path));
   } else {
     ISODEX_ASSIGN_OR_RETURN(std::string mode,
                             db.QueryText("PRAGMA journal_mode = WAL"));
