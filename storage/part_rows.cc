@@ -332,35 +332,23 @@ absl::Status ReadDetection(SqlConnection& db, int64_t key, Detection* d) {
 
 absl::Status InsertPartRows(SqlConnection& db, const PartRecord& record,
                             int64_t* key) {
-  // Stamps do not depend on the key. The signature and face descriptor
-  // rows are those of the quantised blobs, as Get reads them back.
+  // Stamps do not depend on the key. The signature rows are those of the
+  // quantised signatures, as Get reads them back.
   std::string blob;
   std::vector<FaceSignatures> quantised;
   if (!record.signatures.empty()) {
     blob = EncodePartSignatures(record.signatures);
     ISODEX_ASSIGN_OR_RETURN(quantised, DecodePartSignatures(blob));
   }
-  FaceTable table;
-  table.faces = record.model.faces;
-  table.signature_counts.assign(table.faces.size(), 0);
-  for (const FaceSignatures& f : record.signatures)
-    if (f.face >= 0 && static_cast<size_t>(f.face) < table.faces.size())
-      table.signature_counts[f.face] = static_cast<int64_t>(f.points.size());
-  table.descriptors = record.descriptors.per_face;
-  table.adjacency = record.model.adjacency;
-  absl::StatusOr<std::string> face_table = EncodeFaceTable(table);
+  // The face table keeps the descriptors as they are.
+  absl::StatusOr<std::string> face_table = EncodeFaceTable(FaceTableOf(record));
   if (!face_table.ok())
     return absl::InvalidArgumentError(
         absl::StrCat("part '", record.part_id, "': ", face_table.status().message()));
-  PartDescriptors stored_descriptors;
-  {
-    ISODEX_ASSIGN_OR_RETURN(FaceTable back, DecodeFaceTable(*face_table));
-    stored_descriptors.per_face = std::move(back.descriptors);
-  }
   const ChunkStamp sig = StampOf(SignatureChunk(0, quantised));
   const ChunkStamp global =
       StampOf(GlobalDescriptorChunk(0, record.descriptors));
-  const VectorChunk face_chunk = FaceDescriptorChunk(0, stored_descriptors);
+  const VectorChunk face_chunk = FaceDescriptorChunk(0, record.descriptors);
   const ChunkStamp face_desc = StampOf(face_chunk);
   absl::StatusOr<std::string> detection = EncodeDetectionBlob(record.detection);
   if (!detection.ok())

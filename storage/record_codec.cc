@@ -561,6 +561,18 @@ int64_t Unzigzag(uint64_t z) { return static_cast<int64_t>(z >> 1) ^ -static_cas
 
 }  // namespace
 
+FaceTable FaceTableOf(const PartRecord& r) {
+  FaceTable t;
+  t.faces = r.model.faces;
+  t.signature_counts.assign(t.faces.size(), 0);
+  for (const FaceSignatures& f : r.signatures)
+    if (f.face >= 0 && static_cast<size_t>(f.face) < t.faces.size())
+      t.signature_counts[f.face] = static_cast<int64_t>(f.points.size());
+  t.descriptors = r.descriptors.per_face;
+  t.adjacency = r.model.adjacency;
+  return t;
+}
+
 absl::StatusOr<std::string> EncodeFaceTable(const FaceTable& t) {
   const size_t n = t.faces.size();
   if (t.signature_counts.size() != n)

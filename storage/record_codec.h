@@ -91,6 +91,9 @@ struct FaceTable {
   std::vector<std::vector<float>> descriptors;    // none, or one per face
   std::vector<std::pair<int32_t, int32_t>> adjacency;
 };
+// The face table of `r`: its faces, per face the points of r.signatures,
+// its face descriptors and its adjacency.
+FaceTable FaceTableOf(const PartRecord& r);
 // InvalidArgument when a face's index is not its position, the counts or
 // descriptors are not one per face (descriptors: of one size > 0), a
 // count is outside u32, or a finite area or box coordinate lies beyond

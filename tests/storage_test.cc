@@ -957,14 +957,7 @@ std::string DetectionEdit(EditFn&& edit) {
 
 template <typename EditFn>
 std::string FaceTableEdit(EditFn&& edit) {
-  const PartRecord r = MakeRecord("p", 1);
-  FaceTable t;
-  t.faces = r.model.faces;
-  t.signature_counts.assign(t.faces.size(), 0);
-  for (const FaceSignatures& f : r.signatures)
-    t.signature_counts[f.face] = static_cast<int64_t>(f.points.size());
-  t.descriptors = r.descriptors.per_face;
-  t.adjacency = r.model.adjacency;
+  FaceTable t = FaceTableOf(MakeRecord("p", 1));
   edit(t);
   return absl::StrCat("UPDATE parts SET face_table = X'",
                       absl::BytesToHexString(EncodeFaceTable(t).value()), "'");
