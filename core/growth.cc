@@ -90,7 +90,15 @@ void BallIndex::Scan(int32_t begin, int32_t end, const Vec3& x,
     if ((sorted_[n] - x).squaredNorm() <= r2) out->push_back(order_[n]);
 }
 
-void BallIndex::Within(const Vec3& x, std::vector<int32_t>* out) const {
+void BallIndex::ScanKeys(int32_t begin, int32_t end, const Vec3& x,
+                         std::vector<uint64_t>* out) const {
+  const double r2 = radius_ * radius_;
+  for (int32_t n = begin; n < end; ++n)
+    if ((sorted_[n] - x).squaredNorm() <= r2) out->push_back(key_[n]);
+}
+
+void BallIndex::Within(const Vec3& x, std::vector<int32_t>* out,
+                       std::vector<uint64_t>* scratch) const {
   out->clear();
   if (points_.empty()) return;
   int64_t lo[3], hi[3];
@@ -100,18 +108,22 @@ void BallIndex::Within(const Vec3& x, std::vector<int32_t>* out) const {
       hi[a] = std::min(Fine(x(a) + radius_), hi_[a]);
       if (lo[a] > hi[a]) return;
     }
+    std::vector<uint64_t> local;
+    std::vector<uint64_t>& keys = scratch ? *scratch : local;
+    keys.clear();
     // Three consecutive cells of an (x, y) row are one range.
     for (int64_t i = lo[0]; i <= hi[0]; ++i)
       for (int64_t j = lo[1]; j <= hi[1]; ++j) {
         const int64_t row =
             ((i - lo_[0]) * size_[1] + (j - lo_[1])) * size_[2] - lo_[2];
-        Scan(start_[static_cast<size_t>(row + lo[2])],
-             start_[static_cast<size_t>(row + hi[2] + 1)], x, out);
+        ScanKeys(start_[static_cast<size_t>(row + lo[2])],
+                 start_[static_cast<size_t>(row + hi[2] + 1)], x, &keys);
       }
-    if (out->size() > 1)
-      std::sort(out->begin(), out->end(), [&](int32_t p, int32_t q) {
-        return coarse_[p] != coarse_[q] ? coarse_[p] < coarse_[q] : p < q;
-      });
+    // (coarse cell, id) order: the keys' integer order.
+    std::sort(keys.begin(), keys.end());
+    out->resize(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k)
+      (*out)[k] = static_cast<int32_t>(keys[k] & 0xffffffffu);
     return;
   }
   for (int a = 0; a < 3; ++a) {
@@ -185,6 +197,12 @@ void BallIndex::BuildHashed() {
 void BallIndex::KeepSortedPositions() {
   sorted_.reserve(order_.size());
   for (int32_t id : order_) sorted_.push_back(points_[id]);
+  if (!dense_) return;
+  key_.reserve(order_.size());
+  for (int32_t id : order_)
+    key_.push_back((static_cast<uint64_t>(coarse_[id]) << 32) |
+                   static_cast<uint32_t>(id));
+  std::vector<int64_t>().swap(coarse_);  // only key_ reads it
 }
 
 SurfaceTest::SurfaceTest(const SampleNet& a, const SampleNet& b,
@@ -210,7 +228,7 @@ Match SurfaceTest::Test(const RigidTransform& t, int32_t q,
   const SamplePoint& pq = a_.points[q];
   const Vec3 x = t.Apply(pq.position);
   const Vec3 n = t.ApplyLinear(pq.normal);
-  index_->Within(x, &near_);
+  index_->Within(x, &near_, &near_keys_);
   Match best;
   best.rejection = Rejection::kOffSurface;
   double best_d = 0.0;

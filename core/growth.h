@@ -103,7 +103,10 @@ class BallIndex {
   bool dense() const { return dense_; }
 
   // The ids of the points within the radius of x, in the order above.
-  void Within(const Vec3& x, std::vector<int32_t>* out) const;
+  // `scratch` (optional) is reused between calls by a caller that makes
+  // many.
+  void Within(const Vec3& x, std::vector<int32_t>* out,
+              std::vector<uint64_t>* scratch = nullptr) const;
 
  private:
   // Cell of side 2 r (the order's) and of side r (the dense grid's).
@@ -123,16 +126,21 @@ class BallIndex {
   void KeepSortedPositions();
   void Scan(int32_t begin, int32_t end, const Vec3& x,
             std::vector<int32_t>* out) const;
+  void ScanKeys(int32_t begin, int32_t end, const Vec3& x,
+                std::vector<uint64_t>* out) const;
 
   const std::vector<Vec3>& points_;
   double radius_;
   double cell_;
   bool dense_ = false;
   // Dense: the fine cells' range, and cell c holds order_[start_[c],
-  // start_[c + 1]); coarse_ ranks each point's cell of side 2 r.
+  // start_[c + 1]); coarse_ ranks each point's cell of side 2 r (while
+  // building), and key_[n] is (rank << 32 | id) of order_[n]: the listing
+  // order as one integer, read in step with sorted_.
   int64_t lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, size_[3] = {0, 0, 0};
   std::vector<int32_t> start_;
   std::vector<int64_t> coarse_;
+  std::vector<uint64_t> key_;
   // Hashed: cells of side 2 r.
   std::unordered_map<int64_t, std::pair<int32_t, int32_t>> cells_;
   std::vector<int32_t> order_;  // point ids, cell by cell
@@ -176,6 +184,7 @@ class SurfaceTest {
   std::vector<Vec3> positions_;
   std::unique_ptr<BallIndex> index_;  // over positions_
   std::vector<int32_t> near_;        // scratch
+  std::vector<uint64_t> near_keys_;  // scratch of BallIndex::Within
 };
 
 // The result of one growth: accepted points of A in growth order, their
