@@ -320,11 +320,18 @@ struct MatchNets {
   Box3 q_box;
   std::vector<Vec3> c_pos;
   std::unique_ptr<PointGrid> c_grid;
+  std::unique_ptr<SurfaceTest> c_test;  // Q moved onto C (EstimatedCoverage)
+  int32_t grown = 0, pruned = 0;        // ModelMatchResult's
 
   const PointGrid& CGrid(double h) {
     if (!c_grid) c_grid = std::make_unique<PointGrid>(c_pos, 2.0 * h);
     return *c_grid;
   }
+  SurfaceTest& CTest() {
+    if (!c_test) c_test = std::make_unique<SurfaceTest>(qs, c, options.validation);
+    return *c_test;
+  }
+
   double MatchedArea(const GrownPatchPair& fwd) const {
     return AreaOf(q, Distinct(fwd.matches.a));
   }
@@ -449,6 +456,62 @@ void AddOrMerge(Found f, const Box3& c_box, double tolerance,
   found->push_back(std::move(f));
 }
 
+// The most of Q's area a found transform of each handedness maps.
+std::array<double, 2> BestAreas(const MatchNets& nets, const std::vector<Found>& found) {
+  std::array<double, 2> best = {0.0, 0.0};
+  for (const Found& f : found) {
+    const int hand = f.t.rotation.determinant() < 0 ? 1 : 0;
+    best[hand] = std::max(best[hand], AreaOf(nets.q, Distinct(f.fwd.a)));
+  }
+  return best;
+}
+
+// The share of Q's area, on about estimate_points points spread over its
+// net, that passes the growth's surface test under t
+// (ModelMatchOptions::prune_slack).
+double EstimatedCoverage(MatchNets& nets, const RigidTransform& t) {
+  const SampleNet& qs = nets.qs;
+  SurfaceTest& test = nets.CTest();
+  const int32_t step = std::max<int32_t>(1, qs.size() / std::max(1, nets.options.estimate_points));
+  double tried = 0.0, passed = 0.0;
+  for (int32_t i = 0; i < qs.size(); i += step) {
+    const double a = qs.points[i].area;
+    tried += a;
+    if (test.Test(t, i).b >= 0) passed += a;
+  }
+  return tried > 0 ? passed / tried : 0.0;
+}
+
+// What a transform of `hand` must map of Q to change the answer (a
+// share), given each hand's best mapped area `best`: a direct match
+// matters within the margin below the best indirect one (it makes that one
+// no chiral pair), an indirect one only beyond it above the best direct
+// one.
+double MustBeat(const MatchNets& nets, int hand, const std::array<double, 2>& best) {
+  if (!(nets.q_total > 0)) return 0.0;
+  const double own = best[hand] / nets.q_total, other = best[1 - hand] / nets.q_total;
+  const double margin = nets.options.handedness_margin;
+  return hand == 0 ? std::max(own, other - margin) : std::max(own, other + margin);
+}
+
+// Whether it is worth estimating a transform of `hand` (an estimate of at
+// most 1 could fall short by the slack).
+bool MayPrune(const MatchNets& nets, int hand, const std::array<double, 2>& best) {
+  const double slack = nets.options.prune_slack;
+  return slack > 0 && MustBeat(nets, hand, best) > slack;
+}
+
+// Whether transform t (qs -> c) cannot change the answer
+// (ModelMatchOptions::prune_slack).
+bool CannotMatter(MatchNets& nets, const RigidTransform& t, const std::array<double, 2>& best) {
+  const int hand = t.rotation.determinant() < 0 ? 1 : 0;
+  if (!MayPrune(nets, hand, best)) return false;
+  const bool pruned =
+      EstimatedCoverage(nets, t) + nets.options.prune_slack < MustBeat(nets, hand, best);
+  nets.pruned += pruned;
+  return pruned;
+}
+
 // Validates each chosen hypothesis (Q onto C, then C back onto Q) and
 // merges the transforms that agree.
 std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>& votes,
@@ -473,6 +536,15 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
     for (int32_t j = 0; j < nv; ++j)
       if (con.Agree(vi, j)) members.push_back(votes[j]);
     const IsometryClass cls = con.indirect[vi] ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
+    // A vote is a few degrees off: it is estimated after the ICP that
+    // RegrownOverAll would refine it by (and grown as it is).
+    if (const std::array<double, 2> best = BestAreas(nets, found); MayPrune(nets, hand, best)) {
+      const double h = std::max(nets.qs.spacing, nets.c.spacing);
+      const RigidTransform refined =
+          RefineByIcp(nets.qs, nets.c, nets.CGrid(h), votes[vi].transform, h);
+      if (CannotMatter(nets, refined, best)) continue;
+    }
+    ++nets.grown;
     std::optional<GrownPatchPair> fwd =
         GrowPatchPair(nets.qs, nets.c, votes[vi].transform, cls, members, nets.c_info.centroid,
                       nets.diag, options.validation);
@@ -534,6 +606,7 @@ double ValidateSeeded(MatchNets& nets, const RigidTransform& t, std::vector<Foun
   const IsometryClass cls = hand ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
   ValidationOptions vo = options.validation;
   vo.max_seeds = std::max<int32_t>(vo.max_seeds, static_cast<int32_t>(seeds.size()));
+  ++nets.grown;
   std::optional<GrownPatchPair> fwd =
       GrowPatchPair(qs, nets.c, t, cls, seeds, nets.c_info.centroid, nets.diag, vo);
   if (!fwd) return 0.0;
@@ -548,16 +621,6 @@ double ValidateSeeded(MatchNets& nets, const RigidTransform& t, std::vector<Foun
   AddOrMerge(std::move(f), BoxOf(nets.c), options.validation.merge_tolerance * nets.diag,
              found);
   return area;
-}
-
-// The most of Q's area a found transform of each handedness maps.
-std::array<double, 2> BestAreas(const MatchNets& nets, const std::vector<Found>& found) {
-  std::array<double, 2> best = {0.0, 0.0};
-  for (const Found& f : found) {
-    const int hand = f.t.rotation.determinant() < 0 ? 1 : 0;
-    best[hand] = std::max(best[hand], AreaOf(nets.q, Distinct(f.fwd.a)));
-  }
-  return best;
 }
 
 // For each admitted handedness that no transform settles: the found
@@ -587,6 +650,7 @@ void ValidateComposed(MatchNets& nets, const RigidTransform& shift, std::vector<
       bool known = false;
       for (const Found& f : *found) known = known || TransformDiscrepancy(f.t, t, c_box) <= tol;
       if (known) continue;
+      if (CannotMatter(nets, t, best)) continue;
       best[hand] = std::max(best[hand], ValidateSeeded(nets, t, found));
     }
 }
@@ -609,6 +673,7 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   for (const ScoredAlignment& a : ranked) {
     const int hand = a.transform.rotation.determinant() < 0 ? 1 : 0;
     if (nets.Settles(best[hand])) continue;
+    if (CannotMatter(nets, a.transform, best)) continue;
     best[hand] = std::max(best[hand], ValidateSeeded(nets, a.transform, found));
   }
 }
@@ -699,7 +764,8 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   const Consensus con = ConsensusOf(qs, votes, diag_q, options);
   const std::vector<int32_t> chosen = ChosenHypotheses(con, options);
 
-  MatchNets nets{q, qs, c, q_info, c_info, options, diag, NetArea(q), BoxOf(q), {}, nullptr};
+  MatchNets nets{q, qs, c, q_info, c_info, options, diag, NetArea(q), BoxOf(q), {}, nullptr,
+                 nullptr};
   nets.c_pos.resize(c.size());
   for (int32_t i = 0; i < c.size(); ++i) nets.c_pos[i] = c.points[i].position;
   std::vector<Found> found = ValidatedTransforms(nets, votes, con, chosen);
@@ -720,6 +786,8 @@ ModelMatchResult MatchModels(const SampleNet& q, const ModelInfo& q_info, const 
   const double c_area = NetArea(c);
   for (const Found& f : found)
     result.matches.push_back(MatchOfFound(f, nets, shift, diag_q, q_area, c_area));
+  result.grown = nets.grown;
+  result.pruned = nets.pruned;
   std::sort(result.matches.begin(), result.matches.end(),
             [](const ModelMatch& a, const ModelMatch& b) {
               return a.coverage_query * a.coverage_candidate >

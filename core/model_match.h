@@ -87,6 +87,27 @@ struct ModelMatchOptions {
   // its inertia frame is degenerate about its axis). Empty for feature
   // queries: a patch's symmetries are not the part's.
   std::vector<RigidTransform> query_symmetries;
+  // Transforms that cannot change the answer are not validated: voted
+  // ones after the first, composed self-maps and alignments. Only a hand's best coverage of Q matters to the
+  // answer, with the other hand's best within handedness_margin (the
+  // `mirrored` flag): a direct transform matters when it could map more
+  // of Q than max(best direct, best indirect - margin), an indirect one
+  // more than max(best indirect, best direct + margin). Before such a
+  // transform is grown, the share of the area of estimate_points points
+  // of Q spread over its net that pass the growth's surface test under it
+  // (the most a growth under it can reach) is taken as its coverage; it is
+  // skipped when that estimate plus prune_slack is below what it must
+  // beat. prune_slack 0 validates everything. Composed and aligned
+  // transforms are refined already (a refined match composed with a
+  // self-map, an alignment after its ICP), and a voted one, a few degrees
+  // off, is estimated after the ICP a partial growth is refined by
+  // (RefineByIcp), then grown as it is; the growth's refinement moves them
+  // little, and the slack is for that and for the sample (400 points: a
+  // standard error of about 0.01 at a coverage of 0.95). A test with doubled tolerances instead
+  // saved half as much time on real vault parts and changed the same one
+  // of 20 queries (scripts/similar-speed).
+  double prune_slack = 0.05;
+  int32_t estimate_points = 400;
   // Votes from pairs of planar faces of equal shape (core/face_votes.h),
   // from the faces of Q that hold no non-umbilic point: planes give the
   // pairing no point, so without them a part of planes gets no vote.
@@ -129,6 +150,11 @@ struct ModelMatch {
 struct ModelMatchResult {
   std::vector<ModelMatch> matches;  // by coverage sqrt(cq * cc), largest first
   int32_t vote_count = 0;
+  // Transforms grown (voted, composed and aligned), and composed or aligned
+  // ones not grown because they could not change the answer
+  // (ModelMatchOptions::prune_slack).
+  int32_t grown = 0;
+  int32_t pruned = 0;
 };
 
 // Matches query net `q` (its pairing subset queries) against candidate net

@@ -600,6 +600,51 @@ TEST(SimilarPlanarTest, CopiesOfAPartOfPlanesAreFoundWithTheirHandedness) {
   }
 }
 
+// Alignments that cannot change the answer are not grown
+// (ModelMatchOptions::prune_slack): once the moved copy of a chiral part
+// has its direct match, a mirror image could only matter by mapping more
+// than the margin more of it, and the inertia-frame maps of the other hand
+// map far less. Pruned or not, each hand's best coverage is the same.
+TEST(SimilarPlanarTest, AlignmentsThatCannotChangeTheAnswerAreNotGrown) {
+  const TopoDS_Shape part = PlanarPart();
+  const RigidTransform moved = RigidTransform::Translation(Vec3(30, -7, 12))
+                                   .Compose(RigidTransform::Rotation(Vec3(0.2, 0.3, 1), 0.65));
+  const RigidTransform mirrored =
+      moved.Compose(RigidTransform::Mirror(Vec3(1, 0.4, 0), Vec3(8, 8, 0)));
+  const PartRecord base = SampledRecord(part, "planar");
+  const std::shared_ptr<const PreparedNet> qp = PrepareNet(base, kStoredNetPoints);
+  const SampleNet qnet = QueryNet(*qp, {}, 800);
+  int32_t pruned_in_all = 0;
+  for (const RigidTransform& t : {moved, mirrored}) {
+    const PartRecord copy = SampledRecord(shapes::Transformed(part, t), "copy");
+    const std::shared_ptr<const PreparedNet> cp = PrepareNet(copy, kStoredNetPoints);
+    ModelMatchOptions mo;
+    mo.alignment = true;
+    mo.face_votes = false;
+    mo.stop_at_full = true;
+    const ModelMatchResult pruned = MatchModels(qnet, qp->info, cp->net, cp->info, mo);
+    mo.prune_slack = 0.0;
+    const ModelMatchResult all = MatchModels(qnet, qp->info, cp->net, cp->info, mo);
+    auto best = [](const ModelMatchResult& r, bool mirror) {
+      double b = 0.0;
+      for (const ModelMatch& m : r.matches)
+        if (m.mirrored == mirror) b = std::max(b, m.coverage_query);
+      return b;
+    };
+    const bool indirect = t.rotation.determinant() < 0;
+    EXPECT_GT(best(pruned, indirect), 0.95) << "indirect " << indirect;
+    EXPECT_EQ(best(pruned, indirect), best(all, indirect)) << "indirect " << indirect;
+    // The other hand maps less than the margin more, pruned or not: the
+    // copy of a chiral part stays what it is.
+    EXPECT_LT(best(pruned, !indirect), best(pruned, indirect) - 0.01) << "indirect " << indirect;
+    EXPECT_LT(best(all, !indirect), best(all, indirect) - 0.01) << "indirect " << indirect;
+    EXPECT_EQ(all.pruned, 0);
+    EXPECT_LE(pruned.grown, all.grown - pruned.pruned) << "indirect " << indirect;
+    pruned_in_all += pruned.pruned;
+  }
+  EXPECT_GT(pruned_in_all, 0);
+}
+
 
 int32_t OnlyFaceOfType(const PartRecord& r, SurfaceType t) {
   int32_t found = -1, count = 0;
