@@ -494,6 +494,14 @@ double MustBeat(const MatchNets& nets, int hand, const std::array<double, 2>& be
   return hand == 0 ? std::max(own, other - margin) : std::max(own, other + margin);
 }
 
+// Whether any transform of `hand` could change the answer: none maps
+// more than all of Q, so none can when it must beat all of it (an
+// indirect transform once a direct one maps more than 1 - margin of Q).
+// Always with prune_slack 0.
+bool HandMatters(const MatchNets& nets, int hand, const std::array<double, 2>& best) {
+  return !(nets.options.prune_slack > 0) || MustBeat(nets, hand, best) < 1.0;
+}
+
 // Whether it is worth estimating a transform of `hand` (an estimate of at
 // most 1 could fall short by the slack).
 bool MayPrune(const MatchNets& nets, int hand, const std::array<double, 2>& best) {
@@ -536,9 +544,11 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
     for (int32_t j = 0; j < nv; ++j)
       if (con.Agree(vi, j)) members.push_back(votes[j]);
     const IsometryClass cls = con.indirect[vi] ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
+    const std::array<double, 2> best = BestAreas(nets, found);
+    if (!HandMatters(nets, hand, best)) continue;
     // A vote is a few degrees off: it is estimated after the ICP that
     // RegrownOverAll would refine it by (and grown as it is).
-    if (const std::array<double, 2> best = BestAreas(nets, found); MayPrune(nets, hand, best)) {
+    if (MayPrune(nets, hand, best)) {
       const double h = std::max(nets.qs.spacing, nets.c.spacing);
       const RigidTransform refined =
           RefineByIcp(nets.qs, nets.c, nets.CGrid(h), votes[vi].transform, h);
@@ -646,7 +656,9 @@ void ValidateComposed(MatchNets& nets, const RigidTransform& shift, std::vector<
       // g in qs's coordinates: shift * g * shift^-1.
       const RigidTransform t = base.Compose(shift.Compose(g).Compose(unshift));
       const int hand = t.rotation.determinant() < 0 ? 1 : 0;
-      if (!(hand ? options.indirect : options.direct) || nets.Settles(best[hand])) continue;
+      if (!(hand ? options.indirect : options.direct) || nets.Settles(best[hand]) ||
+          !HandMatters(nets, hand, best))
+        continue;
       bool known = false;
       for (const Found& f : *found) known = known || TransformDiscrepancy(f.t, t, c_box) <= tol;
       if (known) continue;
@@ -668,11 +680,12 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   // image's 0.996, and its moved copy came back mirrored).
   std::array<double, 2> best = BestAreas(nets, *found);
   const std::vector<ScoredAlignment> ranked =
-      RankedAlignments(qs, nets.c, c_grid, h, options.direct && !nets.Settles(best[0]),
-                       options.indirect && !nets.Settles(best[1]));
+      RankedAlignments(qs, nets.c, c_grid, h,
+                       options.direct && !nets.Settles(best[0]) && HandMatters(nets, 0, best),
+                       options.indirect && !nets.Settles(best[1]) && HandMatters(nets, 1, best));
   for (const ScoredAlignment& a : ranked) {
     const int hand = a.transform.rotation.determinant() < 0 ? 1 : 0;
-    if (nets.Settles(best[hand])) continue;
+    if (nets.Settles(best[hand]) || !HandMatters(nets, hand, best)) continue;
     if (CannotMatter(nets, a.transform, best)) continue;
     best[hand] = std::max(best[hand], ValidateSeeded(nets, a.transform, found));
   }

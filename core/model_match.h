@@ -92,7 +92,10 @@ struct ModelMatchOptions {
   // answer, with the other hand's best within handedness_margin (the
   // `mirrored` flag): a direct transform matters when it could map more
   // of Q than max(best direct, best indirect - margin), an indirect one
-  // more than max(best indirect, best direct + margin). Before such a
+  // more than max(best indirect, best direct + margin); no transform maps
+  // more than all of Q, so a handedness that must beat all of it (the
+  // indirect one once a direct transform maps more than 1 - margin) is
+  // not searched at all. Before such a
   // transform is grown, the share of the area of estimate_points points
   // of Q spread over its net that pass the growth's surface test under it
   // (the most a growth under it can reach) is taken as its coverage; it is

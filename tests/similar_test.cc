@@ -602,9 +602,9 @@ TEST(SimilarPlanarTest, CopiesOfAPartOfPlanesAreFoundWithTheirHandedness) {
 
 // Alignments that cannot change the answer are not grown
 // (ModelMatchOptions::prune_slack): once the moved copy of a chiral part
-// has its direct match, a mirror image could only matter by mapping more
-// than the margin more of it, and the inertia-frame maps of the other hand
-// map far less. Pruned or not, each hand's best coverage is the same.
+// has its direct match of all of it, a mirror image could only matter by
+// mapping more than all of it. Pruned or not, each hand's best coverage
+// is the same.
 TEST(SimilarPlanarTest, AlignmentsThatCannotChangeTheAnswerAreNotGrown) {
   const TopoDS_Shape part = PlanarPart();
   const RigidTransform moved = RigidTransform::Translation(Vec3(30, -7, 12))
@@ -614,7 +614,7 @@ TEST(SimilarPlanarTest, AlignmentsThatCannotChangeTheAnswerAreNotGrown) {
   const PartRecord base = SampledRecord(part, "planar");
   const std::shared_ptr<const PreparedNet> qp = PrepareNet(base, kStoredNetPoints);
   const SampleNet qnet = QueryNet(*qp, {}, 800);
-  int32_t pruned_in_all = 0;
+  int32_t saved = 0;  // growths
   for (const RigidTransform& t : {moved, mirrored}) {
     const PartRecord copy = SampledRecord(shapes::Transformed(part, t), "copy");
     const std::shared_ptr<const PreparedNet> cp = PrepareNet(copy, kStoredNetPoints);
@@ -640,9 +640,9 @@ TEST(SimilarPlanarTest, AlignmentsThatCannotChangeTheAnswerAreNotGrown) {
     EXPECT_LT(best(all, !indirect), best(all, indirect) - 0.01) << "indirect " << indirect;
     EXPECT_EQ(all.pruned, 0);
     EXPECT_LE(pruned.grown, all.grown - pruned.pruned) << "indirect " << indirect;
-    pruned_in_all += pruned.pruned;
+    saved += all.grown - pruned.grown;
   }
-  EXPECT_GT(pruned_in_all, 0);
+  EXPECT_GT(saved, 0);
 }
 
 
