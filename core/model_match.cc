@@ -514,8 +514,8 @@ bool MayPrune(const MatchNets& nets, int hand, const std::array<double, 2>& best
 bool CannotMatter(MatchNets& nets, const RigidTransform& t, const std::array<double, 2>& best) {
   const int hand = t.rotation.determinant() < 0 ? 1 : 0;
   if (!MayPrune(nets, hand, best)) return false;
-  const bool pruned =
-      EstimatedCoverage(nets, t) + nets.options.prune_slack < MustBeat(nets, hand, best);
+  const double must_beat = MustBeat(nets, hand, best);
+  const bool pruned = EstimatedCoverage(nets, t) + nets.options.prune_slack < must_beat;
   nets.pruned += pruned;
   return pruned;
 }
@@ -540,20 +540,22 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
     // plane, so its mirror image is a moved copy and the pair is not
     // chiral).
     if (options.stop_at_full && done[0]) break;
+    if (options.prune_slack > 0 && !found.empty()) {
+      const std::array<double, 2> best = BestAreas(nets, found);
+      if (!HandMatters(nets, hand, best)) continue;
+      // A vote is a few degrees off: it is estimated after the ICP that
+      // RegrownOverAll would refine it by (and grown as it is).
+      if (MayPrune(nets, hand, best)) {
+        const double h = std::max(nets.qs.spacing, nets.c.spacing);
+        const RigidTransform refined =
+            RefineByIcp(nets.qs, nets.c, nets.CGrid(h), votes[vi].transform, h);
+        if (CannotMatter(nets, refined, best)) continue;
+      }
+    }
     std::vector<Vote> members;
     for (int32_t j = 0; j < nv; ++j)
       if (con.Agree(vi, j)) members.push_back(votes[j]);
     const IsometryClass cls = con.indirect[vi] ? IsometryClass::kRotoreflection : IsometryClass::kScrew;
-    const std::array<double, 2> best = BestAreas(nets, found);
-    if (!HandMatters(nets, hand, best)) continue;
-    // A vote is a few degrees off: it is estimated after the ICP that
-    // RegrownOverAll would refine it by (and grown as it is).
-    if (MayPrune(nets, hand, best)) {
-      const double h = std::max(nets.qs.spacing, nets.c.spacing);
-      const RigidTransform refined =
-          RefineByIcp(nets.qs, nets.c, nets.CGrid(h), votes[vi].transform, h);
-      if (CannotMatter(nets, refined, best)) continue;
-    }
     ++nets.grown;
     std::optional<GrownPatchPair> fwd =
         GrowPatchPair(nets.qs, nets.c, votes[vi].transform, cls, members, nets.c_info.centroid,

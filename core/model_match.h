@@ -88,27 +88,27 @@ struct ModelMatchOptions {
   // queries: a patch's symmetries are not the part's.
   std::vector<RigidTransform> query_symmetries;
   // Transforms that cannot change the answer are not validated: voted
-  // ones after the first, composed self-maps and alignments. Only a hand's best coverage of Q matters to the
-  // answer, with the other hand's best within handedness_margin (the
-  // `mirrored` flag): a direct transform matters when it could map more
-  // of Q than max(best direct, best indirect - margin), an indirect one
-  // more than max(best indirect, best direct + margin); no transform maps
-  // more than all of Q, so a handedness that must beat all of it (the
-  // indirect one once a direct transform maps more than 1 - margin) is
-  // not searched at all. Before such a
-  // transform is grown, the share of the area of estimate_points points
-  // of Q spread over its net that pass the growth's surface test under it
-  // (the most a growth under it can reach) is taken as its coverage; it is
-  // skipped when that estimate plus prune_slack is below what it must
-  // beat. prune_slack 0 validates everything. Composed and aligned
-  // transforms are refined already (a refined match composed with a
-  // self-map, an alignment after its ICP), and a voted one, a few degrees
-  // off, is estimated after the ICP a partial growth is refined by
+  // ones after the first match, composed self-maps and alignments. Only a
+  // hand's best coverage of Q matters to the answer, with the other hand's
+  // best within handedness_margin (the `mirrored` flag): a direct
+  // transform matters when it could map more of Q than max(best direct,
+  // best indirect - margin), an indirect one more than max(best indirect,
+  // best direct + margin). No transform maps more than all of Q, so a
+  // handedness that must beat all of it (the indirect one once a direct
+  // transform maps more than 1 - margin) is not searched at all. Before
+  // any other such transform is grown, the area share of estimate_points
+  // points of Q spread over its net that pass the growth's surface test
+  // under it (the most a growth under it can reach) is taken as its
+  // coverage; it is skipped when that estimate plus prune_slack is below
+  // what it must beat. prune_slack 0 validates everything. Composed and
+  // aligned transforms are refined already (a refined match composed with
+  // a self-map, an alignment after its ICP), and a voted one, a few
+  // degrees off, is estimated after the ICP a partial growth is refined by
   // (RefineByIcp), then grown as it is; the growth's refinement moves them
   // little, and the slack is for that and for the sample (400 points: a
-  // standard error of about 0.01 at a coverage of 0.95). A test with doubled tolerances instead
-  // saved half as much time on real vault parts and changed the same one
-  // of 20 queries (scripts/similar-speed).
+  // standard error of about 0.01 at a coverage of 0.95). A test with
+  // doubled tolerances instead saved half as much time on real vault parts
+  // and changed the same one of 20 queries (scripts/similar-speed).
   double prune_slack = 0.05;
   int32_t estimate_points = 400;
   // Votes from pairs of planar faces of equal shape (core/face_votes.h),
