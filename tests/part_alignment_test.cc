@@ -91,5 +91,43 @@ TEST(PartAlignmentTest, RotatedCopyOfAPinwheelIsAlignedByTurningAboutItsAxis) {
   }
 }
 
+// The largest distance by which two transforms move the corners of a box.
+double Discrepancy(const RigidTransform& x, const RigidTransform& y, const Vec3& lo,
+                   const Vec3& hi) {
+  double worst = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 p((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    worst = std::max(worst, (x.Apply(p) - y.Apply(p)).norm());
+  }
+  return worst;
+}
+
+TEST(PartAlignmentTest, IcpBringsAStartSomeDegreesOffOntoTheCopy) {
+  const TopoDS_Shape part = Pinwheel();
+  const RigidTransform truth = RigidTransform::Translation(Vec3(5, -3, 8))
+                                   .Compose(RigidTransform::Rotation(Vec3(0.1, 0.2, 1), 0.61));
+  const SampleNet a = NetOf(part);
+  const SampleNet b = NetOf(shapes::Transformed(part, truth));
+  std::vector<Vec3> pos;
+  for (const SamplePoint& p : b.points) pos.push_back(p.position);
+  const double h = std::max(a.spacing, b.spacing);
+  const PointGrid grid(pos, 2.0 * h);
+  const Vec3 lo(0, 0, 0), hi(16, 16, 3);
+  // Three degrees and half a spacing off: the start of a vote or of an
+  // inertia-frame map.
+  const RigidTransform start =
+      RigidTransform::Translation(Vec3(0.5 * h, -0.3 * h, 0.2 * h))
+          .Compose(truth)
+          .Compose(RigidTransform::Rotation(Vec3(1, -0.5, 0.3), 3.0 * M_PI / 180.0, Vec3(8, 8, 1)));
+  ASSERT_GT(Discrepancy(start, truth, lo, hi), 1.0 * h);
+  const RigidTransform refined = RefineByIcp(a, b, grid, start, h);
+  EXPECT_LT(Discrepancy(refined, truth, lo, hi), 0.1 * h);
+  EXPECT_GT(AlignmentScore(a, b, grid, refined, h), 0.95);
+  // A mirrored start stays mirrored: the updates are composed after it.
+  RigidTransform flipped = start;
+  flipped.rotation = start.rotation * Vec3(1, 1, -1).asDiagonal();
+  EXPECT_LT(RefineByIcp(a, b, grid, flipped, h).rotation.determinant(), 0.0);
+}
+
 }  // namespace
 }  // namespace isodex
