@@ -59,18 +59,34 @@ TopoDS_Shape Pinwheel() {
   return shapes::Compound(pieces);
 }
 
+// The pinwheel and a moved copy of it, sampled, with the copy's point grid.
+// Not copyable: the grid refers to the positions.
+struct MovedPinwheel {
+  MovedPinwheel() = default;
+  MovedPinwheel(const MovedPinwheel&) = delete;
+  MovedPinwheel& operator=(const MovedPinwheel&) = delete;
+  RigidTransform truth = RigidTransform::Translation(Vec3(5, -3, 8))
+                             .Compose(RigidTransform::Rotation(Vec3(0.1, 0.2, 1), 0.61));
+  SampleNet a = NetOf(Pinwheel());
+  SampleNet b = NetOf(shapes::Transformed(Pinwheel(), truth));
+  double h = std::max(a.spacing, b.spacing);
+  std::vector<Vec3> positions = [this] {
+    std::vector<Vec3> pos;
+    for (const SamplePoint& p : b.points) pos.push_back(p.position);
+    return pos;
+  }();
+  PointGrid grid{positions, 2.0 * h};  // keeps a reference to positions
+};
+
 TEST(PartAlignmentTest, RotatedCopyOfAPinwheelIsAlignedByTurningAboutItsAxis) {
-  const TopoDS_Shape part = Pinwheel();
-  const RigidTransform truth = RigidTransform::Translation(Vec3(5, -3, 8))
-                                   .Compose(RigidTransform::Rotation(Vec3(0.1, 0.2, 1), 0.61));
-  const SampleNet a = NetOf(part);
-  const SampleNet b = NetOf(shapes::Transformed(part, truth));
+  const MovedPinwheel m;
+  const SampleNet& a = m.a;
+  const SampleNet& b = m.b;
+  const double h = m.h;
+  const PointGrid& grid = m.grid;
+  const RigidTransform& truth = m.truth;
   const InertiaFrame fa = InertiaOf(a);
   ASSERT_LT(fa.moments(2) - fa.moments(1), 0.01 * fa.moments(2));
-  std::vector<Vec3> pos;
-  for (const SamplePoint& p : b.points) pos.push_back(p.position);
-  const double h = std::max(a.spacing, b.spacing);
-  const PointGrid grid(pos, 2.0 * h);
   for (bool indirect : {false, true}) {
     const std::vector<ScoredAlignment> ranked =
         RankedAlignments(a, b, grid, h, !indirect, indirect);
@@ -103,15 +119,12 @@ double Discrepancy(const RigidTransform& x, const RigidTransform& y, const Vec3&
 }
 
 TEST(PartAlignmentTest, IcpBringsAStartSomeDegreesOffOntoTheCopy) {
-  const TopoDS_Shape part = Pinwheel();
-  const RigidTransform truth = RigidTransform::Translation(Vec3(5, -3, 8))
-                                   .Compose(RigidTransform::Rotation(Vec3(0.1, 0.2, 1), 0.61));
-  const SampleNet a = NetOf(part);
-  const SampleNet b = NetOf(shapes::Transformed(part, truth));
-  std::vector<Vec3> pos;
-  for (const SamplePoint& p : b.points) pos.push_back(p.position);
-  const double h = std::max(a.spacing, b.spacing);
-  const PointGrid grid(pos, 2.0 * h);
+  const MovedPinwheel m;
+  const SampleNet& a = m.a;
+  const SampleNet& b = m.b;
+  const double h = m.h;
+  const PointGrid& grid = m.grid;
+  const RigidTransform& truth = m.truth;
   const Vec3 lo(0, 0, 0), hi(16, 16, 3);
   // Three degrees and half a spacing off: the start of a vote or of an
   // inertia-frame map.
