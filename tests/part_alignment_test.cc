@@ -60,11 +60,8 @@ TopoDS_Shape Pinwheel() {
 }
 
 // The pinwheel and a moved copy of it, sampled, with the copy's point grid.
-// Not copyable: the grid refers to the positions.
-struct MovedPinwheel {
-  MovedPinwheel() = default;
-  MovedPinwheel(const MovedPinwheel&) = delete;
-  MovedPinwheel& operator=(const MovedPinwheel&) = delete;
+class MovedPinwheelTest : public ::testing::Test {
+ protected:
   RigidTransform truth = RigidTransform::Translation(Vec3(5, -3, 8))
                              .Compose(RigidTransform::Rotation(Vec3(0.1, 0.2, 1), 0.61));
   SampleNet a = NetOf(Pinwheel());
@@ -78,13 +75,7 @@ struct MovedPinwheel {
   PointGrid grid{positions, 2.0 * h};  // keeps a reference to positions
 };
 
-TEST(PartAlignmentTest, RotatedCopyOfAPinwheelIsAlignedByTurningAboutItsAxis) {
-  const MovedPinwheel m;
-  const SampleNet& a = m.a;
-  const SampleNet& b = m.b;
-  const double h = m.h;
-  const PointGrid& grid = m.grid;
-  const RigidTransform& truth = m.truth;
+TEST_F(MovedPinwheelTest, IsAlignedByTurningAboutItsAxis) {
   const InertiaFrame fa = InertiaOf(a);
   ASSERT_LT(fa.moments(2) - fa.moments(1), 0.01 * fa.moments(2));
   for (bool indirect : {false, true}) {
@@ -118,13 +109,7 @@ double Discrepancy(const RigidTransform& x, const RigidTransform& y, const Vec3&
   return worst;
 }
 
-TEST(PartAlignmentTest, IcpBringsAStartSomeDegreesOffOntoTheCopy) {
-  const MovedPinwheel m;
-  const SampleNet& a = m.a;
-  const SampleNet& b = m.b;
-  const double h = m.h;
-  const PointGrid& grid = m.grid;
-  const RigidTransform& truth = m.truth;
+TEST_F(MovedPinwheelTest, IcpBringsAStartSomeDegreesOffOntoTheCopy) {
   const Vec3 lo(0, 0, 0), hi(16, 16, 3);
   // Three degrees and half a spacing off: the start of a vote or of an
   // inertia-frame map.
