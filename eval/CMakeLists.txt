@@ -30,6 +30,7 @@ add_library(isodex_eval
   evaluate_mechanical_command.cc
   evaluate_similar_command.cc
   evaluate_real_command.cc
+  answer_cache.cc
   part_elements.cc
   real_evaluation.cc
   real_inputs.cc

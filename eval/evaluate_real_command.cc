@@ -7,15 +7,20 @@
 // workers) and queries.
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
 #include "core/status_macros.h"
+#include "eval/answer_cache.h"
 #include "eval/commands.h"
 #include "eval/real_evaluation.h"
 #include "indexer/indexer.h"
@@ -24,6 +29,7 @@
 #include "indexer/sha256.h"
 #include "query/similar_search.h"
 #include "storage/open_store.h"
+#include "storage/vector_rows.h"
 #include "tools/args.h"
 #include "tools/command_status.h"
 #include "tools/model_input.h"
@@ -72,11 +78,13 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
             "A subset is taken before anything runs: of each family (the immediate\n"
             "subfolder of a PATH), its first S files skipped, then its first N (or N spread\n"
             "evenly over the rest), then the first N of those, in part id order.\n"
-            "Copies, labels and index results are kept in DIR and reused when current, so a\n"
-            "rerun only does what changed. Each OpenCASCADE stage runs per model in a worker\n"
-            "process under the time and memory limits. Prints the tables on stdout and\n"
-            "progress on stderr. Exit 0 when the evaluation ran (models that failed are\n"
-            "counted and listed), 1 when it could not, 2 on bad usage.");
+            "Copies, labels and index results are kept in DIR and reused when current, and\n"
+            "so are the answers of `similar` (DIR/similar-answers.tsv, for the same store\n"
+            "content and the same isodex binary), so a rerun only does what changed. Each\n"
+            "OpenCASCADE stage runs per model in a worker process under the time and memory\n"
+            "limits. Prints the tables on stdout and progress on stderr. Exit 0 when the\n"
+            "evaluation ran (models that failed are counted and listed), 1 when it could\n"
+            "not, 2 on bad usage.");
   args.Positional("PATH", "a model file or a folder of them (walked recursively)");
   args.Option("out", "DIR", "the work folder: copies, labels, stores (created if missing)");
   args.Option("per-family", "N", "the first N models of each family (0: all)", "0");
@@ -88,7 +96,8 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
             "take the N of each family evenly spread over its models instead of the\n"
             "                          first N");
   args.Option("limit", "N", "then the first N models (0: all)", "0");
-  args.Option("j", "N", "worker processes at once", absl::StrCat(DefaultWorkerCount()));
+  args.Option("j", "N", "worker processes at once, and similar queries at once (each on one thread)",
+              absl::StrCat(DefaultWorkerCount()));
   args.Option("contains-queries", "N",
               "pin-header contains queries per family (0: none); each indexes its\n"
               "                          query and up to 5 targets",
@@ -497,32 +506,97 @@ void LocateCopies(const RealRun& run, size_t i, const std::vector<RankedPart>& a
   }
 }
 
+// The key of the kept answers (eval/answer_cache.h): the binary that
+// answers (its own bytes), the query's options and the stamps of every
+// vector chunk of the store (a part's key and rows change when it is
+// stored again, so the stamps change with anything a query could read).
+absl::StatusOr<std::string> AnswerKey(PartStore& store, const SimilarOptions& options) {
+  ISODEX_ASSIGN_OR_RETURN(const std::string binary, Sha256OfFile("/proc/self/exe"));
+  Sha256 h;
+  h.Update(absl::StrCat("isodex evaluate-real answers 1\n", binary, "\n", kAnswer, " ",
+                        options.verify_candidates, "\n"));
+  for (int k = 0; k < kVectorKindCount; ++k) {
+    ISODEX_ASSIGN_OR_RETURN(const std::vector<ChunkStamp> stamps,
+                            store.ListVectorChunks(static_cast<VectorKind>(k)));
+    for (const ChunkStamp& c : stamps) h.Update(absl::StrCat(k, " ", c.key, " ", c.hash, " ", c.rows, "\n"));
+  }
+  return h.Hex();
+}
+
+// The queries run on -j threads, each with its own store connection and
+// one verification thread (so a query's time is that of one core); their
+// answers are kept in OUT/similar-answers.tsv and reused by a rerun on the
+// same store with the same binary.
 absl::Status RunSimilar(RealRun& run) {
   const auto t0 = Clock::now();
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> store, OpenPartStore(run.db));
+  const int32_t threads = std::max(1, run.settings.stage.workers);
   SimilarOptions options;
   options.verify_candidates = 20;  // as `isodex similar`
+  options.verify_threads = threads > 1 ? 1 : options.verify_threads;
   ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<SimilarSearch> search,
                           OpenSimilarSearch(*store, run.db, options));
-  StageTime time;
-  for (size_t i = 0; i < run.originals.size(); ++i) {
-    RealModelRow& row = run.eval.rows[i];
-    std::vector<RankedPart> answer;
-    if (row.index_error.empty()) {
-      absl::StatusOr<std::vector<RankedPart>> a =
-          SimilarAnswer(run.originals[i].part_id, *search, *store, &row.similar_ms);
-      ++time.ran;
-      if (a.ok()) {
-        answer = *std::move(a);
-      } else {
-        ++time.failed;
-        row.index_error = absl::StrCat("similar: ", a.status().message());
-      }
-    }
-    LocateCopies(run, i, answer, row);
-    std::cerr << absl::StrFormat("evaluate-real: similar [%d/%d] %s (%.0f ms)\n", i + 1,
-                                 run.originals.size(), run.originals[i].part_id, row.similar_ms);
+  ISODEX_ASSIGN_OR_RETURN(const std::string key, AnswerKey(*store, options));
+  const std::string kept = (fs::path(run.settings.out) / "similar-answers.tsv").string();
+  ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<AnswerCache> cache, AnswerCache::Open(kept, key));
+  if (cache->loaded() > 0)
+    std::cerr << absl::StrFormat("evaluate-real: %d answers kept in %s for this store and binary\n",
+                                 cache->loaded(), kept);
+  std::vector<std::unique_ptr<PartStore>> stores;
+  stores.push_back(std::move(store));
+  for (int32_t t = 1; t < threads; ++t) {
+    ISODEX_ASSIGN_OR_RETURN(std::unique_ptr<PartStore> s, OpenPartStore(run.db));
+    stores.push_back(std::move(s));
   }
+  StageTime time;
+  std::mutex mu;  // time, the progress lines, the first error
+  absl::Status kept_error;
+  std::atomic<size_t> next{0};
+  size_t done = 0;
+  const auto work = [&](PartStore& connection) {
+    for (size_t i = next++; i < run.originals.size(); i = next++) {
+      RealModelRow& row = run.eval.rows[i];
+      const std::string& part = run.originals[i].part_id;
+      std::vector<RankedPart> answer;
+      bool ran = false, cached = false, failed = false;
+      if (row.index_error.empty()) {
+        if (std::optional<CachedAnswer> k = cache->Find(part)) {
+          answer = std::move(k->parts);
+          row.similar_ms = k->ms;
+          cached = true;
+        } else {
+          absl::StatusOr<std::vector<RankedPart>> a =
+              SimilarAnswer(part, *search, connection, &row.similar_ms);
+          ran = true;
+          if (a.ok()) {
+            answer = *std::move(a);
+            const absl::Status added = cache->Add(part, {row.similar_ms, answer});
+            if (!added.ok()) {
+              std::lock_guard<std::mutex> lock(mu);
+              if (kept_error.ok()) kept_error = added;
+            }
+          } else {
+            failed = true;
+            row.index_error = absl::StrCat("similar: ", a.status().message());
+          }
+        }
+      }
+      LocateCopies(run, i, answer, row);
+      std::lock_guard<std::mutex> lock(mu);
+      time.ran += ran;
+      time.cached += cached;
+      time.failed += failed;
+      std::cerr << absl::StrFormat("evaluate-real: similar [%d/%d] %s (%.0f ms%s)\n", ++done,
+                                   run.originals.size(), part, row.similar_ms,
+                                   cached ? ", kept" : "");
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int32_t t = 1; t < threads; ++t) pool.emplace_back(work, std::ref(*stores[t]));
+  work(*stores[0]);
+  for (std::thread& th : pool) th.join();
+  if (!kept_error.ok())
+    std::cerr << "evaluate-real: answers not kept: " << kept_error.message() << "\n";
   time.wall_s = Since(t0);
   run.eval.times["similar"] = time;
   return absl::OkStatus();

@@ -73,6 +73,8 @@ TEST(EvaluateRealCliTest, RerunReusesCopiesLabelsAndTheStore) {
   EXPECT_EQ(j["totals"]["copies"]["total"], 6);
   EXPECT_EQ(Stage(j, "copies")["ran"], 2);
   EXPECT_EQ(Stage(j, "index")["ran"], 8);
+  EXPECT_EQ(Stage(j, "similar")["ran"], 2);
+  EXPECT_EQ(Stage(j, "similar")["cached"], 0);
 
   testing::CliResult second = RunCli(args, dir.path());
   ASSERT_EQ(second.exit_code, 0) << Describe(args, second);
@@ -82,6 +84,10 @@ TEST(EvaluateRealCliTest, RerunReusesCopiesLabelsAndTheStore) {
   EXPECT_EQ(Stage(j, "index")["cached"], 8);
   EXPECT_EQ(Stage(j, "labels")["cached"], 2);
   EXPECT_EQ(Stage(j, "labels")["ran"], 0);
+  // The answers were kept: same store, same binary.
+  EXPECT_EQ(Stage(j, "similar")["cached"], 2);
+  EXPECT_EQ(Stage(j, "similar")["ran"], 0);
+  EXPECT_NE(second.err.find("2 answers kept"), std::string::npos) << second.err;
   // The same scores from the reused files.
   EXPECT_EQ(first.out.substr(0, first.out.find("Times")),
             second.out.substr(0, second.out.find("Times")));

@@ -9,8 +9,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "eval/answer_cache.h"
 #include "eval/part_elements.h"
 #include "eval/real_evaluation.h"
 #include "eval/real_inputs.h"
@@ -449,6 +451,92 @@ TEST(PartElementsTest, AContinuousAxisImpliesTheMirrorsThroughIt) {
 }
 
 // ------------------------------------------------------------- false generators
+
+// ---------------------------------------------------------- kept answers
+
+CachedAnswer TwoParts() {
+  CachedAnswer a;
+  a.ms = 1234.5;
+  a.parts = {{"kicad/Package_SO/SO-8.step", false, 0.75},
+             {"copies/kicad/Package_SO/SO-8.step.copies/SO-8.mirrored.step", true,
+              0.98765432109876543}};
+  return a;
+}
+
+TEST(AnswerCacheTest, LinesReadBackExactlyAndOnlyUnderTheirKey) {
+  const CachedAnswer a = TwoParts();
+  const std::optional<std::string> line = AnswerLine("k1", "kicad/Package_SO/SO-8.step", a);
+  ASSERT_TRUE(line.has_value());
+  ASSERT_EQ(line->back(), '\n');
+  const std::string body = line->substr(0, line->size() - 1);
+  const auto parsed = ParseAnswerLine(body, "k1");
+  ASSERT_TRUE(parsed.has_value());
+  EXPECT_EQ(parsed->first, "kicad/Package_SO/SO-8.step");
+  EXPECT_EQ(parsed->second.ms, a.ms);
+  ASSERT_EQ(parsed->second.parts.size(), 2u);
+  EXPECT_EQ(parsed->second.parts[1].part_id, a.parts[1].part_id);
+  EXPECT_TRUE(parsed->second.parts[1].mirrored);
+  EXPECT_EQ(parsed->second.parts[1].coverage, a.parts[1].coverage);  // exactly
+  EXPECT_FALSE(ParseAnswerLine(body, "k2").has_value());
+  // Truncated anywhere (a run killed while writing), it does not parse.
+  for (size_t n = 0; n < body.size(); ++n)
+    EXPECT_FALSE(ParseAnswerLine(body.substr(0, n), "k1").has_value()) << n;
+  // Out-of-range or malformed fields.
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"\t0.75\t", "\t1.5\t"},     // coverage above 1
+           {"\t1\t", "\t2\t"},          // mirrored neither 0 nor 1
+           {"\t1234.5\t", "\tnan\t"},   // time not a number
+           {"\t2\t", "\t3\t"},          // count not that of the fields
+           {"\tend", "\tEND"}}) {
+    std::string bad = body;
+    const size_t at = bad.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    bad.replace(at, from.size(), to);
+    EXPECT_FALSE(ParseAnswerLine(bad, "k1").has_value()) << bad;
+  }
+  // A part id with a tab cannot be a field: such an answer has no line.
+  CachedAnswer tabbed = a;
+  tabbed.parts[0].part_id = "a\tb";
+  EXPECT_FALSE(AnswerLine("k1", "q", tabbed).has_value());
+}
+
+TEST(AnswerCacheTest, KeptAnswersSurviveAReopenUnderTheSameKeyOnly) {
+  TempDir dir("answers");
+  const std::string path = dir.path() + "/answers.tsv";
+  {
+    absl::StatusOr<std::unique_ptr<AnswerCache>> c = AnswerCache::Open(path, "key-a");
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ((*c)->loaded(), 0);
+    EXPECT_FALSE((*c)->Find("q1").has_value());
+    ASSERT_TRUE((*c)->Add("q1", TwoParts()).ok());
+    ASSERT_TRUE((*c)->Add("q2", CachedAnswer{5.0, {}}).ok());
+    ASSERT_TRUE((*c)->Find("q1").has_value());
+  }
+  // A line cut short at the end of the file (no newline) is dropped.
+  {
+    std::ofstream out(path, std::ios::app);
+    out << "key-a\tq3\t1\t0";
+  }
+  {
+    absl::StatusOr<std::unique_ptr<AnswerCache>> c = AnswerCache::Open(path, "key-a");
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ((*c)->loaded(), 2);
+    const std::optional<CachedAnswer> q1 = (*c)->Find("q1");
+    ASSERT_TRUE(q1.has_value());
+    EXPECT_EQ(q1->parts.size(), 2u);
+    EXPECT_EQ(q1->ms, 1234.5);
+    EXPECT_FALSE((*c)->Find("q3").has_value());
+  }
+  absl::StatusOr<std::unique_ptr<AnswerCache>> other = AnswerCache::Open(path, "key-b");
+  ASSERT_TRUE(other.ok()) << other.status();
+  EXPECT_EQ((*other)->loaded(), 0);
+  EXPECT_FALSE((*other)->Find("q1").has_value());
+  // A folder that does not exist is named.
+  absl::StatusOr<std::unique_ptr<AnswerCache>> missing =
+      AnswerCache::Open(dir.path() + "/no/such/answers.tsv", "k");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no/such/answers.tsv"), std::string::npos);
+}
 
 TEST(RealEvaluationTest, GeneratorsBelowNinetyPercentAreFalse) {
   const RigidTransform mirror_x = RigidTransform::Mirror(Vec3::UnitX(), Vec3::Zero());
