@@ -511,11 +511,13 @@ bool MayPrune(const MatchNets& nets, int hand, const std::array<double, 2>& best
 
 // Whether transform t (qs -> c) cannot change the answer
 // (ModelMatchOptions::prune_slack).
-bool CannotMatter(MatchNets& nets, const RigidTransform& t, const std::array<double, 2>& best) {
+// `slack` is prune_slack, or composed_prune_slack for a composed self-map.
+bool CannotMatter(MatchNets& nets, const RigidTransform& t, const std::array<double, 2>& best,
+                  double slack) {
   const int hand = t.rotation.determinant() < 0 ? 1 : 0;
   if (!MayPrune(nets, hand, best)) return false;
   const double must_beat = MustBeat(nets, hand, best);
-  const bool pruned = EstimatedCoverage(nets, t) + nets.options.prune_slack < must_beat;
+  const bool pruned = EstimatedCoverage(nets, t) + slack < must_beat;
   nets.pruned += pruned;
   return pruned;
 }
@@ -549,7 +551,7 @@ std::vector<Found> ValidatedTransforms(MatchNets& nets, const std::vector<Vote>&
         const double h = std::max(nets.qs.spacing, nets.c.spacing);
         const RigidTransform refined =
             RefineByIcp(nets.qs, nets.c, nets.CGrid(h), votes[vi].transform, h);
-        if (CannotMatter(nets, refined, best)) continue;
+        if (CannotMatter(nets, refined, best, options.prune_slack)) continue;
       }
     }
     std::vector<Vote> members;
@@ -664,7 +666,8 @@ void ValidateComposed(MatchNets& nets, const RigidTransform& shift, std::vector<
       bool known = false;
       for (const Found& f : *found) known = known || TransformDiscrepancy(f.t, t, c_box) <= tol;
       if (known) continue;
-      if (CannotMatter(nets, t, best)) continue;
+      if (CannotMatter(nets, t, best, std::min(options.prune_slack, options.composed_prune_slack)))
+        continue;
       best[hand] = std::max(best[hand], ValidateSeeded(nets, t, found));
     }
 }
@@ -688,7 +691,7 @@ void ValidateAlignments(MatchNets& nets, std::vector<Found>* found) {
   for (const ScoredAlignment& a : ranked) {
     const int hand = a.transform.rotation.determinant() < 0 ? 1 : 0;
     if (nets.Settles(best[hand]) || !HandMatters(nets, hand, best)) continue;
-    if (CannotMatter(nets, a.transform, best)) continue;
+    if (CannotMatter(nets, a.transform, best, options.prune_slack)) continue;
     best[hand] = std::max(best[hand], ValidateSeeded(nets, a.transform, found));
   }
 }

@@ -111,6 +111,14 @@ struct ModelMatchOptions {
   // and changed the same one of 20 queries (scripts/similar-speed).
   double prune_slack = 0.05;
   int32_t estimate_points = 400;
+  // The slack of a composed self-map (at most prune_slack). It is exact
+  // already (a refined match composed with a detected symmetry, grown
+  // without moving much), so only the sample's error is allowed for: about
+  // 0.01 at 400 points. A body of revolution has tens of self-maps whose
+  // compositions all map about what the match does: with prune_slack
+  // each was grown (74% of a radial capacitor's query against its 20
+  // nearest variants, docs/performance.md).
+  double composed_prune_slack = 0.01;
   // Votes from pairs of planar faces of equal shape (core/face_votes.h),
   // from the faces of Q that hold no non-umbilic point: planes give the
   // pairing no point, so without them a part of planes gets no vote.
