@@ -646,6 +646,56 @@ TEST(SimilarPlanarTest, AlignmentsThatCannotChangeTheAnswerAreNotGrown) {
 }
 
 
+// A plate with four bosses a quarter turn apart about (8, 8), boss 0 half
+// as long again. With `without` >= 0 that boss is left out.
+TopoDS_Shape PlateWithBosses(int without = -1) {
+  std::vector<TopoDS_Shape> pieces = {shapes::Box(16, 16, 2)};
+  for (int k = 0; k < 4; ++k) {
+    if (k == without) continue;
+    pieces.push_back(shapes::Transformed(
+        shapes::Box(k == 0 ? 6 : 4, 1.5, 1),
+        RigidTransform::Rotation(Vec3(0, 0, 1), k * M_PI / 2, Vec3(8, 8, 0))
+            .Compose(RigidTransform::Translation(Vec3(2, 11, 2)))));
+  }
+  return shapes::Compound(pieces);
+}
+
+// Composed self-maps are pruned with composed_prune_slack. The query's
+// self-maps here are turns of 0.5-4 degrees about its axis (as a body of
+// revolution has many that map most of it); composed with the match onto
+// a copy that lacks one boss (a partial match, so they are tried), they
+// map 1-14% less than the match: with the general slack of 0.05 those
+// within 5% are grown, with the composed one only those within 1%. The
+// best coverage is the same.
+TEST(SimilarPlanarTest, ComposedSelfMapsThatCannotChangeTheAnswerAreNotGrown) {
+  const PartRecord base = SampledRecord(PlateWithBosses(), "four");
+  const std::shared_ptr<const PreparedNet> qp = PrepareNet(base, kStoredNetPoints);
+  const SampleNet qnet = QueryNet(*qp, {}, 800);
+  const RigidTransform moved = RigidTransform::Translation(Vec3(30, -7, 12))
+                                   .Compose(RigidTransform::Rotation(Vec3(0.2, 0.3, 1), 0.65));
+  const PartRecord copy = SampledRecord(shapes::Transformed(PlateWithBosses(2), moved), "less");
+  const std::shared_ptr<const PreparedNet> cp = PrepareNet(copy, kStoredNetPoints);
+  ModelMatchOptions mo;
+  mo.alignment = false;
+  mo.face_votes = true;
+  for (double deg : {0.5, 1.0, 1.5, 2.0, 3.0, 4.0})
+    mo.query_symmetries.push_back(RigidTransform::Rotation(Vec3(0, 0, 1), deg * M_PI / 180, Vec3(8, 8, 1)));
+  auto best = [](const ModelMatchResult& r) {
+    double b = 0.0;
+    for (const ModelMatch& m : r.matches)
+      if (!m.mirrored) b = std::max(b, m.coverage_query);
+    return b;
+  };
+  const ModelMatchResult tight = MatchModels(qnet, qp->info, cp->net, cp->info, mo);
+  mo.composed_prune_slack = mo.prune_slack;
+  const ModelMatchResult loose = MatchModels(qnet, qp->info, cp->net, cp->info, mo);
+  EXPECT_GT(best(tight), 0.9);
+  EXPECT_LT(best(tight), 0.99);  // partial: the composed maps are tried
+  EXPECT_NEAR(best(tight), best(loose), 1e-9);
+  EXPECT_LT(tight.grown, loose.grown);
+}
+
+
 int32_t OnlyFaceOfType(const PartRecord& r, SurfaceType t) {
   int32_t found = -1, count = 0;
   for (const FaceInfo& f : r.model.faces)
