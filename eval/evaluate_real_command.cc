@@ -96,7 +96,8 @@ Args EvaluateRealArgs(const WorkerLimits& limits) {
             "take the N of each family evenly spread over its models instead of the\n"
             "                          first N");
   args.Option("limit", "N", "then the first N models (0: all)", "0");
-  args.Option("j", "N", "worker processes at once, and similar queries at once (each on one thread)",
+  args.Option("j", "N",
+              "worker processes at once, and similar queries at once (each on one thread)",
               absl::StrCat(DefaultWorkerCount()));
   args.Option("contains-queries", "N",
               "pin-header contains queries per family (0: none); each indexes its\n"
@@ -518,7 +519,8 @@ absl::StatusOr<std::string> AnswerKey(PartStore& store, const SimilarOptions& op
   for (int k = 0; k < kVectorKindCount; ++k) {
     ISODEX_ASSIGN_OR_RETURN(const std::vector<ChunkStamp> stamps,
                             store.ListVectorChunks(static_cast<VectorKind>(k)));
-    for (const ChunkStamp& c : stamps) h.Update(absl::StrCat(k, " ", c.key, " ", c.hash, " ", c.rows, "\n"));
+    for (const ChunkStamp& c : stamps)
+      h.Update(absl::StrCat(k, " ", c.key, " ", c.hash, " ", c.rows, "\n"));
   }
   return h.Hex();
 }

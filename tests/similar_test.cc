@@ -679,7 +679,8 @@ TEST(SimilarPlanarTest, ComposedSelfMapsThatCannotChangeTheAnswerAreNotGrown) {
   mo.alignment = false;
   mo.face_votes = true;
   for (double deg : {0.5, 1.0, 1.5, 2.0, 3.0, 4.0})
-    mo.query_symmetries.push_back(RigidTransform::Rotation(Vec3(0, 0, 1), deg * M_PI / 180, Vec3(8, 8, 1)));
+    mo.query_symmetries.push_back(
+        RigidTransform::Rotation(Vec3(0, 0, 1), deg * M_PI / 180, Vec3(8, 8, 1)));
   auto best = [](const ModelMatchResult& r) {
     double b = 0.0;
     for (const ModelMatch& m : r.matches)
