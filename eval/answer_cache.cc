@@ -59,13 +59,17 @@ std::optional<std::pair<std::string, CachedAnswer>> ParseAnswerLine(std::string_
 absl::StatusOr<std::unique_ptr<AnswerCache>> AnswerCache::Open(const std::string& path,
                                                                std::string key) {
   std::unique_ptr<AnswerCache> cache(new AnswerCache(path, std::move(key)));
+  bool cut = false;  // the file ends in a line without its newline
   {
     std::ifstream in(path);
     std::string line;
     // A line is whole only when its newline was written: getline at the end
     // of a file without one sets eof, and that line is dropped.
     while (std::getline(in, line)) {
-      if (in.eof()) break;
+      if (in.eof()) {
+        cut = !line.empty();
+        break;
+      }
       if (auto parsed = ParseAnswerLine(line, cache->key_))
         cache->answers_[parsed->first] = std::move(parsed->second);
     }
@@ -74,6 +78,9 @@ absl::StatusOr<std::unique_ptr<AnswerCache>> AnswerCache::Open(const std::string
   cache->loaded_ = static_cast<int64_t>(cache->answers_.size());
   cache->file_ = std::fopen(path.c_str(), "a");
   if (cache->file_ == nullptr)
+    return absl::UnavailableError(absl::StrCat(path, ": ", std::strerror(errno)));
+  // The cut line is ended, so the next answer starts a line of its own.
+  if (cut && (std::fputs("\n", cache->file_) < 0 || std::fflush(cache->file_) != 0))
     return absl::UnavailableError(absl::StrCat(path, ": ", std::strerror(errno)));
   return cache;
 }

@@ -526,6 +526,16 @@ TEST(AnswerCacheTest, KeptAnswersSurviveAReopenUnderTheSameKeyOnly) {
     EXPECT_EQ(q1->parts.size(), 2u);
     EXPECT_EQ(q1->ms, 1234.5);
     EXPECT_FALSE((*c)->Find("q3").has_value());
+    // An answer kept after the cut line starts a line of its own.
+    ASSERT_TRUE((*c)->Add("q4", CachedAnswer{7.0, {}}).ok());
+  }
+  {
+    absl::StatusOr<std::unique_ptr<AnswerCache>> c = AnswerCache::Open(path, "key-a");
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ((*c)->loaded(), 3);
+    const std::optional<CachedAnswer> q4 = (*c)->Find("q4");
+    ASSERT_TRUE(q4.has_value());
+    EXPECT_EQ(q4->ms, 7.0);
   }
   absl::StatusOr<std::unique_ptr<AnswerCache>> other = AnswerCache::Open(path, "key-b");
   ASSERT_TRUE(other.ok()) << other.status();
